@@ -1,0 +1,105 @@
+//! The error type of the `instances` crate.
+//!
+//! Every error names its place: the file (or `<input>` for in-memory text), and where
+//! known the line and column, the robot, the time step or the cell, plus the rule broken.
+
+use std::path::PathBuf;
+
+/// Where in an input something went wrong.
+#[derive(Clone, Debug, PartialEq, Eq, Default)]
+pub struct Place {
+    /// The file (or a label such as `<input>`).
+    pub file: String,
+    /// 1-based line, if known.
+    pub line: Option<usize>,
+    /// 1-based column, if known.
+    pub column: Option<usize>,
+}
+
+impl Place {
+    /// A place in `file` with no line.
+    pub fn file(file: impl Into<String>) -> Place {
+        Place {
+            file: file.into(),
+            line: None,
+            column: None,
+        }
+    }
+
+    /// A place at `line` (1-based) of `file`.
+    pub fn line(file: impl Into<String>, line: usize) -> Place {
+        Place {
+            file: file.into(),
+            line: Some(line),
+            column: None,
+        }
+    }
+}
+
+impl std::fmt::Display for Place {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}", self.file)?;
+        if let Some(l) = self.line {
+            write!(f, ":{l}")?;
+            if let Some(c) = self.column {
+                write!(f, ":{c}")?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Errors of reading, validating and building instances, plans, schedules and scenarios.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A file could not be read or written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// Malformed input: syntax, wrong types, missing fields, out-of-range values.
+    #[error("{place}: {message}")]
+    Parse {
+        /// Where.
+        place: Place,
+        /// What rule was broken.
+        message: String,
+    },
+    /// Well-formed input that breaks a semantic rule; one message per violation, each naming
+    /// the robot, time step and cell where they apply.
+    #[error("{file}: {} problem(s):\n  {}", messages.len(), messages.join("\n  "))]
+    Invalid {
+        /// The file (or label) the input came from.
+        file: String,
+        /// The violations.
+        messages: Vec<String>,
+    },
+    /// The planner found no plan.
+    #[error("planning failed: {0}")]
+    Planning(String),
+}
+
+impl Error {
+    /// A parse error at `place`.
+    pub fn parse(place: Place, message: impl Into<String>) -> Error {
+        Error::Parse {
+            place,
+            message: message.into(),
+        }
+    }
+
+    /// An [`Error::Invalid`] with the given messages.
+    pub fn invalid(file: impl Into<String>, messages: Vec<String>) -> Error {
+        Error::Invalid {
+            file: file.into(),
+            messages,
+        }
+    }
+}
+
+/// Result alias of this crate.
+pub type Result<T, E = Error> = std::result::Result<T, E>;

@@ -1,0 +1,38 @@
+//! Core types of hola: the vocabulary of `SEMANTICS.md` §1–§4.
+//!
+//! - [`Grid`], [`Cell`] and the bitset [`CellSet`] (§1), with word-level dilation;
+//! - [`SensorModel`] (§1);
+//! - [`Instance`] and [`Plan`] (§2), their file [`formats`] and [`validate`]-ion;
+//! - announcement [`schedule`]s (§3) and forbidden [`zones`] (§1);
+//! - [`scenario`]: everything one verification run needs, in one replayable file;
+//! - [`coobs`]: co-observation schedules and inter-observation times (§4, §7);
+//! - [`generate`]: seeded generators of maps and instances, and [`planner`], a prioritized
+//!   space-time A* so that generated instances come with plans.
+//!
+//! This crate depends on no other crate of the workspace.
+#![deny(missing_docs)]
+
+pub mod bitset;
+pub mod coobs;
+pub mod error;
+pub mod formats;
+pub mod generate;
+pub mod grid;
+pub mod model;
+pub mod planner;
+pub mod rng;
+pub mod scenario;
+pub mod schedule;
+pub mod sensor;
+#[cfg(feature = "proptest-strategies")]
+pub mod strategies;
+pub mod validate;
+pub mod zones;
+
+pub use bitset::CellSet;
+pub use error::{Error, Place, Result};
+pub use grid::{Cell, Grid};
+pub use model::{Agent, Instance, Plan};
+pub use schedule::{Schedule, ScheduleSpec};
+pub use sensor::SensorModel;
+pub use zones::{Forbidden, ForbiddenZone};

@@ -1,0 +1,376 @@
+//! Announcement schedules (SEMANTICS §3).
+//!
+//! A schedule gives, per robot `i` and decision time `s`, the horizon `h_i(s)`: at time `s`
+//! every robot knows `x_u^i` for all `u < h_i(s)`. Requirements, checked by
+//! [`Schedule::check`]: `h_i(s) ≥ s + 2` and `h_i(s)` non-decreasing in `s`.
+//!
+//! A [`Schedule`] is materialized as a table over the decision times `s = 0..n` it was built
+//! for (`n` is normally the horizon `H`); engines only query those times.
+
+use crate::Plan;
+use serde::{Deserialize, Serialize};
+use std::fmt;
+use std::str::FromStr;
+
+/// How a schedule is defined, parsed from `1,5` / `(1,5)`, `k-ahead:K`, `k-grouped:K`,
+/// `robust` or `custom:FILE`.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(try_from = "String", into = "String")]
+pub enum ScheduleSpec {
+    /// `(p,k)`: `h_i(s) = p·⌊s/p⌋ + k + 1` (requires `1 ≤ p ≤ k`). `(1,k)` is k-ahead,
+    /// `(k,k)` is k-grouped.
+    PK {
+        /// Announcement period.
+        p: usize,
+        /// Lookahead.
+        k: usize,
+    },
+    /// The robust schedule (after Hönig et al. 2019), see [`robust_horizons`].
+    Robust,
+    /// Read from a custom schedule file (see [`CustomSchedule`]).
+    Custom(String),
+}
+
+impl fmt::Display for ScheduleSpec {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ScheduleSpec::PK { p, k } => write!(f, "({p},{k})"),
+            ScheduleSpec::Robust => write!(f, "robust"),
+            ScheduleSpec::Custom(path) => write!(f, "custom:{path}"),
+        }
+    }
+}
+
+impl FromStr for ScheduleSpec {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let t = s.trim();
+        let num = |v: &str, what: &str| -> Result<usize, String> {
+            v.trim()
+                .parse::<usize>()
+                .map_err(|_| format!("schedule `{s}`: {what} `{v}` is not a non-negative integer"))
+        };
+        let pk = |p: usize, k: usize| -> Result<ScheduleSpec, String> {
+            if p == 0 || k == 0 || p > k {
+                Err(format!("schedule `{s}`: (p,k) needs 1 ≤ p ≤ k"))
+            } else {
+                Ok(ScheduleSpec::PK { p, k })
+            }
+        };
+        if t == "robust" {
+            Ok(ScheduleSpec::Robust)
+        } else if let Some(path) = t.strip_prefix("custom:") {
+            Ok(ScheduleSpec::Custom(path.to_string()))
+        } else if let Some(k) = t.strip_prefix("k-ahead:") {
+            pk(1, num(k, "k")?)
+        } else if let Some(k) = t.strip_prefix("k-grouped:") {
+            let k = num(k, "k")?;
+            pk(k, k)
+        } else {
+            let inner = t.trim_start_matches('(').trim_end_matches(')');
+            match inner.split_once(',') {
+                Some((p, k)) => pk(num(p, "p")?, num(k, "k")?),
+                None => Err(format!(
+                    "unknown schedule `{s}` (expected (p,k), k-ahead:K, k-grouped:K, robust or custom:FILE)"
+                )),
+            }
+        }
+    }
+}
+
+impl TryFrom<String> for ScheduleSpec {
+    type Error = String;
+    fn try_from(s: String) -> Result<Self, String> {
+        s.parse()
+    }
+}
+
+impl From<ScheduleSpec> for String {
+    fn from(s: ScheduleSpec) -> String {
+        s.to_string()
+    }
+}
+
+/// The custom schedule file format (YAML or JSON):
+///
+/// ```yaml
+/// # per robot (by name), the horizon h_i(s) at each decision time s = 0, 1, 2, ...
+/// horizons:
+///   agent0: [2, 3, 4, 5]
+///   agent1: [6, 6, 6, 6]
+/// ```
+///
+/// Every robot of the instance must be listed with one entry per decision time that is
+/// used; entries must satisfy `h ≥ s + 2` and be non-decreasing.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CustomSchedule {
+    /// Optional free-form description (e.g. how the schedule was synthesized).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub description: Option<String>,
+    /// Per robot name, `h_i(s)` for `s = 0, 1, ...`.
+    pub horizons: std::collections::BTreeMap<String, Vec<usize>>,
+}
+
+/// A materialized announcement schedule: `h_i(s)` for every robot and `s < num_times`.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Schedule {
+    /// Human-readable label, e.g. `(1,5)` or `robust`.
+    pub label: String,
+    /// `horizons[i][s] = h_i(s)`.
+    pub horizons: Vec<Vec<usize>>,
+}
+
+impl Schedule {
+    /// The `(p,k)` schedule for `robots` robots over decision times `0..num_times`.
+    pub fn pk(p: usize, k: usize, robots: usize, num_times: usize) -> Schedule {
+        let row: Vec<usize> = (0..num_times).map(|s| p * (s / p) + k + 1).collect();
+        Schedule {
+            label: format!("({p},{k})"),
+            horizons: vec![row; robots],
+        }
+    }
+
+    /// Everything announced from the start (`h_i(s) = H + 1` for all `s`): then `Y(s) = {x}`.
+    pub fn full(robots: usize, num_times: usize, horizon: usize) -> Schedule {
+        let row: Vec<usize> = (0..num_times).map(|s| (horizon + 1).max(s + 2)).collect();
+        Schedule {
+            label: "full".into(),
+            horizons: vec![row; robots],
+        }
+    }
+
+    /// Builds a schedule from its spec. `Custom` specs must be loaded with
+    /// [`Schedule::from_custom`] (this returns an error for them).
+    pub fn from_spec(
+        spec: &ScheduleSpec,
+        plan: &Plan,
+        num_times: usize,
+    ) -> Result<Schedule, String> {
+        match spec {
+            ScheduleSpec::PK { p, k } => Ok(Schedule::pk(*p, *k, plan.num_robots(), num_times)),
+            ScheduleSpec::Robust => Ok(Schedule {
+                label: "robust".into(),
+                horizons: robust_horizons(plan, num_times),
+            }),
+            ScheduleSpec::Custom(path) => Err(format!(
+                "custom schedule `{path}` must be loaded from its file"
+            )),
+        }
+    }
+
+    /// A schedule from a custom table; `names` are the instance's robot names in order.
+    /// Every robot must be present with at least `num_times` entries; extra entries are
+    /// kept. Unknown names are errors.
+    pub fn from_custom(
+        custom: &CustomSchedule,
+        names: &[&str],
+        num_times: usize,
+        label: &str,
+    ) -> Result<Schedule, Vec<String>> {
+        let mut errs = Vec::new();
+        for n in custom.horizons.keys() {
+            if !names.contains(&n.as_str()) {
+                errs.push(format!("robot `{n}`: not a robot of the instance"));
+            }
+        }
+        let mut horizons = Vec::with_capacity(names.len());
+        for n in names {
+            match custom.horizons.get(*n) {
+                None => errs.push(format!("robot `{n}`: no horizons given")),
+                Some(h) if h.len() < num_times => errs.push(format!(
+                    "robot `{n}`: {} horizons given, {num_times} decision times needed",
+                    h.len()
+                )),
+                Some(h) => horizons.push(h.clone()),
+            }
+        }
+        if !errs.is_empty() {
+            return Err(errs);
+        }
+        let s = Schedule {
+            label: label.to_string(),
+            horizons,
+        };
+        let mut bad = s.check();
+        if !bad.is_empty() {
+            for e in bad.iter_mut() {
+                for (ri, n) in names.iter().enumerate() {
+                    let tag = format!("robot #{ri}:");
+                    if e.starts_with(&tag) {
+                        *e = e.replacen(&tag, &format!("robot `{n}`:"), 1);
+                    }
+                }
+            }
+            return Err(bad);
+        }
+        Ok(s)
+    }
+
+    /// The custom-file form of this schedule.
+    pub fn to_custom(&self, names: &[&str], description: Option<String>) -> CustomSchedule {
+        CustomSchedule {
+            description,
+            horizons: names
+                .iter()
+                .zip(&self.horizons)
+                .map(|(n, h)| (n.to_string(), h.clone()))
+                .collect(),
+        }
+    }
+
+    /// `h_i(s)`.
+    ///
+    /// # Panics
+    /// If `i` or `s` is outside the table.
+    #[inline]
+    pub fn horizon(&self, i: usize, s: usize) -> usize {
+        self.horizons[i][s]
+    }
+
+    /// Number of decision times in the table (the smallest over robots).
+    pub fn num_times(&self) -> usize {
+        self.horizons.iter().map(Vec::len).min().unwrap_or(0)
+    }
+
+    /// Checks SEMANTICS §3's requirements; one message per violation, naming the robot (by
+    /// index, `robot #i:`), the decision time and the rule.
+    pub fn check(&self) -> Vec<String> {
+        let mut errs = Vec::new();
+        for (i, row) in self.horizons.iter().enumerate() {
+            for (s, &h) in row.iter().enumerate() {
+                if h < s + 2 {
+                    errs.push(format!(
+                        "robot #{i}: h({s}) = {h} < s + 2 = {} (the next step must always be announced)",
+                        s + 2
+                    ));
+                }
+                if s > 0 && h < row[s - 1] {
+                    errs.push(format!(
+                        "robot #{i}: h({s}) = {h} < h({}) = {} (horizons must be non-decreasing)",
+                        s - 1,
+                        row[s - 1]
+                    ));
+                }
+            }
+        }
+        errs
+    }
+
+    /// Average lookahead over robots and decision times: mean of `h_i(s) - s - 1` (the number
+    /// of future steps known beyond the current one), capped at `cap - s` when `cap` is
+    /// given (steps past the plan's end carry no information).
+    pub fn average_lookahead(&self, cap: Option<usize>) -> f64 {
+        let mut sum = 0usize;
+        let mut n = 0usize;
+        for row in &self.horizons {
+            for (s, &h) in row.iter().enumerate() {
+                let mut la = h - s - 1;
+                if let Some(c) = cap {
+                    la = la.min(c.saturating_sub(s).max(1));
+                }
+                sum += la;
+                n += 1;
+            }
+        }
+        if n == 0 {
+            0.0
+        } else {
+            sum as f64 / n as f64
+        }
+    }
+}
+
+/// The robust schedule's horizons for `s = 0..num_times`.
+///
+/// The exact rule implemented (SEMANTICS §3 asks for it to be documented): robot `i`
+/// *recomputes* at `s = 0` and at every `s` where its current horizon `h` no longer
+/// reaches more than one step ahead (`h < s + 3`). Recomputing at `s` sets `h_i(s) = u`,
+/// the first step `u ≥ s + 2` at which `x_u^i` is a cell that some other robot `j`
+/// occupies at some time `w` with `s < w < u` (the step that would enter such a cell is not
+/// announced); with no such `u ≤ T` the whole plan is announced (`h = max(T + 1, s + 2)`).
+/// Between recomputations `h_i(s)` keeps its value. The result satisfies `h ≥ s + 2` and is
+/// non-decreasing (a recomputation happens only when `h ≤ s + 2 ≤ u`).
+pub fn robust_horizons(plan: &Plan, num_times: usize) -> Vec<Vec<usize>> {
+    let t_max = plan.makespan();
+    let n = plan.num_robots();
+    (0..n)
+        .map(|i| {
+            let mut row = Vec::with_capacity(num_times);
+            let mut h = 0usize;
+            for s in 0..num_times {
+                if s == 0 || h < s + 3 {
+                    let mut found = None;
+                    for u in (s + 2)..=t_max {
+                        let c = plan.at(i, u);
+                        let hit = (0..n)
+                            .filter(|&j| j != i)
+                            .any(|j| ((s + 1)..u).any(|w| plan.at(j, w) == c));
+                        if hit {
+                            found = Some(u);
+                            break;
+                        }
+                    }
+                    h = found.unwrap_or((t_max + 1).max(s + 2)).max(h);
+                }
+                row.push(h);
+            }
+            row
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Cell;
+
+    #[test]
+    fn spec_parsing() {
+        assert_eq!("(1,5)".parse(), Ok(ScheduleSpec::PK { p: 1, k: 5 }));
+        assert_eq!("2,5".parse(), Ok(ScheduleSpec::PK { p: 2, k: 5 }));
+        assert_eq!("k-grouped:3".parse(), Ok(ScheduleSpec::PK { p: 3, k: 3 }));
+        assert_eq!("k-ahead:4".parse(), Ok(ScheduleSpec::PK { p: 1, k: 4 }));
+        assert_eq!("robust".parse(), Ok(ScheduleSpec::Robust));
+        assert!("(5,2)".parse::<ScheduleSpec>().is_err());
+        assert!("(0,0)".parse::<ScheduleSpec>().is_err());
+        assert!("soon".parse::<ScheduleSpec>().is_err());
+    }
+
+    #[test]
+    fn pk_formula_and_requirements() {
+        let s = Schedule::pk(3, 3, 1, 7);
+        assert_eq!(s.horizons[0], vec![4, 4, 4, 7, 7, 7, 10]);
+        assert!(s.check().is_empty());
+        let a = Schedule::pk(1, 1, 1, 4);
+        assert_eq!(a.horizons[0], vec![2, 3, 4, 5]);
+        let bad = Schedule {
+            label: "bad".into(),
+            horizons: vec![vec![3, 2]],
+        };
+        let errs = bad.check();
+        assert_eq!(errs.len(), 2, "{errs:?}");
+    }
+
+    #[test]
+    fn robust_stops_before_entering_a_cell_used_by_another_robot() {
+        // robot 0 walks 0 -> 1 -> 2 -> 3; robot 1 sits on cell 3 until t = 1 and leaves.
+        let plan = Plan {
+            paths: vec![
+                vec![Cell(0), Cell(1), Cell(2), Cell(3)],
+                vec![Cell(3), Cell(3), Cell(7), Cell(7)],
+            ],
+        };
+        let h = robust_horizons(&plan, 3);
+        // s = 0: first u ≥ 2 whose cell another robot occupies at 0 < w < u: u = 3 (cell 3 at w = 1).
+        assert_eq!(h[0][0], 3);
+        // s = 1: h = 3 < s + 3 → recompute: u ≥ 3, cell 3 occupied at w = 2? no (robot 1 is on 7) → whole plan.
+        assert_eq!(h[0][1], 4);
+        assert!(Schedule {
+            label: "r".into(),
+            horizons: h
+        }
+        .check()
+        .is_empty());
+    }
+}

@@ -1,0 +1,202 @@
+//! Forbidden zones (SEMANTICS §1): cells with optional time windows `[from, until]`.
+//!
+//! A forbidden cell may be an obstacle; then only a deviating robot can enter it (the
+//! attacker moves on `G_a`, `G` plus the forbidden cells).
+
+use crate::{Cell, CellSet, Grid};
+use serde::{Deserialize, Serialize};
+
+/// One forbidden cell as written in files: `{x, y}` with an optional window
+/// `from`/`until` (inclusive time steps; missing means unbounded).
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ForbiddenZone {
+    /// Column.
+    pub x: i64,
+    /// Row.
+    pub y: i64,
+    /// First time step at which the cell is forbidden (default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub from: Option<usize>,
+    /// Last time step at which the cell is forbidden (default: forever).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub until: Option<usize>,
+}
+
+/// The forbidden cells `F(t)` of a scenario, resolved against a grid.
+///
+/// Invariant: every zone's cell is inside the grid and `from <= until`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Forbidden {
+    zones: Vec<(Cell, usize, usize)>,
+    ever: CellSet,
+    always: bool,
+}
+
+impl Forbidden {
+    /// Resolves zones against `grid`; one message per zone outside the grid or with an
+    /// empty window.
+    pub fn new(grid: &Grid, zones: &[ForbiddenZone]) -> Result<Forbidden, Vec<String>> {
+        let mut errs = Vec::new();
+        let mut out = Vec::new();
+        let mut ever = grid.empty_set();
+        for (k, z) in zones.iter().enumerate() {
+            let from = z.from.unwrap_or(0);
+            let until = z.until.unwrap_or(usize::MAX);
+            match grid.cell(z.x, z.y) {
+                None => errs.push(format!(
+                    "forbidden zone #{k}: cell ({},{}) is outside the {}x{} grid",
+                    z.x,
+                    z.y,
+                    grid.width(),
+                    grid.height()
+                )),
+                Some(_) if from > until => errs.push(format!(
+                    "forbidden zone #{k}: window [{from}, {until}] is empty"
+                )),
+                Some(c) => {
+                    ever.insert(c);
+                    out.push((c, from, until));
+                }
+            }
+        }
+        if !errs.is_empty() {
+            return Err(errs);
+        }
+        let always = out.iter().all(|&(_, f, u)| f == 0 && u == usize::MAX);
+        Ok(Forbidden {
+            zones: out,
+            ever,
+            always,
+        })
+    }
+
+    /// A single always-forbidden cell.
+    pub fn single(grid: &Grid, cell: Cell) -> Forbidden {
+        let mut ever = grid.empty_set();
+        ever.insert(cell);
+        Forbidden {
+            zones: vec![(cell, 0, usize::MAX)],
+            ever,
+            always: true,
+        }
+    }
+
+    /// No forbidden cell.
+    pub fn none(grid: &Grid) -> Forbidden {
+        Forbidden {
+            zones: Vec::new(),
+            ever: grid.empty_set(),
+            always: true,
+        }
+    }
+
+    /// Whether `cell ∈ F(t)`.
+    #[inline]
+    pub fn contains(&self, cell: Cell, t: usize) -> bool {
+        self.ever.contains(cell)
+            && (self.always
+                || self
+                    .zones
+                    .iter()
+                    .any(|&(c, f, u)| c == cell && f <= t && t <= u))
+    }
+
+    /// `F(t)` as a set (written into `dst`, no allocation).
+    pub fn cells_at(&self, t: usize, dst: &mut CellSet) {
+        if self.always {
+            dst.copy_from(&self.ever);
+            return;
+        }
+        dst.clear();
+        for &(c, f, u) in &self.zones {
+            if f <= t && t <= u {
+                dst.insert(c);
+            }
+        }
+    }
+
+    /// Every cell that is forbidden at some time (the cells the attacker may use beyond
+    /// `G`: its graph is `G_a = G ∪ ever`).
+    #[inline]
+    pub fn ever(&self) -> &CellSet {
+        &self.ever
+    }
+
+    /// Whether no window is bounded (`F(t)` is the same at every `t`).
+    #[inline]
+    pub fn is_static(&self) -> bool {
+        self.always
+    }
+
+    /// The zones as `(cell, from, until)` (`until = usize::MAX` for unbounded).
+    pub fn zones(&self) -> &[(Cell, usize, usize)] {
+        &self.zones
+    }
+
+    /// The zones in file form.
+    pub fn to_zones(&self, grid: &Grid) -> Vec<ForbiddenZone> {
+        self.zones
+            .iter()
+            .map(|&(c, f, u)| {
+                let (x, y) = grid.xy(c);
+                ForbiddenZone {
+                    x: x as i64,
+                    y: y as i64,
+                    from: (f != 0).then_some(f),
+                    until: (u != usize::MAX).then_some(u),
+                }
+            })
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn windows_are_inclusive() {
+        let g = Grid::new(4, 4);
+        let f = Forbidden::new(
+            &g,
+            &[ForbiddenZone {
+                x: 1,
+                y: 1,
+                from: Some(2),
+                until: Some(3),
+            }],
+        )
+        .unwrap();
+        let c = g.cell(1, 1).unwrap();
+        assert!(!f.contains(c, 1));
+        assert!(f.contains(c, 2));
+        assert!(f.contains(c, 3));
+        assert!(!f.contains(c, 4));
+        let mut s = g.empty_set();
+        f.cells_at(2, &mut s);
+        assert_eq!(s.count(), 1);
+        f.cells_at(5, &mut s);
+        assert!(s.is_empty());
+        assert!(Forbidden::new(
+            &g,
+            &[ForbiddenZone {
+                x: 4,
+                y: 0,
+                from: None,
+                until: None
+            }]
+        )
+        .is_err());
+        assert!(Forbidden::new(
+            &g,
+            &[ForbiddenZone {
+                x: 0,
+                y: 0,
+                from: Some(3),
+                until: Some(2)
+            }]
+        )
+        .is_err());
+    }
+}
