@@ -1,1 +1,68 @@
-fn main() {}
+//! The `hola` command: a thin layer over the workspace's libraries.
+//!
+//! `main` → [`run`] → exit code. Exit codes: 0 success (and, for checks, "all secure /
+//! valid"), 1 a check found a problem (invalid plan, attack, rejected certificate),
+//! 2 bad input or usage (the error names the file and place).
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+mod commands;
+
+/// Horizon-limiting MAPF announcements: instances, verification and exact checks.
+#[derive(Parser, Debug)]
+#[command(name = "hola", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Validate an instance and a plan (SEMANTICS §2); reports every violation.
+    Validate(commands::validate::Args),
+    /// Generate an instance (random or warehouse map) with a plan from the built-in planner.
+    Generate(commands::generate::Args),
+    /// Print statistics of an instance and plan (the built-in default when no file is given).
+    Info(commands::info::Args),
+    /// Draw a map with paths, forbidden cells and start/goal markers as SVG.
+    Render(commands::render::Args),
+}
+
+fn run() -> anyhow::Result<ExitCode> {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Validate(a) => commands::validate::run(a),
+        Command::Generate(a) => commands::generate::run(a),
+        Command::Info(a) => commands::info::run(a),
+        Command::Render(a) => commands::render::run(a),
+    }
+}
+
+/// The error and its causes, skipping a cause whose text the message already contains (the
+/// libraries' errors include their source's text).
+fn error_chain(e: &anyhow::Error) -> String {
+    let mut msg = String::new();
+    for cause in e.chain() {
+        let c = cause.to_string();
+        if msg.contains(&c) {
+            continue;
+        }
+        if !msg.is_empty() {
+            msg.push_str(": ");
+        }
+        msg.push_str(&c);
+    }
+    msg
+}
+
+fn main() -> ExitCode {
+    match run() {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("hola: error: {}", error_chain(&e));
+            ExitCode::from(2)
+        }
+    }
+}

@@ -6,6 +6,7 @@
 //! - announcement [`schedule`]s (§3) and forbidden [`zones`] (§1);
 //! - [`scenario`]: everything one verification run needs, in one replayable file;
 //! - [`coobs`]: co-observation schedules and inter-observation times (§4, §7);
+//! - [`render`]: SVG drawings of maps, plans and cell sets;
 //! - [`generate`]: seeded generators of maps and instances, and [`planner`], a prioritized
 //!   space-time A* so that generated instances come with plans.
 //!
@@ -13,6 +14,7 @@
 #![deny(missing_docs)]
 
 pub mod bitset;
+pub mod certificate;
 pub mod coobs;
 pub mod error;
 pub mod formats;
@@ -20,6 +22,7 @@ pub mod generate;
 pub mod grid;
 pub mod model;
 pub mod planner;
+pub mod render;
 pub mod rng;
 pub mod scenario;
 pub mod schedule;

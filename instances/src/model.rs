@@ -132,3 +132,62 @@ impl Plan {
         }
     }
 }
+
+/// One listed step of a plan file: `{x, y, t}` as written (not yet checked).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Step {
+    /// Column (may be out of range: validation reports it).
+    pub x: i64,
+    /// Row (may be out of range).
+    pub y: i64,
+    /// Time step as written (validation checks `t = 0, 1, 2, ...`).
+    pub t: i64,
+}
+
+/// A robot's path as read from a plan file, before validation.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct NamedPath {
+    /// The robot's name in the plan file.
+    pub name: String,
+    /// 1-based line of the file where the path starts, if known.
+    pub line: Option<usize>,
+    /// The listed steps in file order.
+    pub steps: Vec<Step>,
+}
+
+/// A plan as read from a file: paths by robot name, unchecked. [`crate::validate`] turns
+/// it into a [`Plan`] aligned with an [`Instance`], or reports every violation.
+#[derive(Clone, Debug, PartialEq, Eq, Default)]
+pub struct NamedPlan {
+    /// The paths in file order.
+    pub paths: Vec<NamedPath>,
+}
+
+impl NamedPlan {
+    /// The named form of a plan aligned with `instance` (steps `t = 0..len`).
+    pub fn from_plan(instance: &Instance, plan: &Plan) -> NamedPlan {
+        NamedPlan {
+            paths: instance
+                .agents
+                .iter()
+                .zip(&plan.paths)
+                .map(|(a, p)| NamedPath {
+                    name: a.name.clone(),
+                    line: None,
+                    steps: p
+                        .iter()
+                        .enumerate()
+                        .map(|(t, &c)| {
+                            let (x, y) = instance.grid.xy(c);
+                            Step {
+                                x: x as i64,
+                                y: y as i64,
+                                t: t as i64,
+                            }
+                        })
+                        .collect(),
+                })
+                .collect(),
+        }
+    }
+}

@@ -1,1 +1,939 @@
-//! (module under construction)
+//! Scenarios: everything one verification run needs, in one replayable file.
+//!
+//! A scenario bundles an instance and a plan (SEMANTICS §2), an announcement schedule (§3),
+//! forbidden zones (§1), a sensor model (§1), the horizon `H` (§5), the detection mode (§4)
+//! and optionally a subset of attackers, a seed and a description.
+//!
+//! # File format (YAML; JSON is accepted too)
+//!
+//! ```yaml
+//! description: corridor with one opened obstacle   # optional, free-form
+//! seed: 7                                          # optional
+//! instance:                                        # inline lmrp instance, or
+//!   map: {dimensions: [3, 1], obstacles: []}       #   instance_file: inst.yaml
+//!   agents:
+//!   - {name: a, start: [0, 0], goal: [2, 0]}
+//! plan:                                            # inline lmrp plan, or
+//!   schedule:                                      #   plan_file: plan.yaml
+//!     a: [{x: 0, y: 0, t: 0}, {x: 1, y: 0, t: 1}, {x: 2, y: 0, t: 2}]
+//! schedule: (1,1)       # a spec: (p,k), k-ahead:K, k-grouped:K, robust, custom:FILE, or
+//!                       # an inline table {horizons: {a: [2, 3]}} (CustomSchedule)
+//! forbidden:            # optional; zones {x, y, from?, until?}
+//! - {x: 1, y: 0, from: 5}
+//! sensor: von-neumann   # optional (default von-neumann)
+//! horizon: 2            # optional (default: the plan's makespan T, at least 1)
+//! detection: co-observation   # or localization-only (default co-observation)
+//! attackers: [a]        # optional (default: every robot)
+//! ```
+//!
+//! Relative `instance_file`, `plan_file` and `custom:FILE` paths are resolved against the
+//! scenario file's folder. [`Scenario::to_doc`] writes everything inline, the schedule as
+//! its materialized table, so that a replay is exact.
+//!
+//! Loading checks (each failure an [`Error`] naming the file): the instance
+//! ([`instance_from_doc`]); the plan ([`crate::validate::validate`], all violations); the
+//! forbidden zones (inside the grid, non-empty windows) and that the plan never stands on a
+//! forbidden cell at a forbidden time in `0..=H` (SEMANTICS §1); the schedule (every robot,
+//! at least `H` decision times, [`Schedule::check`]); `H ≥ 1`; attackers known and distinct.
+
+use crate::formats::lmrp::{
+    instance_from_doc, instance_to_doc, load_instance, load_plan, plan_doc_to_named, plan_to_doc,
+    InstanceDoc, PlanDoc,
+};
+use crate::formats::{read_text, yaml_error};
+use crate::schedule::CustomSchedule;
+use crate::validate::{check_forbidden, validate, validate_plan, validation_error};
+use crate::{Error, Forbidden, ForbiddenZone, Instance, Place, Plan, Result, Schedule};
+use crate::{ScheduleSpec, SensorModel};
+use serde::de::{self, MapAccess, Visitor};
+use serde::{Deserialize, Deserializer, Serialize};
+use std::fmt;
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+
+/// Which detections the central entity uses (SEMANTICS §4).
+#[derive(Copy, Clone, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Detection {
+    /// Collisions and co-observation mismatches (Def. 4 of the paper). The default.
+    #[default]
+    #[serde(alias = "coobs")]
+    CoObservation,
+    /// Collisions only (the paper's "no mitigation" baseline).
+    #[serde(alias = "localization")]
+    LocalizationOnly,
+}
+
+impl fmt::Display for Detection {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Detection::CoObservation => "co-observation",
+            Detection::LocalizationOnly => "localization-only",
+        })
+    }
+}
+
+/// The `schedule` entry of a scenario file: a spec string or an inline table.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+#[serde(untagged)]
+pub enum ScheduleDoc {
+    /// A named schedule, e.g. `(1,5)`, `robust` or `custom:FILE`.
+    Spec(ScheduleSpec),
+    /// An inline custom table (its `description` becomes the schedule's label).
+    Table(CustomSchedule),
+}
+
+impl<'de> Deserialize<'de> for ScheduleDoc {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = ScheduleDoc;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str(
+                    "a schedule: (p,k), k-ahead:K, k-grouped:K, robust, custom:FILE, or a table {horizons: {ROBOT: [h(0), h(1), ...]}}",
+                )
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> std::result::Result<ScheduleDoc, E> {
+                v.parse().map(ScheduleDoc::Spec).map_err(E::custom)
+            }
+            fn visit_map<A: MapAccess<'de>>(
+                self,
+                map: A,
+            ) -> std::result::Result<ScheduleDoc, A::Error> {
+                CustomSchedule::deserialize(de::value::MapAccessDeserializer::new(map))
+                    .map(ScheduleDoc::Table)
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// Deserializes a sensor model inside the string visitor, so that a bad name is reported at
+/// its line (a `try_from` conversion would lose the position).
+fn sensor_at_its_line<'de, D: Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<SensorModel, D::Error> {
+    struct V;
+    impl Visitor<'_> for V {
+        type Value = SensorModel;
+        fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+            f.write_str("a sensor model: von-neumann, moore, manhattan:R or chebyshev:R")
+        }
+        fn visit_str<E: de::Error>(self, v: &str) -> std::result::Result<SensorModel, E> {
+            v.parse().map_err(E::custom)
+        }
+    }
+    d.deserialize_str(V)
+}
+
+/// A scenario file in serde form (unchecked). See the [module docs](self) for the format.
+///
+/// Exactly one of `instance` / `instance_file` and one of `plan` / `plan_file` must be set.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioDoc {
+    /// Free-form description.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub description: Option<String>,
+    /// The seed the scenario was generated with, if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seed: Option<u64>,
+    /// The instance, inline.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub instance: Option<InstanceDoc>,
+    /// The instance file (lmrp YAML), relative to the scenario's folder.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub instance_file: Option<String>,
+    /// The plan, inline.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub plan: Option<PlanDoc>,
+    /// The plan file (lmrp YAML), relative to the scenario's folder.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub plan_file: Option<String>,
+    /// The announcement schedule.
+    pub schedule: ScheduleDoc,
+    /// Forbidden zones (default: none).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub forbidden: Vec<ForbiddenZone>,
+    /// Sensor model (default von-neumann).
+    #[serde(default, deserialize_with = "sensor_at_its_line")]
+    pub sensor: SensorModel,
+    /// Horizon `H` (default: the plan's makespan, at least 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub horizon: Option<usize>,
+    /// Detection mode (default co-observation).
+    #[serde(default)]
+    pub detection: Detection,
+    /// Attackers by robot name (default: every robot).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub attackers: Option<Vec<String>>,
+}
+
+/// A resolved, checked scenario.
+///
+/// Invariants (established by [`Scenario::new`] and [`Scenario::from_doc`], re-checked by
+/// [`Scenario::check`]): the plan is valid for the instance (SEMANTICS §2) and never on a
+/// forbidden cell at a forbidden time in `0..=horizon` (§1); the schedule has one row per
+/// robot, each with at least `horizon` decision times, and satisfies §3's requirements;
+/// `horizon ≥ 1`; `attackers` are distinct robot indices.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Scenario {
+    /// The instance.
+    pub instance: Instance,
+    /// The plan, aligned with the instance's robots.
+    pub plan: Plan,
+    /// The schedule, materialized for decision times `0..horizon` (at least).
+    pub schedule: Schedule,
+    /// The forbidden cells `F(t)`.
+    pub forbidden: Forbidden,
+    /// The sensor model.
+    pub sensor: SensorModel,
+    /// The horizon `H` (SEMANTICS §5).
+    pub horizon: usize,
+    /// The detection mode (SEMANTICS §4).
+    pub detection: Detection,
+    /// The attackers to check, as robot indices, in the order given.
+    pub attackers: Vec<usize>,
+    /// The seed the scenario was generated with, if any.
+    pub seed: Option<u64>,
+    /// Free-form description.
+    pub description: Option<String>,
+}
+
+/// Replaces `robot #i:` prefixes of [`Schedule::check`] messages by robot names.
+fn name_robots(msgs: Vec<String>, instance: &Instance) -> Vec<String> {
+    msgs.into_iter()
+        .map(|m| {
+            for (i, a) in instance.agents.iter().enumerate() {
+                let tag = format!("robot #{i}:");
+                if let Some(rest) = m.strip_prefix(&tag) {
+                    return format!("robot `{}`:{rest}", a.name);
+                }
+            }
+            m
+        })
+        .collect()
+}
+
+impl Scenario {
+    /// The default horizon for a plan: its makespan `T`, but at least 1.
+    pub fn default_horizon(plan: &Plan) -> usize {
+        plan.makespan().max(1)
+    }
+
+    /// A scenario built in code, with co-observation detection, every robot an attacker,
+    /// no seed and no description. Checks every invariant (see [`Scenario`]); violations
+    /// are one [`Error::Invalid`] labelled `<scenario>`.
+    pub fn new(
+        instance: Instance,
+        plan: Plan,
+        schedule: Schedule,
+        forbidden: Forbidden,
+        sensor: SensorModel,
+        horizon: usize,
+    ) -> Result<Scenario> {
+        let attackers = (0..instance.agents.len()).collect();
+        let s = Scenario {
+            instance,
+            plan,
+            schedule,
+            forbidden,
+            sensor,
+            horizon,
+            detection: Detection::default(),
+            attackers,
+            seed: None,
+            description: None,
+        };
+        let errs = s.check();
+        if errs.is_empty() {
+            Ok(s)
+        } else {
+            Err(Error::invalid("<scenario>", errs))
+        }
+    }
+
+    /// Checks the invariants of [`Scenario`]; one message per violation (empty = fine).
+    pub fn check(&self) -> Vec<String> {
+        let mut errs: Vec<String> = self
+            .instance
+            .check()
+            .into_iter()
+            .map(|m| format!("instance: {m}"))
+            .collect();
+        errs.extend(
+            validate_plan(&self.instance, &self.plan)
+                .iter()
+                .map(|v| format!("plan: {v}")),
+        );
+        if errs.is_empty() {
+            errs.extend(
+                check_forbidden(&self.instance, &self.plan, &self.forbidden, self.horizon)
+                    .iter()
+                    .map(|v| format!("forbidden: {v}")),
+            );
+        }
+        errs.extend(self.schedule_errors());
+        if self.horizon == 0 {
+            errs.push("horizon: H = 0, it must be at least 1".into());
+        }
+        let n = self.instance.agents.len();
+        for (k, &a) in self.attackers.iter().enumerate() {
+            if a >= n {
+                errs.push(format!("attackers: robot #{a} does not exist ({n} robots)"));
+            } else if self.attackers[..k].contains(&a) {
+                errs.push(format!(
+                    "attackers: robot `{}` listed twice",
+                    self.instance.agents[a].name
+                ));
+            }
+        }
+        errs
+    }
+
+    fn schedule_errors(&self) -> Vec<String> {
+        let n = self.instance.agents.len();
+        let rows = self.schedule.horizons.len();
+        if rows != n {
+            return vec![format!(
+                "schedule `{}`: {rows} robot rows for {n} robots",
+                self.schedule.label
+            )];
+        }
+        let mut errs = Vec::new();
+        for (i, row) in self.schedule.horizons.iter().enumerate() {
+            if row.len() < self.horizon {
+                errs.push(format!(
+                    "robot `{}`: {} horizons given, {} decision times needed (H = {})",
+                    self.instance.agents[i].name,
+                    row.len(),
+                    self.horizon,
+                    self.horizon
+                ));
+            }
+        }
+        errs.extend(name_robots(self.schedule.check(), &self.instance));
+        errs.into_iter()
+            .map(|m| format!("schedule `{}`: {m}", self.schedule.label))
+            .collect()
+    }
+
+    /// The decision times to verify: `0..min(T, H)` with `T` the plan's makespan
+    /// (SEMANTICS §5: horizon-limiting requires every `(a, s)` with `s < T` secure; `s < H`
+    /// is needed for a non-empty attack window).
+    pub fn decision_times(&self) -> Range<usize> {
+        0..self.plan.makespan().min(self.horizon)
+    }
+
+    /// The robot names in instance order.
+    pub fn names(&self) -> Vec<&str> {
+        self.instance
+            .agents
+            .iter()
+            .map(|a| a.name.as_str())
+            .collect()
+    }
+
+    /// Reads and checks a scenario file (YAML or JSON). Relative paths inside it are
+    /// resolved against its folder.
+    pub fn load(path: impl AsRef<Path>) -> Result<Scenario> {
+        let path = path.as_ref();
+        let (file, text) = read_text(path)?;
+        let doc = Scenario::parse_doc(&text, &file)?;
+        let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        Scenario::from_doc(&doc, &file, &base)
+    }
+
+    /// Parses scenario text (YAML or JSON) into its serde form; `file` labels errors.
+    pub fn parse_doc(text: &str, file: &str) -> Result<ScenarioDoc> {
+        serde_yaml_ng::from_str(text).map_err(|e| yaml_error(file, text, &e))
+    }
+
+    /// Resolves and checks a scenario document; `file` labels messages, `base_dir` resolves
+    /// relative file references.
+    pub fn from_doc(doc: &ScenarioDoc, file: &str, base_dir: &Path) -> Result<Scenario> {
+        let resolve = |p: &str| -> PathBuf {
+            let p = Path::new(p);
+            if p.is_absolute() {
+                p.to_path_buf()
+            } else {
+                base_dir.join(p)
+            }
+        };
+        let one_of = |what: &str| {
+            Error::parse(
+                Place::file(file),
+                format!("exactly one of `{what}` and `{what}_file` must be given"),
+            )
+        };
+        // instance
+        let instance = match (&doc.instance, &doc.instance_file) {
+            (Some(d), None) => instance_from_doc(d, file)?,
+            (None, Some(p)) => load_instance(resolve(p))?,
+            _ => return Err(one_of("instance")),
+        };
+        // plan
+        let (named, plan_label) = match (&doc.plan, &doc.plan_file) {
+            (Some(d), None) => (plan_doc_to_named(d), file.to_string()),
+            (None, Some(p)) => {
+                let path = resolve(p);
+                (load_plan(&path)?, path.display().to_string())
+            }
+            _ => return Err(one_of("plan")),
+        };
+        let plan = validate(&instance, &named, &plan_label)
+            .map_err(|v| validation_error(&plan_label, &v))?;
+        let mut errs = Vec::new();
+        // horizon
+        let horizon = doc
+            .horizon
+            .unwrap_or_else(|| Scenario::default_horizon(&plan));
+        if horizon == 0 {
+            errs.push("horizon: H = 0, it must be at least 1".to_string());
+        }
+        // forbidden zones
+        let forbidden = match Forbidden::new(&instance.grid, &doc.forbidden) {
+            Ok(f) => {
+                errs.extend(
+                    check_forbidden(&instance, &plan, &f, horizon)
+                        .iter()
+                        .map(|v| format!("forbidden: {}", strip_label(v))),
+                );
+                Some(f)
+            }
+            Err(e) => {
+                errs.extend(e);
+                None
+            }
+        };
+        // attackers
+        let attackers = match &doc.attackers {
+            None => (0..instance.agents.len()).collect(),
+            Some(names) => {
+                let mut out = Vec::new();
+                for n in names {
+                    match instance.agent_index(n) {
+                        None => errs.push(format!(
+                            "attackers: robot `{n}` is not a robot of the instance"
+                        )),
+                        Some(i) if out.contains(&i) => {
+                            errs.push(format!("attackers: robot `{n}` listed twice"))
+                        }
+                        Some(i) => out.push(i),
+                    }
+                }
+                out
+            }
+        };
+        // schedule
+        let schedule =
+            match Scenario::build_schedule(&doc.schedule, &instance, &plan, horizon, base_dir) {
+                Ok(s) => Some(s),
+                Err(Error::Invalid { file: f, messages }) if f == INLINE => {
+                    errs.extend(messages);
+                    None
+                }
+                Err(e) => return Err(e),
+            };
+        if !errs.is_empty() {
+            return Err(Error::invalid(file, errs));
+        }
+        let (Some(forbidden), Some(schedule)) = (forbidden, schedule) else {
+            unreachable!("errors were reported above");
+        };
+        Ok(Scenario {
+            instance,
+            plan,
+            schedule,
+            forbidden,
+            sensor: doc.sensor,
+            horizon,
+            detection: doc.detection,
+            attackers,
+            seed: doc.seed,
+            description: doc.description.clone(),
+        })
+    }
+
+    /// Materializes a schedule entry for decision times `0..horizon`. Errors about an inline
+    /// entry are [`Error::Invalid`] for `<scenario>` and get relabelled by the caller; a
+    /// `custom:FILE` table's errors name that file.
+    fn build_schedule(
+        doc: &ScheduleDoc,
+        instance: &Instance,
+        plan: &Plan,
+        horizon: usize,
+        base_dir: &Path,
+    ) -> Result<Schedule> {
+        let names: Vec<&str> = instance.agents.iter().map(|a| a.name.as_str()).collect();
+        let tag = |label: &str, msgs: Vec<String>| -> Vec<String> {
+            msgs.into_iter()
+                .map(|m| format!("schedule `{label}`: {m}"))
+                .collect()
+        };
+        let table = |t: &CustomSchedule, label: &str, file: &str| -> Result<Schedule> {
+            Schedule::from_custom(t, &names, horizon, label)
+                .map_err(|e| Error::invalid(file, tag(label, e)))
+        };
+        match doc {
+            ScheduleDoc::Table(t) => {
+                let label = t.description.clone().unwrap_or_else(|| "custom".into());
+                table(t, &label, INLINE)
+            }
+            ScheduleDoc::Spec(ScheduleSpec::Custom(p)) => {
+                let path = if Path::new(p).is_absolute() {
+                    PathBuf::from(p)
+                } else {
+                    base_dir.join(p)
+                };
+                let (file, text) = read_text(&path)?;
+                let t: CustomSchedule =
+                    serde_yaml_ng::from_str(&text).map_err(|e| yaml_error(&file, &text, &e))?;
+                let label = t
+                    .description
+                    .clone()
+                    .unwrap_or_else(|| format!("custom:{p}"));
+                table(&t, &label, &file)
+            }
+            ScheduleDoc::Spec(spec) => {
+                let s = Schedule::from_spec(spec, plan, horizon)
+                    .map_err(|m| Error::invalid(INLINE, vec![format!("schedule `{spec}`: {m}")]))?;
+                let bad = name_robots(s.check(), instance);
+                if bad.is_empty() {
+                    Ok(s)
+                } else {
+                    Err(Error::invalid(INLINE, tag(&s.label, bad)))
+                }
+            }
+        }
+    }
+
+    /// The scenario in file form with everything inline: the instance, the plan, the
+    /// schedule as its materialized table (label in `description`), zones, sensor, horizon,
+    /// detection, attackers (omitted when every robot is one, in order), seed, description.
+    /// Loading it back gives an equal scenario.
+    pub fn to_doc(&self) -> ScenarioDoc {
+        let names = self.names();
+        let all: Vec<usize> = (0..names.len()).collect();
+        ScenarioDoc {
+            description: self.description.clone(),
+            seed: self.seed,
+            instance: Some(instance_to_doc(&self.instance)),
+            instance_file: None,
+            plan: Some(plan_to_doc(&self.instance, &self.plan)),
+            plan_file: None,
+            schedule: ScheduleDoc::Table(
+                self.schedule
+                    .to_custom(&names, Some(self.schedule.label.clone())),
+            ),
+            forbidden: self.forbidden.to_zones(&self.instance.grid),
+            sensor: self.sensor,
+            horizon: Some(self.horizon),
+            detection: self.detection,
+            attackers: (self.attackers != all).then(|| {
+                self.attackers
+                    .iter()
+                    .map(|&i| names[i].to_string())
+                    .collect()
+            }),
+        }
+    }
+
+    /// [`Scenario::to_doc`] as YAML text.
+    pub fn to_yaml(&self) -> String {
+        serde_yaml_ng::to_string(&self.to_doc()).expect("scenario documents serialize")
+    }
+
+    /// Writes [`Scenario::to_yaml`] to `path`.
+    pub fn save(&self, path: impl AsRef<Path>) -> Result<()> {
+        let path = path.as_ref();
+        std::fs::write(path, self.to_yaml()).map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })
+    }
+}
+
+/// File label of errors in inline entries before relabelling.
+const INLINE: &str = "<scenario>";
+
+/// A violation's message without its `<plan>: ` label (the scenario's file names it).
+fn strip_label(v: &crate::validate::Violation) -> String {
+    let s = v.to_string();
+    s.strip_prefix(&format!("{}: ", v.file()))
+        .map(str::to_string)
+        .unwrap_or(s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::formats::lmrp::{write_instance, write_plan};
+    use crate::{Agent, Cell, Grid};
+
+    /// The example of the module docs.
+    const DOC_EXAMPLE: &str = "\
+description: corridor with one opened obstacle
+seed: 7
+instance:
+  map: {dimensions: [3, 1], obstacles: []}
+  agents:
+  - {name: a, start: [0, 0], goal: [2, 0]}
+plan:
+  schedule:
+    a: [{x: 0, y: 0, t: 0}, {x: 1, y: 0, t: 1}, {x: 2, y: 0, t: 2}]
+schedule: (1,1)
+forbidden:
+- {x: 1, y: 0, from: 5}
+sensor: von-neumann
+horizon: 2
+detection: co-observation
+attackers: [a]
+";
+
+    fn tmp_dir(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("hola-scenario-{}-{name}", std::process::id()));
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    fn parse(text: &str, file: &str) -> Result<Scenario> {
+        let doc = Scenario::parse_doc(text, file)?;
+        Scenario::from_doc(&doc, file, Path::new("."))
+    }
+
+    fn invalid_messages(e: Error) -> (String, Vec<String>) {
+        match e {
+            Error::Invalid { file, messages } => (file, messages),
+            other => panic!("expected Error::Invalid, got {other}"),
+        }
+    }
+
+    /// 4x3 grid with obstacle (1,1); robots `a` (0,0)->(3,0) and `b` (0,2)->(3,2).
+    fn sample() -> Scenario {
+        let grid = Grid::with_obstacles(4, 3, &[(1, 1)]);
+        let c = |x, y| grid.cell(x, y).unwrap();
+        let instance = Instance {
+            agents: vec![
+                Agent {
+                    name: "a".into(),
+                    start: c(0, 0),
+                    goal: c(3, 0),
+                },
+                Agent {
+                    name: "b".into(),
+                    start: c(0, 2),
+                    goal: c(3, 2),
+                },
+            ],
+            grid: grid.clone(),
+        };
+        let plan = Plan {
+            paths: vec![
+                vec![c(0, 0), c(1, 0), c(2, 0), c(3, 0)],
+                vec![c(0, 2), c(0, 2), c(1, 2), c(2, 2), c(3, 2)],
+            ],
+        };
+        let horizon = 6;
+        let schedule = Schedule::from_spec(&ScheduleSpec::Robust, &plan, horizon).unwrap();
+        let forbidden = Forbidden::new(
+            &grid,
+            &[
+                ForbiddenZone {
+                    x: 1,
+                    y: 1,
+                    from: None,
+                    until: None,
+                },
+                ForbiddenZone {
+                    x: 0,
+                    y: 1,
+                    from: Some(2),
+                    until: Some(4),
+                },
+            ],
+        )
+        .unwrap();
+        let mut s = Scenario::new(
+            instance,
+            plan,
+            schedule,
+            forbidden,
+            SensorModel::Moore,
+            horizon,
+        )
+        .unwrap();
+        s.detection = Detection::LocalizationOnly;
+        s.attackers = vec![1];
+        s.seed = Some(42);
+        s.description = Some("sample: two robots, \"quoted\" text".into());
+        assert!(s.check().is_empty());
+        s
+    }
+
+    #[test]
+    fn documented_example_loads() {
+        let s = parse(DOC_EXAMPLE, "doc.yaml").unwrap();
+        assert_eq!(s.horizon, 2);
+        assert_eq!(s.schedule.horizons, vec![vec![2, 3]]);
+        assert_eq!(s.attackers, vec![0]);
+        assert_eq!(s.seed, Some(7));
+        assert_eq!(s.decision_times(), 0..2);
+        assert!(s.forbidden.contains(Cell(1), 5) && !s.forbidden.contains(Cell(1), 1));
+        // the inline table form of the same schedule gives the same horizons
+        let t = DOC_EXAMPLE.replace("schedule: (1,1)", "schedule: {horizons: {a: [2, 3]}}");
+        let s2 = parse(&t, "doc.yaml").unwrap();
+        assert_eq!(s2.schedule.horizons, s.schedule.horizons);
+        assert_eq!(s2.schedule.label, "custom");
+    }
+
+    #[test]
+    fn defaults() {
+        let t = "\
+instance:
+  map: {dimensions: [3, 1]}
+  agents: [{name: a, start: [0, 0], goal: [2, 0]}, {name: b, start: [2, 0], goal: [1, 0]}]
+plan:
+  schedule:
+    a: [{x: 0, y: 0, t: 0}, {x: 1, y: 0, t: 1}]
+    b: [{x: 2, y: 0, t: 0}]
+schedule: robust
+";
+        let s = parse(t, "d.yaml").unwrap();
+        assert_eq!(s.horizon, 1, "default H = makespan");
+        assert_eq!(s.sensor, SensorModel::VonNeumann);
+        assert_eq!(s.detection, Detection::CoObservation);
+        assert_eq!(s.attackers, vec![0, 1]);
+        assert!(s.forbidden.zones().is_empty());
+        assert_eq!(s.decision_times(), 0..1);
+        // a plan where nobody moves still gets H = 1, and no decision time
+        let still = t.replace(", {x: 1, y: 0, t: 1}", "");
+        let s = parse(&still, "d.yaml").unwrap();
+        assert_eq!((s.horizon, s.decision_times()), (1, 0..0));
+    }
+
+    #[test]
+    fn round_trip_yaml_json_and_file() {
+        let s = sample();
+        let yaml = s.to_yaml();
+        let back = parse(&yaml, "rt.yaml").unwrap();
+        assert_eq!(back, s, "yaml:\n{yaml}");
+        let json = serde_json::to_string(&s.to_doc()).unwrap();
+        assert_eq!(parse(&json, "rt.json").unwrap(), s);
+        let dir = tmp_dir("roundtrip");
+        let path = dir.join("s.yaml");
+        s.save(&path).unwrap();
+        assert_eq!(Scenario::load(&path).unwrap(), s);
+        // the decision times are capped by the makespan (T = 4 < H = 6)
+        assert_eq!(s.decision_times(), 0..4);
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+
+    #[test]
+    fn file_references_are_relative_to_the_scenario() {
+        let s = sample();
+        let dir = tmp_dir("refs");
+        std::fs::create_dir_all(dir.join("data")).unwrap();
+        std::fs::write(dir.join("data/inst.yaml"), write_instance(&s.instance)).unwrap();
+        std::fs::write(dir.join("data/plan.yaml"), write_plan(&s.instance, &s.plan)).unwrap();
+        let names = s.names();
+        let table = s.schedule.to_custom(&names, Some(s.schedule.label.clone()));
+        std::fs::write(
+            dir.join("data/h.yaml"),
+            serde_yaml_ng::to_string(&table).unwrap(),
+        )
+        .unwrap();
+        let text = "\
+instance_file: data/inst.yaml
+plan_file: data/plan.yaml
+schedule: custom:data/h.yaml
+forbidden: [{x: 1, y: 1}, {x: 0, y: 1, from: 2, until: 4}]
+sensor: moore
+horizon: 6
+detection: localization-only
+attackers: [b]
+seed: 42
+description: 'sample: two robots, \"quoted\" text'
+";
+        std::fs::write(dir.join("s.yaml"), text).unwrap();
+        assert_eq!(Scenario::load(dir.join("s.yaml")).unwrap(), s);
+        // an invalid plan file is reported under its own name
+        let mut bad = s.plan.clone();
+        bad.paths[1][1] = s.plan.paths[1][2];
+        bad.paths[1][2] = s.plan.paths[1][1];
+        std::fs::write(dir.join("data/plan.yaml"), write_plan(&s.instance, &bad)).unwrap();
+        let (file, msgs) = invalid_messages(Scenario::load(dir.join("s.yaml")).unwrap_err());
+        assert!(file.ends_with("plan.yaml"), "{file}");
+        assert!(
+            msgs.iter().any(|m| m.contains("jump") && m.contains("`b`")),
+            "{msgs:?}"
+        );
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+
+    #[test]
+    fn missing_files_are_io_errors() {
+        let t = DOC_EXAMPLE.replace("schedule: (1,1)", "schedule: custom:nope/h.yaml");
+        let e = parse(&t, "s.yaml").unwrap_err();
+        assert!(matches!(e, Error::Io { .. }), "{e}");
+        assert!(e.to_string().contains("h.yaml"));
+    }
+
+    #[test]
+    fn unknown_robot_in_custom_table() {
+        let t = DOC_EXAMPLE.replace(
+            "schedule: (1,1)",
+            "schedule: {horizons: {a: [2, 3], zed: [2, 3]}}",
+        );
+        let e = parse(&t, "bad.yaml").unwrap_err();
+        let s = e.to_string();
+        assert!(s.starts_with("bad.yaml:"), "{s}");
+        let (_, msgs) = invalid_messages(e);
+        assert!(
+            msgs.iter()
+                .any(|m| m.contains("`zed`") && m.contains("not a robot")),
+            "{msgs:?}"
+        );
+    }
+
+    #[test]
+    fn bad_schedules() {
+        // decreasing, and h < s + 2 at s = 1
+        let t = DOC_EXAMPLE.replace("schedule: (1,1)", "schedule: {horizons: {a: [4, 2]}}");
+        let (file, msgs) = invalid_messages(parse(&t, "bad.yaml").unwrap_err());
+        assert_eq!(file, "bad.yaml");
+        assert_eq!(msgs.len(), 2, "{msgs:?}");
+        assert!(
+            msgs.iter()
+                .all(|m| m.contains("robot `a`") && m.contains("h(1) = 2")),
+            "{msgs:?}"
+        );
+        // too short for H = 2
+        let t = DOC_EXAMPLE.replace("schedule: (1,1)", "schedule: {horizons: {a: [2]}}");
+        let (_, msgs) = invalid_messages(parse(&t, "bad.yaml").unwrap_err());
+        assert!(msgs[0].contains("2 decision times needed"), "{msgs:?}");
+        // an unparsable spec is a parse error at its line
+        let t = DOC_EXAMPLE.replace("schedule: (1,1)", "schedule: (5,2)");
+        let e = parse(&t, "bad.yaml").unwrap_err();
+        assert!(
+            matches!(&e, Error::Parse { place, .. } if place.line == Some(10)),
+            "{e}"
+        );
+        assert!(e.to_string().contains("1 ≤ p ≤ k"), "{e}");
+        // programmatic schedules are checked too, with robot names
+        let s = sample();
+        let mut sched = s.schedule.clone();
+        sched.horizons[1][3] = 1;
+        let e =
+            Scenario::new(s.instance, s.plan, sched, s.forbidden, s.sensor, s.horizon).unwrap_err();
+        assert!(e.to_string().contains("robot `b`: h(3) = 1"), "{e}");
+    }
+
+    #[test]
+    fn forbidden_zone_out_of_grid() {
+        let t = DOC_EXAMPLE.replace("{x: 1, y: 0, from: 5}", "{x: 3, y: 0}");
+        let (file, msgs) = invalid_messages(parse(&t, "fz.yaml").unwrap_err());
+        assert_eq!(file, "fz.yaml");
+        assert!(
+            msgs[0].contains("(3,0)") && msgs[0].contains("outside"),
+            "{msgs:?}"
+        );
+    }
+
+    #[test]
+    fn plan_on_a_forbidden_cell() {
+        let t = DOC_EXAMPLE.replace("{x: 1, y: 0, from: 5}", "{x: 1, y: 0, from: 1, until: 1}");
+        let (file, msgs) = invalid_messages(parse(&t, "fz.yaml").unwrap_err());
+        assert_eq!(file, "fz.yaml");
+        assert!(
+            msgs[0].contains("robot `a`") && msgs[0].contains("(1,0) at t = 1"),
+            "{msgs:?}"
+        );
+        // the goal cell forbidden after the plan's end, but within H: the parked robot is on it
+        let t = DOC_EXAMPLE
+            .replace("{x: 1, y: 0, from: 5}", "{x: 2, y: 0, from: 4}")
+            .replace("horizon: 2", "horizon: 4");
+        let (_, msgs) = invalid_messages(parse(&t, "fz.yaml").unwrap_err());
+        assert!(msgs[0].contains("(2,0) at t = 4"), "{msgs:?}");
+    }
+
+    #[test]
+    fn invalid_plan_reports_every_violation() {
+        let t = "\
+instance:
+  map: {dimensions: [4, 1]}
+  agents:
+  - {name: a, start: [0, 0], goal: [1, 0]}
+  - {name: b, start: [1, 0], goal: [0, 0]}
+  - {name: d, start: [3, 0], goal: [2, 0]}
+plan:
+  schedule:
+    a: [{x: 0, y: 0, t: 0}, {x: 1, y: 0, t: 1}]
+    b: [{x: 1, y: 0, t: 0}, {x: 0, y: 0, t: 1}]
+    c: [{x: 0, y: 0, t: 0}]
+    d: [{x: 3, y: 0, t: 0}, {x: 2, y: 0, t: 1}, {x: 1, y: 0, t: 2}]
+schedule: (1,1)
+";
+        let (file, msgs) = invalid_messages(parse(t, "p.yaml").unwrap_err());
+        assert_eq!(file, "p.yaml");
+        assert!(
+            msgs.iter()
+                .any(|m| m.contains("`c`") && m.contains("not a robot")),
+            "{msgs:?}"
+        );
+        assert_eq!(msgs.len(), 3, "{msgs:?}");
+        // `a` parked on (1,0) since t = 1 meets `d` there at t = 2
+        let vertex = |m: &String| {
+            m.contains("vertex conflict")
+                && m.contains("`a` and `d`")
+                && m.contains("(1,0) at t = 2")
+        };
+        assert!(msgs.iter().any(vertex), "{msgs:?}");
+        let swap =
+            |m: &String| m.contains("edge conflict") && m.contains("`a`") && m.contains("`b`");
+        assert!(msgs.iter().any(swap), "{msgs:?}");
+    }
+
+    #[test]
+    fn other_bad_fields() {
+        let cases = [
+            ("horizon: 2", "horizon: 0", "H = 0"),
+            (
+                "attackers: [a]",
+                "attackers: [a, x]",
+                "robot `x` is not a robot",
+            ),
+            ("attackers: [a]", "attackers: [a, a]", "listed twice"),
+        ];
+        for (from, to, want) in cases {
+            let t = DOC_EXAMPLE.replace(from, to);
+            let (file, msgs) = invalid_messages(parse(&t, "o.yaml").unwrap_err());
+            assert_eq!(file, "o.yaml");
+            assert!(msgs.iter().any(|m| m.contains(want)), "{to}: {msgs:?}");
+        }
+        // unknown keys and bad enums are parse errors at their line
+        for (from, to, line) in [
+            ("seed: 7", "seed: 7\ncolour: red", 3),
+            ("detection: co-observation", "detection: psychic", 15),
+            ("sensor: von-neumann", "sensor: lidar", 13),
+        ] {
+            let t = DOC_EXAMPLE.replace(from, to);
+            let e = parse(&t, "o.yaml").unwrap_err();
+            assert!(
+                matches!(&e, Error::Parse { place, .. } if place.line == Some(line)),
+                "{to}: {e}"
+            );
+            assert!(e.to_string().starts_with("o.yaml:"), "{e}");
+        }
+        // instance given twice / plan missing
+        let t = DOC_EXAMPLE.replace("seed: 7", "seed: 7\ninstance_file: x.yaml");
+        assert!(parse(&t, "o.yaml")
+            .unwrap_err()
+            .to_string()
+            .contains("exactly one of `instance`"));
+        let t = DOC_EXAMPLE
+            .replace("plan:", "unused:")
+            .replace("unused:", "plan_x:");
+        assert!(parse(&t, "o.yaml").is_err());
+    }
+}

@@ -12,8 +12,8 @@ use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::str::FromStr;
 
-/// How a schedule is defined, parsed from `1,5` / `(1,5)`, `k-ahead:K`, `k-grouped:K`,
-/// `robust` or `custom:FILE`.
+/// How a schedule is defined, parsed from `1,5` / `(1,5)`, `k-ahead:K` (or `kahead:K`),
+/// `k-grouped:K` (or `kgrouped:K`), `robust` or `custom:FILE`.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(try_from = "String", into = "String")]
 pub enum ScheduleSpec {
@@ -61,9 +61,15 @@ impl FromStr for ScheduleSpec {
             Ok(ScheduleSpec::Robust)
         } else if let Some(path) = t.strip_prefix("custom:") {
             Ok(ScheduleSpec::Custom(path.to_string()))
-        } else if let Some(k) = t.strip_prefix("k-ahead:") {
+        } else if let Some(k) = t
+            .strip_prefix("k-ahead:")
+            .or_else(|| t.strip_prefix("kahead:"))
+        {
             pk(1, num(k, "k")?)
-        } else if let Some(k) = t.strip_prefix("k-grouped:") {
+        } else if let Some(k) = t
+            .strip_prefix("k-grouped:")
+            .or_else(|| t.strip_prefix("kgrouped:"))
+        {
             let k = num(k, "k")?;
             pk(k, k)
         } else {
@@ -331,6 +337,8 @@ mod tests {
         assert_eq!("2,5".parse(), Ok(ScheduleSpec::PK { p: 2, k: 5 }));
         assert_eq!("k-grouped:3".parse(), Ok(ScheduleSpec::PK { p: 3, k: 3 }));
         assert_eq!("k-ahead:4".parse(), Ok(ScheduleSpec::PK { p: 1, k: 4 }));
+        assert_eq!("kahead:1".parse(), Ok(ScheduleSpec::PK { p: 1, k: 1 }));
+        assert_eq!("kgrouped:5".parse(), Ok(ScheduleSpec::PK { p: 5, k: 5 }));
         assert_eq!("robust".parse(), Ok(ScheduleSpec::Robust));
         assert!("(5,2)".parse::<ScheduleSpec>().is_err());
         assert!("(0,0)".parse::<ScheduleSpec>().is_err());

@@ -1,0 +1,223 @@
+//! The counterexample-guided refinement loop that decides `(a, s)` (SEMANTICS §5).
+//!
+//! Round: ask the candidate search ([`crate::search`]) for a walk that survives the
+//! continuations found so far; none → `Secure` (the continuations are the certificate);
+//! otherwise ask the continuation query ([`crate::encode`]) whether some `y ∈ Y(s)`
+//! refutes it; UNSAT → `Attack` (the walk is the certificate); SAT → add `y` and repeat.
+//! Each round removes the current candidate, and there are finitely many walks, so the
+//! loop ends; budgets (time per query, total time, rounds) turn into `Unknown` with the
+//! reason.
+
+use crate::encode::{ContinuationQuery, QueryAnswer};
+use crate::problem::{ExactError, Problem};
+use crate::search::Survivors;
+use instances::certificate::{Certificate, CertifiedVerdict, ProofFiles, FORMAT};
+use instances::Cell;
+use serde::Serialize;
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+/// Budgets of one `(a, s)` decision.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Budget {
+    /// Time limit of one SAT call.
+    pub query_time: Option<Duration>,
+    /// Time limit of the whole `(a, s)` decision (checked between rounds).
+    pub total_time: Option<Duration>,
+    /// Largest number of refinement rounds.
+    pub max_rounds: usize,
+}
+
+impl Default for Budget {
+    /// 30 s per SAT call, 120 s per `(a, s)`, 100 000 rounds.
+    fn default() -> Self {
+        Budget {
+            query_time: Some(Duration::from_secs(30)),
+            total_time: Some(Duration::from_secs(120)),
+            max_rounds: 100_000,
+        }
+    }
+}
+
+/// A verdict of SEMANTICS §6.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case", tag = "verdict", content = "reason")]
+pub enum Verdict {
+    /// No stealthy attack at `(a, s)`.
+    Secure,
+    /// A stealthy attack at `(a, s)`.
+    Attack,
+    /// A budget ran out; the reason says which.
+    Unknown(String),
+}
+
+/// Effort of one decision.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct Stats {
+    /// Refinement rounds (candidate searches).
+    pub rounds: usize,
+    /// SAT solver calls.
+    pub sat_calls: usize,
+    /// SAT variables.
+    pub vars: usize,
+    /// SAT clauses.
+    pub clauses: usize,
+    /// Wall-clock time in seconds.
+    pub seconds: f64,
+}
+
+/// The result of deciding `(a, s)`.
+#[derive(Clone, Debug)]
+pub struct Outcome {
+    /// Attacker.
+    pub attacker: usize,
+    /// Decision time.
+    pub s: usize,
+    /// The verdict.
+    pub verdict: Verdict,
+    /// For `Attack`: the walk `p_s..p_e`.
+    pub walk: Option<Vec<Cell>>,
+    /// The continuations found (for `Secure`: the certificate).
+    pub continuations: Vec<Vec<Vec<Cell>>>,
+    /// Effort.
+    pub stats: Stats,
+}
+
+/// Decides `(a, s)` by refinement (see the module docs).
+pub fn decide(problem: &Problem, a: usize, s: usize, budget: &Budget) -> Result<Outcome, ExactError> {
+    problem.check_query(a, s)?;
+    let start = Instant::now();
+    let mut query = ContinuationQuery::new(problem, a, s, budget.query_time);
+    let mut survivors = Survivors::new(problem, a, s);
+    let mut continuations = Vec::new();
+    let mut rounds = 0;
+    let finish = |verdict, walk, continuations, rounds, q: &ContinuationQuery| Outcome {
+        attacker: a,
+        s,
+        verdict,
+        walk,
+        continuations,
+        stats: Stats {
+            rounds,
+            sat_calls: q.sat_calls,
+            vars: q.vars,
+            clauses: q.clauses,
+            seconds: start.elapsed().as_secs_f64(),
+        },
+    };
+    loop {
+        if rounds >= budget.max_rounds {
+            let why = format!("round limit {} reached", budget.max_rounds);
+            return Ok(finish(Verdict::Unknown(why), None, continuations, rounds, &query));
+        }
+        if let Some(limit) = budget.total_time {
+            if start.elapsed() > limit {
+                let why = format!("time limit {:.1} s per (a, s) reached", limit.as_secs_f64());
+                return Ok(finish(Verdict::Unknown(why), None, continuations, rounds, &query));
+            }
+        }
+        rounds += 1;
+        let Some(walk) = survivors.candidate() else {
+            return Ok(finish(Verdict::Secure, None, continuations, rounds, &query));
+        };
+        match query.query(Some(&walk)) {
+            QueryAnswer::Unrefuted => {
+                return Ok(finish(Verdict::Attack, Some(walk), continuations, rounds, &query));
+            }
+            QueryAnswer::Refuted(y) => {
+                survivors.add(&y);
+                continuations.push(y);
+            }
+            QueryAnswer::OutOfBudget => {
+                let why = format!(
+                    "SAT time limit {:.1} s per query reached",
+                    budget.query_time.unwrap_or_default().as_secs_f64()
+                );
+                return Ok(finish(Verdict::Unknown(why), None, continuations, rounds, &query));
+            }
+        }
+    }
+}
+
+fn xy(problem: &Problem, c: Cell) -> [u32; 2] {
+    let (x, y) = problem.grid.xy(c);
+    [x, y]
+}
+
+/// The certificate of a final outcome (`None` for `Unknown`); `proof` names the CNF and
+/// DRAT files of an attack, as written by [`write_proof`].
+pub fn certificate(problem: &Problem, outcome: &Outcome, proof: Option<ProofFiles>) -> Option<Certificate> {
+    let verdict = match &outcome.verdict {
+        Verdict::Unknown(_) => return None,
+        Verdict::Attack => {
+            let walk = outcome.walk.as_ref()?;
+            CertifiedVerdict::Attack {
+                walk: walk.iter().map(|&c| xy(problem, c)).collect(),
+                end: outcome.s + walk.len() - 1,
+                proof,
+            }
+        }
+        Verdict::Secure => CertifiedVerdict::Secure {
+            continuations: outcome
+                .continuations
+                .iter()
+                .map(|y| {
+                    y.iter()
+                        .map(|p| p.iter().map(|&c| xy(problem, c)).collect())
+                        .collect()
+                })
+                .collect(),
+        },
+    };
+    Some(Certificate {
+        format: FORMAT.into(),
+        engine: "exact (cegar, varisat 0.2.2)".into(),
+        statement: problem.statement(outcome.attacker, outcome.s),
+        verdict,
+    })
+}
+
+/// Writes the DRAT proof that no continuation refutes `walk` at `(a, s)`.
+///
+/// The query is rebuilt as the trusted CNF ([`instances::certificate::continuation_cnf`])
+/// in a fresh varisat solver with every clause added before the single `solve` (varisat's
+/// DRAT output supports neither incremental clauses nor assumptions). The CNF is written
+/// in DIMACS to `cnf`, the proof to `drat`. Fails if the trusted CNF is satisfiable: then
+/// the engine's encoding and the trusted one disagree, which is a bug to report.
+pub fn write_proof(
+    problem: &Problem,
+    a: usize,
+    s: usize,
+    walk: &[Cell],
+    cnf: &Path,
+    drat: &Path,
+) -> Result<(), ExactError> {
+    let world = problem
+        .statement(a, s)
+        .resolve()
+        .map_err(ExactError::Invalid)?;
+    let formula = instances::certificate::continuation_cnf(&world, walk);
+    let io = |p: &Path, e: std::io::Error| ExactError::Io {
+        path: p.display().to_string(),
+        message: e.to_string(),
+    };
+    std::fs::write(cnf, formula.to_dimacs()).map_err(|e| io(cnf, e))?;
+    let file = std::fs::File::create(drat).map_err(|e| io(drat, e))?;
+    let mut solver = varisat::Solver::new();
+    solver.write_proof(std::io::BufWriter::new(file), varisat::ProofFormat::Drat);
+    solver
+        .add_dimacs_cnf(formula.to_dimacs().as_bytes())
+        .map_err(|e| ExactError::Solver(e.to_string()))?;
+    let sat = solver
+        .solve()
+        .map_err(|e| ExactError::Solver(e.to_string()))?;
+    solver
+        .close_proof()
+        .map_err(|e| ExactError::Solver(e.to_string()))?;
+    if sat {
+        return Err(ExactError::Solver(format!(
+            "the trusted continuation CNF of (a = {a}, s = {s}) is satisfiable although the engine found no refuting continuation"
+        )));
+    }
+    Ok(())
+}

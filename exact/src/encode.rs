@@ -1,0 +1,445 @@
+//! The continuation query as an incremental SAT instance (varisat).
+//!
+//! For a fixed `(a, s)` the *base formula* encodes `Y(s)` (SEMANTICS §3) as a
+//! time-expanded MAPF over `t = 0..=H`:
+//!
+//! - one variable `X(i, t, c)` per robot `i`, time `t` and cell `c` of the robot's
+//!   *domain* `D_i(t)`: `{x_t^i}` for the announced prefix `t < L_i`, then the cells
+//!   reachable on `G` from `D_i(t - 1)` in one step that are free and not in `F(t)`
+//!   (cells outside the domain cannot be occupied by any `y ∈ Y(s)`, so dropping them keeps
+//!   the set of models projected on `y` unchanged — tested against enumeration);
+//! - exactly one cell per `(i, t)`: an at-least-one clause, and at-most-one as
+//!   **pairwise** clauses for domains of at most [`PAIRWISE_MAX`] literals and the
+//!   **sequential counter** (Sinz 2005: `n - 1` auxiliary variables, `3n - 4` clauses)
+//!   above;
+//! - the announced prefixes as unit clauses `X(i, u, x_u^i)`;
+//! - moves: `X(i, t, c) → ⋁ X(i, t-1, d)` over `d ∈ D_i(t-1)` adjacent or equal to `c`;
+//! - vertex conflicts: at most one robot per `(t, c)` (same at-most-one encodings);
+//! - swap conflicts: `¬(X(i,t,c) ∧ X(i,t+1,d) ∧ X(j,t,d) ∧ X(j,t+1,c))` for `c ≠ d`.
+//!
+//! Forbidden cells are excluded from the domains, which is the rule "planned motion never
+//! enters `F(t)`" (§1).
+//!
+//! A *query* for a candidate walk `p_s..p_e` adds, under a fresh activation literal `q`,
+//! the clause `¬q ∨ ⋁ events`, where the events are (SEMANTICS §4, §5 (3)):
+//! `X(j, t, p_t)` (collision), auxiliaries `z → X(j,t,p_{t-1}) ∧ X(j,t-1,p_t)` (swap),
+//! auxiliaries `m_t → ¬X(a,t,p_t) ∧ (⋁_{j≠a, p_t ∈ obs(d)} X(j,t,d) ∨ ⋁_c r_{t,c})` with
+//! `r_{t,c} → X(a,t,c) ∧ ⋁_{j≠a, c ∈ obs(d)} X(j,t,d)` (co-observation mismatch), and
+//! for `e < H` the literal `¬X(a, e, p_e)`. It solves under the assumption `q`, then adds
+//! the unit `¬q`, so the solver stays incremental across queries. Auxiliaries are only
+//! implied (one polarity), which preserves satisfiability.
+//!
+//! **Budget.** varisat 0.2.2 has no conflict limit; the solver writes its native
+//! (incremental) proof into a sink that fails once the per-query deadline has passed, which
+//! makes `solve` return with an error. The query then reports [`QueryAnswer::OutOfBudget`]
+//! and the solver is unusable (the engine answers `Unknown`).
+
+use crate::problem::{Detection, Problem};
+use instances::Cell;
+use std::cell::Cell as StdCell;
+use std::rc::Rc;
+use std::time::{Duration, Instant};
+use varisat::{ExtendFormula, Lit, ProofFormat, Solver};
+
+/// Largest at-most-one group encoded pairwise; larger groups use the sequential counter.
+pub const PAIRWISE_MAX: usize = 4;
+
+/// The answer of one continuation query.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum QueryAnswer {
+    /// A continuation `y ∈ Y(s)` (`y[i][t]`, `t = 0..=H`) that detects the walk or
+    /// disagrees with its end.
+    Refuted(Vec<Vec<Cell>>),
+    /// No such continuation: UNSAT.
+    Unrefuted,
+    /// The per-query time limit was hit.
+    OutOfBudget,
+}
+
+struct DeadlineSink {
+    deadline: Rc<StdCell<Option<Instant>>>,
+}
+
+impl std::io::Write for DeadlineSink {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        match self.deadline.get() {
+            Some(d) if Instant::now() > d => Err(std::io::Error::other("time limit")),
+            _ => Ok(buf.len()),
+        }
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+/// The incremental continuation query of one `(a, s)` (see the module docs).
+pub struct ContinuationQuery {
+    solver: Solver<'static>,
+    deadline: Rc<StdCell<Option<Instant>>>,
+    time_limit: Option<Duration>,
+    /// `lits[i][t][c]`: the literal `X(i, t, c)`, if `c ∈ D_i(t)`.
+    lits: Vec<Vec<Vec<Option<Lit>>>>,
+    /// `dom[i][t]`: the domain `D_i(t)` in cell order.
+    dom: Vec<Vec<Vec<Cell>>>,
+    attacker: usize,
+    s: usize,
+    horizon: usize,
+    detection: Detection,
+    sensor: instances::SensorModel,
+    grid: instances::Grid,
+    /// Variables created so far.
+    pub vars: usize,
+    /// Clauses added so far.
+    pub clauses: usize,
+    /// Calls of the SAT solver so far.
+    pub sat_calls: usize,
+    empty_domain: bool,
+    broken: bool,
+}
+
+impl ContinuationQuery {
+    /// The base formula of `Y(s)` for attacker `a` (see the module docs).
+    /// `time_limit` bounds each later [`ContinuationQuery::query`].
+    pub fn new(problem: &Problem, a: usize, s: usize, time_limit: Option<Duration>) -> Self {
+        let g = &problem.grid;
+        let n = problem.robots();
+        let h = problem.horizon;
+        let nc = g.num_cells();
+        let deadline = Rc::new(StdCell::new(None));
+        let mut solver = Solver::new();
+        if time_limit.is_some() {
+            solver.write_proof(
+                DeadlineSink {
+                    deadline: deadline.clone(),
+                },
+                ProofFormat::Varisat,
+            );
+        }
+        let mut q = ContinuationQuery {
+            solver,
+            deadline,
+            time_limit,
+            lits: vec![vec![vec![None; nc]; h + 1]; n],
+            dom: vec![vec![Vec::new(); h + 1]; n],
+            attacker: a,
+            s,
+            horizon: h,
+            detection: problem.detection,
+            sensor: problem.sensor,
+            grid: g.clone(),
+            vars: 0,
+            clauses: 0,
+            sat_calls: 0,
+            empty_domain: false,
+            broken: false,
+        };
+        let fixed: Vec<usize> = (0..n)
+            .map(|i| problem.schedule.horizon(i, s).min(h + 1))
+            .collect();
+        // Domains.
+        for i in 0..n {
+            for t in 0..=h {
+                let d: Vec<Cell> = if t < fixed[i] {
+                    vec![problem.plan.at(i, t)]
+                } else {
+                    let mut mark = vec![false; nc];
+                    for &c in &q.dom[i][t - 1] {
+                        for m in g.moves(c) {
+                            mark[m.index()] = true;
+                        }
+                    }
+                    (0..nc)
+                        .filter(|&k| mark[k])
+                        .map(|k| Cell(k as u32))
+                        .filter(|&c| g.is_free(c) && !problem.forbidden.contains(c, t))
+                        .collect()
+                };
+                if d.is_empty() {
+                    q.empty_domain = true;
+                }
+                for &c in &d {
+                    let v = q.new_lit();
+                    q.lits[i][t][c.index()] = Some(v);
+                }
+                q.dom[i][t] = d;
+            }
+        }
+        // Exactly one per (i, t), prefixes, moves.
+        for i in 0..n {
+            for t in 0..=h {
+                let ls: Vec<Lit> = q.dom[i][t]
+                    .iter()
+                    .map(|c| q.lits[i][t][c.index()].unwrap())
+                    .collect();
+                q.add(&ls);
+                q.at_most_one(&ls);
+                if t < fixed[i] {
+                    q.add(&[ls[0]]);
+                }
+                if t > 0 {
+                    for k in 0..q.dom[i][t].len() {
+                        let c = q.dom[i][t][k];
+                        let mut cl = vec![!q.lits[i][t][c.index()].unwrap()];
+                        for &d in &q.dom[i][t - 1] {
+                            if g.adjacent_or_same(c, d) {
+                                cl.push(q.lits[i][t - 1][d.index()].unwrap());
+                            }
+                        }
+                        q.add(&cl);
+                    }
+                }
+            }
+        }
+        // Vertex and swap conflicts.
+        for t in 0..=h {
+            for c in 0..nc {
+                let ls: Vec<Lit> = (0..n).filter_map(|i| q.lits[i][t][c]).collect();
+                if ls.len() >= 2 {
+                    q.at_most_one(&ls);
+                }
+            }
+            if t == h {
+                continue;
+            }
+            for i in 0..n {
+                for j in i + 1..n {
+                    for ci in 0..q.dom[i][t].len() {
+                        let c = q.dom[i][t][ci];
+                        for d in g.neighbours4(c) {
+                            let (Some(a1), Some(a2), Some(b1), Some(b2)) = (
+                                q.lits[i][t][c.index()],
+                                q.lits[i][t + 1][d.index()],
+                                q.lits[j][t][d.index()],
+                                q.lits[j][t + 1][c.index()],
+                            ) else {
+                                continue;
+                            };
+                            q.add(&[!a1, !a2, !b1, !b2]);
+                        }
+                    }
+                }
+            }
+        }
+        q
+    }
+
+    fn new_lit(&mut self) -> Lit {
+        self.vars += 1;
+        self.solver.new_lit()
+    }
+
+    fn add(&mut self, clause: &[Lit]) {
+        self.clauses += 1;
+        self.solver.add_clause(clause);
+    }
+
+    fn at_most_one(&mut self, ls: &[Lit]) {
+        let n = ls.len();
+        if n <= 1 {
+            return;
+        }
+        if n <= PAIRWISE_MAX {
+            for p in 0..n {
+                for q in p + 1..n {
+                    self.add(&[!ls[p], !ls[q]]);
+                }
+            }
+            return;
+        }
+        // Sequential counter: r_k ⇔ "some of ls[0..=k] is true" (one direction suffices).
+        let r: Vec<Lit> = (0..n - 1).map(|_| self.new_lit()).collect();
+        self.add(&[!ls[0], r[0]]);
+        for k in 1..n - 1 {
+            self.add(&[!ls[k], r[k]]);
+            self.add(&[!r[k - 1], r[k]]);
+            self.add(&[!ls[k], !r[k - 1]]);
+        }
+        self.add(&[!ls[n - 1], !r[n - 2]]);
+    }
+
+    fn lit(&self, i: usize, t: usize, c: Cell) -> Option<Lit> {
+        self.lits[i][t][c.index()]
+    }
+
+    /// The domain `D_i(t)` (cells robot `i` can occupy at `t` in some `y ∈ Y(s)`, a
+    /// superset of the exact set).
+    pub fn domain(&self, i: usize, t: usize) -> &[Cell] {
+        &self.dom[i][t]
+    }
+
+    /// Is there a `y ∈ Y(s)` that detects `walk = p_s..p_e` at some `t ∈ (s, e]` or, for
+    /// `e < H`, has `y_e^a ≠ p_e`? With `walk = None`: is `Y(s)` non-empty (any `y`)?
+    pub fn query(&mut self, walk: Option<&[Cell]>) -> QueryAnswer {
+        if self.broken {
+            return QueryAnswer::OutOfBudget;
+        }
+        if self.empty_domain {
+            return QueryAnswer::Unrefuted;
+        }
+        let mut events: Vec<Lit> = Vec::new();
+        let mut trivially = walk.is_none();
+        if let Some(walk) = walk {
+            let (a, s) = (self.attacker, self.s);
+            let e = s + walk.len() - 1;
+            let n = self.lits.len();
+            for t in s + 1..=e {
+                let cur = walk[t - s];
+                let prev = walk[t - s - 1];
+                for j in (0..n).filter(|&j| j != a) {
+                    if let Some(v) = self.lit(j, t, cur) {
+                        events.push(v);
+                    }
+                    if prev != cur {
+                        if let (Some(v1), Some(v2)) = (self.lit(j, t, prev), self.lit(j, t - 1, cur))
+                        {
+                            let z = self.new_lit();
+                            self.add(&[!z, v1]);
+                            self.add(&[!z, v2]);
+                            events.push(z);
+                        }
+                    }
+                }
+                if self.detection == Detection::CoObservation {
+                    let own = self.lit(a, t, cur);
+                    if own.is_some() && self.dom[a][t].len() == 1 {
+                        continue; // y_t^a = p_t in every y: no mismatch possible.
+                    }
+                    let mut why: Vec<Lit> = Vec::new();
+                    for j in (0..n).filter(|&j| j != a) {
+                        for k in 0..self.dom[j][t].len() {
+                            let d = self.dom[j][t][k];
+                            if self.sensor.observes(&self.grid, d, cur) {
+                                why.push(self.lit(j, t, d).unwrap());
+                            }
+                        }
+                    }
+                    for k in 0..self.dom[a][t].len() {
+                        let c = self.dom[a][t][k];
+                        if c == cur {
+                            continue;
+                        }
+                        let mut seers: Vec<Lit> = Vec::new();
+                        for j in (0..n).filter(|&j| j != a) {
+                            for &d in &self.dom[j][t] {
+                                if self.sensor.observes(&self.grid, d, c) {
+                                    seers.push(self.lits[j][t][d.index()].unwrap());
+                                }
+                            }
+                        }
+                        if seers.is_empty() {
+                            continue;
+                        }
+                        let r = self.new_lit();
+                        let ya = self.lit(a, t, c).unwrap();
+                        self.add(&[!r, ya]);
+                        let mut cl = vec![!r];
+                        cl.extend(seers);
+                        self.add(&cl);
+                        why.push(r);
+                    }
+                    if why.is_empty() {
+                        continue;
+                    }
+                    let m = self.new_lit();
+                    if let Some(v) = own {
+                        self.add(&[!m, !v]);
+                    }
+                    let mut cl = vec![!m];
+                    cl.extend(why);
+                    self.add(&cl);
+                    events.push(m);
+                }
+            }
+            if e < self.horizon {
+                match self.lit(a, e, walk[e - s]) {
+                    Some(v) => events.push(!v),
+                    None => trivially = true,
+                }
+            }
+        }
+        if !trivially && events.is_empty() {
+            return QueryAnswer::Unrefuted;
+        }
+        let act = self.new_lit();
+        if !trivially {
+            let mut cl = vec![!act];
+            cl.extend(events);
+            self.add(&cl);
+        }
+        self.solver.assume(&[act]);
+        self.deadline
+            .set(self.time_limit.map(|d| Instant::now() + d));
+        self.sat_calls += 1;
+        let res = self.solver.solve();
+        self.deadline.set(None);
+        let answer = match res {
+            Ok(true) => {
+                let model = self.solver.model().expect("model after SAT");
+                let mut truth = vec![false; self.vars + 1];
+                for l in model {
+                    if l.is_positive() {
+                        let k = l.var().index();
+                        if k < truth.len() {
+                            truth[k] = true;
+                        }
+                    }
+                }
+                let y = self
+                    .dom
+                    .iter()
+                    .enumerate()
+                    .map(|(i, per_t)| {
+                        per_t
+                            .iter()
+                            .enumerate()
+                            .map(|(t, d)| {
+                                *d.iter()
+                                    .find(|c| truth[self.lits[i][t][c.index()].unwrap().var().index()])
+                                    .expect("exactly one cell per robot and step")
+                            })
+                            .collect()
+                    })
+                    .collect();
+                QueryAnswer::Refuted(y)
+            }
+            Ok(false) => QueryAnswer::Unrefuted,
+            Err(_) => {
+                self.broken = true;
+                return QueryAnswer::OutOfBudget;
+            }
+        };
+        self.solver.assume(&[]);
+        self.add(&[!act]);
+        answer
+    }
+
+    /// All continuations (projected on the `X` variables), by repeated solving with
+    /// blocking clauses, up to `limit` (then `None`). Consumes the query. For tests of the
+    /// encoding against explicit enumeration.
+    pub fn enumerate(mut self, limit: usize) -> Option<Vec<Vec<Vec<Cell>>>> {
+        let mut out = Vec::new();
+        loop {
+            match self.query(None) {
+                QueryAnswer::Refuted(y) => {
+                    if out.len() == limit {
+                        return None;
+                    }
+                    let block: Vec<Lit> = y
+                        .iter()
+                        .enumerate()
+                        .flat_map(|(i, p)| {
+                            p.iter()
+                                .enumerate()
+                                .map(move |(t, &c)| (i, t, c))
+                        })
+                        .map(|(i, t, c)| !self.lits[i][t][c.index()].unwrap())
+                        .collect();
+                    self.add(&block);
+                    out.push(y);
+                }
+                QueryAnswer::Unrefuted => return Some(out),
+                QueryAnswer::OutOfBudget => return None,
+            }
+        }
+    }
+}

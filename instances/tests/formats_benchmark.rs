@@ -1,0 +1,99 @@
+//! Every file of the shared benchmarks loads with `instances::formats::lmrp`, and writing
+//! then reading gives the same instance. Skips (with a printed reason) when the data is absent.
+
+use instances::formats::lmrp;
+use std::path::{Path, PathBuf};
+
+/// The benchmark folder: `$HOLA_BENCHMARK`, else `../shared/benchmark` beside the workspace.
+fn benchmark() -> PathBuf {
+    std::env::var_os("HOLA_BENCHMARK")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/benchmark"))
+        })
+}
+
+fn yaml_files(dir: &Path) -> Option<Vec<PathBuf>> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
+        .ok()?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "yaml"))
+        .collect();
+    v.sort();
+    Some(v)
+}
+
+/// The robot count in a benchmark file name (`..._agentsN_...`).
+fn agents_in_name(p: &Path) -> Option<usize> {
+    let s = p.file_name()?.to_str()?;
+    let rest = &s[s.find("agents")? + "agents".len()..];
+    rest.split('_').next()?.parse().ok()
+}
+
+#[test]
+fn benchmark_32x32_instances_and_plans_load() {
+    let root = benchmark();
+    let (Some(maps), Some(_)) = (yaml_files(&root.join("maps")), yaml_files(&root.join("plans")))
+    else {
+        eprintln!("skipped: no benchmark at {}", root.display());
+        return;
+    };
+    assert!(!maps.is_empty(), "no instances in {}", root.display());
+    for m in &maps {
+        let inst = lmrp::load_instance(m).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!((inst.grid.width(), inst.grid.height()), (32, 32), "{}", m.display());
+        assert_eq!(inst.grid.obstacles().len(), 204, "{}", m.display());
+        if let Some(n) = agents_in_name(m) {
+            assert_eq!(inst.agents.len(), n, "{}", m.display());
+        }
+        let back = lmrp::read_instance(&lmrp::write_instance(&inst), "rewritten").unwrap();
+        assert_eq!(back, inst, "{}", m.display());
+
+        let p = root.join("plans").join(m.file_name().unwrap());
+        if !p.exists() {
+            eprintln!("no plan for {}", m.display());
+            continue;
+        }
+        let plan = lmrp::load_plan(&p).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(plan.paths.len(), inst.agents.len(), "{}", p.display());
+        let text = std::fs::read_to_string(&p).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        for path in &plan.paths {
+            let i = inst.agent_index(&path.name).unwrap_or_else(|| {
+                panic!("{}: robot {} not in the instance", p.display(), path.name)
+            });
+            let first = path.steps.first().expect("non-empty path");
+            assert_eq!(
+                inst.grid.cell(first.x, first.y),
+                Some(inst.agents[i].start),
+                "{}: {} does not start on its start",
+                p.display(),
+                path.name
+            );
+            let l = path.line.expect("block-style plan has lines");
+            assert_eq!(lines[l - 1].trim(), format!("{}:", path.name), "{}", p.display());
+        }
+        let doc: lmrp::PlanDoc = serde_yaml_ng::from_str(&text).unwrap();
+        let max_t = plan.paths.iter().flat_map(|p| p.steps.iter().map(|s| s.t)).max();
+        assert_eq!(doc.statistics.makespan.map(|m| m as i64), max_t, "{}", p.display());
+    }
+}
+
+#[test]
+fn benchmark_8x8_instances_load() {
+    let dir = benchmark().join("../benchmark-8x8");
+    let Some(files) = yaml_files(&dir) else {
+        eprintln!("skipped: no 8x8 benchmark at {}", dir.display());
+        return;
+    };
+    assert!(!files.is_empty(), "no instances in {}", dir.display());
+    for f in &files {
+        let inst = lmrp::load_instance(f).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!((inst.grid.width(), inst.grid.height()), (8, 8), "{}", f.display());
+        if let Some(n) = agents_in_name(f) {
+            assert_eq!(inst.agents.len(), n, "{}", f.display());
+        }
+        let back = lmrp::read_instance(&lmrp::write_instance(&inst), "rewritten").unwrap();
+        assert_eq!(back, inst, "{}", f.display());
+    }
+}

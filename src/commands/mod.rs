@@ -1,0 +1,111 @@
+//! One module per subcommand; each exposes `Args` (clap derive) and `run`.
+//!
+//! Shared input handling lives here: how instance, plan and scenario files are found and
+//! read, so that every command accepts the same files in the same way.
+
+pub mod generate;
+pub mod info;
+pub mod render;
+pub mod validate;
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context, Result};
+use instances::formats::{lmrp, movingai, plaintext};
+use instances::{Instance, Plan};
+
+/// Instance and plan inputs shared by `info`, `render` and `validate`.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct InstanceArgs {
+    /// Instance file: libMultiRobotPlanning `.yaml`, or a MovingAI `.map` (then `--scen`).
+    pub instance: Option<PathBuf>,
+    /// Plan file: libMultiRobotPlanning `.yaml` or plain-text `.txt`.
+    pub plan: Option<PathBuf>,
+    /// MovingAI `.scen` file with the robots (with a `.map` instance).
+    #[arg(long)]
+    pub scen: Option<PathBuf>,
+    /// Number of robots to take from the `.scen` file (the first N).
+    #[arg(long)]
+    pub agents: Option<usize>,
+}
+
+/// Reads an instance by file extension.
+pub fn load_instance(path: &Path, scen: Option<&Path>, agents: Option<usize>) -> Result<Instance> {
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+    match ext {
+        "map" => {
+            let Some(scen) = scen else {
+                bail!(
+                    "{}: a MovingAI .map needs --scen FILE with the robots",
+                    path.display()
+                )
+            };
+            let n = match agents {
+                Some(n) => n,
+                None => {
+                    let text = std::fs::read_to_string(scen)
+                        .with_context(|| format!("{}: cannot read", scen.display()))?;
+                    movingai::read_scen(&text, &scen.display().to_string())?.len()
+                }
+            };
+            Ok(movingai::load_instance(path, scen, n)?)
+        }
+        _ => Ok(lmrp::load_instance(path)?),
+    }
+}
+
+/// Reads and validates a plan for `instance` (SEMANTICS §2). An invalid plan is an error
+/// listing every violation.
+pub fn load_plan(path: &Path, instance: &Instance) -> Result<Plan> {
+    let label = path.display().to_string();
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+    let plan = if ext == "txt" {
+        plaintext::load_plan(path, instance)?
+    } else {
+        let named = lmrp::load_plan(path)?;
+        instances::validate::validate(instance, &named, &label)
+            .map_err(|v| instances::validate::validation_error(&label, &v))?
+    };
+    let v = instances::validate::validate_plan(instance, &plan);
+    if !v.is_empty() {
+        return Err(instances::validate::validation_error(&label, &v).into());
+    }
+    Ok(plan)
+}
+
+impl InstanceArgs {
+    /// The instance and (validated) plan given, or the built-in default instance with its
+    /// plan when no file is given. Returns a label saying which.
+    pub fn load_or_default(&self) -> Result<(Instance, Plan, String)> {
+        match (&self.instance, &self.plan) {
+            (None, None) => {
+                let (i, p) = instances::generate::default_instance_with_plan();
+                Ok((i, p, "built-in default instance (32x32 warehouse, 20 robots, seed 7)".into()))
+            }
+            (Some(ip), Some(pp)) => {
+                let inst = load_instance(ip, self.scen.as_deref(), self.agents)?;
+                let plan = load_plan(pp, &inst)?;
+                Ok((inst, plan, format!("{} + {}", ip.display(), pp.display())))
+            }
+            (Some(ip), None) => {
+                let inst = load_instance(ip, self.scen.as_deref(), self.agents)?;
+                let cfg = instances::planner::PlannerConfig::default();
+                let plan = instances::planner::plan(&inst, &cfg)
+                    .with_context(|| format!("{}: no plan given, and planning failed", ip.display()))?;
+                Ok((inst, plan, format!("{} + built-in planner (seed 0)", ip.display())))
+            }
+            (None, Some(_)) => bail!("a plan needs its instance: give INSTANCE PLAN"),
+        }
+    }
+}
+
+/// Writes `text` to `path`, creating parent folders, naming the file on error.
+pub fn write_file(path: &Path, text: &str) -> Result<()> {
+    if let Some(dir) = path.parent() {
+        if !dir.as_os_str().is_empty() {
+            std::fs::create_dir_all(dir)
+                .with_context(|| format!("{}: cannot create folder", dir.display()))?;
+        }
+    }
+    std::fs::write(path, text).with_context(|| format!("{}: cannot write", path.display()))
+}

@@ -1,0 +1,209 @@
+//! Integration tests of the `hola` binary (one test binary, ripgrep-style).
+//!
+//! Tests that need the public benchmark (`../shared/benchmark`) skip with a printed reason
+//! when it is absent; the others use instances that hola generates.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use instances::formats::lmrp;
+use instances::Plan;
+
+fn hola() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_hola"))
+}
+
+fn run(args: &[&str]) -> Output {
+    hola().args(args).output().expect("hola runs")
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().expect("utf-8 path")
+}
+
+fn benchmark_dir() -> Option<PathBuf> {
+    let dir = std::env::var_os("HOLA_BENCHMARK")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/benchmark"));
+    if dir.join("maps").is_dir() && dir.join("plans").is_dir() {
+        Some(dir)
+    } else {
+        eprintln!("skipped: benchmark folder {} is absent", dir.display());
+        None
+    }
+}
+
+#[test]
+fn validate_accepts_every_benchmark_pair() {
+    let Some(dir) = benchmark_dir() else { return };
+    let o = run(&["validate", "--benchmark", s(&dir), "--quiet"]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(text(&o).contains("100 valid, 0 invalid"), "{}", text(&o));
+}
+
+/// Acceptance (issue 2, item 3): a benchmark plan with one injected vertex conflict and one
+/// injected swap is rejected with both violations named (robots, time, cell).
+#[test]
+fn validate_names_injected_vertex_conflict_and_swap() {
+    let Some(dir) = benchmark_dir() else { return };
+    let name = "map_32by32_obst204_agents20_ex13";
+    let map = dir.join("maps").join(format!("{name}.yaml"));
+    let inst = lmrp::load_instance(&map).unwrap();
+    let named = lmrp::load_plan(dir.join("plans").join(format!("{name}.yaml"))).unwrap();
+    let plan = instances::validate::validate(&inst, &named, "plan").unwrap();
+    let len = plan.makespan() + 1;
+    let mut bad: Plan = plan.padded(len);
+    let g = &inst.grid;
+    let xy = |c: instances::Cell| g.xy(c);
+    // Vertex conflict: at t = 3, agent1 stands where agent0 stands.
+    let tv = 3;
+    let vcell = bad.paths[0][tv];
+    bad.paths[1][tv] = vcell;
+    // Swap: agent3 takes agent2's move u -> v backwards (v -> u) at the first t where agent2
+    // moves after t = 5.
+    let ts = (5..len - 1)
+        .find(|&t| bad.paths[2][t] != bad.paths[2][t + 1])
+        .expect("agent2 moves");
+    let (u, v) = (bad.paths[2][ts], bad.paths[2][ts + 1]);
+    bad.paths[3][ts] = v;
+    bad.paths[3][ts + 1] = u;
+    let tmp = tempfile::tempdir().unwrap();
+    let path = tmp.path().join("injected.yaml");
+    std::fs::write(&path, lmrp::write_plan(&inst, &bad)).unwrap();
+    let o = run(&["validate", s(&map), s(&path)]);
+    let out = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{out}");
+    let vline = out
+        .lines()
+        .find(|l| l.contains("vertex conflict") && l.contains("agent0") && l.contains("agent1"))
+        .unwrap_or_else(|| panic!("no vertex conflict agent0/agent1 in:\n{out}"));
+    let (vx, vy) = xy(vcell);
+    assert!(vline.contains(&format!("t={tv}")) || vline.contains(&format!("t = {tv}")) || vline.contains(&format!("time {tv}")), "{vline}");
+    assert!(vline.contains(&format!("({vx},{vy})")), "{vline}");
+    let sline = out
+        .lines()
+        .find(|l| l.contains("swap") && l.contains("agent2") && l.contains("agent3"))
+        .unwrap_or_else(|| panic!("no swap agent2/agent3 in:\n{out}"));
+    let ((ux, uy), (wx, wy)) = (xy(u), xy(v));
+    assert!(sline.contains(&format!("({ux},{uy})")) && sline.contains(&format!("({wx},{wy})")), "{sline}");
+    assert!(sline.contains(&ts.to_string()), "{sline}");
+}
+
+/// Acceptance (issue 2, item 4): the 32x32/204/100 instance of seed 7 validates, and the
+/// same seed gives byte-identical files.
+#[test]
+fn generate_is_deterministic_and_valid() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut outs = Vec::new();
+    for run_no in 0..2 {
+        let prefix = tmp.path().join(format!("run{run_no}/g"));
+        let o = run(&[
+            "generate", "--width", "32", "--height", "32", "--obstacles", "204", "--agents",
+            "100", "--seed", "7", "--out", s(&prefix), "--format", "lmrp,movingai,text",
+        ]);
+        assert!(o.status.success(), "{}", text(&o));
+        outs.push(prefix);
+    }
+    for suffix in [".yaml", ".plan.yaml", ".map", ".scen", ".plan.txt"] {
+        let read = |p: &Path| std::fs::read(format!("{}{suffix}", p.display())).unwrap();
+        assert_eq!(read(&outs[0]), read(&outs[1]), "{suffix} differs between runs");
+    }
+    let p = outs[0].display().to_string();
+    let o = run(&["validate", &format!("{p}.yaml"), &format!("{p}.plan.yaml")]);
+    assert!(o.status.success(), "{}", text(&o));
+    let o = run(&[
+        "validate", &format!("{p}.map"), &format!("{p}.plan.txt"), "--scen", &format!("{p}.scen"),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(std::fs::read_to_string(format!("{p}.yaml")).unwrap().contains("seed 7"));
+}
+
+#[test]
+fn info_without_arguments_describes_the_default_instance() {
+    let o = run(&["info"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let out = text(&o);
+    assert!(out.contains("built-in default"), "{out}");
+    assert!(out.contains("20 robots"), "{out}");
+    assert!(out.contains("inter-observation"), "{out}");
+    let o = run(&["info", "--format", "json"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["robots"], 20);
+    assert_eq!(v["per_robot"].as_array().unwrap().len(), 20);
+}
+
+#[test]
+fn render_writes_an_svg_with_every_path() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("m.svg");
+    let o = run(&["render", "-o", s(&out), "--forbidden", "0,0"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let svg = std::fs::read_to_string(&out).unwrap();
+    assert!(svg.starts_with("<svg"));
+    assert_eq!(svg.matches("<polyline").count(), 20);
+    assert!(svg.contains("forbidden (0,0)"));
+}
+
+fn write(dir: &Path, name: &str, body: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, body).unwrap();
+    p
+}
+
+const TINY: &str = "map:\n  dimensions: [3, 2]\n  obstacles: [[1, 1]]\nagents:\n- name: a\n  start: [0, 0]\n  goal: [2, 0]\n";
+
+/// Every kind of bad input gives exit code 2 and an error that names the file.
+#[test]
+fn bad_input_exits_2_naming_the_file() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let inst = write(d, "inst.yaml", TINY);
+    let cases: Vec<(PathBuf, Option<PathBuf>)> = vec![
+        (write(d, "malformed.yaml", "map: [dimensions: {"), None),
+        (write(d, "types.yaml", "map:\n  dimensions: [three, 2]\nagents: []\n"), None),
+        (write(d, "truncated.yaml", &TINY[..TINY.len() - 12]), None),
+        (write(d, "negative.yaml", &TINY.replace("[2, 0]", "[-2, 0]")), None),
+        (write(d, "outside.yaml", &TINY.replace("[2, 0]", "[7, 0]")), None),
+        (write(d, "empty.yaml", &TINY.replace("[3, 2]", "[0, 2]")), None),
+        (
+            write(
+                d,
+                "dupstart.yaml",
+                &format!("{TINY}- name: b\n  start: [0, 0]\n  goal: [0, 1]\n"),
+            ),
+            None,
+        ),
+        (write(d, "short.map", "type octile\nheight 2\nwidth 3\nmap\n...\n..\n"), None),
+        (
+            inst.clone(),
+            Some(write(
+                d,
+                "unknown.yaml",
+                "schedule:\n  a:\n  - {x: 0, y: 0, t: 0}\n  zed:\n  - {x: 2, y: 0, t: 0}\n",
+            )),
+        ),
+    ];
+    let scen = write(d, "s.scen", "version 1\n0\tshort.map\t3\t2\t0\t0\t2\t0\t2\n");
+    for (instance, plan) in cases {
+        let plan = plan.unwrap_or_else(|| write(d, "p.yaml", "schedule:\n  a:\n  - {x: 0, y: 0, t: 0}\n"));
+        let mut args = vec!["validate", s(&instance), s(&plan)];
+        if instance.extension().unwrap() == "map" {
+            args.extend(["--scen", s(&scen)]);
+        }
+        let o = run(&args);
+        let out = text(&o);
+        assert_eq!(o.status.code(), Some(2), "{}: {out}", instance.display());
+        let named = if plan.ends_with("unknown.yaml") { &plan } else { &instance };
+        let fname = named.file_name().unwrap().to_str().unwrap();
+        assert!(out.contains(fname), "error does not name {fname}: {out}");
+        assert!(!out.contains("panicked"), "{out}");
+    }
+}

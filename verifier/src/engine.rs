@@ -1,0 +1,995 @@
+//! The engine: Alg. 1 of the paper (non-deterministic co-observation enumeration) on cell
+//! bitsets. See the crate docs for the readings of the paper that it implements and for what
+//! a verdict guarantees (SEMANTICS §6).
+//!
+//! Structure (so that a repaired engine can share everything but the step that differs):
+//! - [`Verifier::new`] precomputes what depends only on the problem: plan positions per
+//!   time, `F(u)` and `V \ F(u)` per time, the attacker's graph `G_a`.
+//! - a [`Slab`] holds what depends only on the decision time `s` and the horizons
+//!   `h_i(s)`: per time `u`, the cells of the robots whose position is announced, the cells of
+//!   the robots whose step `u → u+1` is the first unannounced one, and the announced moves
+//!   (for the edge-conflict rule). It is shared by every attacker at `s`.
+//! - phase 1 ([`Verifier::decide_in`], private `step`) evolves the reachable sets until the
+//!   first possible observation `u*`, with the conflict set `C` and its restarts;
+//! - phase 2 (private `attack_search`) is `AttackExists`, and the branch that decides
+//!   (private `conclude`) turns `u*`, `Q` and the attack search into a [`Decision`].
+//!   [`Engine`] selects the variant of the steps that differ; today only [`Engine::Paper`].
+
+use instances::{Cell, CellSet, Forbidden, Grid, Plan, Schedule, SensorModel};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::fmt;
+use std::str::FromStr;
+use std::time::Instant;
+
+/// Which verification engine to run. Every engine answers `Secure` or `Unknown` per `(a, s)`
+/// (SEMANTICS §6).
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Engine {
+    /// The paper's Alg. 1 read as its prose and the proof of Thm. 2 describe it (the crate
+    /// docs list every reading). Kept available by this name whatever the cross-check finds.
+    #[default]
+    Paper,
+}
+
+impl fmt::Display for Engine {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Engine::Paper => write!(f, "paper"),
+        }
+    }
+}
+
+impl FromStr for Engine {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.trim() {
+            "paper" => Ok(Engine::Paper),
+            other => Err(format!("unknown engine `{other}` (expected: paper)")),
+        }
+    }
+}
+
+/// The verdict of the verifier at one `(a, s)` (SEMANTICS §6: never `Attack`).
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Verdict {
+    /// Alg. 1 returned `true`: some first-possible-observation point `q ∈ Q` at `u*` cannot be
+    /// reached by an unobserved walk that visits a forbidden cell. **Alone this promises only
+    /// that no stealthy attack reaches a forbidden cell before `u*`** (by the paper's
+    /// argument); the guarantee of SEMANTICS §5 needs `Secure` at every decision time of the
+    /// attacker (see the crate docs).
+    Secure,
+    /// Not proven secure (Alg. 1 is incomplete; see [`Branch`] for why).
+    Unknown,
+}
+
+/// Which branch of the algorithm decided.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Branch {
+    /// A possible observation exists at `u*` and some `q ∈ Q` is not in `AttackExists`'s
+    /// set `B` (no unobserved walk through a forbidden cell ends at `q` at `u*`): `Secure`.
+    SeparatingObservation,
+    /// A possible observation exists at `u*`, but every `q ∈ Q` can be reached at `u*` by an
+    /// unobserved walk that visited a forbidden cell: `Unknown`.
+    AttackNotExcluded,
+    /// No possible observation of the attacker by another robot at any `u ∈ (s, H]`:
+    /// `Unknown` (the bound `H` of SEMANTICS §5 replaces the paper's unbounded loop).
+    NoObservationByHorizon,
+    /// A dead end was found on a cell that the announcement fixes (only possible when the
+    /// plan violates SEMANTICS §1–§2, e.g. it enters a forbidden cell): `Unknown`.
+    PlanConflict,
+}
+
+/// The verifier's answer at one `(a, s)`, with its reason.
+///
+/// Invariant: `verdict == Secure` iff `branch == SeparatingObservation`, and then `witness`
+/// is `Some(q)` with `q ∈ q_set`.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Decision {
+    /// The attacker `a` (robot index).
+    pub attacker: usize,
+    /// The decision time `s`.
+    pub s: usize,
+    /// The verdict.
+    pub verdict: Verdict,
+    /// The branch that decided.
+    pub branch: Branch,
+    /// The first possible observation time `u*` (`None` if none by `H`).
+    pub u_star: Option<usize>,
+    /// The candidate observation points `Q = X^a_{u*} ∩ N_S(X^{R∖a}_{u*})`.
+    pub q_set: Vec<Cell>,
+    /// A `q ∈ Q` that no unobserved forbidden walk reaches at `u*` (when `Secure`).
+    pub witness: Option<Cell>,
+    /// Whether an unobserved walk from `x_s^a` can visit a forbidden cell by `u*` at all
+    /// (`B ≠ ∅` at `u*`).
+    pub forbidden_reachable: bool,
+    /// Number of restarts caused by new conflicts (rule 3's set `C`).
+    pub restarts: u32,
+    /// Number of `(cell, time)` pairs in `C` at the end.
+    pub conflicts: u32,
+    /// Wall-clock time of this decision in nanoseconds (diagnostic only).
+    pub elapsed_ns: u64,
+}
+
+impl Decision {
+    /// Whether the verdict is `Secure`.
+    pub fn is_secure(&self) -> bool {
+        self.verdict == Verdict::Secure
+    }
+}
+
+/// Everything one run of the verifier needs (SEMANTICS §1–§5).
+#[derive(Clone, Copy, Debug)]
+pub struct Problem<'a> {
+    /// The map `G`.
+    pub grid: &'a Grid,
+    /// The plan `x` (valid, SEMANTICS §2).
+    pub plan: &'a Plan,
+    /// The announcement schedule `h`, covering at least the decision times used.
+    pub schedule: &'a Schedule,
+    /// The forbidden cells `F(t)`.
+    pub forbidden: &'a Forbidden,
+    /// The sensor model `obs`.
+    pub sensor: SensorModel,
+    /// The horizon `H` (SEMANTICS §5); `H = T` is the default elsewhere.
+    pub horizon: usize,
+}
+
+/// Errors of building a [`Verifier`]: the inputs do not fit together.
+#[derive(Debug, thiserror::Error, PartialEq, Eq)]
+pub enum Error {
+    /// The plan and the schedule disagree on the number of robots.
+    #[error("the plan has {plan} robots but the schedule has {schedule}")]
+    RobotCount {
+        /// Robots in the plan.
+        plan: usize,
+        /// Robots in the schedule.
+        schedule: usize,
+    },
+    /// The schedule table does not cover every decision time.
+    #[error("the schedule covers decision times 0..{have}, but 0..{need} are needed (horizon H = {horizon}, makespan T = {makespan})")]
+    ScheduleTooShort {
+        /// Decision times covered.
+        have: usize,
+        /// Decision times needed (`min(T, H)`).
+        need: usize,
+        /// The horizon.
+        horizon: usize,
+        /// The makespan.
+        makespan: usize,
+    },
+    /// The schedule breaks SEMANTICS §3 (the messages name robot, time and rule).
+    #[error("invalid schedule: {}", .0.join("; "))]
+    BadSchedule(Vec<String>),
+    /// A plan cell is outside the grid or on an obstacle.
+    #[error("robot #{robot} at time {t}: cell {cell} is {what}")]
+    BadPlanCell {
+        /// Robot index.
+        robot: usize,
+        /// Time step.
+        t: usize,
+        /// The cell index.
+        cell: u32,
+        /// "outside the grid" or "an obstacle".
+        what: &'static str,
+    },
+    /// The plan has no robot or an empty path.
+    #[error("the plan has no robots or an empty path")]
+    EmptyPlan,
+    /// An attacker or decision time outside the problem was asked for.
+    #[error("no decision ({what}) for attacker {attacker} at s = {s}")]
+    OutOfRange {
+        /// The attacker asked for.
+        attacker: usize,
+        /// The decision time asked for.
+        s: usize,
+        /// Which bound was broken.
+        what: &'static str,
+    },
+}
+
+/// Switches for the rules and readings, so that unit tests can show that each rule and each
+/// reading matters (a test runs the faithful engine and the variant and expects different
+/// answers). Always [`Rules::FAITHFUL`] outside this crate's tests.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Rules {
+    /// Rule 1: announced positions are deterministic (off: every robot moves
+    /// non-deterministically right after `s`).
+    pub rule1: bool,
+    /// Rule 2: non-deterministic robots follow every edge of `G` (off: they only wait).
+    pub rule2: bool,
+    /// Rule 3, vertex part: no cell deterministically occupied by another robot.
+    pub rule3_vertex: bool,
+    /// Rule 3, edge part: no swap with an announced move.
+    pub rule3_edge: bool,
+    /// Rule 3, conflict set `C` with restarts.
+    pub conflicts: bool,
+    /// Rule 4: `X^a_{u+1} ∖= X^{R∖a}_u` of the non-deterministically moving robots.
+    pub rule4: bool,
+    /// Rule 5: `X^{R∖a}_{u+1} ∖= X^a_{u+1}`.
+    pub rule5: bool,
+    /// Rule 6: `X^a_{u+1} ∖= X^{R∖a}_{u+1}`.
+    pub rule6: bool,
+    /// Reading: rule 4 only between non-deterministically moving robots (off: the printed
+    /// line 6, against every robot, announced or not, and also when `a`'s step is
+    /// announced).
+    pub rule4_nondet_only: bool,
+    /// Reading: `Q` uses `N_S` (off: the printed `N_G`).
+    pub q_uses_sensor: bool,
+    /// Reading: `AttackExists` masks observations on `(s, u*)` only (off: also at `u*`).
+    pub mask_open_interval: bool,
+    /// Reading: stop at the *first* possible observation (off: the printed do-while,
+    /// which steps while an observation is possible).
+    pub stop_at_first_observation: bool,
+    /// Reading: continuations avoid `F(t)` (SEMANTICS §1; off: they may enter free forbidden
+    /// cells).
+    pub continuations_avoid_forbidden: bool,
+}
+
+impl Rules {
+    /// The engine as documented in the crate docs.
+    pub const FAITHFUL: Rules = Rules {
+        rule1: true,
+        rule2: true,
+        rule3_vertex: true,
+        rule3_edge: true,
+        conflicts: true,
+        rule4: true,
+        rule5: true,
+        rule6: true,
+        rule4_nondet_only: true,
+        q_uses_sensor: true,
+        mask_open_interval: true,
+        stop_at_first_observation: true,
+        continuations_avoid_forbidden: true,
+    };
+}
+
+/// The verifier for one [`Problem`]: precomputed per-time data plus the engine choice.
+/// Cheap to share between threads (`Sync`); the per-thread state is a [`Workspace`].
+pub struct Verifier<'a> {
+    p: Problem<'a>,
+    engine: Engine,
+    rules: Rules,
+    robots: usize,
+    /// `pos[u * robots + i] = x_u^i` for `u = 0..=H`.
+    pos: Vec<Cell>,
+    /// `F(u)` for `u = 0..=H` (one entry when static).
+    forb: Vec<CellSet>,
+    /// `V ∖ F(u)` for `u = 0..=H` (one entry when static).
+    free_nf: Vec<CellSet>,
+    /// The attacker's graph `G_a`: free cells plus every forbidden cell.
+    walk_a: CellSet,
+    times: usize,
+}
+
+/// Per-decision-time data shared by every attacker at that `s` (see the module docs).
+pub struct Slab {
+    s: usize,
+    /// `h_i(s)` capped at `H + 1`.
+    hs: Vec<usize>,
+    /// Per offset `o = u - s`: cells of the robots announced at `u` (`u < h_i(s)`).
+    det: Vec<CellSet>,
+    /// Per offset: cells `x_u^i` of the robots with `h_i(s) = u + 1` (first unannounced step
+    /// is `u → u+1`).
+    newly: Vec<CellSet>,
+    /// Per offset: announced moves `u → u+1` as `(x_{u+1}^r, x_u^r)` with `x_u^r ≠ x_{u+1}^r`.
+    edges: Vec<Vec<(Cell, Cell)>>,
+    /// Per offset: the first cells of `edges` as a set.
+    edge_src: Vec<CellSet>,
+}
+
+impl Slab {
+    /// The decision time.
+    pub fn s(&self) -> usize {
+        self.s
+    }
+
+    fn ensure(&mut self, v: &Verifier<'_>, o: usize) {
+        while self.det.len() <= o {
+            let oo = self.det.len();
+            let u = self.s + oo;
+            let mut det = v.p.grid.empty_set();
+            let mut newly = v.p.grid.empty_set();
+            let mut edge_src = v.p.grid.empty_set();
+            let mut edges = Vec::new();
+            for i in 0..v.robots {
+                let c = v.at(i, u);
+                if u < self.hs[i] {
+                    det.insert(c);
+                }
+                if self.hs[i] == u + 1 {
+                    newly.insert(c);
+                }
+                if u < v.p.horizon && u + 1 < self.hs[i] {
+                    let n = v.at(i, u + 1);
+                    if n != c {
+                        edges.push((n, c));
+                        edge_src.insert(n);
+                    }
+                }
+            }
+            self.det.push(det);
+            self.newly.push(newly);
+            self.edges.push(edges);
+            self.edge_src.push(edge_src);
+        }
+    }
+}
+
+/// Per-thread scratch state; reused across decisions so that the inner loop never
+/// allocates (vectors only grow to the largest `u* - s` seen).
+pub struct Workspace {
+    xa: Vec<CellSet>,
+    xnd: Vec<CellSet>,
+    masks: Vec<CellSet>,
+    conf: Vec<CellSet>,
+    conf_used: usize,
+    src_nd: CellSet,
+    allowed: CellSet,
+    dil: CellSet,
+    hit: CellSet,
+    defenders: CellSet,
+    a_set: CellSet,
+    b_set: CellSet,
+    tmp: CellSet,
+    sc: (CellSet, CellSet),
+    last_len: usize,
+}
+
+impl Workspace {
+    /// A workspace for grids of `grid`'s size.
+    pub fn new(grid: &Grid) -> Workspace {
+        let e = grid.empty_set();
+        Workspace {
+            xa: Vec::new(),
+            xnd: Vec::new(),
+            masks: Vec::new(),
+            conf: Vec::new(),
+            conf_used: 0,
+            src_nd: e.clone(),
+            allowed: e.clone(),
+            dil: e.clone(),
+            hit: e.clone(),
+            defenders: e.clone(),
+            a_set: e.clone(),
+            b_set: e.clone(),
+            tmp: e.clone(),
+            sc: (e.clone(), e),
+            last_len: 0,
+        }
+    }
+
+    fn grow(&mut self, o: usize, cap: usize) {
+        while self.xa.len() <= o {
+            self.xa.push(CellSet::new(cap));
+            self.xnd.push(CellSet::new(cap));
+            self.masks.push(CellSet::new(cap));
+            self.conf.push(CellSet::new(cap));
+        }
+    }
+}
+
+enum StepOutcome {
+    Ok,
+    Conflict,
+    PlanConflict,
+}
+
+/// The reachable sets of one decision, for `--explain` and rendering.
+#[derive(Clone, Debug)]
+pub struct Trace {
+    /// The decision.
+    pub decision: Decision,
+    /// `X_u^a` for `u = s..=u_end` (index `u - s`), `u_end = u*` or the last step computed.
+    pub attacker: Vec<CellSet>,
+    /// `X_u^{R∖a}` (announced cells of the others plus the union of the non-deterministic
+    /// sets) for the same times.
+    pub defenders: Vec<CellSet>,
+    /// `N_S(X_u^{R∖a})` for the same times (index 0 unused: empty).
+    pub observed: Vec<CellSet>,
+    /// The conflict set `C` per time (same indexing).
+    pub conflicts: Vec<CellSet>,
+    /// `AttackExists`'s set `A` at `u*` (cells reachable unobserved), if `u*` exists.
+    pub reach: Option<CellSet>,
+    /// `AttackExists`'s set `B` at `u*` (reachable after visiting a forbidden cell).
+    pub reach_forbidden: Option<CellSet>,
+}
+
+impl<'a> Verifier<'a> {
+    /// Builds the verifier; checks that plan, schedule and grid fit together.
+    pub fn new(p: Problem<'a>, engine: Engine) -> Result<Verifier<'a>, Error> {
+        Self::with_rules(p, engine, Rules::FAITHFUL)
+    }
+
+    pub(crate) fn with_rules(
+        p: Problem<'a>,
+        engine: Engine,
+        rules: Rules,
+    ) -> Result<Verifier<'a>, Error> {
+        let robots = p.plan.num_robots();
+        if robots == 0 || p.plan.paths.iter().any(|q| q.is_empty()) {
+            return Err(Error::EmptyPlan);
+        }
+        if p.schedule.horizons.len() != robots {
+            return Err(Error::RobotCount {
+                plan: robots,
+                schedule: p.schedule.horizons.len(),
+            });
+        }
+        let makespan = p.plan.makespan();
+        let times = makespan.min(p.horizon);
+        if p.schedule.num_times() < times {
+            return Err(Error::ScheduleTooShort {
+                have: p.schedule.num_times(),
+                need: times,
+                horizon: p.horizon,
+                makespan,
+            });
+        }
+        let bad = p.schedule.check();
+        if !bad.is_empty() {
+            return Err(Error::BadSchedule(bad));
+        }
+        let g = p.grid;
+        let mut pos = Vec::with_capacity((p.horizon + 1) * robots);
+        for u in 0..=p.horizon {
+            for i in 0..robots {
+                let c = p.plan.at(i, u);
+                if !g.contains(c) {
+                    return Err(Error::BadPlanCell {
+                        robot: i,
+                        t: u,
+                        cell: c.0,
+                        what: "outside the grid",
+                    });
+                }
+                if !g.is_free(c) {
+                    return Err(Error::BadPlanCell {
+                        robot: i,
+                        t: u,
+                        cell: c.0,
+                        what: "an obstacle",
+                    });
+                }
+                pos.push(c);
+            }
+        }
+        let n_f = if p.forbidden.is_static() {
+            1
+        } else {
+            p.horizon + 1
+        };
+        let mut forb = Vec::with_capacity(n_f);
+        let mut free_nf = Vec::with_capacity(n_f);
+        for u in 0..n_f {
+            let mut f = g.empty_set();
+            p.forbidden.cells_at(u, &mut f);
+            let mut a = g.free().clone();
+            if rules.continuations_avoid_forbidden {
+                a.difference_with(&f);
+            }
+            forb.push(f);
+            free_nf.push(a);
+        }
+        let mut walk_a = g.free().clone();
+        walk_a.union_with(p.forbidden.ever());
+        Ok(Verifier {
+            p,
+            engine,
+            rules,
+            robots,
+            pos,
+            forb,
+            free_nf,
+            walk_a,
+            times,
+        })
+    }
+
+    /// The problem.
+    pub fn problem(&self) -> &Problem<'a> {
+        &self.p
+    }
+
+    /// The engine.
+    pub fn engine(&self) -> Engine {
+        self.engine
+    }
+
+    /// Number of robots (= possible attackers).
+    pub fn robots(&self) -> usize {
+        self.robots
+    }
+
+    /// The decision times `s = 0..min(T, H)` (SEMANTICS §5: every `s < T`, bounded by `H`).
+    pub fn decision_times(&self) -> std::ops::Range<usize> {
+        0..self.times
+    }
+
+    #[inline]
+    fn at(&self, i: usize, u: usize) -> Cell {
+        self.pos[u * self.robots + i]
+    }
+
+    #[inline]
+    fn forb_at(&self, u: usize) -> &CellSet {
+        &self.forb[if self.forb.len() == 1 { 0 } else { u }]
+    }
+
+    #[inline]
+    fn free_nf_at(&self, u: usize) -> &CellSet {
+        &self.free_nf[if self.free_nf.len() == 1 { 0 } else { u }]
+    }
+
+    /// The slab of decision time `s` with the schedule's horizons.
+    pub fn slab(&self, s: usize) -> Slab {
+        let row: Vec<usize> = (0..self.robots)
+            .map(|i| self.p.schedule.horizon(i, s))
+            .collect();
+        self.slab_with(s, &row)
+    }
+
+    /// The slab of decision time `s` with horizons `hs[i] = h_i(s)` given explicitly (used by
+    /// announcement synthesis to try candidate horizons; `hs[i] ≥ s + 2` is assumed).
+    pub fn slab_with(&self, s: usize, hs: &[usize]) -> Slab {
+        let hs = hs
+            .iter()
+            .map(|&h| {
+                if self.rules.rule1 {
+                    h.min(self.p.horizon + 1)
+                } else {
+                    s + 1
+                }
+            })
+            .collect();
+        Slab {
+            s,
+            hs,
+            det: Vec::new(),
+            newly: Vec::new(),
+            edges: Vec::new(),
+            edge_src: Vec::new(),
+        }
+    }
+
+    /// A fresh workspace for this problem's grid.
+    pub fn workspace(&self) -> Workspace {
+        Workspace::new(self.p.grid)
+    }
+
+    fn check_pair(&self, a: usize, s: usize) -> Result<(), Error> {
+        if a >= self.robots {
+            return Err(Error::OutOfRange {
+                attacker: a,
+                s,
+                what: "no such robot",
+            });
+        }
+        if s >= self.times {
+            return Err(Error::OutOfRange {
+                attacker: a,
+                s,
+                what: "not a decision time (s < min(T, H) needed)",
+            });
+        }
+        Ok(())
+    }
+
+    /// The decision at one `(a, s)` (allocates a slab and a workspace; for many decisions
+    /// use [`Verifier::decide_all`] or [`Verifier::decide_in`]).
+    pub fn decide(&self, a: usize, s: usize) -> Result<Decision, Error> {
+        self.check_pair(a, s)?;
+        let mut slab = self.slab(s);
+        let mut ws = self.workspace();
+        Ok(self.decide_in(a, &mut slab, &mut ws))
+    }
+
+    /// The decision at `(a, slab.s())`, reusing `slab` (shared by attackers at that `s`) and
+    /// `ws`. `a` must be a robot and `slab.s()` a decision time.
+    pub fn decide_in(&self, a: usize, slab: &mut Slab, ws: &mut Workspace) -> Decision {
+        let start = Instant::now();
+        let mut d = self.run(a, slab, ws);
+        d.elapsed_ns = start.elapsed().as_nanos() as u64;
+        d
+    }
+
+    /// Every `(a, s)` for the given attackers and all decision times, in parallel (rayon over
+    /// decision times; the attackers at one `s` share its slab). Ordered by `(s, a)`.
+    pub fn decide_all(&self, attackers: &[usize]) -> Result<Vec<Decision>, Error> {
+        let times: Vec<usize> = self.decision_times().collect();
+        self.decide_many(attackers, &times)
+    }
+
+    /// Every `(a, s)` for the given attackers and decision times, in parallel. Ordered by
+    /// `(s, a)` in the order given.
+    pub fn decide_many(&self, attackers: &[usize], times: &[usize]) -> Result<Vec<Decision>, Error> {
+        for &s in times {
+            for &a in attackers {
+                self.check_pair(a, s)?;
+            }
+        }
+        let out: Vec<Vec<Decision>> = times
+            .par_iter()
+            .map_init(
+                || self.workspace(),
+                |ws, &s| {
+                    let mut slab = self.slab(s);
+                    attackers
+                        .iter()
+                        .map(|&a| self.decide_in(a, &mut slab, ws))
+                        .collect()
+                },
+            )
+            .collect();
+        Ok(out.into_iter().flatten().collect())
+    }
+
+    /// Sequential version of [`Verifier::decide_all`] (one thread; for benchmarks).
+    pub fn decide_all_sequential(&self, attackers: &[usize]) -> Vec<Decision> {
+        let mut ws = self.workspace();
+        let mut out = Vec::new();
+        for s in self.decision_times() {
+            let mut slab = self.slab(s);
+            for &a in attackers {
+                if a < self.robots {
+                    out.push(self.decide_in(a, &mut slab, &mut ws));
+                }
+            }
+        }
+        out
+    }
+
+    /// The decision at `(a, s)` with the reachable sets it was computed from.
+    pub fn trace(&self, a: usize, s: usize) -> Result<Trace, Error> {
+        self.check_pair(a, s)?;
+        let mut slab = self.slab(s);
+        let mut ws = self.workspace();
+        let decision = self.decide_in(a, &mut slab, &mut ws);
+        let len = ws.last_len;
+        let mut attacker = Vec::with_capacity(len);
+        let mut defenders = Vec::with_capacity(len);
+        let mut observed = Vec::with_capacity(len);
+        let mut conflicts = Vec::with_capacity(len);
+        for o in 0..len {
+            attacker.push(ws.xa[o].clone());
+            let mut d = ws.xnd[o].clone();
+            let mut det = slab.det[o].clone();
+            if s + o < slab.hs[a] {
+                det.remove(self.at(a, s + o));
+            }
+            d.union_with(&det);
+            defenders.push(d);
+            observed.push(if o == 0 {
+                self.p.grid.empty_set()
+            } else {
+                ws.masks[o].clone()
+            });
+            conflicts.push(ws.conf[o].clone());
+        }
+        let (reach, reach_forbidden) = if decision.u_star.is_some() {
+            (Some(ws.a_set.clone()), Some(ws.b_set.clone()))
+        } else {
+            (None, None)
+        };
+        Ok(Trace {
+            decision,
+            attacker,
+            defenders,
+            observed,
+            conflicts,
+            reach,
+            reach_forbidden,
+        })
+    }
+
+    fn run(&self, a: usize, slab: &mut Slab, ws: &mut Workspace) -> Decision {
+        let s = slab.s;
+        let h = self.p.horizon;
+        let cap = self.p.grid.num_cells();
+        ws.grow(0, cap);
+        for o in 0..=ws.conf_used.min(ws.conf.len() - 1) {
+            ws.conf[o].clear();
+        }
+        ws.conf_used = 0;
+        ws.xa[0].clear();
+        ws.xa[0].insert(self.at(a, s));
+        ws.xnd[0].clear();
+        ws.masks[0].clear();
+        let mut u = s;
+        let mut restarts = 0u32;
+        let mut d = Decision {
+            attacker: a,
+            s,
+            verdict: Verdict::Unknown,
+            branch: Branch::NoObservationByHorizon,
+            u_star: None,
+            q_set: Vec::new(),
+            witness: None,
+            forbidden_reachable: false,
+            restarts: 0,
+            conflicts: 0,
+            elapsed_ns: 0,
+        };
+        let u_star = loop {
+            if u >= h {
+                ws.last_len = u - s + 1;
+                break None;
+            }
+            let o = u - s;
+            slab.ensure(self, o + 1);
+            ws.grow(o + 1, cap);
+            match self.step(a, slab, ws, u) {
+                StepOutcome::Ok => {
+                    u += 1;
+                    let observed = ws.xa[o + 1].intersects(&ws.masks[o + 1]);
+                    if observed == self.rules.stop_at_first_observation {
+                        ws.last_len = o + 2;
+                        break Some(u);
+                    }
+                }
+                StepOutcome::Conflict => {
+                    restarts += 1;
+                    ws.conf_used = ws.conf_used.max(o);
+                    // X_v for v < u does not depend on C entries at times ≥ u, so restarting
+                    // from s recomputes them unchanged: resume at the step u-1 → u.
+                    u -= 1;
+                }
+                StepOutcome::PlanConflict => {
+                    ws.last_len = o + 1;
+                    d.branch = Branch::PlanConflict;
+                    d.restarts = restarts;
+                    d.conflicts = self.count_conflicts(ws);
+                    return d;
+                }
+            }
+        };
+        d.restarts = restarts;
+        d.conflicts = self.count_conflicts(ws);
+        let Some(u_star) = u_star else {
+            return d;
+        };
+        d.u_star = Some(u_star);
+        self.conclude(a, slab, ws, u_star, &mut d);
+        d
+    }
+
+    fn count_conflicts(&self, ws: &Workspace) -> u32 {
+        ws.conf[..=ws.conf_used.min(ws.conf.len() - 1)]
+            .iter()
+            .map(|c| c.count() as u32)
+            .sum()
+    }
+
+    /// `N_G`-successors of `src` into `dst` under rule 2 and rule 3: every move of `G`
+    /// into `allowed`, except, from a source `v` that an announced robot `r` enters at
+    /// `u+1`, the move to `x_u^r` (swap). Never allocates.
+    fn succ(&self, slab: &Slab, o: usize, src: &CellSet, ws_allowed: &CellSet, tmp: &mut CellSet, dst: &mut CellSet) {
+        let g = self.p.grid;
+        if !self.rules.rule2 {
+            dst.copy_from(src);
+            dst.intersect_with(ws_allowed);
+            return;
+        }
+        if self.rules.rule3_edge && src.intersects(&slab.edge_src[o]) {
+            tmp.copy_from(src);
+            tmp.difference_with(&slab.edge_src[o]);
+            g.dilate_von_neumann(tmp, dst);
+            dst.intersect_with(ws_allowed);
+            for &(v, w) in &slab.edges[o] {
+                if src.contains(v) {
+                    for m in g.moves(v) {
+                        if m != w && ws_allowed.contains(m) {
+                            dst.insert(m);
+                        }
+                    }
+                }
+            }
+        } else {
+            g.dilate_von_neumann(src, dst);
+            dst.intersect_with(ws_allowed);
+        }
+    }
+
+    /// One step `u → u+1` of the dynamics (rules 1–6 and the dead-end check of rule 3).
+    fn step(&self, a: usize, slab: &Slab, ws: &mut Workspace, u: usize) -> StepOutcome {
+        let o = u - slab.s;
+        let r = &self.rules;
+        let a_det_now = u < slab.hs[a];
+        let a_det_next = u + 1 < slab.hs[a];
+        let xa_u = self.at(a, u);
+        // Cells a non-deterministically moving robot may enter at u+1 (rules 2, 3 and C).
+        ws.allowed.copy_from(self.free_nf_at(u + 1));
+        if r.rule3_vertex {
+            ws.allowed.difference_with(&slab.det[o + 1]);
+        }
+        if r.conflicts {
+            ws.allowed.difference_with(&ws.conf[o + 1]);
+        }
+        // Sources of the non-deterministic steps of the others: the union of their sets at
+        // u (every operation below is cellwise, so the union is exact) plus the announced
+        // cells of the robots whose first unannounced step is this one.
+        ws.src_nd.copy_from(&ws.xnd[o]);
+        ws.src_nd.union_with(&slab.newly[o]);
+        if slab.hs[a] == u + 1 {
+            ws.src_nd.remove(xa_u);
+        }
+        // Dead ends (rule 3, conflict set C): sources with no successor at all.
+        if r.conflicts {
+            let g = self.p.grid;
+            if r.rule2 {
+                g.dilate_von_neumann(&ws.allowed, &mut ws.dil);
+            } else {
+                ws.dil.copy_from(&ws.allowed);
+            }
+            ws.hit.copy_from(&ws.src_nd);
+            if !a_det_next {
+                ws.hit.union_with(&ws.xa[o]);
+            }
+            ws.hit.difference_with(&ws.dil);
+            if r.rule3_edge {
+                for &(v, w) in &slab.edges[o] {
+                    let is_src = ws.src_nd.contains(v) || (!a_det_next && ws.xa[o].contains(v));
+                    if is_src && !ws.hit.contains(v) {
+                        let any = g.moves(v).any(|m| m != w && ws.allowed.contains(m));
+                        if !any {
+                            ws.hit.insert(v);
+                        }
+                    }
+                }
+            }
+            if !ws.hit.is_empty() {
+                // Announced cells cannot be removed (X = {x_u^i} there): a dead end on one
+                // means the plan itself is stuck, which SEMANTICS §2 excludes.
+                let fixed = ws.hit.intersects(&slab.newly[o])
+                    || (a_det_now && ws.hit.contains(xa_u));
+                if fixed || u == slab.s {
+                    return StepOutcome::PlanConflict;
+                }
+                let (conf, hit) = (&mut ws.conf[o], &ws.hit);
+                conf.union_with(hit);
+                return StepOutcome::Conflict;
+            }
+        }
+        // Successor sets.
+        self.succ(
+            slab,
+            o,
+            &ws.src_nd,
+            &ws.allowed,
+            &mut ws.tmp,
+            &mut ws.xnd[o + 1],
+        );
+        if a_det_next {
+            ws.xa[o + 1].clear();
+            ws.xa[o + 1].insert(self.at(a, u + 1));
+        } else {
+            let (before, after) = ws.xa.split_at_mut(o + 1);
+            self.succ(slab, o, &before[o], &ws.allowed, &mut ws.tmp, &mut after[0]);
+        }
+        // Rule 4: a cannot enter a cell previously (at u) occupied by a non-deterministically
+        // moving other robot.
+        if r.rule4 {
+            if r.rule4_nondet_only {
+                if !a_det_next {
+                    let (xa, src) = (&mut ws.xa[o + 1], &ws.src_nd);
+                    xa.difference_with(src);
+                }
+            } else {
+                // Printed line 6: against X^{R∖a}_u of every other robot.
+                ws.tmp.copy_from(&ws.xnd[o]);
+                ws.tmp.union_with(&slab.det[o]);
+                if a_det_now {
+                    ws.tmp.remove(xa_u);
+                }
+                let (xa, t) = (&mut ws.xa[o + 1], &ws.tmp);
+                xa.difference_with(t);
+            }
+        }
+        // Rule 5: the others cannot enter a cell occupied by a.
+        if r.rule5 {
+            let (xnd, xa) = (&mut ws.xnd[o + 1], &ws.xa[o + 1]);
+            xnd.difference_with(xa);
+        }
+        // Rule 6: a cannot enter a cell occupied by the others (a no-op after rule 5).
+        if r.rule6 {
+            let (xa, xnd) = (&mut ws.xa[o + 1], &ws.xnd[o + 1]);
+            xa.difference_with(xnd);
+        }
+        // X^{R∖a}_{u+1} and its sensor neighbourhood.
+        ws.defenders.copy_from(&ws.xnd[o + 1]);
+        ws.defenders.union_with(&slab.det[o + 1]);
+        if a_det_next {
+            ws.defenders.remove(self.at(a, u + 1));
+        }
+        let (defenders, mask, sc) = (&ws.defenders, &mut ws.masks[o + 1], &mut ws.sc);
+        self.p.sensor.dilate(self.p.grid, defenders, mask, sc);
+        StepOutcome::Ok
+    }
+
+    /// `Q`, `AttackExists` and the verdict at `u*`.
+    fn conclude(&self, a: usize, slab: &Slab, ws: &mut Workspace, u_star: usize, d: &mut Decision) {
+        let s = slab.s;
+        let o_star = u_star - s;
+        // Q = X^a_{u*} ∩ N_S(X^{R∖a}_{u*})   (printed: N_G).
+        ws.tmp.copy_from(&ws.xa[o_star]);
+        if self.rules.q_uses_sensor {
+            ws.tmp.intersect_with(&ws.masks[o_star]);
+        } else {
+            ws.defenders.copy_from(&ws.xnd[o_star]);
+            ws.defenders.union_with(&slab.det[o_star]);
+            if u_star < slab.hs[a] {
+                ws.defenders.remove(self.at(a, u_star));
+            }
+            self.p.grid.step(&ws.defenders, self.p.grid.free(), &mut ws.dil);
+            ws.tmp.intersect_with(&ws.dil);
+        }
+        d.q_set = ws.tmp.iter().collect();
+        match self.engine {
+            Engine::Paper => self.attack_search(a, s, u_star, ws),
+        }
+        d.forbidden_reachable = !ws.b_set.is_empty();
+        // Secure iff some q ∈ Q is not in B (the printed ⋁_{q∈Q} ¬AttackExists(q)).
+        ws.tmp.difference_with(&ws.b_set);
+        d.witness = ws.tmp.first();
+        if d.witness.is_some() {
+            d.verdict = Verdict::Secure;
+            d.branch = Branch::SeparatingObservation;
+        } else {
+            d.verdict = Verdict::Unknown;
+            d.branch = Branch::AttackNotExcluded;
+        }
+    }
+
+    /// `AttackExists` for every `q` at once: `A` = cells the attacker can reach from
+    /// `x_s^a` on `G_a` unobserved, `B` = those reached after visiting `F(u)`; observations
+    /// are masked on `(s, u*)` only. Leaves `A` in `ws.a_set`, `B` in `ws.b_set`.
+    fn attack_search(&self, a: usize, s: usize, u_star: usize, ws: &mut Workspace) {
+        let g = self.p.grid;
+        ws.a_set.clear();
+        ws.a_set.insert(self.at(a, s));
+        ws.b_set.clear();
+        for u in s + 1..=u_star {
+            let masked = u < u_star || !self.rules.mask_open_interval;
+            g.step(&ws.a_set, &self.walk_a, &mut ws.dil);
+            if masked {
+                ws.dil.difference_with(&ws.masks[u - s]);
+            }
+            std::mem::swap(&mut ws.a_set, &mut ws.dil);
+            g.step(&ws.b_set, &self.walk_a, &mut ws.dil);
+            if masked {
+                ws.dil.difference_with(&ws.masks[u - s]);
+            }
+            std::mem::swap(&mut ws.b_set, &mut ws.dil);
+            ws.tmp2_union_forbidden(self.forb_at(u));
+        }
+    }
+}
+
+impl Workspace {
+    /// `B ∪= A ∩ F(u)` without allocating (uses `dil` as scratch).
+    #[inline]
+    fn tmp2_union_forbidden(&mut self, f: &CellSet) {
+        self.dil.copy_from(&self.a_set);
+        self.dil.intersect_with(f);
+        self.b_set.union_with(&self.dil);
+    }
+}
+
+/// Per attacker: whether the verifier answered `Secure` at every decision time given
+/// (SEMANTICS §6: only then does the guarantee hold for that attacker). `decisions` may be in
+/// any order; attackers without decisions are `false`.
+pub fn secure_per_attacker(robots: usize, decisions: &[Decision]) -> Vec<bool> {
+    let mut seen = vec![false; robots];
+    let mut ok = vec![true; robots];
+    for d in decisions {
+        if d.attacker < robots {
+            seen[d.attacker] = true;
+            ok[d.attacker] &= d.is_secure();
+        }
+    }
+    seen.iter().zip(ok).map(|(&s, o)| s && o).collect()
+}
