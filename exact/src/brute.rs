@@ -180,6 +180,19 @@ pub fn detects(problem: &Problem, a: usize, y: &[Vec<Cell>], t: usize, prev: Cel
 pub fn decide(problem: &Problem, a: usize, s: usize, limits: &Limits) -> Result<BruteVerdict, ExactError> {
     problem.check_query(a, s)?;
     let ys = continuations(problem, s, limits)?;
+    decide_given(problem, a, s, &ys, limits)
+}
+
+/// Decides `(a, s)` by enumeration of walks against the given `Y(s)` (as returned by
+/// [`continuations`] for this `s`; lets callers share it between attackers).
+pub fn decide_given(
+    problem: &Problem,
+    a: usize,
+    s: usize,
+    ys: &[Vec<Vec<Cell>>],
+    limits: &Limits,
+) -> Result<BruteVerdict, ExactError> {
+    problem.check_query(a, s)?;
     let g = &problem.grid;
     let h = problem.horizon;
     let in_g_a = |c: Cell| g.is_free(c) || problem.forbidden.ever().contains(c);
@@ -228,7 +241,7 @@ pub fn decide(problem: &Problem, a: usize, s: usize, limits: &Limits) -> Result<
         Ok(false)
     }
     let _ = h;
-    if dfs(problem, a, s, &ys, &mut walk, false, &mut nodes, limits, &in_g_a)? {
+    if dfs(problem, a, s, ys, &mut walk, false, &mut nodes, limits, &in_g_a)? {
         Ok(BruteVerdict::Attack(walk))
     } else {
         Ok(BruteVerdict::Secure)

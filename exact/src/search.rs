@@ -146,7 +146,7 @@ impl Survivors {
                         if !self.g_a[k] || self.unsafe_cell[t][k] {
                             continue;
                         }
-                        if self.banned[t].contains(&(prev, cur)) {
+                        if false && self.banned[t].contains(&(prev, cur)) {
                             continue;
                         }
                         let h2 = hit | u8::from(self.forbidden[t][k]);

@@ -2,7 +2,7 @@
 //!
 //! Every generator takes an explicit [`Rng`] (or a seed) and consumes it in a fixed, documented
 //! order, so the same arguments and seed give the same map, robots and — through the
-//! [`planner`](crate::planner) — the same plan on every platform, forever.
+//! [`planner`] — the same plan on every platform, forever.
 //!
 //! Every generated map has its free cells 4-connected, and every generated robot has a free
 //! start and a free goal in the same component, with starts pairwise distinct and goals

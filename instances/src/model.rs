@@ -39,8 +39,7 @@ impl Instance {
         let mut starts = std::collections::HashMap::new();
         let mut goals = std::collections::HashMap::new();
         for a in &self.agents {
-            if let Some(prev) = names.insert(a.name.as_str(), ()) {
-                let _ = prev;
+            if names.insert(a.name.as_str(), ()).is_some() {
                 errs.push(format!("robot `{}`: duplicate robot name", a.name));
             }
             for (what, c, seen) in [

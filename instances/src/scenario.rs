@@ -40,7 +40,7 @@ use crate::formats::lmrp::{
     instance_from_doc, instance_to_doc, load_instance, load_plan, plan_doc_to_named, plan_to_doc,
     InstanceDoc, PlanDoc,
 };
-use crate::formats::{read_text, yaml_error};
+use crate::formats::{read_text, yaml_error, yaml_name};
 use crate::schedule::CustomSchedule;
 use crate::validate::{check_forbidden, validate, validate_plan, validation_error};
 use crate::{Error, Forbidden, ForbiddenZone, Instance, Place, Plan, Result, Schedule};
@@ -539,9 +539,10 @@ impl Scenario {
         }
     }
 
-    /// [`Scenario::to_doc`] as YAML text.
+    /// [`Scenario::to_doc`] as YAML text, compact: short collections (coordinates, one
+    /// robot's steps or horizons, zones) are written in flow style on one line each.
     pub fn to_yaml(&self) -> String {
-        serde_yaml_ng::to_string(&self.to_doc()).expect("scenario documents serialize")
+        doc_to_yaml(&self.to_doc())
     }
 
     /// Writes [`Scenario::to_yaml`] to `path`.
@@ -552,6 +553,97 @@ impl Scenario {
             source,
         })
     }
+}
+
+/// Writes a scenario document as YAML: block mappings at the top, flow style for every
+/// mapping whose values are all scalars and every sequence of scalars or such mappings, and
+/// block sequences with flow items otherwise. Strings are plain only where unambiguous.
+pub fn doc_to_yaml(doc: &ScenarioDoc) -> String {
+    use serde_yaml_ng::Value;
+    fn scalar(v: &Value) -> Option<String> {
+        match v {
+            Value::Null => Some("null".into()),
+            Value::Bool(b) => Some(b.to_string()),
+            Value::Number(n) => Some(n.to_string()),
+            Value::String(s) => Some(yaml_name(s)),
+            _ => None,
+        }
+    }
+    fn flow(v: &Value) -> String {
+        match v {
+            Value::Sequence(items) => {
+                format!(
+                    "[{}]",
+                    items.iter().map(flow).collect::<Vec<_>>().join(", ")
+                )
+            }
+            Value::Mapping(m) => format!(
+                "{{{}}}",
+                m.iter()
+                    .map(|(k, v)| format!("{}: {}", key(k), flow(v)))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+            Value::Tagged(t) => flow(&t.value),
+            other => scalar(other).unwrap_or_default(),
+        }
+    }
+    /// Keys as scalars, except that the coordinate key `y` stays plain as in lmrp files
+    /// (YAML 1.2 and PyYAML read it as a string).
+    fn key(k: &Value) -> String {
+        match k {
+            Value::String(s) if s == "y" => "y".into(),
+            other => flow(other),
+        }
+    }
+    fn flat_map(v: &Value) -> bool {
+        matches!(v, Value::Mapping(m) if m.values().all(|x| scalar(x).is_some()))
+    }
+    fn flat_seq(v: &Value) -> bool {
+        match v {
+            Value::Sequence(items) => items.iter().all(|x| {
+                scalar(x).is_some()
+                    || flat_map(x)
+                    || matches!(x, Value::Sequence(s) if s.iter().all(|y| scalar(y).is_some()))
+            }),
+            _ => false,
+        }
+    }
+    fn block(m: &serde_yaml_ng::Mapping, indent: usize, out: &mut String) {
+        let pad = " ".repeat(indent);
+        for (k, v) in m {
+            out.push_str(&pad);
+            out.push_str(&key(k));
+            out.push(':');
+            match v {
+                Value::Mapping(inner) if !inner.is_empty() && !flat_map(v) => {
+                    out.push('\n');
+                    block(inner, indent + 2, out);
+                }
+                Value::Sequence(items) if !items.is_empty() && !flat_seq(v) => {
+                    out.push('\n');
+                    for item in items {
+                        out.push_str(&pad);
+                        out.push_str("- ");
+                        out.push_str(&flow(item));
+                        out.push('\n');
+                    }
+                }
+                _ => {
+                    out.push(' ');
+                    out.push_str(&flow(v));
+                    out.push('\n');
+                }
+            }
+        }
+    }
+    let value = serde_yaml_ng::to_value(doc).expect("scenario documents serialize");
+    let mut out = String::new();
+    match &value {
+        Value::Mapping(m) => block(m, 0, &mut out),
+        other => out.push_str(&flow(other)),
+    }
+    out
 }
 
 /// File label of errors in inline entries before relabelling.
@@ -727,6 +819,42 @@ schedule: robust
         // the decision times are capped by the makespan (T = 4 < H = 6)
         assert_eq!(s.decision_times(), 0..4);
         std::fs::remove_dir_all(dir).unwrap();
+    }
+
+    #[test]
+    fn odd_robot_names_round_trip() {
+        let grid = Grid::new(6, 1);
+        let names = ["no", "7", "a b: c", "[x], {y}", "y", "\"q\"\\"];
+        let instance = Instance {
+            agents: names
+                .iter()
+                .enumerate()
+                .map(|(k, n)| Agent {
+                    name: n.to_string(),
+                    start: Cell(k as u32),
+                    goal: Cell(k as u32),
+                })
+                .collect(),
+            grid,
+        };
+        let plan = Plan {
+            paths: (0..6).map(|k| vec![Cell(k)]).collect(),
+        };
+        let schedule = Schedule::pk(2, 3, 6, 1);
+        let forbidden = Forbidden::none(&instance.grid);
+        let mut s = Scenario::new(
+            instance,
+            plan,
+            schedule,
+            forbidden,
+            SensorModel::Chebyshev(2),
+            1,
+        )
+        .unwrap();
+        s.attackers = vec![5, 2];
+        s.description = Some("multi\nline: # not a comment".into());
+        let yaml = s.to_yaml();
+        assert_eq!(parse(&yaml, "odd.yaml").unwrap(), s, "{yaml}");
     }
 
     #[test]
@@ -935,5 +1063,71 @@ schedule: (1,1)
             .replace("plan:", "unused:")
             .replace("unused:", "plan_x:");
         assert!(parse(&t, "o.yaml").is_err());
+    }
+
+    /// The benchmark folder (SEMANTICS §7), or `None` with a printed reason.
+    fn benchmark() -> Option<PathBuf> {
+        let dir = std::env::var_os("HOLA_BENCHMARK")
+            .map(PathBuf::from)
+            .unwrap_or_else(|| {
+                PathBuf::from(concat!(
+                    env!("CARGO_MANIFEST_DIR"),
+                    "/../../shared/benchmark"
+                ))
+            });
+        if dir.join("instances.txt").is_file() {
+            Some(dir)
+        } else {
+            eprintln!("skipped: no benchmark at {}", dir.display());
+            None
+        }
+    }
+
+    #[test]
+    fn benchmark_plans_are_valid_and_scenarios_replay() {
+        let Some(dir) = benchmark() else { return };
+        let list = std::fs::read_to_string(dir.join("instances.txt")).unwrap();
+        let names: Vec<&str> = list
+            .lines()
+            .map(str::trim)
+            .filter(|l| !l.is_empty())
+            .collect();
+        assert_eq!(names.len(), 100);
+        let start = std::time::Instant::now();
+        let mut coobs_time = std::time::Duration::ZERO;
+        for (k, name) in names.iter().enumerate() {
+            let instance = load_instance(dir.join(format!("maps/{name}.yaml"))).unwrap();
+            let plan_file = dir.join(format!("plans/{name}.yaml"));
+            let named = load_plan(&plan_file).unwrap();
+            let plan = validate(&instance, &named, &plan_file.display().to_string())
+                .unwrap_or_else(|v| panic!("{}", validation_error(name, &v)));
+            let t0 = std::time::Instant::now();
+            let co = crate::coobs::co_observations(
+                &instance.grid,
+                &plan,
+                SensorModel::VonNeumann,
+                plan.makespan(),
+            );
+            coobs_time += t0.elapsed();
+            assert!(co.stats().max_gap_max <= plan.makespan() + 1);
+            if k % 10 == 0 {
+                // the paper's setup: first obstacle forbidden (opened to the attacker), robust
+                let (ox, oy) = instance.grid.obstacles()[0];
+                let text = format!(
+                    "instance_file: {}\nplan_file: {}\nschedule: robust\nforbidden: [{{x: {ox}, y: {oy}}}]\nattackers: [{}]\n",
+                    dir.join(format!("maps/{name}.yaml")).display(),
+                    plan_file.display(),
+                    instance.agents[0].name
+                );
+                let s = parse(&text, name).unwrap();
+                assert_eq!(s.plan, plan);
+                assert_eq!(s.decision_times(), 0..plan.makespan());
+                assert_eq!(parse(&s.to_yaml(), "replay").unwrap(), s);
+            }
+        }
+        eprintln!(
+            "100 benchmark plans loaded and validated in {:?}, co-observations (von-neumann) in {coobs_time:?}",
+            start.elapsed()
+        );
     }
 }

@@ -601,8 +601,13 @@ pub fn validate(instance: &Instance, plan: &NamedPlan, file: &str) -> Result<Pla
 /// `#i`), every cell inside the grid and free, at most one 4-neighbour move per step, the
 /// first cell is the start, no vertex or edge conflict on the plan padded to its makespan.
 pub fn validate_plan(instance: &Instance, plan: &Plan) -> Vec<Violation> {
+    validate_plan_in(instance, plan, ALIGNED_PLAN_LABEL)
+}
+
+/// [`validate_plan`] with the violations labelled `file` (e.g. a plain-text plan file that
+/// was read straight into an aligned [`Plan`]).
+pub fn validate_plan_in(instance: &Instance, plan: &Plan, file: &str) -> Vec<Violation> {
     let grid = &instance.grid;
-    let file = ALIGNED_PLAN_LABEL;
     let n = instance.agents.len();
     let mut out = Vec::new();
     let mut usable: Vec<Option<&[Cell]>> = vec![None; n];

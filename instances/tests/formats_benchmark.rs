@@ -9,7 +9,10 @@ fn benchmark() -> PathBuf {
     std::env::var_os("HOLA_BENCHMARK")
         .map(PathBuf::from)
         .unwrap_or_else(|| {
-            PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/benchmark"))
+            PathBuf::from(concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/../../shared/benchmark"
+            ))
         })
 }
 
@@ -33,15 +36,22 @@ fn agents_in_name(p: &Path) -> Option<usize> {
 #[test]
 fn benchmark_32x32_instances_and_plans_load() {
     let root = benchmark();
-    let (Some(maps), Some(_)) = (yaml_files(&root.join("maps")), yaml_files(&root.join("plans")))
-    else {
+    let (Some(maps), Some(_)) = (
+        yaml_files(&root.join("maps")),
+        yaml_files(&root.join("plans")),
+    ) else {
         eprintln!("skipped: no benchmark at {}", root.display());
         return;
     };
     assert!(!maps.is_empty(), "no instances in {}", root.display());
     for m in &maps {
         let inst = lmrp::load_instance(m).unwrap_or_else(|e| panic!("{e}"));
-        assert_eq!((inst.grid.width(), inst.grid.height()), (32, 32), "{}", m.display());
+        assert_eq!(
+            (inst.grid.width(), inst.grid.height()),
+            (32, 32),
+            "{}",
+            m.display()
+        );
         assert_eq!(inst.grid.obstacles().len(), 204, "{}", m.display());
         if let Some(n) = agents_in_name(m) {
             assert_eq!(inst.agents.len(), n, "{}", m.display());
@@ -71,11 +81,25 @@ fn benchmark_32x32_instances_and_plans_load() {
                 path.name
             );
             let l = path.line.expect("block-style plan has lines");
-            assert_eq!(lines[l - 1].trim(), format!("{}:", path.name), "{}", p.display());
+            assert_eq!(
+                lines[l - 1].trim(),
+                format!("{}:", path.name),
+                "{}",
+                p.display()
+            );
         }
         let doc: lmrp::PlanDoc = serde_yaml_ng::from_str(&text).unwrap();
-        let max_t = plan.paths.iter().flat_map(|p| p.steps.iter().map(|s| s.t)).max();
-        assert_eq!(doc.statistics.makespan.map(|m| m as i64), max_t, "{}", p.display());
+        let max_t = plan
+            .paths
+            .iter()
+            .flat_map(|p| p.steps.iter().map(|s| s.t))
+            .max();
+        assert_eq!(
+            doc.statistics.makespan.map(|m| m as i64),
+            max_t,
+            "{}",
+            p.display()
+        );
     }
 }
 
@@ -89,7 +113,12 @@ fn benchmark_8x8_instances_load() {
     assert!(!files.is_empty(), "no instances in {}", dir.display());
     for f in &files {
         let inst = lmrp::load_instance(f).unwrap_or_else(|e| panic!("{e}"));
-        assert_eq!((inst.grid.width(), inst.grid.height()), (8, 8), "{}", f.display());
+        assert_eq!(
+            (inst.grid.width(), inst.grid.height()),
+            (8, 8),
+            "{}",
+            f.display()
+        );
         if let Some(n) = agents_in_name(f) {
             assert_eq!(inst.agents.len(), n, "{}", f.display());
         }

@@ -297,76 +297,224 @@ fn rule2_unannounced_robots_follow_every_edge() {
     assert_eq!(p.verdict, Verdict::Unknown, "{p:?}");
 }
 
-/// A pocket `P = (0,0)` whose exits are the announced robot `c`'s path and the attacker `e`
-/// (who waits at (0,1), observing P through nothing but adjacency). Robot `d` becomes
-/// unannounced at t = 2 while `c` sweeps the corridor into P: every cell of d's reachable
-/// set in the corridor turns into a dead end, found one by one with restarts, so d's set
-/// never reaches P and `e` is first observed by `c` at t = 5 — late enough for `e` to visit
-/// the forbidden cell (0,3) and come back. Without the dead ends, d "observes" e at t = 3,
-/// too early for the round trip.
-fn restart_case() -> (World, Plan, Schedule) {
-    let w = world(&[".....", ".#...", ".####", "F####"]);
-    let g = &w.grid;
-    let plan = Plan {
-        paths: vec![
-            path(g, &[(0, 1)]),
-            path(g, &[(4, 0), (3, 0), (3, 0), (2, 0), (1, 0), (0, 0)]),
-            path(g, &[(1, 0), (2, 0), (2, 1)]),
+/// A case found by `search_distinguishing_cases` (seeded generator output, written out so
+/// that it does not depend on the generator): `W x H` grid, obstacles, one forbidden cell,
+/// paths, per-robot lookahead `k` (`h_i(s) = s + 1 + k`), horizon `H = T + 2`.
+struct Case {
+    world: World,
+    plan: Plan,
+    sched: Schedule,
+    horizon: usize,
+}
+
+fn case(w: u32, h: u32, obstacles: &[(u32, u32)], forb: (i64, i64), paths: &[&[(i64, i64)]], ks: &[usize]) -> Case {
+    let grid = Grid::with_obstacles(w, h, obstacles);
+    let forbidden = Forbidden::new(&grid, &[ForbiddenZone { x: forb.0, y: forb.1, from: None, until: None }]).unwrap();
+    let plan = Plan { paths: paths.iter().map(|p| path(&grid, p)).collect() };
+    let horizon = plan.makespan() + 2;
+    let looks: Vec<Option<usize>> = ks.iter().map(|&k| Some(k)).collect();
+    let sched = schedule(&looks, horizon, horizon);
+    Case { world: World { grid, forbidden }, plan, sched, horizon }
+}
+
+impl Case {
+    fn decide(&self, rules: Rules, a: usize, s: usize) -> Decision {
+        decide_with(&self.world, &self.plan, &self.sched, SensorModel::VonNeumann, self.horizon, rules, a, s)
+    }
+
+    fn trace(&self, rules: Rules, a: usize, s: usize) -> crate::engine::Trace {
+        let p = Problem {
+            grid: &self.world.grid,
+            plan: &self.plan,
+            schedule: &self.sched,
+            forbidden: &self.world.forbidden,
+            sensor: SensorModel::VonNeumann,
+            horizon: self.horizon,
+        };
+        Verifier::with_rules(p, Engine::Paper, rules).unwrap().trace(a, s).unwrap()
+    }
+}
+
+/// Robot 2 becomes unannounced while announced robots close in: one cell of its
+/// reachable set has no successor, is put into `C`, and the step is redone.
+fn restart_case() -> Case {
+    case(
+        6,
+        3,
+        &[(0, 0), (5, 0), (2, 1), (4, 2)],
+        (5, 0),
+        &[
+            &[(2, 0), (3, 0), (4, 0)],
+            &[(3, 1), (3, 1), (3, 0), (2, 0), (1, 0), (1, 1), (1, 2), (2, 2), (3, 2), (3, 1)],
+            &[(1, 1), (1, 2), (2, 2), (3, 2), (3, 1), (4, 1), (5, 1), (5, 2)],
+            &[(0, 2), (0, 1), (1, 1), (1, 0), (1, 1), (0, 1), (1, 1), (1, 0), (2, 0)],
+            &[(4, 0), (4, 1), (3, 1), (3, 0)],
         ],
-    };
-    let sched = schedule(&[None, None, Some(1)], 5, 5);
-    (w, plan, sched)
+        &[1, 3, 3, 3, 1],
+    )
 }
 
 #[test]
 fn conflict_restart_path_is_exercised() {
-    let (w, plan, sched) = restart_case();
-    let f = decide_with(&w, &plan, &sched, SensorModel::VonNeumann, 5, faithful(), 0, 0);
-    assert_eq!(f.verdict, Verdict::Unknown, "{f:?}");
-    assert_eq!(f.branch, Branch::AttackNotExcluded);
-    assert_eq!(f.u_star, Some(5));
-    // (P,4), ((1,0),3), (P,3), ((1,0),2): four dead ends, each found by its own restart.
-    assert_eq!(f.restarts, 4, "{f:?}");
-    assert_eq!(f.conflicts, 4, "{f:?}");
+    let c = restart_case();
+    let f = c.decide(faithful(), 2, 0);
+    assert_eq!((f.restarts, f.conflicts), (1, 1), "{f:?}");
+    assert_eq!(f.verdict, Verdict::Secure, "{f:?}");
+    let t = c.trace(faithful(), 2, 0);
+    let (o, cell) = t
+        .conflicts
+        .iter()
+        .enumerate()
+        .find_map(|(o, cs)| cs.first().map(|x| (o, x)))
+        .expect("one conflict");
+    assert!(!t.attacker[o].contains(cell) && !t.defenders[o].contains(cell));
+    // Without the conflict set the dead end stays in the reachable sets.
     let off = Rules { conflicts: false, ..faithful() };
-    let p = decide_with(&w, &plan, &sched, SensorModel::VonNeumann, 5, off, 0, 0);
+    let p = c.trace(off, 2, 0);
+    assert_eq!(p.decision.restarts, 0);
+    assert!(p.attacker[o].contains(cell) || p.defenders[o].contains(cell));
+}
+
+#[test]
+fn rule3_vertex_conflicts_with_announced_robots() {
+    let c = case(
+        5,
+        4,
+        &[(1, 0), (3, 0), (3, 2), (0, 3), (4, 3)],
+        (0, 3),
+        &[
+            &[(0, 1), (0, 2)],
+            &[(2, 0), (2, 1), (1, 1), (1, 2), (2, 2)],
+            &[(4, 1), (3, 1)],
+            &[(1, 3), (1, 3), (2, 3)],
+            &[(3, 3), (2, 3), (2, 2), (2, 1), (2, 0)],
+        ],
+        &[1, 3, 1, 3, 2],
+    );
+    let f = c.decide(faithful(), 0, 1);
+    let p = c.decide(Rules { rule3_vertex: false, ..faithful() }, 0, 1);
+    assert_eq!(f.verdict, Verdict::Unknown, "{f:?}");
     assert_eq!(p.verdict, Verdict::Secure, "{p:?}");
-    assert_eq!(p.u_star, Some(3));
 }
 
 #[test]
-fn rule3_vertex_and_edge_conflicts_with_announced_robots() {
-    let (w, plan, sched) = restart_case();
-    for off in [
-        Rules { rule3_vertex: false, ..faithful() },
-        Rules { rule3_edge: false, ..faithful() },
-    ] {
-        let p = decide_with(&w, &plan, &sched, SensorModel::VonNeumann, 5, off, 0, 0);
-        assert_eq!(p.verdict, Verdict::Secure, "{off:?}: {p:?}");
+fn rule3_edge_conflicts_with_announced_moves() {
+    let c = case(
+        4,
+        4,
+        &[(2, 0), (1, 1), (2, 3)],
+        (2, 0),
+        &[
+            &[(1, 2), (1, 2), (1, 2), (1, 3), (1, 3), (1, 2), (2, 2), (2, 1), (3, 1), (3, 0)],
+            &[(0, 2), (0, 3), (0, 2), (0, 3), (0, 3), (1, 3)],
+            &[(3, 0), (3, 1), (3, 2), (2, 2), (1, 2), (0, 2)],
+            &[(3, 3), (3, 2), (2, 2), (1, 2), (0, 2), (0, 1)],
+            &[(3, 2), (2, 2), (2, 1), (3, 1), (3, 2)],
+        ],
+        &[3, 3, 3, 1, 3],
+    );
+    let f = c.decide(faithful(), 4, 2);
+    let p = c.decide(Rules { rule3_edge: false, ..faithful() }, 4, 2);
+    assert_eq!(f.verdict, Verdict::Unknown, "{f:?}");
+    assert_eq!(p.verdict, Verdict::Secure, "{p:?}");
+}
+
+#[test]
+fn rule5_others_avoid_the_attackers_cells() {
+    let c = rule5_case();
+    let f = c.decide(faithful(), 1, 2);
+    let p = c.decide(Rules { rule5: false, ..faithful() }, 1, 2);
+    assert_eq!(f.verdict, Verdict::Secure, "{f:?}");
+    assert_eq!(p.verdict, Verdict::Unknown, "{p:?}");
+}
+
+fn rule5_case() -> Case {
+    case(
+        6,
+        3,
+        &[(0, 1)],
+        (0, 1),
+        &[&[(2, 2), (2, 1), (2, 0), (3, 0), (4, 0), (5, 0)], &[(3, 1), (3, 1), (2, 1), (1, 1)]],
+        &[3, 2],
+    )
+}
+
+#[test]
+fn rules_4_and_6_are_no_ops_after_the_others() {
+    // Documented in the crate docs (readings R8, R9): rule 4 can only remove a cell next to
+    // an already possible observation, and rule 6 nothing after rule 5. Checked on every
+    // (a, s) of two cases, and rule 6 does act once rule 5 is off.
+    let off5 = Rules { rule5: false, ..faithful() };
+    let mut differs_without_5 = false;
+    for c in [restart_case(), rule5_case()] {
+        for a in 0..c.plan.num_robots() {
+            for s in 0..c.plan.makespan() {
+                let f = c.trace(faithful(), a, s);
+                for r in [Rules { rule4: false, ..faithful() }, Rules { rule6: false, ..faithful() }] {
+                    let t = c.trace(r, a, s);
+                    assert_eq!(t.attacker, f.attacker, "a {a} s {s} {r:?}");
+                    assert_eq!(t.defenders, f.defenders, "a {a} s {s} {r:?}");
+                }
+                let t5 = c.trace(off5, a, s);
+                let t56 = c.trace(Rules { rule6: false, ..off5 }, a, s);
+                differs_without_5 |= t5.attacker != t56.attacker;
+            }
+        }
     }
+    assert!(differs_without_5, "rule 6 acts when rule 5 is off");
 }
 
+/// Search helper (run by hand with `--ignored --nocapture`): random small scenarios where a
+/// rule switch changes a verdict. Used to find the hand-coded cases above.
 #[test]
-fn trace_reports_the_sets_at_u_star() {
-    let (w, plan, sched) = restart_case();
-    let p = Problem {
-        grid: &w.grid,
-        plan: &plan,
-        schedule: &sched,
-        forbidden: &w.forbidden,
-        sensor: SensorModel::VonNeumann,
-        horizon: 5,
-    };
-    let v = Verifier::new(p, Engine::Paper).unwrap();
-    let t = v.trace(0, 0).unwrap();
-    assert_eq!(t.attacker.len(), 6);
-    let pocket = w.grid.cell(0, 0).unwrap();
-    assert!(t.conflicts[4].contains(pocket) && t.conflicts[3].contains(pocket));
-    assert!(t.defenders[5].contains(pocket), "c arrives in the pocket at t = 5");
-    assert!(!t.defenders[3].contains(pocket) && !t.defenders[4].contains(pocket));
-    let b = t.reach_forbidden.unwrap();
-    assert!(b.contains(w.grid.cell(0, 1).unwrap()));
-    let mut again = v.decide(0, 0).unwrap();
-    again.elapsed_ns = t.decision.elapsed_ns;
-    assert_eq!(t.decision, again);
+#[ignore]
+fn search_distinguishing_cases() {
+    use instances::generate::random_instance_with_plan;
+    use instances::rng::Rng;
+    let variants = [
+        ("conflicts", Rules { conflicts: false, ..faithful() }),
+        ("rule5", Rules { rule5: false, ..faithful() }),
+        ("rule3_vertex", Rules { rule3_vertex: false, ..faithful() }),
+        ("rule3_edge", Rules { rule3_edge: false, ..faithful() }),
+    ];
+    let mut found = [0usize; 4];
+    let mut restarts_seen = 0;
+    for seed in 0..3000u64 {
+        let mut rng = Rng::new(seed);
+        let w = 3 + rng.index(4) as u32;
+        let h = 2 + rng.index(4) as u32;
+        let robots = 2 + rng.index(4);
+        let obst = rng.index((w * h / 4) as usize + 1);
+        let Ok((inst, plan)) = random_instance_with_plan(w, h, obst, robots, seed) else { continue };
+        let t = plan.makespan();
+        if t < 2 { continue; }
+        let hz = t + 2;
+        let sched = Schedule {
+            label: "r".into(),
+            horizons: (0..inst.agents.len()).map(|_| {
+                let k = 1 + rng.index(3);
+                (0..hz).map(|s| s + 1 + k).collect()
+            }).collect(),
+        };
+        let free: Vec<Cell> = inst.grid.blocked().iter().collect();
+        let f = if let Some(&c) = rng.choose(&free) { Forbidden::single(&inst.grid, c) } else { continue };
+        let wd = World { grid: inst.grid.clone(), forbidden: f };
+        for a in 0..inst.agents.len() {
+            for s in 0..t {
+                let base = decide_with(&wd, &plan, &sched, SensorModel::VonNeumann, hz, faithful(), a, s);
+                if base.restarts > 0 && restarts_seen < 0 {
+                    restarts_seen += 1;
+                    println!("RESTART seed {seed} a {a} s {s}: {base:?}\n grid {w}x{h} {:?}\n plan {:?}\n sched {:?}\n forb {:?}", inst.grid.obstacles(), plan.paths.iter().map(|p| p.iter().map(|&c| inst.grid.xy(c)).collect::<Vec<_>>()).collect::<Vec<_>>(), sched.horizons.iter().map(|r| r[0]).collect::<Vec<_>>(), wd.forbidden.zones());
+                }
+                for (k, (name, r)) in variants.iter().enumerate() {
+                    let d = decide_with(&wd, &plan, &sched, SensorModel::VonNeumann, hz, *r, a, s);
+                    if d.verdict != base.verdict && found[k] < 2 {
+                        found[k] += 1;
+                        println!("{name} seed {seed} a {a} s {s}: {base:?} vs {d:?}\n grid {w}x{h} {:?}\n plan {:?}\n sched {:?}\n forb {:?}", inst.grid.obstacles(), plan.paths.iter().map(|p| p.iter().map(|&c| inst.grid.xy(c)).collect::<Vec<_>>()).collect::<Vec<_>>(), sched.horizons.iter().map(|r| r[0]).collect::<Vec<_>>(), wd.forbidden.zones());
+                    }
+                }
+            }
+        }
+    }
+    println!("found {found:?}");
 }

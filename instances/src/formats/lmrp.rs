@@ -262,6 +262,7 @@ impl InstanceLines {
                 .iter()
                 .filter(|x| {
                     strip_dashes(x.2)
+                        .trim_start_matches(['{', ' '])
                         .strip_prefix("name")
                         .is_some_and(|r| r.trim_start().starts_with(':'))
                 })

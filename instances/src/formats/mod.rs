@@ -53,8 +53,10 @@
 //!
 //! ```text
 //! version 1
-//! 0	tiny.map	3	2	0	0	2	1	3
+//! 0 tiny.map 3 2 0 0 2 1 3
 //! ```
+//!
+//! (the writer separates the fields with tabs; the reader also accepts spaces).
 //!
 //! # Plain-text plan (`plaintext`)
 //!
@@ -114,6 +116,9 @@ pub(crate) fn yaml_error(file: &str, text: &str, e: &serde_yaml_ng::Error) -> Er
         if ok {
             message.truncate(pos);
         }
+    }
+    if message.ends_with("expected u32") {
+        message.push_str(" (coordinates and sizes are non-negative integers)");
     }
     let place = match e.location() {
         Some(loc) => Place {

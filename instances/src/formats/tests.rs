@@ -11,17 +11,15 @@ use proptest::prelude::*;
 /// Small grids: sides 1..=6, about one cell in five blocked.
 fn grid() -> impl Strategy<Value = Grid> {
     (1u32..=6, 1u32..=6).prop_flat_map(|(w, h)| {
-        prop::collection::vec(prop::bool::weighted(0.2), (w * h) as usize).prop_map(
-            move |bits| {
-                let mut g = Grid::new(w, h);
-                for (i, b) in bits.into_iter().enumerate() {
-                    if b {
-                        g.set_blocked(Cell(i as u32), true);
-                    }
+        prop::collection::vec(prop::bool::weighted(0.2), (w * h) as usize).prop_map(move |bits| {
+            let mut g = Grid::new(w, h);
+            for (i, b) in bits.into_iter().enumerate() {
+                if b {
+                    g.set_blocked(Cell(i as u32), true);
                 }
-                g
-            },
-        )
+            }
+            g
+        })
     })
 }
 
@@ -29,8 +27,10 @@ fn grid() -> impl Strategy<Value = Grid> {
 fn name() -> impl Strategy<Value = String> {
     prop_oneof![
         "[a-z][a-z0-9_]{0,5}",
-        prop::sample::select(vec!["yes", "No", "null", "true", "~", "1", "0x10", ".inf", "a: b", "#c", "-", "''", ""])
-            .prop_map(String::from),
+        prop::sample::select(vec![
+            "yes", "No", "null", "true", "~", "1", "0x10", ".inf", "a: b", "#c", "-", "''", ""
+        ])
+        .prop_map(String::from),
         prop::collection::vec(any::<char>(), 0..5).prop_map(|v| v.into_iter().collect()),
     ]
 }
@@ -112,7 +112,27 @@ fn mutation() -> impl Strategy<Value = Mutation> {
         "",
     ]);
     let insert = prop::sample::select(vec![
-        "\n", "\t", " ", ":", "- ", "[", "]", "{", "}", "(", ")", ",", "#", "\"", "'", "&a ", "*a", "!!python/tuple ", "@", "\u{0}", "é",
+        "\n",
+        "\t",
+        " ",
+        ":",
+        "- ",
+        "[",
+        "]",
+        "{",
+        "}",
+        "(",
+        ")",
+        ",",
+        "#",
+        "\"",
+        "'",
+        "&a ",
+        "*a",
+        "!!python/tuple ",
+        "@",
+        "\u{0}",
+        "é",
     ]);
     prop_oneof![
         (any::<prop::sample::Index>(), any::<u8>()).prop_map(|(i, b)| Mutation::Flip(i, b)),
@@ -153,7 +173,9 @@ fn mutate(text: &str, muts: &[Mutation]) -> String {
                     continue;
                 }
                 let start = digits[i.index(digits.len())];
-                let end = (start..b.len()).find(|&k| !b[k].is_ascii_digit()).unwrap_or(b.len());
+                let end = (start..b.len())
+                    .find(|&k| !b[k].is_ascii_digit())
+                    .unwrap_or(b.len());
                 b.splice(start..end, s.bytes());
             }
             Mutation::Insert(i, s) => {
@@ -174,7 +196,10 @@ fn names_file(e: &Error, label: &str) -> bool {
 fn err_text<T: std::fmt::Debug>(r: crate::Result<T>, label: &str) -> String {
     let e = r.expect_err("expected an error");
     let s = e.to_string();
-    assert!(s.contains(label), "error does not name the file {label}: {s}");
+    assert!(
+        s.contains(label),
+        "error does not name the file {label}: {s}"
+    );
     let has_line = match &e {
         Error::Parse { place, .. } => place.line.is_some(),
         Error::Invalid { messages, .. } => messages.iter().all(|m| m.starts_with("line ")),
@@ -236,11 +261,16 @@ schedule:
 
 const SMALL_MAP: &str = "type octile\nheight 2\nwidth 3\nmap\n..@\nGTS\n";
 
-const SMALL_SCEN: &str = "version 1\n0\ttiny.map\t3\t2\t0\t0\t2\t1\t3\n1\ttiny.map\t3\t2\t1\t0\t0\t1\t2.5\n";
+const SMALL_SCEN: &str =
+    "version 1\n0\ttiny.map\t3\t2\t0\t0\t2\t1\t3\n1\ttiny.map\t3\t2\t1\t0\t0\t1\t2.5\n";
 
 fn cases(n: u32) -> ProptestConfig {
     ProptestConfig {
-        cases: n,
+        // PROPTEST_CASES overrides the moderate default for a longer soak.
+        cases: std::env::var("PROPTEST_CASES")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(n),
         ..ProptestConfig::default()
     }
 }
@@ -260,7 +290,8 @@ fn lmrp_reads_small_instance() {
 
 #[test]
 fn lmrp_accepts_python_tuples_and_flow_style() {
-    let text = "map: {dimensions: !!python/tuple [4, 3], obstacles: [!!python/tuple [1, 1], [2, 1]]}\n\
+    let text =
+        "map: {dimensions: !!python/tuple [4, 3], obstacles: [!!python/tuple [1, 1], [2, 1]]}\n\
                 agents: [{name: a, start: [0, 0], goal: !!python/tuple [3, 2]}]\n";
     let i = lmrp::read_instance(text, "t.yaml").unwrap();
     assert_eq!(i.grid.obstacles(), vec![(1, 1), (2, 1)]);
@@ -319,7 +350,10 @@ fn lmrp_truncated_file_is_an_error_with_line() {
     err_text(lmrp::read_instance("map:\n", "trunc.yaml"), "trunc.yaml");
     err_text(lmrp::read_instance("", "empty.yaml"), "empty.yaml");
     let plan_cut = &SMALL_PLAN[..SMALL_PLAN.len() - 8];
-    err_text(lmrp::read_plan(plan_cut, "trunc_plan.yaml"), "trunc_plan.yaml");
+    err_text(
+        lmrp::read_plan(plan_cut, "trunc_plan.yaml"),
+        "trunc_plan.yaml",
+    );
 }
 
 #[test]
@@ -336,7 +370,10 @@ fn lmrp_negative_coordinate_names_line() {
 fn lmrp_out_of_range_coordinates_name_line_and_robot() {
     let text = SMALL.replace("goal: [0, 2]", "goal: [0, 3]");
     let s = err_text(lmrp::read_instance(&text, "oor.yaml"), "oor.yaml");
-    assert!(s.contains("line 10: robot `agent1`: goal (0,3) is outside the 4x3 grid"), "{s}");
+    assert!(
+        s.contains("line 10: robot `agent1`: goal (0,3) is outside the 4x3 grid"),
+        "{s}"
+    );
     let text = SMALL.replace("- [2, 1]", "- [4, 1]");
     let s = err_text(lmrp::read_instance(&text, "oor.yaml"), "oor.yaml");
     assert!(s.contains("line 5: obstacle #1 (4,1)"), "{s}");
@@ -361,13 +398,19 @@ fn lmrp_empty_map_rejected() {
 fn lmrp_duplicate_starts_goals_names_rejected() {
     let text = SMALL.replace("start: [3, 0]", "start: [0, 0]");
     let s = err_text(lmrp::read_instance(&text, "dup.yaml"), "dup.yaml");
-    assert!(s.contains("line 10: robot `agent1`") && s.contains("agent0"), "{s}");
+    assert!(
+        s.contains("line 10: robot `agent1`") && s.contains("agent0"),
+        "{s}"
+    );
     let text = SMALL.replace("goal: [0, 2]", "goal: [3, 2]");
     let s = err_text(lmrp::read_instance(&text, "dup.yaml"), "dup.yaml");
     assert!(s.contains("goal (3,2)"), "{s}");
     let text = SMALL.replace("name: agent1", "name: agent0");
     let s = err_text(lmrp::read_instance(&text, "dupname.yaml"), "dupname.yaml");
-    assert!(s.contains("line 10:") && s.contains("duplicate robot name"), "{s}");
+    assert!(
+        s.contains("line 10:") && s.contains("duplicate robot name"),
+        "{s}"
+    );
 }
 
 #[test]
@@ -381,8 +424,13 @@ fn lmrp_start_on_obstacle_rejected() {
 fn lmrp_instance_from_doc_without_text_has_no_lines_but_names_robot() {
     let mut doc = lmrp::instance_to_doc(&lmrp::read_instance(SMALL, "s").unwrap());
     doc.agents[0].goal = [9, 9];
-    let s = lmrp::instance_from_doc(&doc, "scenario.yaml").unwrap_err().to_string();
-    assert!(s.contains("scenario.yaml") && s.contains("robot `agent0`: goal (9,9)"), "{s}");
+    let s = lmrp::instance_from_doc(&doc, "scenario.yaml")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        s.contains("scenario.yaml") && s.contains("robot `agent0`: goal (9,9)"),
+        "{s}"
+    );
 }
 
 #[test]
@@ -398,7 +446,10 @@ fn lmrp_plan_bad_inputs() {
     let text = SMALL_PLAN.replace("t: 1\n", "t: 99999999999999999999\n");
     let e = lmrp::read_plan(&text, "big.yaml").unwrap_err();
     assert_eq!(line_of(&e), Some(14), "{e}");
-    err_text(lmrp::read_plan("statistics: {cost: 1}\n", "nosched.yaml"), "nosched.yaml");
+    err_text(
+        lmrp::read_plan("statistics: {cost: 1}\n", "nosched.yaml"),
+        "nosched.yaml",
+    );
 }
 
 #[test]
@@ -406,7 +457,10 @@ fn lmrp_load_missing_file_is_io_error() {
     let e = lmrp::load_instance("/nonexistent/hola/x.yaml").unwrap_err();
     assert!(matches!(e, Error::Io { .. }), "{e}");
     assert!(e.to_string().contains("/nonexistent/hola/x.yaml"));
-    assert!(matches!(lmrp::load_plan("/nonexistent/hola/p.yaml"), Err(Error::Io { .. })));
+    assert!(matches!(
+        lmrp::load_plan("/nonexistent/hola/p.yaml"),
+        Err(Error::Io { .. })
+    ));
 }
 
 // ---------------------------------------------------------------- movingai: examples and bad inputs
@@ -418,7 +472,10 @@ fn movingai_reads_small_map_and_scen() {
     assert_eq!(g.obstacles(), vec![(2, 0), (1, 1)]);
     let e = movingai::read_scen(SMALL_SCEN, "tiny.scen").unwrap();
     assert_eq!(e.len(), 2);
-    assert_eq!((e[1].line, e[1].start, e[1].goal, e[1].optimal), (3, (1, 0), (0, 1), 2.5));
+    assert_eq!(
+        (e[1].line, e[1].start, e[1].goal, e[1].optimal),
+        (3, (1, 0), (0, 1), 2.5)
+    );
     let i = movingai::instance_from_scen(&g, &e, 2, "tiny.scen").unwrap();
     assert_eq!(i.agents[1].name, "agent1");
     assert_eq!(g.xy(i.agents[0].goal), (2, 1));
@@ -444,8 +501,11 @@ fn movingai_short_and_long_rows_name_line() {
 
 #[test]
 fn movingai_missing_and_extra_rows_name_line() {
-    let e = movingai::read_map("type octile\nheight 3\nwidth 3\nmap\n..@\nGTS\n", "miss.map")
-        .unwrap_err();
+    let e = movingai::read_map(
+        "type octile\nheight 3\nwidth 3\nmap\n..@\nGTS\n",
+        "miss.map",
+    )
+    .unwrap_err();
     assert_eq!(line_of(&e), Some(7), "{e}");
     let e = movingai::read_map(&format!("{SMALL_MAP}...\n"), "extra.map").unwrap_err();
     assert_eq!(line_of(&e), Some(7), "{e}");
@@ -503,8 +563,13 @@ fn movingai_scen_mismatch_rejected() {
     assert!(s.contains("line 3:") && s.contains("agent0"), "{s}");
     // Too few agents.
     let e = movingai::read_scen(SMALL_SCEN, "few.scen").unwrap();
-    let s = movingai::instance_from_scen(&g, &e, 3, "few.scen").unwrap_err().to_string();
-    assert!(s.contains("few.scen") && s.contains("2 agents, 3 requested"), "{s}");
+    let s = movingai::instance_from_scen(&g, &e, 3, "few.scen")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        s.contains("few.scen") && s.contains("2 agents, 3 requested"),
+        "{s}"
+    );
 }
 
 #[test]
@@ -513,8 +578,11 @@ fn movingai_scen_syntax_errors_name_line_and_column() {
     assert_eq!(line_of(&e), Some(1), "{e}");
     let e = movingai::read_scen(&SMALL_SCEN.replace("\t2.5", ""), "f.scen").unwrap_err();
     assert_eq!(line_of(&e), Some(3), "{e}");
-    let e = movingai::read_scen(&SMALL_SCEN.replace("\t1\t0\t0\t1", "\t-1\t0\t0\t1"), "n.scen")
-        .unwrap_err();
+    let e = movingai::read_scen(
+        &SMALL_SCEN.replace("\t1\t0\t0\t1", "\t-1\t0\t0\t1"),
+        "n.scen",
+    )
+    .unwrap_err();
     match &e {
         Error::Parse { place, .. } => assert_eq!((place.line, place.column), (Some(3), Some(16))),
         _ => panic!("{e}"),
@@ -534,7 +602,10 @@ fn plaintext_example_and_errors() {
     let i = lmrp::read_instance(SMALL, "small.yaml").unwrap();
     let text = "# c\n(0,0) (3,0)\n\n( 1 , 0 )  (3,0)\n";
     let p = plaintext::read_plan(text, "p.txt", &i).unwrap();
-    assert_eq!(p.paths[0], vec![i.grid.cell(0, 0).unwrap(), i.grid.cell(1, 0).unwrap()]);
+    assert_eq!(
+        p.paths[0],
+        vec![i.grid.cell(0, 0).unwrap(), i.grid.cell(1, 0).unwrap()]
+    );
     assert_eq!(p.paths[1].len(), 2);
     let e = plaintext::read_plan("(0,0)\n", "c.txt", &i).unwrap_err();
     assert!(e.to_string().contains("c.txt:1"), "{e}");
@@ -543,9 +614,18 @@ fn plaintext_example_and_errors() {
         Error::Parse { place, .. } => assert_eq!((place.line, place.column), (Some(1), Some(10))),
         _ => panic!("{e}"),
     }
-    let s = err_text(plaintext::read_plan("(0,0) (3,0)\n(0,0) (4,-1)\n", "o.txt", &i), "o.txt");
-    assert!(s.contains("line 2, column 7: time step 1: robot `agent1` at (4,-1)"), "{s}");
-    err_text(plaintext::read_plan("# only a comment\n", "e.txt", &i), "e.txt");
+    let s = err_text(
+        plaintext::read_plan("(0,0) (3,0)\n(0,0) (4,-1)\n", "o.txt", &i),
+        "o.txt",
+    );
+    assert!(
+        s.contains("line 2, column 7: time step 1: robot `agent1` at (4,-1)"),
+        "{s}"
+    );
+    err_text(
+        plaintext::read_plan("# only a comment\n", "e.txt", &i),
+        "e.txt",
+    );
     let e = plaintext::read_plan("(0,99999999999999999999) (3,0)\n", "b.txt", &i).unwrap_err();
     assert_eq!(line_of(&e), Some(1), "{e}");
 }
@@ -683,4 +763,12 @@ proptest! {
             prop_assert!(names_file(&e, "fuzz.txt"), "{}", e);
         }
     }
+}
+
+#[test]
+fn lmrp_flow_style_agents_get_lines() {
+    let t = "map:\n  dimensions: [4, 3]\n  obstacles: [[1, 1], [9, 9]]\nagents:\n  - {name: a, start: [0, 0], goal: [5, 0]}\n";
+    let s = err_text(lmrp::read_instance(t, "flow.yaml"), "flow.yaml");
+    assert!(s.contains("line 3: obstacle #1 (9,9)"), "{s}");
+    assert!(s.contains("line 5: robot `a`: goal (5,0)"), "{s}");
 }

@@ -1,0 +1,145 @@
+//! The paper's "secure stealthy scenario" experiment (SEMANTICS §7) for one instance and one
+//! schedule: every attacker × every forbidden cell is a scenario, and a scenario is
+//! **secure** iff the verifier answers `Secure` at every decision time `s < min(T, H)` of
+//! that attacker with that single forbidden cell (SEMANTICS §6: only then does the
+//! guarantee hold). The first `Unknown` ends a scenario (its remaining decision times
+//! cannot make it secure).
+//!
+//! The per-decision-time [`Slab`](crate::Slab) depends only on the plan, the schedule and
+//! `H`, so one slab per `s` serves every forbidden cell and every attacker.
+
+use crate::engine::{Decision, Engine, Error, Problem, Verifier};
+use instances::{Cell, Forbidden, Grid, Plan, Schedule, SensorModel};
+use serde::{Deserialize, Serialize};
+
+/// The outcome of one scenario (attacker, forbidden cell).
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ScenarioOutcome {
+    /// The attacker (robot index).
+    pub attacker: usize,
+    /// The forbidden cell (opened to the attacker).
+    pub forbidden: Cell,
+    /// Whether every decision time was verified `Secure`.
+    pub secure: bool,
+    /// Decisions computed (all of them when secure; up to the first `Unknown` otherwise).
+    pub decisions: usize,
+    /// The first `Unknown` decision, if any.
+    pub first_unknown: Option<Decision>,
+}
+
+/// Runs every scenario `attackers × forbidden_cells` (sequentially; parallelize over
+/// instances and schedules outside). Each forbidden cell is always forbidden and opened to
+/// the attacker (`G_a`, SEMANTICS §1).
+pub fn run_scenarios(
+    grid: &Grid,
+    plan: &Plan,
+    schedule: &Schedule,
+    forbidden_cells: &[Cell],
+    attackers: &[usize],
+    sensor: SensorModel,
+    horizon: usize,
+    engine: Engine,
+) -> Result<Vec<ScenarioOutcome>, Error> {
+    let zones: Vec<Forbidden> = forbidden_cells
+        .iter()
+        .map(|&c| Forbidden::single(grid, c))
+        .collect();
+    let mut verifiers = Vec::with_capacity(zones.len());
+    for f in &zones {
+        let p = Problem {
+            grid,
+            plan,
+            schedule,
+            forbidden: f,
+            sensor,
+            horizon,
+        };
+        verifiers.push(Verifier::new(p, engine)?);
+    }
+    let mut out: Vec<ScenarioOutcome> = Vec::with_capacity(zones.len() * attackers.len());
+    for &c in forbidden_cells {
+        for &a in attackers {
+            if a >= plan.num_robots() {
+                return Err(Error::OutOfRange {
+                    attacker: a,
+                    s: 0,
+                    what: "no such robot",
+                });
+            }
+            out.push(ScenarioOutcome {
+                attacker: a,
+                forbidden: c,
+                secure: true,
+                decisions: 0,
+                first_unknown: None,
+            });
+        }
+    }
+    let Some(first) = verifiers.first() else {
+        return Ok(out);
+    };
+    let mut ws = first.workspace();
+    for s in first.decision_times() {
+        let mut slab = first.slab(s);
+        let mut any = false;
+        for (fi, v) in verifiers.iter().enumerate() {
+            for (ai, &a) in attackers.iter().enumerate() {
+                let o = &mut out[fi * attackers.len() + ai];
+                if !o.secure {
+                    continue;
+                }
+                any = true;
+                let d = v.decide_in(a, &mut slab, &mut ws);
+                o.decisions += 1;
+                if !d.is_secure() {
+                    o.secure = false;
+                    o.first_unknown = Some(d);
+                }
+            }
+        }
+        if !any {
+            break;
+        }
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn scenario_is_secure_only_if_every_decision_is() {
+        // Two robots side by side in a corridor, always watching each other, and one that
+        // walks alone next to an opened obstacle.
+        let mut grid = Grid::new(6, 3);
+        let f = grid.cell(5, 0).unwrap();
+        grid.set_blocked(f, true);
+        let c = |x, y| grid.cell(x, y).unwrap();
+        let plan = Plan {
+            paths: vec![
+                vec![c(0, 2), c(1, 2), c(2, 2), c(3, 2)],
+                vec![c(0, 1), c(1, 1), c(2, 1), c(3, 1)],
+                vec![c(4, 0), c(4, 0), c(3, 0), c(4, 0)],
+            ],
+        };
+        let sched = Schedule::pk(1, 5, 3, 3);
+        let out = run_scenarios(&grid, &plan, &sched, &[f], &[0, 1, 2], SensorModel::VonNeumann, 3, Engine::Paper).unwrap();
+        assert_eq!(out.len(), 3);
+        for o in &out {
+            let p = Problem {
+                grid: &grid,
+                plan: &plan,
+                schedule: &sched,
+                forbidden: &Forbidden::single(&grid, f),
+                sensor: SensorModel::VonNeumann,
+                horizon: 3,
+            };
+            let v = Verifier::new(p, Engine::Paper).unwrap();
+            let all = (0..3).all(|s| v.decide(o.attacker, s).unwrap().is_secure());
+            assert_eq!(o.secure, all, "{o:?}");
+        }
+        assert!(out[0].secure && out[1].secure, "{out:?}");
+        assert!(!out[2].secure, "{:?}", out[2]);
+    }
+}
