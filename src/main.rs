@@ -28,6 +28,18 @@ enum Command {
     Info(commands::info::Args),
     /// Draw a map with paths, forbidden cells and start/goal markers as SVG.
     Render(commands::render::Args),
+    /// Verify announcements with the paper's Alg. 1 (the built-in default scenario without arguments).
+    Verify(commands::verify::Args),
+    /// The paper's secure-stealthy-scenario experiment over a benchmark folder (JSON Lines, resumable, shardable).
+    Stealthy(commands::stealthy::Args),
+    /// Join the JSON Lines outputs of sharded `hola stealthy` runs.
+    Merge(commands::merge::Args),
+    /// Synthesize a maximum-length horizon-limiting announcement schedule for a plan.
+    Announce(commands::announce::Args),
+    /// Decide stealthy attacks exactly (SAT refinement, SEMANTICS §5) with certificates.
+    Exact(commands::exact::Args),
+    /// Check a certificate written by `hola exact --certificate` (SEMANTICS §6).
+    CheckCertificate(commands::check_certificate::Args),
 }
 
 fn run() -> anyhow::Result<ExitCode> {
@@ -37,6 +49,12 @@ fn run() -> anyhow::Result<ExitCode> {
         Command::Generate(a) => commands::generate::run(a),
         Command::Info(a) => commands::info::run(a),
         Command::Render(a) => commands::render::run(a),
+        Command::Verify(a) => commands::verify::run(a),
+        Command::Stealthy(a) => commands::stealthy::run(a),
+        Command::Merge(a) => commands::merge::run(a),
+        Command::Announce(a) => commands::announce::run(a),
+        Command::Exact(a) => commands::exact::run(a),
+        Command::CheckCertificate(a) => commands::check_certificate::run(a),
     }
 }
 

@@ -86,14 +86,22 @@ fn validate_names_injected_vertex_conflict_and_swap() {
         .find(|l| l.contains("vertex conflict") && l.contains("agent0") && l.contains("agent1"))
         .unwrap_or_else(|| panic!("no vertex conflict agent0/agent1 in:\n{out}"));
     let (vx, vy) = xy(vcell);
-    assert!(vline.contains(&format!("t={tv}")) || vline.contains(&format!("t = {tv}")) || vline.contains(&format!("time {tv}")), "{vline}");
+    assert!(
+        vline.contains(&format!("t={tv}"))
+            || vline.contains(&format!("t = {tv}"))
+            || vline.contains(&format!("time {tv}")),
+        "{vline}"
+    );
     assert!(vline.contains(&format!("({vx},{vy})")), "{vline}");
     let sline = out
         .lines()
         .find(|l| l.contains("swap") && l.contains("agent2") && l.contains("agent3"))
         .unwrap_or_else(|| panic!("no swap agent2/agent3 in:\n{out}"));
     let ((ux, uy), (wx, wy)) = (xy(u), xy(v));
-    assert!(sline.contains(&format!("({ux},{uy})")) && sline.contains(&format!("({wx},{wy})")), "{sline}");
+    assert!(
+        sline.contains(&format!("({ux},{uy})")) && sline.contains(&format!("({wx},{wy})")),
+        "{sline}"
+    );
     assert!(sline.contains(&ts.to_string()), "{sline}");
 }
 
@@ -106,24 +114,47 @@ fn generate_is_deterministic_and_valid() {
     for run_no in 0..2 {
         let prefix = tmp.path().join(format!("run{run_no}/g"));
         let o = run(&[
-            "generate", "--width", "32", "--height", "32", "--obstacles", "204", "--agents",
-            "100", "--seed", "7", "--out", s(&prefix), "--format", "lmrp,movingai,text",
+            "generate",
+            "--width",
+            "32",
+            "--height",
+            "32",
+            "--obstacles",
+            "204",
+            "--agents",
+            "100",
+            "--seed",
+            "7",
+            "--out",
+            s(&prefix),
+            "--format",
+            "lmrp,movingai,text",
         ]);
         assert!(o.status.success(), "{}", text(&o));
         outs.push(prefix);
     }
     for suffix in [".yaml", ".plan.yaml", ".map", ".scen", ".plan.txt"] {
         let read = |p: &Path| std::fs::read(format!("{}{suffix}", p.display())).unwrap();
-        assert_eq!(read(&outs[0]), read(&outs[1]), "{suffix} differs between runs");
+        assert_eq!(
+            read(&outs[0]),
+            read(&outs[1]),
+            "{suffix} differs between runs"
+        );
     }
     let p = outs[0].display().to_string();
     let o = run(&["validate", &format!("{p}.yaml"), &format!("{p}.plan.yaml")]);
     assert!(o.status.success(), "{}", text(&o));
     let o = run(&[
-        "validate", &format!("{p}.map"), &format!("{p}.plan.txt"), "--scen", &format!("{p}.scen"),
+        "validate",
+        &format!("{p}.map"),
+        &format!("{p}.plan.txt"),
+        "--scen",
+        &format!("{p}.scen"),
     ]);
     assert!(o.status.success(), "{}", text(&o));
-    assert!(std::fs::read_to_string(format!("{p}.yaml")).unwrap().contains("seed 7"));
+    assert!(std::fs::read_to_string(format!("{p}.yaml"))
+        .unwrap()
+        .contains("seed 7"));
 }
 
 #[test]
@@ -168,11 +199,27 @@ fn bad_input_exits_2_naming_the_file() {
     let inst = write(d, "inst.yaml", TINY);
     let cases: Vec<(PathBuf, Option<PathBuf>)> = vec![
         (write(d, "malformed.yaml", "map: [dimensions: {"), None),
-        (write(d, "types.yaml", "map:\n  dimensions: [three, 2]\nagents: []\n"), None),
+        (
+            write(
+                d,
+                "types.yaml",
+                "map:\n  dimensions: [three, 2]\nagents: []\n",
+            ),
+            None,
+        ),
         (write(d, "truncated.yaml", &TINY[..TINY.len() - 12]), None),
-        (write(d, "negative.yaml", &TINY.replace("[2, 0]", "[-2, 0]")), None),
-        (write(d, "outside.yaml", &TINY.replace("[2, 0]", "[7, 0]")), None),
-        (write(d, "empty.yaml", &TINY.replace("[3, 2]", "[0, 2]")), None),
+        (
+            write(d, "negative.yaml", &TINY.replace("[2, 0]", "[-2, 0]")),
+            None,
+        ),
+        (
+            write(d, "outside.yaml", &TINY.replace("[2, 0]", "[7, 0]")),
+            None,
+        ),
+        (
+            write(d, "empty.yaml", &TINY.replace("[3, 2]", "[0, 2]")),
+            None,
+        ),
         (
             write(
                 d,
@@ -181,7 +228,14 @@ fn bad_input_exits_2_naming_the_file() {
             ),
             None,
         ),
-        (write(d, "short.map", "type octile\nheight 2\nwidth 3\nmap\n...\n..\n"), None),
+        (
+            write(
+                d,
+                "short.map",
+                "type octile\nheight 2\nwidth 3\nmap\n...\n..\n",
+            ),
+            None,
+        ),
         (
             inst.clone(),
             Some(write(
@@ -191,9 +245,14 @@ fn bad_input_exits_2_naming_the_file() {
             )),
         ),
     ];
-    let scen = write(d, "s.scen", "version 1\n0\tshort.map\t3\t2\t0\t0\t2\t0\t2\n");
+    let scen = write(
+        d,
+        "s.scen",
+        "version 1\n0\tshort.map\t3\t2\t0\t0\t2\t0\t2\n",
+    );
     for (instance, plan) in cases {
-        let plan = plan.unwrap_or_else(|| write(d, "p.yaml", "schedule:\n  a:\n  - {x: 0, y: 0, t: 0}\n"));
+        let plan =
+            plan.unwrap_or_else(|| write(d, "p.yaml", "schedule:\n  a:\n  - {x: 0, y: 0, t: 0}\n"));
         let mut args = vec!["validate", s(&instance), s(&plan)];
         if instance.extension().unwrap() == "map" {
             args.extend(["--scen", s(&scen)]);
@@ -201,7 +260,11 @@ fn bad_input_exits_2_naming_the_file() {
         let o = run(&args);
         let out = text(&o);
         assert_eq!(o.status.code(), Some(2), "{}: {out}", instance.display());
-        let named = if plan.ends_with("unknown.yaml") { &plan } else { &instance };
+        let named = if plan.ends_with("unknown.yaml") {
+            &plan
+        } else {
+            &instance
+        };
         let fname = named.file_name().unwrap().to_str().unwrap();
         assert!(out.contains(fname), "error does not name {fname}: {out}");
         assert!(!out.contains("panicked"), "{out}");

@@ -44,7 +44,11 @@ fn status_at(problem: &Problem, s: usize, budget: &Budget) -> Result<Status, Exa
             Verdict::Secure => {}
         }
     }
-    Ok(if unknown { Status::Unknown } else { Status::Secure })
+    Ok(if unknown {
+        Status::Unknown
+    } else {
+        Status::Secure
+    })
 }
 
 /// Whether the problem's own schedule is horizon-limiting.
@@ -57,15 +61,22 @@ pub fn horizon_limiting(problem: &Problem, budget: &Budget) -> Result<Status, Ex
             attack => return Ok(attack),
         }
     }
-    Ok(if unknown { Status::Unknown } else { Status::Secure })
+    Ok(if unknown {
+        Status::Unknown
+    } else {
+        Status::Secure
+    })
 }
+
+/// `(k, status of (1, k))` for every tried `k`, and the largest secure `k`.
+pub type UniformTable = (Vec<(usize, Status)>, Option<usize>);
 
 /// The status of `(1, k)` for `k = 1..=k_max`, and the largest `k` proved horizon-limiting.
 pub fn uniform_k(
     problem: &Problem,
     k_max: usize,
     budget: &Budget,
-) -> Result<(Vec<(usize, Status)>, Option<usize>), ExactError> {
+) -> Result<UniformTable, ExactError> {
     let n = problem.robots();
     let mut table = Vec::new();
     let mut best = None;
@@ -129,7 +140,8 @@ pub fn per_decision_time(
         return Ok((cols, Some(Vec::new())));
     }
     // value[k][idx]: best sum from column k on when column k takes secure[k][idx].
-    let mut value: Vec<Vec<Option<(usize, Vec<usize>)>>> = vec![Vec::new(); m];
+    type Best = Option<(usize, Vec<usize>)>;
+    let mut value: Vec<Vec<Best>> = vec![Vec::new(); m];
     for k in (0..m).rev() {
         value[k] = secure[k]
             .iter()

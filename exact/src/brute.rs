@@ -57,12 +57,20 @@ fn too_large(what: &'static str, value: usize, limit: usize) -> ExactError {
 }
 
 /// Every `y ∈ Y(s)` as `y[i][t]`, `t = 0..=H`, in a deterministic order.
-pub fn continuations(problem: &Problem, s: usize, limits: &Limits) -> Result<Vec<Vec<Vec<Cell>>>, ExactError> {
+pub fn continuations(
+    problem: &Problem,
+    s: usize,
+    limits: &Limits,
+) -> Result<Vec<Vec<Vec<Cell>>>, ExactError> {
     let g = &problem.grid;
     let n = problem.plan.num_robots();
     let h = problem.horizon;
     if g.num_cells() > limits.cells {
-        return Err(too_large("the number of cells", g.num_cells(), limits.cells));
+        return Err(too_large(
+            "the number of cells",
+            g.num_cells(),
+            limits.cells,
+        ));
     }
     if n > limits.robots {
         return Err(too_large("the number of robots", n, limits.robots));
@@ -98,7 +106,11 @@ pub fn continuations(problem: &Problem, s: usize, limits: &Limits) -> Result<Vec
             if out.len() == limit {
                 return Err(too_large("|Y(s)|", limit + 1, limit));
             }
-            out.push((0..n).map(|i| rows.iter().map(|r| r[i]).collect()).collect());
+            out.push(
+                (0..n)
+                    .map(|i| rows.iter().map(|r| r[i]).collect())
+                    .collect(),
+            );
             return Ok(());
         }
         // Choose robot by robot.
@@ -152,7 +164,14 @@ pub fn continuations(problem: &Problem, s: usize, limits: &Limits) -> Result<Vec
 
 /// Whether the attacker `a` on `prev → cur` (times `t - 1`, `t`) is detected at `t` under
 /// `y` (SEMANTICS §4).
-pub fn detects(problem: &Problem, a: usize, y: &[Vec<Cell>], t: usize, prev: Cell, cur: Cell) -> bool {
+pub fn detects(
+    problem: &Problem,
+    a: usize,
+    y: &[Vec<Cell>],
+    t: usize,
+    prev: Cell,
+    cur: Cell,
+) -> bool {
     let g = &problem.grid;
     let n = y.len();
     let others = (0..n).filter(|&j| j != a);
@@ -177,7 +196,12 @@ pub fn detects(problem: &Problem, a: usize, y: &[Vec<Cell>], t: usize, prev: Cel
 }
 
 /// Decides `(a, s)` by enumeration.
-pub fn decide(problem: &Problem, a: usize, s: usize, limits: &Limits) -> Result<BruteVerdict, ExactError> {
+pub fn decide(
+    problem: &Problem,
+    a: usize,
+    s: usize,
+    limits: &Limits,
+) -> Result<BruteVerdict, ExactError> {
     problem.check_query(a, s)?;
     let ys = continuations(problem, s, limits)?;
     decide_given(problem, a, s, &ys, limits)
@@ -193,57 +217,72 @@ pub fn decide_given(
     limits: &Limits,
 ) -> Result<BruteVerdict, ExactError> {
     problem.check_query(a, s)?;
-    let g = &problem.grid;
-    let h = problem.horizon;
-    let in_g_a = |c: Cell| g.is_free(c) || problem.forbidden.ever().contains(c);
-    let mut walk = vec![problem.plan.at(a, s)];
-    let mut nodes = 0usize;
-    // Stack of (walk length to truncate to, next cell to try).
-    fn dfs(
-        problem: &Problem,
-        a: usize,
-        s: usize,
-        ys: &[Vec<Vec<Cell>>],
-        walk: &mut Vec<Cell>,
-        hit: bool,
-        nodes: &mut usize,
-        limits: &Limits,
-        in_g_a: &dyn Fn(Cell) -> bool,
-    ) -> Result<bool, ExactError> {
-        let g = &problem.grid;
-        let t = s + walk.len(); // the time of the next position
-        if t > problem.horizon {
-            return Ok(false);
-        }
-        let prev = *walk.last().unwrap();
-        for k in 0..g.num_cells() as u32 {
-            let cur = Cell(k);
-            if !(cur == prev || g.manhattan(cur, prev) == 1) || !in_g_a(cur) {
-                continue;
-            }
-            *nodes += 1;
-            if *nodes > limits.walk_nodes {
-                return Err(too_large("the number of walk prefixes", *nodes, limits.walk_nodes));
-            }
-            if ys.iter().any(|y| detects(problem, a, y, t, prev, cur)) {
-                continue;
-            }
-            let hit2 = hit || problem.forbidden.contains(cur, t);
-            walk.push(cur);
-            if hit2 && (t == problem.horizon || ys.iter().all(|y| y[a][t] == cur)) {
-                return Ok(true);
-            }
-            if dfs(problem, a, s, ys, walk, hit2, nodes, limits, in_g_a)? {
-                return Ok(true);
-            }
-            walk.pop();
-        }
-        Ok(false)
-    }
-    let _ = h;
-    if dfs(problem, a, s, ys, &mut walk, false, &mut nodes, limits, &in_g_a)? {
-        Ok(BruteVerdict::Attack(walk))
+    let mut w = Walks {
+        problem,
+        a,
+        s,
+        ys,
+        limits,
+        nodes: 0,
+        walk: vec![problem.plan.at(a, s)],
+    };
+    if w.dfs(false)? {
+        Ok(BruteVerdict::Attack(w.walk))
     } else {
         Ok(BruteVerdict::Secure)
+    }
+}
+
+/// The walk enumeration of [`decide_given`].
+struct Walks<'p> {
+    problem: &'p Problem,
+    a: usize,
+    s: usize,
+    ys: &'p [Vec<Vec<Cell>>],
+    limits: &'p Limits,
+    nodes: usize,
+    /// The current prefix `p_s..p_t`.
+    walk: Vec<Cell>,
+}
+
+impl Walks<'_> {
+    /// Extends the current prefix in every way; true (with the attack left in `walk`) as
+    /// soon as an attack is found. `hit`: the prefix visited a forbidden cell.
+    fn dfs(&mut self, hit: bool) -> Result<bool, ExactError> {
+        let p = self.problem;
+        let g = &p.grid;
+        let t = self.s + self.walk.len(); // the time of the next position
+        if t > p.horizon {
+            return Ok(false);
+        }
+        let prev = *self.walk.last().expect("non-empty");
+        for k in 0..g.num_cells() as u32 {
+            let cur = Cell(k);
+            let in_g_a = g.is_free(cur) || p.forbidden.ever().contains(cur);
+            if !(cur == prev || g.manhattan(cur, prev) == 1) || !in_g_a {
+                continue;
+            }
+            self.nodes += 1;
+            if self.nodes > self.limits.walk_nodes {
+                return Err(too_large(
+                    "the number of walk prefixes",
+                    self.nodes,
+                    self.limits.walk_nodes,
+                ));
+            }
+            if self.ys.iter().any(|y| detects(p, self.a, y, t, prev, cur)) {
+                continue;
+            }
+            let hit2 = hit || p.forbidden.contains(cur, t);
+            self.walk.push(cur);
+            if hit2 && (t == p.horizon || self.ys.iter().all(|y| y[self.a][t] == cur)) {
+                return Ok(true);
+            }
+            if self.dfs(hit2)? {
+                return Ok(true);
+            }
+            self.walk.pop();
+        }
+        Ok(false)
     }
 }

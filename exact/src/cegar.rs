@@ -84,7 +84,12 @@ pub struct Outcome {
 }
 
 /// Decides `(a, s)` by refinement (see the module docs).
-pub fn decide(problem: &Problem, a: usize, s: usize, budget: &Budget) -> Result<Outcome, ExactError> {
+pub fn decide(
+    problem: &Problem,
+    a: usize,
+    s: usize,
+    budget: &Budget,
+) -> Result<Outcome, ExactError> {
     problem.check_query(a, s)?;
     let start = Instant::now();
     let mut query = ContinuationQuery::new(problem, a, s, budget.query_time);
@@ -108,12 +113,24 @@ pub fn decide(problem: &Problem, a: usize, s: usize, budget: &Budget) -> Result<
     loop {
         if rounds >= budget.max_rounds {
             let why = format!("round limit {} reached", budget.max_rounds);
-            return Ok(finish(Verdict::Unknown(why), None, continuations, rounds, &query));
+            return Ok(finish(
+                Verdict::Unknown(why),
+                None,
+                continuations,
+                rounds,
+                &query,
+            ));
         }
         if let Some(limit) = budget.total_time {
             if start.elapsed() > limit {
                 let why = format!("time limit {:.1} s per (a, s) reached", limit.as_secs_f64());
-                return Ok(finish(Verdict::Unknown(why), None, continuations, rounds, &query));
+                return Ok(finish(
+                    Verdict::Unknown(why),
+                    None,
+                    continuations,
+                    rounds,
+                    &query,
+                ));
             }
         }
         rounds += 1;
@@ -122,9 +139,20 @@ pub fn decide(problem: &Problem, a: usize, s: usize, budget: &Budget) -> Result<
         };
         match query.query(Some(&walk)) {
             QueryAnswer::Unrefuted => {
-                return Ok(finish(Verdict::Attack, Some(walk), continuations, rounds, &query));
+                return Ok(finish(
+                    Verdict::Attack,
+                    Some(walk),
+                    continuations,
+                    rounds,
+                    &query,
+                ));
             }
             QueryAnswer::Refuted(y) => {
+                if !refutes(problem, a, s, &y, &walk) {
+                    return Err(ExactError::Solver(format!(
+                        "internal: the continuation found at (a = {a}, s = {s}) does not refute the candidate walk"
+                    )));
+                }
                 survivors.add(&y);
                 continuations.push(y);
             }
@@ -133,10 +161,39 @@ pub fn decide(problem: &Problem, a: usize, s: usize, budget: &Budget) -> Result<
                     "SAT time limit {:.1} s per query reached",
                     budget.query_time.unwrap_or_default().as_secs_f64()
                 );
-                return Ok(finish(Verdict::Unknown(why), None, continuations, rounds, &query));
+                return Ok(finish(
+                    Verdict::Unknown(why),
+                    None,
+                    continuations,
+                    rounds,
+                    &query,
+                ));
             }
         }
     }
+}
+
+/// Whether `y` detects `walk = p_s..p_e` at some `t ∈ (s, e]` or, for `e < H`, has
+/// `y_e^a ≠ p_e` (SEMANTICS §4, §5 (3)): the progress guarantee of the loop, checked on
+/// every refinement so that an encoding bug shows as an error, not as a loop.
+fn refutes(problem: &Problem, a: usize, s: usize, y: &[Vec<Cell>], walk: &[Cell]) -> bool {
+    let g = &problem.grid;
+    let e = s + walk.len() - 1;
+    if e < problem.horizon && y[a][e] != walk[e - s] {
+        return true;
+    }
+    (s + 1..=e).any(|t| {
+        let (prev, cur) = (walk[t - s - 1], walk[t - s]);
+        let others = || (0..y.len()).filter(|&j| j != a);
+        let collision = others().any(|j| y[j][t] == cur || (y[j][t] == prev && y[j][t - 1] == cur));
+        let mismatch = problem.detection == crate::Detection::CoObservation
+            && cur != y[a][t]
+            && others().any(|j| {
+                problem.sensor.observes(g, y[j][t], y[a][t])
+                    || problem.sensor.observes(g, y[j][t], cur)
+            });
+        collision || mismatch
+    })
 }
 
 fn xy(problem: &Problem, c: Cell) -> [u32; 2] {
@@ -146,7 +203,11 @@ fn xy(problem: &Problem, c: Cell) -> [u32; 2] {
 
 /// The certificate of a final outcome (`None` for `Unknown`); `proof` names the CNF and
 /// DRAT files of an attack, as written by [`write_proof`].
-pub fn certificate(problem: &Problem, outcome: &Outcome, proof: Option<ProofFiles>) -> Option<Certificate> {
+pub fn certificate(
+    problem: &Problem,
+    outcome: &Outcome,
+    proof: Option<ProofFiles>,
+) -> Option<Certificate> {
     let verdict = match &outcome.verdict {
         Verdict::Unknown(_) => return None,
         Verdict::Attack => {

@@ -290,7 +290,8 @@ impl ContinuationQuery {
                         events.push(v);
                     }
                     if prev != cur {
-                        if let (Some(v1), Some(v2)) = (self.lit(j, t, prev), self.lit(j, t - 1, cur))
+                        if let (Some(v1), Some(v2)) =
+                            (self.lit(j, t, prev), self.lit(j, t - 1, cur))
                         {
                             let z = self.new_lit();
                             self.add(&[!z, v1]);
@@ -394,7 +395,9 @@ impl ContinuationQuery {
                             .enumerate()
                             .map(|(t, d)| {
                                 *d.iter()
-                                    .find(|c| truth[self.lits[i][t][c.index()].unwrap().var().index()])
+                                    .find(|c| {
+                                        truth[self.lits[i][t][c.index()].unwrap().var().index()]
+                                    })
                                     .expect("exactly one cell per robot and step")
                             })
                             .collect()
@@ -427,11 +430,7 @@ impl ContinuationQuery {
                     let block: Vec<Lit> = y
                         .iter()
                         .enumerate()
-                        .flat_map(|(i, p)| {
-                            p.iter()
-                                .enumerate()
-                                .map(move |(t, &c)| (i, t, c))
-                        })
+                        .flat_map(|(i, p)| p.iter().enumerate().map(move |(t, &c)| (i, t, c)))
                         .map(|(i, t, c)| !self.lits[i][t][c.index()].unwrap())
                         .collect();
                     self.add(&block);

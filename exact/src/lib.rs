@@ -10,6 +10,8 @@
 //!
 //! Certificates and their checker live in [`instances::certificate`], the trusted base.
 #![deny(missing_docs)]
+// Index loops over robots, times and cells follow the encodings' formulas one to one.
+#![allow(clippy::needless_range_loop)]
 
 pub mod announce;
 pub mod brute;

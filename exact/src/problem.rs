@@ -23,7 +23,8 @@
 //! ([`instances::certificate`]) implement this same definition independently.
 
 use instances::certificate::Statement;
-pub use instances::certificate::Detection;
+pub use instances::scenario::Detection;
+use instances::scenario::Scenario;
 use instances::validate::{check_forbidden, validate_plan};
 use instances::{Agent, Forbidden, Grid, Instance, Plan, Schedule, SensorModel};
 
@@ -104,13 +105,29 @@ impl Problem {
         Ok(p)
     }
 
+    /// The problem of a scenario (its schedule, forbidden cells, sensor, horizon and
+    /// detection mode; the scenario's attacker subset is the caller's business).
+    pub fn from_scenario(sc: &Scenario) -> Result<Problem, ExactError> {
+        Problem::new(
+            sc.instance.grid.clone(),
+            sc.plan.clone(),
+            sc.sensor,
+            sc.forbidden.clone(),
+            sc.schedule.clone(),
+            sc.horizon,
+            sc.detection,
+        )
+    }
+
     fn check(&self) -> Result<(), ExactError> {
         let n = self.plan.num_robots();
         if n == 0 || self.plan.paths.iter().any(Vec::is_empty) {
             return Err(ExactError::Invalid("the plan needs non-empty paths".into()));
         }
         if self.horizon == 0 {
-            return Err(ExactError::Invalid("the horizon H must be at least 1".into()));
+            return Err(ExactError::Invalid(
+                "the horizon H must be at least 1".into(),
+            ));
         }
         let inst = self.instance();
         let mut bad: Vec<String> = validate_plan(&inst, &self.plan)

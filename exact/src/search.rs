@@ -102,9 +102,9 @@ impl Survivors {
                         continue;
                     }
                     let seen = expected_seen
-                        || y.iter().enumerate().any(|(j, yj)| {
-                            j != a && self.sensor.observes(&self.grid, yj[t], c)
-                        });
+                        || y.iter()
+                            .enumerate()
+                            .any(|(j, yj)| j != a && self.sensor.observes(&self.grid, yj[t], c));
                     if seen {
                         self.unsafe_cell[t][k] = true;
                     }
@@ -129,7 +129,8 @@ impl Survivors {
         let s = self.s;
         let h = self.horizon;
         // parent[k][hit][c] for t = s + k.
-        let mut parent: Vec<[Vec<Option<(u32, u8)>>; 2]> = Vec::with_capacity(h - s + 1);
+        type Layer = [Vec<Option<(u32, u8)>>; 2];
+        let mut parent: Vec<Layer> = Vec::with_capacity(h - s + 1);
         let mut root = [vec![None; nc], vec![None; nc]];
         root[0][self.start.index()] = Some((u32::MAX, 0));
         parent.push(root);
@@ -146,7 +147,7 @@ impl Survivors {
                         if !self.g_a[k] || self.unsafe_cell[t][k] {
                             continue;
                         }
-                        if false && self.banned[t].contains(&(prev, cur)) {
+                        if self.banned[t].contains(&(prev, cur)) {
                             continue;
                         }
                         let h2 = hit | u8::from(self.forbidden[t][k]);

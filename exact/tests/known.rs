@@ -18,7 +18,16 @@ fn corridor(other: (u32, u32), schedule: Schedule, detection: Detection) -> Prob
     let plan = Plan {
         paths: vec![vec![a; 3], vec![b; 3]],
     };
-    Problem::new(grid, plan, SensorModel::VonNeumann, f, schedule, 2, detection).unwrap()
+    Problem::new(
+        grid,
+        plan,
+        SensorModel::VonNeumann,
+        f,
+        schedule,
+        2,
+        detection,
+    )
+    .unwrap()
 }
 
 fn rate() -> Option<std::path::PathBuf> {
@@ -56,13 +65,19 @@ fn watched_attacker_is_seen_on_every_walk() {
     for s in 0..2 {
         let out = decide(&p, 0, s, &Budget::default()).unwrap();
         assert_eq!(out.verdict, Verdict::Secure, "s = {s}");
-        assert_eq!(brute::decide(&p, 0, s, &Limits::default()).unwrap(), BruteVerdict::Secure);
+        assert_eq!(
+            brute::decide(&p, 0, s, &Limits::default()).unwrap(),
+            BruteVerdict::Secure
+        );
         let c = certificate(&p, &out, None).unwrap();
         assert!(cert::check(&c, Path::new("."), None).unwrap().complete);
     }
     // Without co-observation only collisions detect: the same walk is an attack.
     let q = corridor((1, 0), full, Detection::LocalizationOnly);
-    assert_eq!(decide(&q, 0, 0, &Budget::default()).unwrap().verdict, Verdict::Attack);
+    assert_eq!(
+        decide(&q, 0, 0, &Budget::default()).unwrap().verdict,
+        Verdict::Attack
+    );
 }
 
 #[test]
@@ -79,14 +94,18 @@ fn tampered_secure_certificates_are_rejected() {
     if let CertifiedVerdict::Secure { continuations } = &mut broken.verdict {
         continuations[0][1][1] = [2, 0];
     }
-    let e = cert::check(&broken, Path::new("."), None).unwrap_err().to_string();
+    let e = cert::check(&broken, Path::new("."), None)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("not in Y(s)"), "{e}");
     // A continuation with a vertex conflict: robot 0 on (1,0) at t = 2 where robot 1 is.
     let mut conflict = good.clone();
     if let CertifiedVerdict::Secure { continuations } = &mut conflict.verdict {
         continuations[0][0][2] = [1, 0];
     }
-    let e = cert::check(&conflict, Path::new("."), None).unwrap_err().to_string();
+    let e = cert::check(&conflict, Path::new("."), None)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("not in Y(s)"), "{e}");
     // Dropping every continuation leaves the attack walk alive.
     let mut empty = good.clone();
@@ -96,7 +115,9 @@ fn tampered_secure_certificates_are_rejected() {
     let q = corridor((1, 0), Schedule::full(2, 2, 2), Detection::LocalizationOnly);
     let mut loc = certificate(&q, &decide(&q, 0, 0, &Budget::default()).unwrap(), None).unwrap();
     loc.verdict = empty.verdict.clone();
-    let e = cert::check(&loc, Path::new("."), None).unwrap_err().to_string();
+    let e = cert::check(&loc, Path::new("."), None)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("survives"), "{e}");
 }
 
@@ -109,7 +130,9 @@ fn tampered_attack_walks_are_rejected() {
     if let CertifiedVerdict::Attack { walk, .. } = &mut jump.verdict {
         walk[1] = [3, 0];
     }
-    let e = cert::check(&jump, Path::new("."), None).unwrap_err().to_string();
+    let e = cert::check(&jump, Path::new("."), None)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("jump") || e.contains("forbidden"), "{e}");
     let mut wrong_end = good.clone();
     if let CertifiedVerdict::Attack { end, .. } = &mut wrong_end.verdict {
@@ -142,12 +165,18 @@ fn attack_proof_is_verified_by_rate_and_a_proof_for_another_formula_is_rejected(
     let mut forged = good.clone();
     forged.statement = q.statement(0, 0);
     // With P's CNF: the CNF is not Q's query.
-    let e = cert::check(&forged, d, Some(&rate)).unwrap_err().to_string();
+    let e = cert::check(&forged, d, Some(&rate))
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("not the continuation query"), "{e}");
     // With Q's own CNF and P's proof: rate must reject the proof.
     let world = forged.statement.resolve().unwrap();
     let q_walk: Vec<Cell> = walk.clone();
-    std::fs::write(d.join("q.cnf"), cert::continuation_cnf(&world, &q_walk).to_dimacs()).unwrap();
+    std::fs::write(
+        d.join("q.cnf"),
+        cert::continuation_cnf(&world, &q_walk).to_dimacs(),
+    )
+    .unwrap();
     forged.verdict = match forged.verdict {
         CertifiedVerdict::Attack { walk, end, .. } => CertifiedVerdict::Attack {
             walk,
@@ -156,7 +185,9 @@ fn attack_proof_is_verified_by_rate_and_a_proof_for_another_formula_is_rejected(
         },
         v => v,
     };
-    let e = cert::check(&forged, d, Some(&rate)).unwrap_err().to_string();
+    let e = cert::check(&forged, d, Some(&rate))
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("rate did not verify"), "{e}");
     // And exact itself refuses to write a proof for Q's walk.
     assert!(write_proof(&q, 0, 0, &walk, &d.join("x.cnf"), &d.join("x.drat")).is_err());
@@ -167,9 +198,42 @@ fn proof_run_refuses_a_walk_that_some_continuation_detects() {
     // Robot 1 on (1,0) sees every deviation: the trusted CNF is satisfiable.
     let p = corridor((1, 0), Schedule::full(2, 2, 2), Detection::CoObservation);
     let g = &p.grid;
-    let walk = vec![g.cell(0, 0).unwrap(), g.cell(0, 1).unwrap(), g.cell(0, 1).unwrap()];
+    let walk = vec![
+        g.cell(0, 0).unwrap(),
+        g.cell(0, 1).unwrap(),
+        g.cell(0, 1).unwrap(),
+    ];
     let dir = tempfile::tempdir().unwrap();
-    let e = write_proof(&p, 0, 0, &walk, &dir.path().join("x.cnf"), &dir.path().join("x.drat"));
+    let e = write_proof(
+        &p,
+        0,
+        0,
+        &walk,
+        &dir.path().join("x.cnf"),
+        &dir.path().join("x.drat"),
+    );
     assert!(e.unwrap_err().to_string().contains("satisfiable"));
     let _ = Cell(0);
+}
+
+#[test]
+fn exhausted_budgets_give_unknown_with_the_reason() {
+    let p = corridor((5, 0), Schedule::pk(1, 1, 2, 2), Detection::CoObservation);
+    let no_rounds = Budget {
+        max_rounds: 0,
+        ..Budget::default()
+    };
+    let out = decide(&p, 0, 0, &no_rounds).unwrap();
+    assert!(matches!(&out.verdict, Verdict::Unknown(r) if r.contains("round limit")));
+    let no_time = Budget {
+        query_time: Some(std::time::Duration::ZERO),
+        ..Budget::default()
+    };
+    let out = decide(&p, 0, 0, &no_time).unwrap();
+    assert!(
+        matches!(&out.verdict, Verdict::Unknown(r) if r.contains("SAT time limit")),
+        "{:?}",
+        out.verdict
+    );
+    assert!(certificate(&p, &out, None).is_none());
 }

@@ -6,7 +6,7 @@ mod common;
 use exact::brute::{self, BruteVerdict, Limits};
 use exact::{certificate, decide, Budget, ExactError, Verdict};
 use instances::certificate as cert;
-use proptest::test_runner::{Config, TestCaseError, TestRunner};
+use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestRng, TestRunner};
 use std::path::Path;
 
 fn limits() -> Limits {
@@ -19,16 +19,19 @@ fn limits() -> Limits {
 
 #[test]
 fn exact_agrees_with_brute_on_generated_tiny_scenarios() {
-    let mut runner = TestRunner::new(Config {
-        cases: 300,
-        failure_persistence: None,
-        ..Config::default()
-    });
+    let mut runner = TestRunner::new_with_rng(
+        Config {
+            cases: 300,
+            failure_persistence: None,
+            ..Config::default()
+        },
+        TestRng::deterministic_rng(RngAlgorithm::ChaCha),
+    );
     let cases = std::cell::Cell::new(0usize);
     let pairs = std::cell::Cell::new(0usize);
     let attacks = std::cell::Cell::new(0usize);
     let refused = std::cell::Cell::new(0usize);
-    let result = runner.run(&common::choices(4, 3, 3, 4), |c| {
+    let result = runner.run(&common::choices(4, 4, 3, 5), |c| {
         let Some(p) = common::build(&c) else {
             return Ok(());
         };
@@ -51,7 +54,8 @@ fn exact_agrees_with_brute_on_generated_tiny_scenarios() {
                     }
                     Err(e) => return Err(TestCaseError::fail(e.to_string())),
                 };
-                let out = decide(&p, a, s, &Budget::default()).map_err(|e| TestCaseError::fail(e.to_string()))?;
+                let out = decide(&p, a, s, &Budget::default())
+                    .map_err(|e| TestCaseError::fail(e.to_string()))?;
                 let want = match b {
                     BruteVerdict::Secure => Verdict::Secure,
                     BruteVerdict::Attack(_) => Verdict::Attack,
@@ -89,5 +93,79 @@ fn exact_agrees_with_brute_on_generated_tiny_scenarios() {
         panic!("{e}");
     }
     assert!(cases.get() >= 200, "only {} cases compared", cases.get());
-    assert!(attacks.get() > 0 && attacks.get() < pairs.get(), "both verdicts must occur");
+    assert!(
+        attacks.get() > 0 && attacks.get() < pairs.get(),
+        "both verdicts must occur"
+    );
+}
+
+/// Beyond brute's reach: every verdict on generated 6x6 scenarios is backed by a
+/// certificate that the trusted checker accepts; attacks also get a DRAT proof checked by
+/// `rate` when it is installed (their trusted CNF must be UNSAT in any case).
+#[test]
+fn certificates_of_generated_6x6_scenarios_are_accepted() {
+    use exact::{write_proof, Detection, Problem};
+    use instances::{Forbidden, Schedule, SensorModel};
+    let rate = cert::find_rate();
+    if rate.is_none() {
+        eprintln!("skipped the DRAT part: `rate` is not installed");
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let (mut secure, mut attack) = (0, 0);
+    for seed in 1..=2u64 {
+        let (inst, plan) =
+            instances::generate::random_instance_with_plan(6, 6, 4, 4, seed).unwrap();
+        let g = &inst.grid;
+        let cell = g
+            .blocked()
+            .iter()
+            .find(|&c| g.neighbours4(c).any(|d| g.is_free(d)))
+            .unwrap();
+        for mode in [Detection::CoObservation, Detection::LocalizationOnly] {
+            let h = plan.makespan().max(1) + 2;
+            let p = Problem::new(
+                g.clone(),
+                plan.clone(),
+                SensorModel::VonNeumann,
+                Forbidden::single(g, cell),
+                Schedule::pk(1, 2, plan.num_robots(), h),
+                h,
+                mode,
+            )
+            .unwrap();
+            for s in 0..plan.makespan().min(h) {
+                for a in 0..p.robots() {
+                    let out = decide(&p, a, s, &Budget::default()).unwrap();
+                    let mut proof = None;
+                    if out.verdict == Verdict::Attack {
+                        attack += 1;
+                        let (c, d) = (
+                            format!("{seed}-{a}-{s}.cnf"),
+                            format!("{seed}-{a}-{s}.drat"),
+                        );
+                        write_proof(
+                            &p,
+                            a,
+                            s,
+                            out.walk.as_ref().unwrap(),
+                            &dir.path().join(&c),
+                            &dir.path().join(&d),
+                        )
+                        .unwrap();
+                        if rate.is_some() {
+                            proof = Some(cert::ProofFiles { cnf: c, drat: d });
+                        }
+                    } else {
+                        secure += 1;
+                    }
+                    let c = certificate(&p, &out, proof).expect("final verdict");
+                    let ok = cert::check(&c, dir.path(), rate.as_deref())
+                        .unwrap_or_else(|e| panic!("seed {seed}, {mode}, (a = {a}, s = {s}): {e}"));
+                    assert!(ok.complete || rate.is_none());
+                }
+            }
+        }
+    }
+    eprintln!("6x6 certificates: {secure} secure, {attack} attacks accepted");
+    assert!(secure > 0 && attack > 0);
 }

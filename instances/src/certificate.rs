@@ -25,6 +25,10 @@
 //! is deliberately naive (no domain pruning, no compact cardinality encoding); engines use
 //! it only to write proofs, never to search.
 
+// Index loops over times, robots and cells mirror the formulas of SEMANTICS §3–§5 one to
+// one; that readability is the point of this module.
+#![allow(clippy::needless_range_loop)]
+
 use crate::model::Agent;
 use crate::validate::{check_forbidden, validate_plan};
 use crate::{Cell, Forbidden, ForbiddenZone, Grid, Instance, Plan, SensorModel};
@@ -37,16 +41,8 @@ pub const FORMAT: &str = "hola-certificate/1";
 /// Cell coordinates `[x, y]` as written in certificate files.
 pub type Xy = [u32; 2];
 
-/// Which deviations the central entity detects (SEMANTICS §4).
-#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Detection {
-    /// Collisions and co-observation mismatches (Def. 4 of the paper). The default.
-    #[default]
-    CoObservation,
-    /// Collisions only (the paper's "no mitigation" baseline).
-    LocalizationOnly,
-}
+/// Which deviations the central entity detects (SEMANTICS §4): the scenario's mode.
+pub use crate::scenario::Detection;
 
 /// The question a certificate answers: everything that fixes `Y(s)` and §5 at `(a, s)`.
 ///
@@ -785,6 +781,9 @@ pub fn check(cert: &Certificate, base: &Path, rate: Option<&Path>) -> Result<Acc
     }
 }
 
+/// Per `hit` bit and cell, the state at `t - 1` a state at `t` was first reached from.
+type Layer = Vec<Vec<Option<(usize, usize)>>>;
+
 /// A walk `p_s..p_e` satisfying §5 (1) and (3) (for the continuations given) that no
 /// continuation in `ys` detects, if one exists: a breadth-first search over the states
 /// `(t, p_t, hit)`.
@@ -794,7 +793,7 @@ pub fn surviving_walk(world: &World, ys: &[Vec<Vec<Cell>>]) -> Option<Vec<Cell>>
     let a = world.attacker;
     let s = world.s;
     // parent[t - s][hit][cell] = the state at t - 1 it was first reached from.
-    let mut layers: Vec<Vec<Vec<Option<(usize, usize)>>>> = Vec::new();
+    let mut layers: Vec<Layer> = Vec::new();
     let mut current = vec![vec![None; nc]; 2];
     let start = world.plan.at(a, s);
     current[0][start.index()] = Some((usize::MAX, 0));

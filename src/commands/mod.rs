@@ -3,10 +3,16 @@
 //! Shared input handling lives here: how instance, plan and scenario files are found and
 //! read, so that every command accepts the same files in the same way.
 
+pub mod announce;
+pub mod check_certificate;
+pub mod exact;
 pub mod generate;
 pub mod info;
+pub mod merge;
 pub mod render;
+pub mod stealthy;
 pub mod validate;
+pub mod verify;
 
 use std::path::{Path, PathBuf};
 
@@ -80,7 +86,11 @@ impl InstanceArgs {
         match (&self.instance, &self.plan) {
             (None, None) => {
                 let (i, p) = instances::generate::default_instance_with_plan();
-                Ok((i, p, "built-in default instance (32x32 warehouse, 20 robots, seed 7)".into()))
+                Ok((
+                    i,
+                    p,
+                    "built-in default instance (32x32 warehouse, 20 robots, seed 7)".into(),
+                ))
             }
             (Some(ip), Some(pp)) => {
                 let inst = load_instance(ip, self.scen.as_deref(), self.agents)?;
@@ -90,9 +100,14 @@ impl InstanceArgs {
             (Some(ip), None) => {
                 let inst = load_instance(ip, self.scen.as_deref(), self.agents)?;
                 let cfg = instances::planner::PlannerConfig::default();
-                let plan = instances::planner::plan(&inst, &cfg)
-                    .with_context(|| format!("{}: no plan given, and planning failed", ip.display()))?;
-                Ok((inst, plan, format!("{} + built-in planner (seed 0)", ip.display())))
+                let plan = instances::planner::plan(&inst, &cfg).with_context(|| {
+                    format!("{}: no plan given, and planning failed", ip.display())
+                })?;
+                Ok((
+                    inst,
+                    plan,
+                    format!("{} + built-in planner (seed 0)", ip.display()),
+                ))
             }
             (None, Some(_)) => bail!("a plan needs its instance: give INSTANCE PLAN"),
         }

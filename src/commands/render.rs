@@ -38,7 +38,12 @@ fn parse_xy(s: &str) -> Result<ForbiddenZone> {
             .parse()
             .map_err(|_| anyhow::anyhow!("--forbidden `{s}`: `{v}` is not an integer"))
     };
-    Ok(ForbiddenZone { x: p(x)?, y: p(y)?, from: None, until: None })
+    Ok(ForbiddenZone {
+        x: p(x)?,
+        y: p(y)?,
+        from: None,
+        until: None,
+    })
 }
 
 /// Writes the SVG.

@@ -125,7 +125,11 @@ fn run_benchmark(dir: &std::path::Path, quiet: bool) -> Result<ExitCode> {
             report(&pp.display().to_string(), &v);
         }
     }
-    println!("{ok} valid, {bad} invalid, of {} pairs in {}", names.len(), dir.display());
+    println!(
+        "{ok} valid, {bad} invalid, of {} pairs in {}",
+        names.len(),
+        dir.display()
+    );
     Ok(if bad == 0 {
         ExitCode::SUCCESS
     } else if malformed {

@@ -1,26 +1,31 @@
 //! Synthesis of maximum-length horizon-limiting announcements (the paper's §3.3 goal, left
 //! unimplemented by its public code), as far as the verifier can prove them.
 //!
-//! The schedule is built forward over the decision times `s = 0, 1, …, min(T, H) - 1`,
-//! keeping SEMANTICS §3's requirements (`h_i(s) ≥ s + 2`, non-decreasing in `s`): at each
-//! `s` the lower bound of robot `i` is `max(h_i(s-1), s + 2)`.
-//! - **Uniform** ([`Mode::Uniform`]): the largest `k ∈ 1..=H-s` such that the row
-//!   `h_i(s) = max(lower_i, s + 1 + k)` is `Secure` at `s` for every attacker and every
+//! SEMANTICS §3's requirements (`h_i(s) ≥ s + 2`, non-decreasing in `s`) couple the
+//! decision times, so a greedy "largest now" choice can force long announcements later (an
+//! everything-announced row at `s = 0` forces it at every `s`). The synthesis therefore
+//! works in two passes over the decision times `s = 0, …, min(T, H) - 1`:
+//! - **Uniform** ([`Mode::Uniform`]): for every `s` and every `k ∈ 1..=H-s`, whether the
+//!   uniform row `h_i(s) = s + 1 + k` is `Secure` at `s` for every attacker and every
 //!   forbidden zone given (each zone is its own scenario). No monotonicity in `k` is assumed
-//!   (the paper gives none): candidates are tried from the largest down.
-//! - **Per robot** ([`Mode::PerRobot`]): the uniform row, then each robot's horizon in turn
-//!   grown by one while every check stays `Secure` (greedy; the result depends on the
-//!   robot order, which is the instance's).
-//! - Where no candidate is proven, the row is the lower bound (one step ahead unless
-//!   monotonicity forces more) and `s` is marked **unverified**.
+//!   (the paper gives none): every `k` is checked. A dynamic programme then picks `k(s)`
+//!   with `k(s+1) ≥ k(s) - 1` (monotone rows) maximizing first the number of verified
+//!   decision times, then the sum of `k` over them (the average lookahead). A decision time
+//!   where no row is proven (or where proving it would cost more verified times) is
+//!   **unverified** and takes the smallest `k` monotonicity allows: one step ahead unless the
+//!   previous row forces more.
+//! - **Per robot** ([`Mode::PerRobot`]): the uniform schedule, then, backwards over the
+//!   verified decision times, each robot's horizon grown by one while every check stays
+//!   `Secure`, up to its (final) horizon at `s + 1` so that rows stay monotone (greedy; the
+//!   result depends on the robot order, which is the instance's).
 //!
 //! Work saved exactly: a decision at `(a, s)` depends on the horizons only through the
 //! comparisons `u < h_i(s)` for `u ≤ u*` (and `h_i(s) = u + 1` for `u < u*`), so a `Secure`
 //! decision with first observation `u*` stays the same for any row whose changed entries
 //! stay above `u*`; only the other decisions are recomputed.
 //!
-//! Greedy per decision time, the result is maximal for the choices made at earlier times,
-//! not globally maximal: a long announcement at `s` raises the lower bounds at `s + 1`.
+//! The uniform pass is optimal among uniform monotone schedules for the verifier's answers;
+//! the per-robot pass is a greedy improvement, not a global optimum.
 
 use crate::engine::{Decision, Engine, Error, Problem, Slab, Verifier, Workspace};
 use instances::{Forbidden, Grid, Plan, Schedule, SensorModel};
@@ -45,7 +50,7 @@ pub struct Announcement {
     pub schedule: Schedule,
     /// Per decision time: whether every attacker and zone was proven `Secure` there.
     pub verified: Vec<bool>,
-    /// Per decision time: the uniform lookahead `k` chosen (0 where unverified).
+    /// Per decision time: the uniform lookahead `k` of the first pass (0 where unverified).
     pub uniform_k: Vec<usize>,
     /// Number of single decisions computed.
     pub decisions_computed: usize,
@@ -87,25 +92,29 @@ impl Checker<'_, '_> {
                 .min()
                 .unwrap_or(usize::MAX),
         };
+        let mut ok = true;
         for (zi, v) in self.verifiers.iter().enumerate() {
             for (ai, &a) in self.attackers.iter().enumerate() {
                 let k = zi * na + ai;
                 if let Some(d) = &self.cache[k] {
                     if d.is_secure() && d.u_star.is_some_and(|u| u < min_changed) {
+                        // Still valid for `row` (see the module docs).
                         continue;
                     }
+                }
+                if !ok {
+                    // Not valid for `row` and not needed: forget it.
+                    self.cache[k] = None;
+                    continue;
                 }
                 let slab = slab.get_or_insert_with(|| v0.slab_with(s, row));
                 let d = v.decide_in(a, slab, &mut self.ws);
                 self.computed += 1;
-                let ok = d.is_secure();
+                ok = d.is_secure();
                 self.cache[k] = Some(d);
-                if !ok {
-                    return false;
-                }
             }
         }
-        true
+        ok
     }
 }
 
@@ -162,36 +171,111 @@ pub fn synthesize(
         cache: vec![None; zones.len() * attackers.len()],
         computed: 0,
     };
-    let mut rows: Vec<Vec<usize>> = Vec::new();
-    let mut verified = Vec::new();
-    let mut uniform_k = Vec::new();
-    let mut prev: Vec<usize> = vec![0; robots];
+    let n = times.len();
+    // F(s): the uniform lookaheads k ∈ 1..=H-s whose row h_i(s) = s + 1 + k is Secure at s
+    // for every attacker and zone (largest first, so the cache of u* is reused downwards).
+    let k_of = |s: usize| horizon.saturating_sub(s).max(1);
+    let mut feasible: Vec<Vec<bool>> = Vec::with_capacity(n);
     for s in times.clone() {
-        let lower: Vec<usize> = prev.iter().map(|&h| h.max(s + 2)).collect();
-        let k_max = horizon.saturating_sub(s).max(1);
-        let mut chosen: Option<(usize, Vec<usize>)> = None;
+        let km = k_of(s);
+        let mut f = vec![false; km + 1];
         checker.cache.iter_mut().for_each(|c| *c = None);
         let mut base: Option<Vec<usize>> = None;
-        for k in (1..=k_max).rev() {
-            let row: Vec<usize> = lower.iter().map(|&l| l.max(s + 1 + k)).collect();
-            if base.as_deref() == Some(row.as_slice()) {
-                continue;
-            }
-            let ok = checker.check(s, &row, base.as_deref());
-            base = Some(row.clone());
-            if ok {
-                chosen = Some((k, row));
-                break;
+        for k in (1..=km).rev() {
+            let row = vec![s + 1 + k; robots];
+            f[k] = checker.check(s, &row, base.as_deref());
+            base = Some(row);
+        }
+        feasible.push(f);
+    }
+    // Dynamic programme over s (backwards): choose k(s) with k(s+1) ≥ k(s) - 1 (monotone
+    // rows); maximize first the number of verified decision times, then the sum of k over
+    // them. An unverified time takes the smallest k monotonicity allows (one step ahead
+    // unless forced).
+    type Score = (usize, usize);
+    let add = |a: Score, b: Score| (a.0 + b.0, a.1 + b.1);
+    // best[s][k][v]: best score of times s.. with k(s) = k, v = verified at s.
+    let mut best: Vec<Vec<[Option<Score>; 2]>> =
+        (0..n).map(|s| vec![[None, None]; k_of(s) + 1]).collect();
+    let cont = |best: &Vec<Vec<[Option<Score>; 2]>>, s: usize, k: usize| -> Score {
+        if s + 1 >= n {
+            return (0, 0);
+        }
+        let next = &best[s + 1];
+        let km = next.len() - 1;
+        let mut m = next[k.saturating_sub(1).clamp(1, km)][0].unwrap_or((0, 0));
+        for (k2, e) in next.iter().enumerate().skip(k.saturating_sub(1).max(1)) {
+            if let Some(v) = e[1] {
+                let _ = k2;
+                m = m.max(v);
             }
         }
-        let (row, ok, k) = match chosen {
-            Some((k, row)) => (row, true, k),
-            None => (lower.clone(), false, 0),
+        m
+    };
+    for s in (0..n).rev() {
+        for k in 1..=k_of(s) {
+            let c = cont(&best, s, k);
+            best[s][k][0] = Some(c);
+            if feasible[s][k] {
+                best[s][k][1] = Some(add((1, k), c));
+            }
+        }
+    }
+    // Reconstruct forwards.
+    let mut ks: Vec<(usize, bool)> = Vec::with_capacity(n);
+    let mut lower_k = 1usize;
+    for s in 0..n {
+        let km = k_of(s);
+        let from = lower_k.clamp(1, km);
+        let target = if s == 0 {
+            None
+        } else {
+            let (pk, _) = ks[s - 1];
+            Some(cont(&best, s - 1, pk))
         };
-        let mut row = row;
-        if ok && mode == Mode::PerRobot {
-            let cap = horizon + 1;
+        let mut pick: Option<(usize, bool, Score)> = None;
+        for (k, e) in best[s].iter().enumerate().take(km + 1).skip(from) {
+            if let Some(v) = e[1] {
+                if pick.is_none_or(|(_, _, b)| v > b) {
+                    pick = Some((k, true, v));
+                }
+            }
+        }
+        let unv = best[s][from][0].unwrap_or((0, 0));
+        if pick.is_none_or(|(_, _, b)| unv > b) {
+            pick = Some((from, false, unv));
+        }
+        let (k, v, score) = pick.expect("some choice");
+        if let Some(t) = target {
+            debug_assert_eq!(score, t, "reconstruction follows the optimum");
+        }
+        ks.push((k, v));
+        lower_k = k.saturating_sub(1).max(1);
+    }
+    let mut rows: Vec<Vec<usize>> = ks
+        .iter()
+        .enumerate()
+        .map(|(s, &(k, _))| vec![(s + 1 + k).min(horizon + 1); robots])
+        .collect();
+    let verified: Vec<bool> = ks.iter().map(|&(_, v)| v).collect();
+    let uniform_k: Vec<usize> = ks.iter().map(|&(k, v)| if v { k } else { 0 }).collect();
+    // Per-robot growth, backwards: h_i(s) may grow up to h_i(s+1) (already final), so rows
+    // stay monotone; only verified times grow, and only while still Secure.
+    if mode == Mode::PerRobot {
+        for s in (0..n).rev() {
+            if !verified[s] {
+                continue;
+            }
+            checker.cache.iter_mut().for_each(|c| *c = None);
+            let mut row = rows[s].clone();
+            let ok = checker.check(s, &row, None);
+            debug_assert!(ok, "a verified row stays verified");
             for i in 0..robots {
+                let cap = if s + 1 < n {
+                    rows[s + 1][i]
+                } else {
+                    horizon + 1
+                };
                 while row[i] < cap {
                     let mut cand = row.clone();
                     cand[i] += 1;
@@ -204,11 +288,8 @@ pub fn synthesize(
                     }
                 }
             }
+            rows[s] = row;
         }
-        verified.push(ok);
-        uniform_k.push(k);
-        prev = row.clone();
-        rows.push(row);
     }
     // Extend to cover decision times up to H (scenarios ask for H entries).
     let mut horizons: Vec<Vec<usize>> = (0..robots)
@@ -243,11 +324,22 @@ mod tests {
     use instances::generate::random_instance_with_plan;
 
     fn check_result(grid: &Grid, plan: &Plan, zones: &[Forbidden], ann: &Announcement) {
-        assert!(ann.schedule.check().is_empty(), "{:?}", ann.schedule.check());
+        assert!(
+            ann.schedule.check().is_empty(),
+            "{:?}",
+            ann.schedule.check()
+        );
         let robots = plan.num_robots();
         let h = plan.makespan();
         for f in zones {
-            let p = Problem { grid, plan, schedule: &ann.schedule, forbidden: f, sensor: SensorModel::VonNeumann, horizon: h };
+            let p = Problem {
+                grid,
+                plan,
+                schedule: &ann.schedule,
+                forbidden: f,
+                sensor: SensorModel::VonNeumann,
+                horizon: h,
+            };
             let v = Verifier::new(p, Engine::Paper).unwrap();
             for s in v.decision_times() {
                 if ann.verified[s] {
@@ -272,10 +364,30 @@ mod tests {
             let zones: Vec<Forbidden> = obst.iter().map(|&c| Forbidden::single(grid, c)).collect();
             let all: Vec<usize> = (0..plan.num_robots()).collect();
             for mode in [Mode::Uniform, Mode::PerRobot] {
-                let ann = synthesize(grid, &plan, &zones, &all, SensorModel::VonNeumann, t, mode, Engine::Paper).unwrap();
+                let ann = synthesize(
+                    grid,
+                    &plan,
+                    &zones,
+                    &all,
+                    SensorModel::VonNeumann,
+                    t,
+                    mode,
+                    Engine::Paper,
+                )
+                .unwrap();
                 check_result(grid, &plan, &zones, &ann);
                 if mode == Mode::PerRobot {
-                    let uni = synthesize(grid, &plan, &zones, &all, SensorModel::VonNeumann, t, Mode::Uniform, Engine::Paper).unwrap();
+                    let uni = synthesize(
+                        grid,
+                        &plan,
+                        &zones,
+                        &all,
+                        SensorModel::VonNeumann,
+                        t,
+                        Mode::Uniform,
+                        Engine::Paper,
+                    )
+                    .unwrap();
                     // Per-robot growth starts from the uniform row at s = 0.
                     for i in 0..plan.num_robots() {
                         assert!(ann.schedule.horizons[i][0] >= uni.schedule.horizons[i][0]);
@@ -283,10 +395,19 @@ mod tests {
                 }
                 if ann.all_verified() {
                     for f in &zones {
-                        let p = Problem { grid, plan: &plan, schedule: &ann.schedule, forbidden: f, sensor: SensorModel::VonNeumann, horizon: t };
+                        let p = Problem {
+                            grid,
+                            plan: &plan,
+                            schedule: &ann.schedule,
+                            forbidden: f,
+                            sensor: SensorModel::VonNeumann,
+                            horizon: t,
+                        };
                         let v = Verifier::new(p, Engine::Paper).unwrap();
                         let d = v.decide_all(&all).unwrap();
-                        assert!(secure_per_attacker(plan.num_robots(), &d).iter().all(|&x| x));
+                        assert!(secure_per_attacker(plan.num_robots(), &d)
+                            .iter()
+                            .all(|&x| x));
                     }
                 }
             }

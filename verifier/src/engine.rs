@@ -31,12 +31,21 @@ pub enum Engine {
     /// docs list every reading). Kept available by this name whatever the cross-check finds.
     #[default]
     Paper,
+    /// [`Engine::Paper`] plus one sound shortcut that is not in the paper: if no walk of the
+    /// attacker on `G_a` from `x_s^a` can stand on a cell of `F(t)` at any `t ∈ (s, H]`
+    /// (plain reachability, ignoring every observation), condition 1 of SEMANTICS §5 fails
+    /// for every walk, so no stealthy attack exists at `(a, s)`: `Secure` with
+    /// [`Branch::ForbiddenUnreachable`]. Every other decision is exactly `Paper`'s. It
+    /// removes the `Unknown`s that the horizon bound `H` causes at the end of a plan, where
+    /// nobody can observe the attacker any more but it cannot reach a forbidden cell either.
+    PaperReach,
 }
 
 impl fmt::Display for Engine {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Engine::Paper => write!(f, "paper"),
+            Engine::PaperReach => write!(f, "paper-reach"),
         }
     }
 }
@@ -46,7 +55,10 @@ impl FromStr for Engine {
     fn from_str(s: &str) -> Result<Self, String> {
         match s.trim() {
             "paper" => Ok(Engine::Paper),
-            other => Err(format!("unknown engine `{other}` (expected: paper)")),
+            "paper-reach" => Ok(Engine::PaperReach),
+            other => Err(format!(
+                "unknown engine `{other}` (expected: paper or paper-reach)"
+            )),
         }
     }
 }
@@ -81,12 +93,15 @@ pub enum Branch {
     /// A dead end was found on a cell that the announcement fixes (only possible when the
     /// plan violates SEMANTICS §1–§2, e.g. it enters a forbidden cell): `Unknown`.
     PlanConflict,
+    /// ([`Engine::PaperReach`] only) No walk of the attacker on `G_a` reaches a forbidden
+    /// cell at a forbidden time in `(s, H]`: `Secure`, and no attack exists at `(a, s)`.
+    ForbiddenUnreachable,
 }
 
 /// The verifier's answer at one `(a, s)`, with its reason.
 ///
-/// Invariant: `verdict == Secure` iff `branch == SeparatingObservation`, and then `witness`
-/// is `Some(q)` with `q ∈ q_set`.
+/// Invariant: `verdict == Secure` iff `branch` is `SeparatingObservation` (then `witness`
+/// is `Some(q)` with `q ∈ q_set`) or `ForbiddenUnreachable` (then `u_star` is `None`).
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Decision {
     /// The attacker `a` (robot index).
@@ -104,7 +119,9 @@ pub struct Decision {
     /// A `q ∈ Q` that no unobserved forbidden walk reaches at `u*` (when `Secure`).
     pub witness: Option<Cell>,
     /// Whether an unobserved walk from `x_s^a` can visit a forbidden cell by `u*` at all
-    /// (`B ≠ ∅` at `u*`).
+    /// (`B ≠ ∅` at `u*`); for [`Branch::NoObservationByHorizon`], by `H` with every time
+    /// masked (diagnostic only: `false` there means no attack exists at all, which Alg. 1
+    /// does not conclude).
     pub forbidden_reachable: bool,
     /// Number of restarts caused by new conflicts (rule 3's set `C`).
     pub restarts: u32,
@@ -264,6 +281,10 @@ pub struct Verifier<'a> {
     /// The attacker's graph `G_a`: free cells plus every forbidden cell.
     walk_a: CellSet,
     times: usize,
+    /// Per forbidden zone `(from, until, distance field)`: the BFS distance on `G_a` from
+    /// every cell to the zone's cell (`u32::MAX` where unreachable). Only for
+    /// [`Engine::PaperReach`].
+    zone_dist: Vec<(usize, usize, Vec<u32>)>,
 }
 
 /// Per-decision-time data shared by every attacker at that `s` (see the module docs).
@@ -477,6 +498,15 @@ impl<'a> Verifier<'a> {
         }
         let mut walk_a = g.free().clone();
         walk_a.union_with(p.forbidden.ever());
+        let zone_dist = if engine == Engine::PaperReach {
+            p.forbidden
+                .zones()
+                .iter()
+                .map(|&(c, from, until)| (from, until, distances_within(g, &walk_a, c)))
+                .collect()
+        } else {
+            Vec::new()
+        };
         Ok(Verifier {
             p,
             engine,
@@ -487,6 +517,22 @@ impl<'a> Verifier<'a> {
             free_nf,
             walk_a,
             times,
+            zone_dist,
+        })
+    }
+
+    /// Whether some walk on `G_a` from `x_s^a` stands on a cell of `F(t)` at some
+    /// `t ∈ (s, H]` (waiting is allowed everywhere on `G_a`, so a zone with distance `d` is
+    /// reachable at every `t ≥ s + d`).
+    fn forbidden_reachable_by_horizon(&self, a: usize, s: usize) -> bool {
+        let start = self.at(a, s).index();
+        let h = self.p.horizon;
+        self.zone_dist.iter().any(|(from, until, dist)| {
+            let d = dist[start];
+            d != u32::MAX && {
+                let first = (s + d as usize).max(s + 1).max(*from);
+                first <= (*until).min(h)
+            }
         })
     }
 
@@ -592,6 +638,21 @@ impl<'a> Verifier<'a> {
     /// `ws`. `a` must be a robot and `slab.s()` a decision time.
     pub fn decide_in(&self, a: usize, slab: &mut Slab, ws: &mut Workspace) -> Decision {
         let start = Instant::now();
+        if self.engine == Engine::PaperReach && !self.forbidden_reachable_by_horizon(a, slab.s) {
+            return Decision {
+                attacker: a,
+                s: slab.s,
+                verdict: Verdict::Secure,
+                branch: Branch::ForbiddenUnreachable,
+                u_star: None,
+                q_set: Vec::new(),
+                witness: None,
+                forbidden_reachable: false,
+                restarts: 0,
+                conflicts: 0,
+                elapsed_ns: start.elapsed().as_nanos() as u64,
+            };
+        }
         let mut d = self.run(a, slab, ws);
         d.elapsed_ns = start.elapsed().as_nanos() as u64;
         d
@@ -606,7 +667,11 @@ impl<'a> Verifier<'a> {
 
     /// Every `(a, s)` for the given attackers and decision times, in parallel. Ordered by
     /// `(s, a)` in the order given.
-    pub fn decide_many(&self, attackers: &[usize], times: &[usize]) -> Result<Vec<Decision>, Error> {
+    pub fn decide_many(
+        &self,
+        attackers: &[usize],
+        times: &[usize],
+    ) -> Result<Vec<Decision>, Error> {
         for &s in times {
             for &a in attackers {
                 self.check_pair(a, s)?;
@@ -750,6 +815,12 @@ impl<'a> Verifier<'a> {
         d.restarts = restarts;
         d.conflicts = self.count_conflicts(ws);
         let Some(u_star) = u_star else {
+            // Diagnostic only (the verdict stays Unknown): can an unobserved walk visit a
+            // forbidden cell by H at all?
+            if h > s {
+                self.attack_search(a, s, h, ws, true);
+                d.forbidden_reachable = !ws.b_set.is_empty();
+            }
             return d;
         };
         d.u_star = Some(u_star);
@@ -767,7 +838,15 @@ impl<'a> Verifier<'a> {
     /// `N_G`-successors of `src` into `dst` under rule 2 and rule 3: every move of `G`
     /// into `allowed`, except, from a source `v` that an announced robot `r` enters at
     /// `u+1`, the move to `x_u^r` (swap). Never allocates.
-    fn succ(&self, slab: &Slab, o: usize, src: &CellSet, ws_allowed: &CellSet, tmp: &mut CellSet, dst: &mut CellSet) {
+    fn succ(
+        &self,
+        slab: &Slab,
+        o: usize,
+        src: &CellSet,
+        ws_allowed: &CellSet,
+        tmp: &mut CellSet,
+        dst: &mut CellSet,
+    ) {
         let g = self.p.grid;
         if !self.rules.rule2 {
             dst.copy_from(src);
@@ -844,8 +923,8 @@ impl<'a> Verifier<'a> {
             if !ws.hit.is_empty() {
                 // Announced cells cannot be removed (X = {x_u^i} there): a dead end on one
                 // means the plan itself is stuck, which SEMANTICS §2 excludes.
-                let fixed = ws.hit.intersects(&slab.newly[o])
-                    || (a_det_now && ws.hit.contains(xa_u));
+                let fixed =
+                    ws.hit.intersects(&slab.newly[o]) || (a_det_now && ws.hit.contains(xa_u));
                 if fixed || u == slab.s {
                     return StepOutcome::PlanConflict;
                 }
@@ -924,12 +1003,14 @@ impl<'a> Verifier<'a> {
             if u_star < slab.hs[a] {
                 ws.defenders.remove(self.at(a, u_star));
             }
-            self.p.grid.step(&ws.defenders, self.p.grid.free(), &mut ws.dil);
+            self.p
+                .grid
+                .step(&ws.defenders, self.p.grid.free(), &mut ws.dil);
             ws.tmp.intersect_with(&ws.dil);
         }
         d.q_set = ws.tmp.iter().collect();
         match self.engine {
-            Engine::Paper => self.attack_search(a, s, u_star, ws),
+            Engine::Paper | Engine::PaperReach => self.attack_search(a, s, u_star, ws, false),
         }
         d.forbidden_reachable = !ws.b_set.is_empty();
         // Secure iff some q ∈ Q is not in B (the printed ⋁_{q∈Q} ¬AttackExists(q)).
@@ -947,13 +1028,16 @@ impl<'a> Verifier<'a> {
     /// `AttackExists` for every `q` at once: `A` = cells the attacker can reach from
     /// `x_s^a` on `G_a` unobserved, `B` = those reached after visiting `F(u)`; observations
     /// are masked on `(s, u*)` only. Leaves `A` in `ws.a_set`, `B` in `ws.b_set`.
-    fn attack_search(&self, a: usize, s: usize, u_star: usize, ws: &mut Workspace) {
+    ///
+    /// With `mask_end`, `u*` is masked too (used only for the diagnostic of
+    /// [`Branch::NoObservationByHorizon`], with `u* = H`).
+    fn attack_search(&self, a: usize, s: usize, u_star: usize, ws: &mut Workspace, mask_end: bool) {
         let g = self.p.grid;
         ws.a_set.clear();
         ws.a_set.insert(self.at(a, s));
         ws.b_set.clear();
         for u in s + 1..=u_star {
-            let masked = u < u_star || !self.rules.mask_open_interval;
+            let masked = u < u_star || mask_end || !self.rules.mask_open_interval;
             g.step(&ws.a_set, &self.walk_a, &mut ws.dil);
             if masked {
                 ws.dil.difference_with(&ws.masks[u - s]);
@@ -992,4 +1076,27 @@ pub fn secure_per_attacker(robots: usize, decisions: &[Decision]) -> Vec<bool> {
         }
     }
     seen.iter().zip(ok).map(|(&s, o)| s && o).collect()
+}
+
+/// BFS distances on the cells `allowed` (4-neighbour moves) from every cell to `target`
+/// (`u32::MAX` where unreachable or not allowed). Moves are symmetric, so this is a BFS
+/// from `target`.
+fn distances_within(g: &Grid, allowed: &CellSet, target: Cell) -> Vec<u32> {
+    let mut dist = vec![u32::MAX; g.num_cells()];
+    if !allowed.contains(target) {
+        return dist;
+    }
+    let mut queue = std::collections::VecDeque::new();
+    dist[target.index()] = 0;
+    queue.push_back(target);
+    while let Some(c) = queue.pop_front() {
+        let d = dist[c.index()];
+        for nb in g.neighbours4(c) {
+            if allowed.contains(nb) && dist[nb.index()] == u32::MAX {
+                dist[nb.index()] = d + 1;
+                queue.push_back(nb);
+            }
+        }
+    }
+    dist
 }

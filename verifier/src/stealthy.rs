@@ -25,11 +25,14 @@ pub struct ScenarioOutcome {
     pub decisions: usize,
     /// The first `Unknown` decision, if any.
     pub first_unknown: Option<Decision>,
+    /// Sum of the decisions' wall-clock times in nanoseconds (diagnostic only).
+    pub elapsed_ns: u64,
 }
 
 /// Runs every scenario `attackers × forbidden_cells` (sequentially; parallelize over
 /// instances and schedules outside). Each forbidden cell is always forbidden and opened to
 /// the attacker (`G_a`, SEMANTICS §1).
+#[allow(clippy::too_many_arguments)]
 pub fn run_scenarios(
     grid: &Grid,
     plan: &Plan,
@@ -72,6 +75,7 @@ pub fn run_scenarios(
                 secure: true,
                 decisions: 0,
                 first_unknown: None,
+                elapsed_ns: 0,
             });
         }
     }
@@ -91,6 +95,7 @@ pub fn run_scenarios(
                 any = true;
                 let d = v.decide_in(a, &mut slab, &mut ws);
                 o.decisions += 1;
+                o.elapsed_ns += d.elapsed_ns;
                 if !d.is_secure() {
                     o.secure = false;
                     o.first_unknown = Some(d);
@@ -124,7 +129,17 @@ mod tests {
             ],
         };
         let sched = Schedule::pk(1, 5, 3, 3);
-        let out = run_scenarios(&grid, &plan, &sched, &[f], &[0, 1, 2], SensorModel::VonNeumann, 3, Engine::Paper).unwrap();
+        let out = run_scenarios(
+            &grid,
+            &plan,
+            &sched,
+            &[f],
+            &[0, 1, 2],
+            SensorModel::VonNeumann,
+            3,
+            Engine::Paper,
+        )
+        .unwrap();
         assert_eq!(out.len(), 3);
         for o in &out {
             let p = Problem {

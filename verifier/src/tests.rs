@@ -26,9 +26,19 @@ pub(crate) fn world(rows: &[&str]) -> World {
                 '#' => grid.set_blocked(c, true),
                 'F' => {
                     grid.set_blocked(c, true);
-                    zones.push(ForbiddenZone { x: x as i64, y: y as i64, from: None, until: None });
+                    zones.push(ForbiddenZone {
+                        x: x as i64,
+                        y: y as i64,
+                        from: None,
+                        until: None,
+                    });
                 }
-                'f' => zones.push(ForbiddenZone { x: x as i64, y: y as i64, from: None, until: None }),
+                'f' => zones.push(ForbiddenZone {
+                    x: x as i64,
+                    y: y as i64,
+                    from: None,
+                    until: None,
+                }),
                 other => panic!("unknown map char {other:?}"),
             }
         }
@@ -59,6 +69,7 @@ pub(crate) fn schedule(looks: &[Option<usize>], horizon: usize, times: usize) ->
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn decide_with(
     w: &World,
     plan: &Plan,
@@ -116,7 +127,16 @@ fn isolated_attacker_next_to_forbidden_cell_is_not_secure() {
     };
     let sched = schedule(&[None, None], 3, 3);
     for s in 0..3 {
-        let d = decide_with(&w, &plan, &sched, SensorModel::VonNeumann, 3, faithful(), 0, s);
+        let d = decide_with(
+            &w,
+            &plan,
+            &sched,
+            SensorModel::VonNeumann,
+            3,
+            faithful(),
+            0,
+            s,
+        );
         assert_eq!(d.verdict, Verdict::Unknown, "s = {s}: {d:?}");
         assert_eq!(d.branch, Branch::NoObservationByHorizon);
     }
@@ -124,7 +144,18 @@ fn isolated_attacker_next_to_forbidden_cell_is_not_secure() {
     let (w, plan) = approach_case();
     let sched = schedule(&[None, None], 4, 4);
     let verdicts: Vec<_> = (0..4)
-        .map(|s| decide_with(&w, &plan, &sched, SensorModel::VonNeumann, 4, faithful(), 0, s))
+        .map(|s| {
+            decide_with(
+                &w,
+                &plan,
+                &sched,
+                SensorModel::VonNeumann,
+                4,
+                faithful(),
+                0,
+                s,
+            )
+        })
         .collect();
     for d in &verdicts[..3] {
         assert_eq!(d.verdict, Verdict::Unknown, "{d:?}");
@@ -136,12 +167,80 @@ fn isolated_attacker_next_to_forbidden_cell_is_not_secure() {
 }
 
 #[test]
+fn time_windows_of_forbidden_cells_are_honoured() {
+    // The forbidden cell of the approach case is forbidden only at t = 1: from s = 0 the
+    // attacker can be there at t = 1 and back before the observation at t = 4; from s = 1
+    // it reaches the cell at t = 2 at the earliest, when it is not forbidden.
+    let (mut w, plan) = approach_case();
+    let windowed = |from, until| {
+        Forbidden::new(
+            &w.grid,
+            &[ForbiddenZone {
+                x: 0,
+                y: 1,
+                from: Some(from),
+                until: Some(until),
+            }],
+        )
+        .unwrap()
+    };
+    let sched = schedule(&[None, None], 4, 4);
+    let always = decide_with(
+        &w,
+        &plan,
+        &sched,
+        SensorModel::VonNeumann,
+        4,
+        faithful(),
+        0,
+        1,
+    );
+    assert_eq!(always.verdict, Verdict::Unknown);
+    w.forbidden = windowed(1, 1);
+    let d0 = decide_with(
+        &w,
+        &plan,
+        &sched,
+        SensorModel::VonNeumann,
+        4,
+        faithful(),
+        0,
+        0,
+    );
+    let d1 = decide_with(
+        &w,
+        &plan,
+        &sched,
+        SensorModel::VonNeumann,
+        4,
+        faithful(),
+        0,
+        1,
+    );
+    assert_eq!(d0.verdict, Verdict::Unknown, "{d0:?}");
+    assert_eq!(d1.verdict, Verdict::Secure, "{d1:?}");
+    assert!(!d1.forbidden_reachable);
+}
+
+#[test]
 fn reading_attack_exists_masks_open_interval_only() {
     // Printed loop masks u* too: then q ∈ Q is never in B and every answer is Secure.
     let (w, plan) = approach_case();
     let sched = schedule(&[None, None], 4, 4);
-    let printed = Rules { mask_open_interval: false, ..faithful() };
-    let f = decide_with(&w, &plan, &sched, SensorModel::VonNeumann, 4, faithful(), 0, 0);
+    let printed = Rules {
+        mask_open_interval: false,
+        ..faithful()
+    };
+    let f = decide_with(
+        &w,
+        &plan,
+        &sched,
+        SensorModel::VonNeumann,
+        4,
+        faithful(),
+        0,
+        0,
+    );
     let p = decide_with(&w, &plan, &sched, SensorModel::VonNeumann, 4, printed, 0, 0);
     assert_eq!(f.verdict, Verdict::Unknown);
     assert_eq!(p.verdict, Verdict::Secure);
@@ -171,7 +270,16 @@ fn boxed_in_attacker_observed_everywhere_is_secure() {
         schedule(&[Some(5); 4], 3, 3),
     ] {
         for s in 0..3 {
-            let d = decide_with(&w, &plan, &sched, SensorModel::VonNeumann, 3, faithful(), 0, s);
+            let d = decide_with(
+                &w,
+                &plan,
+                &sched,
+                SensorModel::VonNeumann,
+                3,
+                faithful(),
+                0,
+                s,
+            );
             assert_eq!(d.verdict, Verdict::Secure, "{d:?}");
             assert_eq!(d.u_star, Some(s + 1));
             assert!(d.forbidden_reachable, "the forbidden cell is one step away");
@@ -184,8 +292,20 @@ fn reading_loop_stops_at_first_possible_observation() {
     // Printed do-while steps *while* an observation is possible: it never stops here.
     let (w, plan) = boxed_case();
     let sched = schedule(&[None; 4], 3, 3);
-    let printed = Rules { stop_at_first_observation: false, ..faithful() };
-    let f = decide_with(&w, &plan, &sched, SensorModel::VonNeumann, 3, faithful(), 0, 0);
+    let printed = Rules {
+        stop_at_first_observation: false,
+        ..faithful()
+    };
+    let f = decide_with(
+        &w,
+        &plan,
+        &sched,
+        SensorModel::VonNeumann,
+        3,
+        faithful(),
+        0,
+        0,
+    );
     let p = decide_with(&w, &plan, &sched, SensorModel::VonNeumann, 3, printed, 0, 0);
     assert_eq!(f.verdict, Verdict::Secure);
     assert_eq!(p.verdict, Verdict::Unknown);
@@ -204,7 +324,10 @@ fn reading_q_uses_sensor_neighbourhood() {
         ],
     };
     let sched = schedule(&[None; 3], 2, 2);
-    let printed = Rules { q_uses_sensor: false, ..faithful() };
+    let printed = Rules {
+        q_uses_sensor: false,
+        ..faithful()
+    };
     let f = decide_with(&w, &plan, &sched, SensorModel::Moore, 2, faithful(), 0, 0);
     let p = decide_with(&w, &plan, &sched, SensorModel::Moore, 2, printed, 0, 0);
     assert_eq!(f.verdict, Verdict::Secure, "{f:?}");
@@ -226,8 +349,20 @@ fn reading_rule4_only_between_nondeterministic_movers() {
         ],
     };
     let sched = schedule(&[None; 2], 3, 3);
-    let printed = Rules { rule4_nondet_only: false, ..faithful() };
-    let f = decide_with(&w, &plan, &sched, SensorModel::VonNeumann, 3, faithful(), 0, 0);
+    let printed = Rules {
+        rule4_nondet_only: false,
+        ..faithful()
+    };
+    let f = decide_with(
+        &w,
+        &plan,
+        &sched,
+        SensorModel::VonNeumann,
+        3,
+        faithful(),
+        0,
+        0,
+    );
     let p = decide_with(&w, &plan, &sched, SensorModel::VonNeumann, 3, printed, 0, 0);
     assert_eq!(f.verdict, Verdict::Secure, "{f:?}");
     assert_eq!(p.verdict, Verdict::Unknown, "{p:?}");
@@ -247,8 +382,20 @@ fn reading_continuations_avoid_forbidden_cells() {
         ],
     };
     let sched = schedule(&[None, Some(1), None], 8, 4);
-    let other = Rules { continuations_avoid_forbidden: false, ..faithful() };
-    let f = decide_with(&w, &plan, &sched, SensorModel::VonNeumann, 8, faithful(), 0, 0);
+    let other = Rules {
+        continuations_avoid_forbidden: false,
+        ..faithful()
+    };
+    let f = decide_with(
+        &w,
+        &plan,
+        &sched,
+        SensorModel::VonNeumann,
+        8,
+        faithful(),
+        0,
+        0,
+    );
     let p = decide_with(&w, &plan, &sched, SensorModel::VonNeumann, 8, other, 0, 0);
     assert_eq!(f.verdict, Verdict::Unknown, "{f:?}");
     assert_eq!(f.branch, Branch::NoObservationByHorizon);
@@ -269,8 +416,20 @@ fn rule1_announced_positions_are_deterministic() {
         ],
     };
     let sched = schedule(&[None, None], 5, 5);
-    let off = Rules { rule1: false, ..faithful() };
-    let f = decide_with(&w, &plan, &sched, SensorModel::VonNeumann, 5, faithful(), 0, 0);
+    let off = Rules {
+        rule1: false,
+        ..faithful()
+    };
+    let f = decide_with(
+        &w,
+        &plan,
+        &sched,
+        SensorModel::VonNeumann,
+        5,
+        faithful(),
+        0,
+        0,
+    );
     let p = decide_with(&w, &plan, &sched, SensorModel::VonNeumann, 5, off, 0, 0);
     assert_eq!(f.verdict, Verdict::Unknown, "{f:?}");
     assert_eq!(p.verdict, Verdict::Secure, "{p:?}");
@@ -289,8 +448,20 @@ fn rule2_unannounced_robots_follow_every_edge() {
         ],
     };
     let sched = schedule(&[Some(1), Some(1), None], 6, 2);
-    let off = Rules { rule2: false, ..faithful() };
-    let f = decide_with(&w, &plan, &sched, SensorModel::VonNeumann, 6, faithful(), 0, 0);
+    let off = Rules {
+        rule2: false,
+        ..faithful()
+    };
+    let f = decide_with(
+        &w,
+        &plan,
+        &sched,
+        SensorModel::VonNeumann,
+        6,
+        faithful(),
+        0,
+        0,
+    );
     let p = decide_with(&w, &plan, &sched, SensorModel::VonNeumann, 6, off, 0, 0);
     assert_eq!(f.verdict, Verdict::Secure, "{f:?}");
     assert_eq!(f.u_star, Some(2));
@@ -307,19 +478,51 @@ struct Case {
     horizon: usize,
 }
 
-fn case(w: u32, h: u32, obstacles: &[(u32, u32)], forb: (i64, i64), paths: &[&[(i64, i64)]], ks: &[usize]) -> Case {
+fn case(
+    w: u32,
+    h: u32,
+    obstacles: &[(u32, u32)],
+    forb: (i64, i64),
+    paths: &[&[(i64, i64)]],
+    ks: &[usize],
+) -> Case {
     let grid = Grid::with_obstacles(w, h, obstacles);
-    let forbidden = Forbidden::new(&grid, &[ForbiddenZone { x: forb.0, y: forb.1, from: None, until: None }]).unwrap();
-    let plan = Plan { paths: paths.iter().map(|p| path(&grid, p)).collect() };
+    let forbidden = Forbidden::new(
+        &grid,
+        &[ForbiddenZone {
+            x: forb.0,
+            y: forb.1,
+            from: None,
+            until: None,
+        }],
+    )
+    .unwrap();
+    let plan = Plan {
+        paths: paths.iter().map(|p| path(&grid, p)).collect(),
+    };
     let horizon = plan.makespan() + 2;
     let looks: Vec<Option<usize>> = ks.iter().map(|&k| Some(k)).collect();
     let sched = schedule(&looks, horizon, horizon);
-    Case { world: World { grid, forbidden }, plan, sched, horizon }
+    Case {
+        world: World { grid, forbidden },
+        plan,
+        sched,
+        horizon,
+    }
 }
 
 impl Case {
     fn decide(&self, rules: Rules, a: usize, s: usize) -> Decision {
-        decide_with(&self.world, &self.plan, &self.sched, SensorModel::VonNeumann, self.horizon, rules, a, s)
+        decide_with(
+            &self.world,
+            &self.plan,
+            &self.sched,
+            SensorModel::VonNeumann,
+            self.horizon,
+            rules,
+            a,
+            s,
+        )
     }
 
     fn trace(&self, rules: Rules, a: usize, s: usize) -> crate::engine::Trace {
@@ -331,7 +534,10 @@ impl Case {
             sensor: SensorModel::VonNeumann,
             horizon: self.horizon,
         };
-        Verifier::with_rules(p, Engine::Paper, rules).unwrap().trace(a, s).unwrap()
+        Verifier::with_rules(p, Engine::Paper, rules)
+            .unwrap()
+            .trace(a, s)
+            .unwrap()
     }
 }
 
@@ -345,9 +551,39 @@ fn restart_case() -> Case {
         (5, 0),
         &[
             &[(2, 0), (3, 0), (4, 0)],
-            &[(3, 1), (3, 1), (3, 0), (2, 0), (1, 0), (1, 1), (1, 2), (2, 2), (3, 2), (3, 1)],
-            &[(1, 1), (1, 2), (2, 2), (3, 2), (3, 1), (4, 1), (5, 1), (5, 2)],
-            &[(0, 2), (0, 1), (1, 1), (1, 0), (1, 1), (0, 1), (1, 1), (1, 0), (2, 0)],
+            &[
+                (3, 1),
+                (3, 1),
+                (3, 0),
+                (2, 0),
+                (1, 0),
+                (1, 1),
+                (1, 2),
+                (2, 2),
+                (3, 2),
+                (3, 1),
+            ],
+            &[
+                (1, 1),
+                (1, 2),
+                (2, 2),
+                (3, 2),
+                (3, 1),
+                (4, 1),
+                (5, 1),
+                (5, 2),
+            ],
+            &[
+                (0, 2),
+                (0, 1),
+                (1, 1),
+                (1, 0),
+                (1, 1),
+                (0, 1),
+                (1, 1),
+                (1, 0),
+                (2, 0),
+            ],
             &[(4, 0), (4, 1), (3, 1), (3, 0)],
         ],
         &[1, 3, 3, 3, 1],
@@ -369,7 +605,10 @@ fn conflict_restart_path_is_exercised() {
         .expect("one conflict");
     assert!(!t.attacker[o].contains(cell) && !t.defenders[o].contains(cell));
     // Without the conflict set the dead end stays in the reachable sets.
-    let off = Rules { conflicts: false, ..faithful() };
+    let off = Rules {
+        conflicts: false,
+        ..faithful()
+    };
     let p = c.trace(off, 2, 0);
     assert_eq!(p.decision.restarts, 0);
     assert!(p.attacker[o].contains(cell) || p.defenders[o].contains(cell));
@@ -392,7 +631,14 @@ fn rule3_vertex_conflicts_with_announced_robots() {
         &[1, 3, 1, 3, 2],
     );
     let f = c.decide(faithful(), 0, 1);
-    let p = c.decide(Rules { rule3_vertex: false, ..faithful() }, 0, 1);
+    let p = c.decide(
+        Rules {
+            rule3_vertex: false,
+            ..faithful()
+        },
+        0,
+        1,
+    );
     assert_eq!(f.verdict, Verdict::Unknown, "{f:?}");
     assert_eq!(p.verdict, Verdict::Secure, "{p:?}");
 }
@@ -405,7 +651,18 @@ fn rule3_edge_conflicts_with_announced_moves() {
         &[(2, 0), (1, 1), (2, 3)],
         (2, 0),
         &[
-            &[(1, 2), (1, 2), (1, 2), (1, 3), (1, 3), (1, 2), (2, 2), (2, 1), (3, 1), (3, 0)],
+            &[
+                (1, 2),
+                (1, 2),
+                (1, 2),
+                (1, 3),
+                (1, 3),
+                (1, 2),
+                (2, 2),
+                (2, 1),
+                (3, 1),
+                (3, 0),
+            ],
             &[(0, 2), (0, 3), (0, 2), (0, 3), (0, 3), (1, 3)],
             &[(3, 0), (3, 1), (3, 2), (2, 2), (1, 2), (0, 2)],
             &[(3, 3), (3, 2), (2, 2), (1, 2), (0, 2), (0, 1)],
@@ -414,7 +671,14 @@ fn rule3_edge_conflicts_with_announced_moves() {
         &[3, 3, 3, 1, 3],
     );
     let f = c.decide(faithful(), 4, 2);
-    let p = c.decide(Rules { rule3_edge: false, ..faithful() }, 4, 2);
+    let p = c.decide(
+        Rules {
+            rule3_edge: false,
+            ..faithful()
+        },
+        4,
+        2,
+    );
     assert_eq!(f.verdict, Verdict::Unknown, "{f:?}");
     assert_eq!(p.verdict, Verdict::Secure, "{p:?}");
 }
@@ -423,7 +687,14 @@ fn rule3_edge_conflicts_with_announced_moves() {
 fn rule5_others_avoid_the_attackers_cells() {
     let c = rule5_case();
     let f = c.decide(faithful(), 1, 2);
-    let p = c.decide(Rules { rule5: false, ..faithful() }, 1, 2);
+    let p = c.decide(
+        Rules {
+            rule5: false,
+            ..faithful()
+        },
+        1,
+        2,
+    );
     assert_eq!(f.verdict, Verdict::Secure, "{f:?}");
     assert_eq!(p.verdict, Verdict::Unknown, "{p:?}");
 }
@@ -434,7 +705,10 @@ fn rule5_case() -> Case {
         3,
         &[(0, 1)],
         (0, 1),
-        &[&[(2, 2), (2, 1), (2, 0), (3, 0), (4, 0), (5, 0)], &[(3, 1), (3, 1), (2, 1), (1, 1)]],
+        &[
+            &[(2, 2), (2, 1), (2, 0), (3, 0), (4, 0), (5, 0)],
+            &[(3, 1), (3, 1), (2, 1), (1, 1)],
+        ],
         &[3, 2],
     )
 }
@@ -444,19 +718,38 @@ fn rules_4_and_6_are_no_ops_after_the_others() {
     // Documented in the crate docs (readings R8, R9): rule 4 can only remove a cell next to
     // an already possible observation, and rule 6 nothing after rule 5. Checked on every
     // (a, s) of two cases, and rule 6 does act once rule 5 is off.
-    let off5 = Rules { rule5: false, ..faithful() };
+    let off5 = Rules {
+        rule5: false,
+        ..faithful()
+    };
     let mut differs_without_5 = false;
     for c in [restart_case(), rule5_case()] {
         for a in 0..c.plan.num_robots() {
             for s in 0..c.plan.makespan() {
                 let f = c.trace(faithful(), a, s);
-                for r in [Rules { rule4: false, ..faithful() }, Rules { rule6: false, ..faithful() }] {
+                for r in [
+                    Rules {
+                        rule4: false,
+                        ..faithful()
+                    },
+                    Rules {
+                        rule6: false,
+                        ..faithful()
+                    },
+                ] {
                     let t = c.trace(r, a, s);
                     assert_eq!(t.attacker, f.attacker, "a {a} s {s} {r:?}");
                     assert_eq!(t.defenders, f.defenders, "a {a} s {s} {r:?}");
                 }
                 let t5 = c.trace(off5, a, s);
-                let t56 = c.trace(Rules { rule6: false, ..off5 }, a, s);
+                let t56 = c.trace(
+                    Rules {
+                        rule6: false,
+                        ..off5
+                    },
+                    a,
+                    s,
+                );
                 differs_without_5 |= t5.attacker != t56.attacker;
             }
         }
@@ -472,10 +765,34 @@ fn search_distinguishing_cases() {
     use instances::generate::random_instance_with_plan;
     use instances::rng::Rng;
     let variants = [
-        ("conflicts", Rules { conflicts: false, ..faithful() }),
-        ("rule5", Rules { rule5: false, ..faithful() }),
-        ("rule3_vertex", Rules { rule3_vertex: false, ..faithful() }),
-        ("rule3_edge", Rules { rule3_edge: false, ..faithful() }),
+        (
+            "conflicts",
+            Rules {
+                conflicts: false,
+                ..faithful()
+            },
+        ),
+        (
+            "rule5",
+            Rules {
+                rule5: false,
+                ..faithful()
+            },
+        ),
+        (
+            "rule3_vertex",
+            Rules {
+                rule3_vertex: false,
+                ..faithful()
+            },
+        ),
+        (
+            "rule3_edge",
+            Rules {
+                rule3_edge: false,
+                ..faithful()
+            },
+        ),
     ];
     let mut found = [0usize; 4];
     let mut restarts_seen = 0;
@@ -485,23 +802,45 @@ fn search_distinguishing_cases() {
         let h = 2 + rng.index(4) as u32;
         let robots = 2 + rng.index(4);
         let obst = rng.index((w * h / 4) as usize + 1);
-        let Ok((inst, plan)) = random_instance_with_plan(w, h, obst, robots, seed) else { continue };
+        let Ok((inst, plan)) = random_instance_with_plan(w, h, obst, robots, seed) else {
+            continue;
+        };
         let t = plan.makespan();
-        if t < 2 { continue; }
+        if t < 2 {
+            continue;
+        }
         let hz = t + 2;
         let sched = Schedule {
             label: "r".into(),
-            horizons: (0..inst.agents.len()).map(|_| {
-                let k = 1 + rng.index(3);
-                (0..hz).map(|s| s + 1 + k).collect()
-            }).collect(),
+            horizons: (0..inst.agents.len())
+                .map(|_| {
+                    let k = 1 + rng.index(3);
+                    (0..hz).map(|s| s + 1 + k).collect()
+                })
+                .collect(),
         };
         let free: Vec<Cell> = inst.grid.blocked().iter().collect();
-        let f = if let Some(&c) = rng.choose(&free) { Forbidden::single(&inst.grid, c) } else { continue };
-        let wd = World { grid: inst.grid.clone(), forbidden: f };
+        let f = if let Some(&c) = rng.choose(&free) {
+            Forbidden::single(&inst.grid, c)
+        } else {
+            continue;
+        };
+        let wd = World {
+            grid: inst.grid.clone(),
+            forbidden: f,
+        };
         for a in 0..inst.agents.len() {
             for s in 0..t {
-                let base = decide_with(&wd, &plan, &sched, SensorModel::VonNeumann, hz, faithful(), a, s);
+                let base = decide_with(
+                    &wd,
+                    &plan,
+                    &sched,
+                    SensorModel::VonNeumann,
+                    hz,
+                    faithful(),
+                    a,
+                    s,
+                );
                 if base.restarts > 0 && restarts_seen < 0 {
                     restarts_seen += 1;
                     println!("RESTART seed {seed} a {a} s {s}: {base:?}\n grid {w}x{h} {:?}\n plan {:?}\n sched {:?}\n forb {:?}", inst.grid.obstacles(), plan.paths.iter().map(|p| p.iter().map(|&c| inst.grid.xy(c)).collect::<Vec<_>>()).collect::<Vec<_>>(), sched.horizons.iter().map(|r| r[0]).collect::<Vec<_>>(), wd.forbidden.zones());
@@ -517,4 +856,88 @@ fn search_distinguishing_cases() {
         }
     }
     println!("found {found:?}");
+}
+
+fn decide_engine(
+    w: &World,
+    plan: &Plan,
+    sched: &Schedule,
+    horizon: usize,
+    engine: Engine,
+    a: usize,
+    s: usize,
+) -> Decision {
+    let p = Problem {
+        grid: &w.grid,
+        plan,
+        schedule: sched,
+        forbidden: &w.forbidden,
+        sensor: SensorModel::VonNeumann,
+        horizon,
+    };
+    Verifier::new(p, engine).unwrap().decide(a, s).unwrap()
+}
+
+/// `paper-reach` answers `Secure` exactly where the forbidden cell is out of the attacker's
+/// reach by `H`, and agrees with `paper` everywhere else (here: the lone attacker that
+/// nobody observes, once next to the forbidden cell and once too far from it).
+#[test]
+fn paper_reach_shortcut_only_where_forbidden_cell_is_out_of_reach() {
+    // Forbidden obstacle at (0,1); the attacker at (6,1) is 6 steps away; H = 3.
+    let w = world(&[".......", "F......", ".......", "......."]);
+    let g = &w.grid;
+    let far = Plan {
+        paths: vec![
+            path(g, &[(6, 1)]),
+            path(g, &[(0, 3), (1, 3), (0, 3), (1, 3)]),
+        ],
+    };
+    let sched = schedule(&[None, None], 3, 3);
+    for s in 0..3 {
+        let paper = decide_engine(&w, &far, &sched, 3, Engine::Paper, 0, s);
+        let reach = decide_engine(&w, &far, &sched, 3, Engine::PaperReach, 0, s);
+        assert_eq!(paper.verdict, Verdict::Unknown, "s = {s}: {paper:?}");
+        assert_eq!(paper.branch, Branch::NoObservationByHorizon);
+        assert_eq!(reach.verdict, Verdict::Secure, "s = {s}: {reach:?}");
+        assert_eq!(reach.branch, Branch::ForbiddenUnreachable);
+    }
+    // Next to the forbidden cell (1 step): reachable, so both engines give the same Unknown.
+    let near = Plan {
+        paths: vec![
+            path(g, &[(1, 1)]),
+            path(g, &[(6, 3), (5, 3), (6, 3), (5, 3)]),
+        ],
+    };
+    for s in 0..3 {
+        let paper = decide_engine(&w, &near, &sched, 3, Engine::Paper, 0, s);
+        let mut reach = decide_engine(&w, &near, &sched, 3, Engine::PaperReach, 0, s);
+        reach.elapsed_ns = paper.elapsed_ns;
+        assert_eq!(paper, reach, "s = {s}");
+    }
+    // A time window that closes before the attacker can arrive: unreachable at a forbidden time.
+    let mut w2 = world(&[".......", ".......", ".......", "......."]);
+    w2.forbidden = Forbidden::new(
+        &w2.grid,
+        &[ForbiddenZone {
+            x: 0,
+            y: 1,
+            from: None,
+            until: Some(2),
+        }],
+    )
+    .unwrap();
+    let g2 = &w2.grid;
+    let plan = Plan {
+        paths: vec![
+            path(g2, &[(3, 1)]),
+            path(g2, &[(6, 3), (5, 3), (6, 3), (5, 3), (6, 3)]),
+        ],
+    };
+    let sched = schedule(&[None, None], 4, 4);
+    // From (3,1) the cell (0,1) is 3 steps away: at s = 0 arrival t = 3 > until = 2.
+    let d = decide_engine(&w2, &plan, &sched, 4, Engine::PaperReach, 0, 0);
+    assert_eq!(d.branch, Branch::ForbiddenUnreachable, "{d:?}");
+    let zones_always = world(&[".......", "f......", ".......", "......."]);
+    let d = decide_engine(&zones_always, &plan, &sched, 4, Engine::PaperReach, 0, 0);
+    assert_ne!(d.branch, Branch::ForbiddenUnreachable, "{d:?}");
 }

@@ -16,7 +16,15 @@ use verifier::{Engine, Problem, Verifier};
 
 /// Whether the CE detects the attacker moving `from -> to` at time `t` while everyone else
 /// follows `x` (SEMANTICS §4, co-observation detection).
-fn detected(grid: &Grid, x: &Plan, sensor: SensorModel, a: usize, t: usize, from: Cell, to: Cell) -> bool {
+fn detected(
+    grid: &Grid,
+    x: &Plan,
+    sensor: SensorModel,
+    a: usize,
+    t: usize,
+    from: Cell,
+    to: Cell,
+) -> bool {
     let expected = x.at(a, t);
     (0..x.num_robots()).filter(|&j| j != a).any(|j| {
         let yj = x.at(j, t);
@@ -29,16 +37,24 @@ fn detected(grid: &Grid, x: &Plan, sensor: SensorModel, a: usize, t: usize, from
 
 /// SEMANTICS §5 with `Y(s) = {x}`: breadth-first over `(cell, visited a forbidden cell)`
 /// layer by layer for `t = s+1..=H`.
-fn attack_exists(grid: &Grid, x: &Plan, f: &Forbidden, sensor: SensorModel, h: usize, a: usize, s: usize) -> bool {
+fn attack_exists(
+    grid: &Grid,
+    x: &Plan,
+    f: &Forbidden,
+    sensor: SensorModel,
+    h: usize,
+    a: usize,
+    s: usize,
+) -> bool {
     let n = grid.num_cells();
     let on_ga = |c: Cell| grid.is_free(c) || f.ever().contains(c);
     let mut layer = vec![[false; 2]; n];
     layer[x.at(a, s).index()][0] = true;
     for t in s + 1..=h {
         let mut next = vec![[false; 2]; n];
-        for c in 0..n {
-            for visited in 0..2 {
-                if !layer[c][visited] {
+        for (c, states) in layer.iter().enumerate() {
+            for (visited, &reached) in states.iter().enumerate() {
+                if !reached {
                     continue;
                 }
                 let from = Cell(c as u32);
@@ -78,17 +94,27 @@ proptest! {
         let h = t.max(1) + extra;
         let sched = Schedule::full(plan.num_robots(), h + 1, h);
         let p = Problem { grid, plan: &plan, schedule: &sched, forbidden: &forbidden, sensor, horizon: h };
-        let v = Verifier::new(p, Engine::Paper).unwrap();
-        for a in 0..plan.num_robots() {
-            let times: Vec<usize> = v.decision_times().collect();
-            let attacked: Vec<usize> = times.iter().copied()
-                .filter(|&s| attack_exists(grid, &plan, &forbidden, sensor, h, a, s)).collect();
-            if attacked.is_empty() {
-                continue;
+        for engine in [Engine::Paper, Engine::PaperReach] {
+            let v = Verifier::new(p, engine).unwrap();
+            for a in 0..plan.num_robots() {
+                let times: Vec<usize> = v.decision_times().collect();
+                let attacked: Vec<usize> = times.iter().copied()
+                    .filter(|&s| attack_exists(grid, &plan, &forbidden, sensor, h, a, s)).collect();
+                if attacked.is_empty() {
+                    continue;
+                }
+                let all_secure = times.iter().all(|&s| v.decide(a, s).unwrap().is_secure());
+                prop_assert!(!all_secure,
+                    "soundness violation ({engine}): attacker {a} certified at every s in {times:?}, but attacks exist at s in {attacked:?}");
+                // The reachability shortcut is sound per (a, s), not only per attacker.
+                if engine == Engine::PaperReach {
+                    for &s in &attacked {
+                        let d = v.decide(a, s).unwrap();
+                        prop_assert!(d.branch != verifier::Branch::ForbiddenUnreachable,
+                            "shortcut claimed unreachable at (a={a}, s={s}) where an attack exists");
+                    }
+                }
             }
-            let all_secure = times.iter().all(|&s| v.decide(a, s).unwrap().is_secure());
-            prop_assert!(!all_secure,
-                "soundness violation: attacker {a} certified at every s in {times:?}, but attacks exist at s in {attacked:?}");
         }
     }
 }
@@ -102,8 +128,28 @@ fn direct_search_finds_obvious_attack_and_no_attack_when_watched() {
     grid.set_blocked(fcell, true);
     let forbidden = Forbidden::single(&grid, fcell);
     let c = |x, y| grid.cell(x, y).unwrap();
-    let lone = Plan { paths: vec![vec![c(1, 1)], vec![c(4, 2), c(4, 1), c(4, 2), c(4, 1)]] };
-    assert!(attack_exists(&grid, &lone, &forbidden, SensorModel::VonNeumann, 3, 0, 0));
-    let watched = Plan { paths: vec![vec![c(1, 1)], vec![c(2, 1), c(2, 1), c(2, 1), c(2, 1)]] };
-    assert!(!attack_exists(&grid, &watched, &forbidden, SensorModel::VonNeumann, 3, 0, 0));
+    let lone = Plan {
+        paths: vec![vec![c(1, 1)], vec![c(4, 2), c(4, 1), c(4, 2), c(4, 1)]],
+    };
+    assert!(attack_exists(
+        &grid,
+        &lone,
+        &forbidden,
+        SensorModel::VonNeumann,
+        3,
+        0,
+        0
+    ));
+    let watched = Plan {
+        paths: vec![vec![c(1, 1)], vec![c(2, 1), c(2, 1), c(2, 1), c(2, 1)]],
+    };
+    assert!(!attack_exists(
+        &grid,
+        &watched,
+        &forbidden,
+        SensorModel::VonNeumann,
+        3,
+        0,
+        0
+    ));
 }

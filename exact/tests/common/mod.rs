@@ -25,7 +25,12 @@ pub struct Choices {
     pub bumps: Vec<u8>,
 }
 
-pub fn choices(max_w: u32, max_h: u32, max_robots: usize, max_t: usize) -> impl Strategy<Value = Choices> {
+pub fn choices(
+    max_w: u32,
+    max_h: u32,
+    max_robots: usize,
+    max_t: usize,
+) -> impl Strategy<Value = Choices> {
     (
         (2..=max_w, 2..=max_h, any::<u16>(), 2..=max_robots),
         (
@@ -35,10 +40,19 @@ pub fn choices(max_w: u32, max_h: u32, max_robots: usize, max_t: usize) -> impl 
             0..=1usize,
         ),
         (any::<u8>(), any::<u8>(), 0..4u8, any::<bool>()),
-        (0..3u8, 1..=3usize, proptest::collection::vec(any::<u8>(), 32)),
+        (
+            0..3u8,
+            1..=3usize,
+            proptest::collection::vec(any::<u8>(), 32),
+        ),
     )
         .prop_map(
-            |((w, h, obstacles, robots), (starts, moves, makespan, extra_horizon), (forbidden, window, sensor, localization_only), (schedule, k, bumps))| Choices {
+            |(
+                (w, h, obstacles, robots),
+                (starts, moves, makespan, extra_horizon),
+                (forbidden, window, sensor, localization_only),
+                (schedule, k, bumps),
+            )| Choices {
                 w,
                 h,
                 obstacles,
@@ -94,7 +108,11 @@ pub fn build(c: &Choices) -> Option<Problem> {
     }
     let mut pos: Vec<Cell> = Vec::new();
     for i in 0..c.robots {
-        let free: Vec<Cell> = usable.iter().copied().filter(|x| !pos.contains(x)).collect();
+        let free: Vec<Cell> = usable
+            .iter()
+            .copied()
+            .filter(|x| !pos.contains(x))
+            .collect();
         pos.push(free[c.starts[i] as usize % free.len()]);
     }
     let mut paths: Vec<Vec<Cell>> = pos.iter().map(|&p| vec![p]).collect();
@@ -153,7 +171,10 @@ pub fn build(c: &Choices) -> Option<Problem> {
     } else {
         Detection::CoObservation
     };
-    Some(Problem::new(grid, plan, sensor, forbidden, sched, horizon, detection).expect("generated problem is valid"))
+    Some(
+        Problem::new(grid, plan, sensor, forbidden, sched, horizon, detection)
+            .expect("generated problem is valid"),
+    )
 }
 
 /// Deterministic choices from a seed (splitmix64), for tests that scan a fixed family.
@@ -166,7 +187,8 @@ pub fn choices_from_seed(seed: u64, w: u32, h: u32, robots: usize, t: usize) -> 
         z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
         z ^ (z >> 31)
     };
-    let b = |k: usize, f: &mut dyn FnMut() -> u64| -> Vec<u8> { (0..k).map(|_| f() as u8).collect() };
+    let b =
+        |k: usize, f: &mut dyn FnMut() -> u64| -> Vec<u8> { (0..k).map(|_| f() as u8).collect() };
     let starts = b(8, &mut next);
     let moves = b(64, &mut next);
     let bumps = b(32, &mut next);

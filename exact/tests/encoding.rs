@@ -1,0 +1,141 @@
+//! The continuation query's encoding against explicit enumeration of `Y(s)`.
+
+mod common;
+
+use exact::brute::{self, Limits};
+use exact::encode::{ContinuationQuery, QueryAnswer};
+use exact::{Detection, ExactError, Problem};
+use instances::Cell;
+use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestRng, TestRunner};
+
+fn limits() -> Limits {
+    Limits {
+        continuations: 3_000,
+        ..Limits::default()
+    }
+}
+
+fn refutes(p: &Problem, a: usize, s: usize, y: &[Vec<Cell>], walk: &[Cell]) -> bool {
+    let e = s + walk.len() - 1;
+    (e < p.horizon && y[a][e] != walk[e - s])
+        || (s + 1..=e).any(|t| brute::detects(p, a, y, t, walk[t - s - 1], walk[t - s]))
+}
+
+#[test]
+fn base_formula_models_are_exactly_the_continuations() {
+    let mut runner = TestRunner::new_with_rng(
+        Config {
+            cases: 150,
+            failure_persistence: None,
+            ..Config::default()
+        },
+        TestRng::deterministic_rng(RngAlgorithm::ChaCha),
+    );
+    let checked = std::cell::Cell::new(0usize);
+    let total = std::cell::Cell::new(0usize);
+    let res = runner.run(&common::choices(3, 3, 3, 3), |c| {
+        let Some(p) = common::build(&c) else {
+            return Ok(());
+        };
+        for s in 0..p.horizon {
+            let mut want = match brute::continuations(&p, s, &limits()) {
+                Ok(ys) => ys,
+                Err(ExactError::TooLarge { .. }) => continue,
+                Err(e) => return Err(TestCaseError::fail(e.to_string())),
+            };
+            let q = ContinuationQuery::new(&p, 0, s, None);
+            let Some(mut got) = q.enumerate(limits().continuations) else {
+                return Err(TestCaseError::fail(
+                    "the encoding has more models than Y(s)",
+                ));
+            };
+            want.sort();
+            got.sort();
+            if got != want {
+                return Err(TestCaseError::fail(format!(
+                    "s = {s}: {} models, {} continuations",
+                    got.len(),
+                    want.len()
+                )));
+            }
+            checked.set(checked.get() + 1);
+            total.set(total.get() + want.len());
+        }
+        Ok(())
+    });
+    eprintln!(
+        "encoding vs enumeration: {} (problem, s) pairs, {} continuations in total",
+        checked.get(),
+        total.get()
+    );
+    if let Err(e) = res {
+        panic!("{e}");
+    }
+    assert!(checked.get() >= 100);
+}
+
+#[test]
+fn query_answers_agree_with_enumerated_continuations() {
+    let mut runner = TestRunner::new_with_rng(
+        Config {
+            cases: 200,
+            failure_persistence: None,
+            ..Config::default()
+        },
+        TestRng::deterministic_rng(RngAlgorithm::ChaCha),
+    );
+    let (sat, unsat) = (std::cell::Cell::new(0usize), std::cell::Cell::new(0usize));
+    let res = runner.run(&common::choices(4, 3, 3, 4), |c| {
+        let Some(p) = common::build(&c) else { return Ok(()) };
+        let g = &p.grid;
+        for s in 0..p.horizon {
+            let ys = match brute::continuations(&p, s, &limits()) {
+                Ok(ys) => ys,
+                Err(_) => continue,
+            };
+            for a in 0..p.robots() {
+                // A walk on G_a from x_s^a driven by the move bytes, ending at some e.
+                let mut walk = vec![p.plan.at(a, s)];
+                let len = 1 + (c.bumps[a] as usize % (p.horizon - s));
+                for k in 0..len {
+                    let here = *walk.last().unwrap();
+                    let opts: Vec<Cell> = std::iter::once(here)
+                        .chain(g.neighbours4(here))
+                        .filter(|&d| g.is_free(d) || p.forbidden.ever().contains(d))
+                        .collect();
+                    walk.push(opts[c.moves[(a * 13 + k) % c.moves.len()] as usize % opts.len()]);
+                }
+                let mut q = ContinuationQuery::new(&p, a, s, None);
+                let some_refutes = ys.iter().any(|y| refutes(&p, a, s, y, &walk));
+                match q.query(Some(&walk)) {
+                    QueryAnswer::Refuted(y) => {
+                        if !ys.contains(&y) || !refutes(&p, a, s, &y, &walk) {
+                            return Err(TestCaseError::fail("a returned y is not a refuting continuation"));
+                        }
+                        sat.set(sat.get() + 1);
+                    }
+                    QueryAnswer::Unrefuted => {
+                        if some_refutes {
+                            return Err(TestCaseError::fail(format!(
+                                "UNSAT but an enumerated continuation refutes the walk (a = {a}, s = {s}, {:?})",
+                                p.detection == Detection::CoObservation
+                            )));
+                        }
+                        unsat.set(unsat.get() + 1);
+                    }
+                    QueryAnswer::OutOfBudget => unreachable!("no budget"),
+                }
+            }
+        }
+        Ok(())
+    });
+    eprintln!(
+        "query vs enumeration: {} SAT, {} UNSAT answers checked",
+        sat.get(),
+        unsat.get()
+    );
+    if let Err(e) = res {
+        panic!("{e}");
+    }
+    assert!(sat.get() > 0 && unsat.get() > 0);
+}

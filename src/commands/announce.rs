@@ -1,0 +1,229 @@
+//! `hola announce`: synthesizes a maximum-length horizon-limiting announcement schedule for
+//! a plan, as far as the verifier can prove it (see `verifier::announce`), writes it as a
+//! custom schedule file (`instances::schedule::CustomSchedule` YAML) that `hola verify
+//! --schedule custom:FILE` accepts, and compares its average lookahead with the `(1,k)`,
+//! `(k,k)` and robust schedules on the same plan.
+//!
+//! Every forbidden zone of the scenario is its own scenario (checked separately); the
+//! attackers are the scenario's (default every robot). Decision times where not even one
+//! step ahead is proven are marked unverified in the file's description and on stderr.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::{bail, Context, Result};
+use instances::{Forbidden, Schedule, ScheduleSpec};
+use verifier::announce::{synthesize, Mode};
+use verifier::{Engine, Problem, Verifier};
+
+/// Synthesis modes.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ModeArg {
+    /// The largest uniform lookahead k per decision time.
+    Uniform,
+    /// The uniform row, then per-robot horizons grown greedily.
+    PerRobot,
+}
+
+/// Arguments of `hola announce`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    #[command(flatten)]
+    pub input: super::verify::ScenarioArgs,
+    /// Attackers by robot name or index, comma separated [default: the scenario's, or all].
+    #[arg(long, value_delimiter = ',')]
+    pub attackers: Vec<String>,
+    /// How horizons are chosen.
+    #[arg(long, value_enum, default_value = "per-robot")]
+    pub mode: ModeArg,
+    /// The custom schedule file to write.
+    #[arg(long, short, default_value = "announce.yaml")]
+    pub output: PathBuf,
+    /// Largest k of the (1,k) and (k,k) schedules compared against [default: H].
+    #[arg(long)]
+    pub max_k: Option<usize>,
+    /// Verification engine: `paper-reach` (the paper's Alg. 1 plus a sound reachability
+    /// shortcut, see `verifier::Engine`) or `paper` (exactly the paper's Alg. 1).
+    #[arg(long, default_value = "paper-reach")]
+    pub engine: Engine,
+    /// Worker threads for the comparison runs [default: all cores].
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+/// Average of `h_i(s) - s - 1` over robots and decision times `s < times`, each capped at
+/// `T - s` (at least 1): steps past the plan's end carry no information.
+fn average_lookahead(s: &Schedule, times: usize, makespan: usize) -> f64 {
+    let cut = Schedule {
+        label: s.label.clone(),
+        horizons: s
+            .horizons
+            .iter()
+            .map(|r| r[..times.min(r.len())].to_vec())
+            .collect(),
+    };
+    cut.average_lookahead(Some(makespan))
+}
+
+/// Secure decisions / all decisions over every zone, and whether all are secure.
+fn verify_schedule(
+    sc: &instances::scenario::Scenario,
+    zones: &[Forbidden],
+    sched: &Schedule,
+    attackers: &[usize],
+    engine: Engine,
+) -> Result<(usize, usize)> {
+    let mut ok = 0;
+    let mut n = 0;
+    for f in zones {
+        let p = Problem {
+            grid: &sc.instance.grid,
+            plan: &sc.plan,
+            schedule: sched,
+            forbidden: f,
+            sensor: sc.sensor,
+            horizon: sc.horizon,
+        };
+        let v = Verifier::new(p, engine)?;
+        let d = v.decide_all(attackers)?;
+        ok += d.iter().filter(|d| d.is_secure()).count();
+        n += d.len();
+    }
+    Ok((ok, n))
+}
+
+/// Runs the command.
+pub fn run(args: Args) -> Result<ExitCode> {
+    let (sc, label) = args.input.load()?;
+    let attackers = super::verify::resolve_attackers(&sc, &args.attackers)?;
+    let g = &sc.instance.grid;
+    let zones: Vec<Forbidden> = sc
+        .forbidden
+        .to_zones(g)
+        .iter()
+        .map(|z| {
+            Forbidden::new(g, std::slice::from_ref(z)).map_err(|m| anyhow::anyhow!(m.join("; ")))
+        })
+        .collect::<Result<_>>()?;
+    if zones.is_empty() {
+        bail!("no forbidden zone given: an announcement is horizon-limiting with respect to forbidden cells (--forbidden X,Y)");
+    }
+    let mode = match args.mode {
+        ModeArg::Uniform => Mode::Uniform,
+        ModeArg::PerRobot => Mode::PerRobot,
+    };
+    let start = Instant::now();
+    let ann = synthesize(
+        g,
+        &sc.plan,
+        &zones,
+        &attackers,
+        sc.sensor,
+        sc.horizon,
+        mode,
+        args.engine,
+    )?;
+    let took = start.elapsed();
+    let unverified: Vec<usize> = ann
+        .verified
+        .iter()
+        .enumerate()
+        .filter(|(_, &v)| !v)
+        .map(|(s, _)| s)
+        .collect();
+    let names = sc.names();
+    let desc = format!(
+        "synthesized by hola announce ({:?}, engine {}, sensor {}, H = {}) for {label}; unverified decision times: {:?}",
+        args.mode, args.engine, sc.sensor, sc.horizon, unverified
+    );
+    let custom = ann.schedule.to_custom(&names, Some(desc));
+    let yaml = serde_yaml_ng::to_string(&custom).context("cannot write the schedule as YAML")?;
+    super::write_file(&args.output, &yaml)?;
+    let times = sc.decision_times().len();
+    let t = sc.plan.makespan();
+    println!("scenario: {label}");
+    println!(
+        "synthesized ({:?}) in {:.2} s ({} decisions): {}/{} decision times verified{}",
+        args.mode,
+        took.as_secs_f64(),
+        ann.decisions_computed,
+        times - unverified.len(),
+        times,
+        if unverified.is_empty() {
+            String::new()
+        } else {
+            format!(" (unverified, one step ahead: {unverified:?})")
+        }
+    );
+    let abs = std::fs::canonicalize(&args.output).unwrap_or(args.output.clone());
+    println!(
+        "wrote {} (check with: hola verify <same scenario> --schedule custom:{})",
+        args.output.display(),
+        abs.display()
+    );
+    // Comparison.
+    let pool = super::verify::pool(args.threads)?;
+    let k_max = args.max_k.unwrap_or(sc.horizon).max(1);
+    let robots = sc.plan.num_robots();
+    let n_times = sc.horizon.max(1);
+    let best = |grouped: bool| -> Result<Option<(usize, Schedule)>> {
+        let mut best = None;
+        for k in 1..=k_max {
+            let s = if grouped {
+                Schedule::pk(k, k, robots, n_times)
+            } else {
+                Schedule::pk(1, k, robots, n_times)
+            };
+            let (ok, n) =
+                pool.install(|| verify_schedule(&sc, &zones, &s, &attackers, args.engine))?;
+            if ok == n {
+                best = Some((k, s));
+            }
+        }
+        Ok(best)
+    };
+    println!(
+        "{:<28}  {:>14}  {:>22}",
+        "schedule", "avg lookahead", "verified (a, s)"
+    );
+    let (ok, n) =
+        pool.install(|| verify_schedule(&sc, &zones, &ann.schedule, &attackers, args.engine))?;
+    println!(
+        "{:<28}  {:>14.2}  {:>22}",
+        format!("synthesized ({:?})", args.mode),
+        average_lookahead(&ann.schedule, times, t),
+        format!("{ok}/{n}")
+    );
+    for (grouped, name) in [(false, "(1,k)"), (true, "(k,k)")] {
+        match best(grouped)? {
+            Some((k, s)) => println!(
+                "{:<28}  {:>14.2}  {:>22}",
+                format!("largest verified {name}: k={k}"),
+                average_lookahead(&s, times, t),
+                "all"
+            ),
+            None => println!(
+                "{:<28}  {:>14}  {:>22}",
+                format!("{name}, k in 1..={k_max}"),
+                "-",
+                "none fully verified"
+            ),
+        }
+    }
+    let robust = Schedule::from_spec(&ScheduleSpec::Robust, &sc.plan, n_times)
+        .map_err(|e| anyhow::anyhow!(e))?;
+    let (ok, n) =
+        pool.install(|| verify_schedule(&sc, &zones, &robust, &attackers, args.engine))?;
+    println!(
+        "{:<28}  {:>14.2}  {:>22}",
+        "robust",
+        average_lookahead(&robust, times, t),
+        format!("{ok}/{n}")
+    );
+    Ok(if unverified.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}

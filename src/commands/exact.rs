@@ -1,0 +1,336 @@
+//! `hola exact`: the exact decision procedure (SEMANTICS §5, §6) per attacker and decision
+//! time, with certificates and DRAT proofs.
+//!
+//! Inputs as `hola verify` (a scenario file, or instance + plan with schedule, forbidden,
+//! sensor and horizon flags), plus `--detection`. Without inputs: a built-in small scenario
+//! (a generated 5x5 map with 3 obstacles, 4 robots, seed 7, planned by the built-in
+//! planner; `(1,2)` announcements; the first obstacle next to a free cell opened as the
+//! forbidden cell), because exact is meant for small instances.
+//!
+//! Exit code 0 when every selected `(a, s)` is `Secure`, 1 otherwise (an attack or an
+//! unknown), 2 on bad input.
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Duration;
+
+use anyhow::{bail, Context, Result};
+use exact::{Budget, Outcome, Problem, Verdict};
+use instances::certificate::ProofFiles;
+use instances::scenario::{Detection, Scenario, ScheduleDoc};
+use instances::{ScheduleSpec, SensorModel};
+use rayon::prelude::*;
+use serde::Serialize;
+
+use super::verify::{Format, ScenarioArgs};
+
+/// Arguments of `hola exact`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    #[command(flatten)]
+    pub input: ScenarioArgs,
+    /// Detection mode: co-observation or localization-only [default: the scenario's].
+    #[arg(long)]
+    pub detection: Option<String>,
+    /// Attackers by robot name or index, comma separated [default: the scenario's, or all].
+    #[arg(long, value_delimiter = ',')]
+    pub attackers: Vec<String>,
+    /// Decision times: `S` or `S..E` (E exclusive) [default: all, 0..min(T, H)].
+    #[arg(long)]
+    pub times: Option<String>,
+    /// Output format.
+    #[arg(long, value_enum, default_value = "table")]
+    pub format: Format,
+    /// Write one certificate per final `(a, s)` verdict into this folder
+    /// (`cert-a<A>-s<S>.json`).
+    #[arg(long)]
+    pub certificate: Option<PathBuf>,
+    /// With `--certificate`: also write, for every attack, the CNF and DRAT proof of its
+    /// final continuation query beside the certificate (`cert-a<A>-s<S>.cnf` / `.drat`).
+    #[arg(long, requires = "certificate")]
+    pub proof: bool,
+    /// Time limit of one SAT call, in seconds (then `Unknown`).
+    #[arg(long, default_value_t = 30.0)]
+    pub query_time: f64,
+    /// Time limit of one `(a, s)` decision, in seconds (then `Unknown`).
+    #[arg(long, default_value_t = 120.0)]
+    pub time_limit: f64,
+    /// Worker threads [default: all cores].
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Write the output here instead of standard output.
+    #[arg(long, short)]
+    pub output: Option<PathBuf>,
+}
+
+/// The built-in small scenario (see the module docs).
+pub fn default_scenario() -> Result<Scenario> {
+    let (inst, plan) = instances::generate::random_instance_with_plan(5, 5, 3, 4, 7)?;
+    let cell = super::verify::default_forbidden_cell(&inst.grid)
+        .context("the built-in 5x5 map has no obstacle next to a free cell")?;
+    let horizon = Scenario::default_horizon(&plan);
+    let sched = instances::Schedule::pk(1, 2, plan.num_robots(), horizon);
+    let forbidden = instances::Forbidden::single(&inst.grid, cell);
+    let mut sc = Scenario::new(
+        inst,
+        plan,
+        sched,
+        forbidden,
+        SensorModel::VonNeumann,
+        horizon,
+    )?;
+    let (x, y) = sc.instance.grid.xy(cell);
+    sc.description = Some(format!(
+        "built-in exact default: generated 5x5, 3 obstacles, 4 robots (seed 7), (1,2), forbidden cell ({x},{y})"
+    ));
+    Ok(sc)
+}
+
+fn load(args: &Args) -> Result<(Scenario, String)> {
+    let i = &args.input;
+    let mut sc = if i.scenario.is_some() || i.instance.is_some() {
+        i.load()?
+    } else {
+        let sc = default_scenario()?;
+        let mut doc = sc.to_doc();
+        doc.schedule = ScheduleDoc::Spec(ScheduleSpec::PK { p: 1, k: 2 });
+        if let Some(s) = &i.schedule {
+            doc.schedule = ScheduleDoc::Spec(s.clone());
+        }
+        if !i.forbidden.is_empty() {
+            doc.forbidden = i
+                .forbidden
+                .iter()
+                .map(|z| super::verify::parse_zone(z))
+                .collect::<Result<_>>()?;
+        }
+        if let Some(s) = i.sensor {
+            doc.sensor = s;
+        }
+        if let Some(h) = i.horizon {
+            doc.horizon = Some(h);
+        }
+        let label = sc.description.clone().unwrap_or_default();
+        let cwd = std::env::current_dir().context("cannot read the current folder")?;
+        (
+            Scenario::from_doc(&doc, "<built-in exact default>", &cwd)?,
+            label,
+        )
+    };
+    if let Some(d) = &args.detection {
+        sc.0.detection = match d.as_str() {
+            "co-observation" | "coobs" => Detection::CoObservation,
+            "localization-only" | "localization" => Detection::LocalizationOnly,
+            _ => bail!("--detection `{d}`: expected co-observation or localization-only"),
+        };
+    }
+    Ok(sc)
+}
+
+fn parse_times(spec: Option<&str>, all: std::ops::Range<usize>) -> Result<Vec<usize>> {
+    let Some(t) = spec else {
+        return Ok(all.collect());
+    };
+    let num = |v: &str| -> Result<usize> {
+        v.trim()
+            .parse::<usize>()
+            .with_context(|| format!("--times `{t}`: `{v}` is not a non-negative integer"))
+    };
+    let (a, b) = match t.split_once("..") {
+        Some((a, b)) => (num(a)?, num(b)?),
+        None => {
+            let a = num(t)?;
+            (a, a + 1)
+        }
+    };
+    if a >= b || b > all.end {
+        bail!(
+            "--times `{t}`: decision times must lie in 0..{} (min(T, H))",
+            all.end
+        );
+    }
+    Ok((a..b).collect())
+}
+
+#[derive(Serialize)]
+struct Record<'a> {
+    attacker: &'a str,
+    attacker_index: usize,
+    s: usize,
+    verdict: &'static str,
+    reason: Option<&'a str>,
+    walk: Option<Vec<[u32; 2]>>,
+    end: Option<usize>,
+    rounds: usize,
+    sat_calls: usize,
+    vars: usize,
+    clauses: usize,
+    seconds: f64,
+    certificate: Option<String>,
+    schedule: &'a str,
+    sensor: String,
+    detection: String,
+    horizon: usize,
+}
+
+fn verdict_name(v: &Verdict) -> &'static str {
+    match v {
+        Verdict::Secure => "secure",
+        Verdict::Attack => "attack",
+        Verdict::Unknown(_) => "unknown",
+    }
+}
+
+/// Runs `hola exact`.
+pub fn run(args: Args) -> Result<ExitCode> {
+    let (sc, label) = load(&args)?;
+    let problem = Problem::from_scenario(&sc)?;
+    let attackers = super::verify::resolve_attackers(&sc, &args.attackers)?;
+    let times = parse_times(args.times.as_deref(), sc.decision_times())?;
+    let secs = |v: f64, what: &str| -> Result<Duration> {
+        Duration::try_from_secs_f64(v)
+            .with_context(|| format!("{what} `{v}` is not a duration in seconds"))
+    };
+    let budget = Budget {
+        query_time: Some(secs(args.query_time, "--query-time")?),
+        total_time: Some(secs(args.time_limit, "--time-limit")?),
+        ..Budget::default()
+    };
+    let pairs: Vec<(usize, usize)> = attackers
+        .iter()
+        .flat_map(|&a| times.iter().map(move |&s| (a, s)))
+        .collect();
+    let pool = super::verify::pool(args.threads)?;
+    let outcomes: Vec<Outcome> = pool.install(|| {
+        pairs
+            .par_iter()
+            .map(|&(a, s)| exact::decide(&problem, a, s, &budget))
+            .collect::<Result<Vec<_>, _>>()
+    })?;
+    let mut cert_names = vec![None; outcomes.len()];
+    if let Some(dir) = &args.certificate {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("{}: cannot create folder", dir.display()))?;
+        for (k, out) in outcomes.iter().enumerate() {
+            let stem = format!("cert-a{}-s{}", out.attacker, out.s);
+            let mut proof = None;
+            if args.proof && out.verdict == Verdict::Attack {
+                let walk = out.walk.as_ref().expect("attack walk");
+                let (cnf, drat) = (format!("{stem}.cnf"), format!("{stem}.drat"));
+                exact::write_proof(
+                    &problem,
+                    out.attacker,
+                    out.s,
+                    walk,
+                    &dir.join(&cnf),
+                    &dir.join(&drat),
+                )?;
+                proof = Some(ProofFiles { cnf, drat });
+            }
+            if let Some(c) = exact::certificate(&problem, out, proof) {
+                let path = dir.join(format!("{stem}.json"));
+                let text = serde_json::to_string_pretty(&c)?;
+                super::write_file(&path, &text)?;
+                cert_names[k] = Some(path.display().to_string());
+            }
+        }
+    }
+    let mut w: Box<dyn Write> = match &args.output {
+        Some(p) => Box::new(std::io::BufWriter::new(
+            std::fs::File::create(p).with_context(|| format!("{}: cannot write", p.display()))?,
+        )),
+        None => Box::new(std::io::stdout().lock()),
+    };
+    let names = sc.names();
+    let g = &sc.instance.grid;
+    let xy = |c: instances::Cell| {
+        let (x, y) = g.xy(c);
+        [x, y]
+    };
+    if args.format == Format::Table {
+        writeln!(w, "# {label}")?;
+        writeln!(
+            w,
+            "# schedule {}, sensor {}, detection {}, H = {}, T = {}",
+            sc.schedule.label,
+            sc.sensor,
+            sc.detection,
+            sc.horizon,
+            sc.plan.makespan()
+        )?;
+        writeln!(
+            w,
+            "{:<10} {:>3}  {:<8} {:>6} {:>5} {:>7} {:>8} {:>9}  detail",
+            "attacker", "s", "verdict", "rounds", "sat", "vars", "clauses", "ms"
+        )?;
+    }
+    let mut all_secure = true;
+    for (k, out) in outcomes.iter().enumerate() {
+        all_secure &= out.verdict == Verdict::Secure;
+        let reason = match &out.verdict {
+            Verdict::Unknown(r) => Some(r.as_str()),
+            _ => None,
+        };
+        let walk = out
+            .walk
+            .as_ref()
+            .map(|p| p.iter().map(|&c| xy(c)).collect::<Vec<_>>());
+        match args.format {
+            Format::Jsonl => {
+                let rec = Record {
+                    attacker: names[out.attacker],
+                    attacker_index: out.attacker,
+                    s: out.s,
+                    verdict: verdict_name(&out.verdict),
+                    reason,
+                    end: out.walk.as_ref().map(|p| out.s + p.len() - 1),
+                    walk,
+                    rounds: out.stats.rounds,
+                    sat_calls: out.stats.sat_calls,
+                    vars: out.stats.vars,
+                    clauses: out.stats.clauses,
+                    seconds: out.stats.seconds,
+                    certificate: cert_names[k].clone(),
+                    schedule: &sc.schedule.label,
+                    sensor: sc.sensor.to_string(),
+                    detection: sc.detection.to_string(),
+                    horizon: sc.horizon,
+                };
+                writeln!(w, "{}", serde_json::to_string(&rec)?)?;
+            }
+            Format::Table => {
+                let detail = match (&out.verdict, &walk) {
+                    (Verdict::Unknown(r), _) => r.clone(),
+                    (Verdict::Attack, Some(p)) => format!(
+                        "walk {}",
+                        p.iter()
+                            .map(|[x, y]| format!("({x},{y})"))
+                            .collect::<Vec<_>>()
+                            .join(" ")
+                    ),
+                    (Verdict::Secure, _) => format!("{} continuations", out.continuations.len()),
+                    _ => String::new(),
+                };
+                writeln!(
+                    w,
+                    "{:<10} {:>3}  {:<8} {:>6} {:>5} {:>7} {:>8} {:>9.2}  {detail}",
+                    names[out.attacker],
+                    out.s,
+                    verdict_name(&out.verdict),
+                    out.stats.rounds,
+                    out.stats.sat_calls,
+                    out.stats.vars,
+                    out.stats.clauses,
+                    out.stats.seconds * 1e3
+                )?;
+            }
+        }
+    }
+    w.flush()?;
+    Ok(if all_secure {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}

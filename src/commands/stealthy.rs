@@ -1,0 +1,473 @@
+//! `hola stealthy`: the paper's "secure stealthy scenario" experiment (SEMANTICS §7) over a
+//! benchmark folder.
+//!
+//! Per instance (`maps/NAME.yaml` + `plans/NAME.yaml`, names from `instances.txt` or every
+//! map) and schedule: the first `--attackers` robots × the first `--forbidden` obstacles in
+//! file order, each opened to the attacker as the single forbidden cell. A scenario is secure
+//! iff the verifier answers `Secure` at every decision time `s < min(T, H)` (SEMANTICS §6).
+//!
+//! Output: JSON Lines, one record per scenario, appended per (instance, schedule) job as it
+//! completes. A rerun with the same output file skips the records already there (resume).
+//! `--shard i/n` (0-based `i`) takes every `n`-th job, for job arrays; `hola merge` joins
+//! the parts. Progress goes to standard error. At the end a summary table of secure-scenario
+//! rates by robot count and schedule is printed (from every record of the output file).
+
+use std::collections::{BTreeMap, HashSet};
+use std::io::{BufRead, Write};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+use std::time::Instant;
+
+use anyhow::{bail, Context, Result};
+use instances::formats::lmrp::InstanceDoc;
+use instances::{Cell, Schedule, ScheduleSpec, SensorModel};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use verifier::Engine;
+
+/// Arguments of `hola stealthy`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Benchmark folder with `maps/`, `plans/` and optionally `instances.txt`.
+    pub folder: PathBuf,
+    /// Schedules, repeatable: (p,k), kahead:K, kgrouped:K, robust.
+    #[arg(long = "schedule", default_values = ["kahead:1", "kgrouped:5"])]
+    pub schedules: Vec<ScheduleSpec>,
+    /// JSON Lines output (appended; existing records are skipped).
+    #[arg(long, short, default_value = "stealthy.jsonl")]
+    pub output: PathBuf,
+    /// Attackers per instance: the first N robots.
+    #[arg(long, default_value_t = 10)]
+    pub attackers: usize,
+    /// Forbidden cells per instance: the first N obstacles in file order.
+    #[arg(long, default_value_t = 10)]
+    pub forbidden: usize,
+    /// Sensor model.
+    #[arg(long, default_value = "von-neumann")]
+    pub sensor: SensorModel,
+    /// Horizon H beyond the makespan: H = T + this (SEMANTICS §5 default: 0).
+    #[arg(long, default_value_t = 0)]
+    pub extra_horizon: usize,
+    /// Only every n-th job starting at i: `i/n` with 0 ≤ i < n.
+    #[arg(long)]
+    pub shard: Option<String>,
+    /// At most this many instances (in list order), e.g. for a quick look.
+    #[arg(long)]
+    pub limit: Option<usize>,
+    /// Verification engine: `paper-reach` (the paper's Alg. 1 plus a sound reachability
+    /// shortcut, see `verifier::Engine`) or `paper` (exactly the paper's Alg. 1).
+    #[arg(long, default_value = "paper-reach")]
+    pub engine: Engine,
+    /// Worker threads [default: all cores].
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+/// One scenario's result, as written to the JSON Lines file.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub(crate) struct Record {
+    pub instance: String,
+    pub robots: usize,
+    pub schedule: String,
+    pub attacker: String,
+    pub attacker_index: usize,
+    pub forbidden: [u32; 2],
+    pub secure: bool,
+    pub decisions: usize,
+    pub first_unknown_s: Option<usize>,
+    pub branch: Option<String>,
+    pub u_star: Option<usize>,
+    pub horizon: usize,
+    pub makespan: usize,
+    pub sensor: String,
+    pub engine: String,
+    pub elapsed_ms: f64,
+}
+
+impl Record {
+    pub(crate) fn key(&self) -> (String, String, String, [u32; 2]) {
+        (
+            self.instance.clone(),
+            self.schedule.clone(),
+            self.attacker.clone(),
+            self.forbidden,
+        )
+    }
+}
+
+pub(crate) fn parse_shard(s: &str) -> Result<(usize, usize)> {
+    let Some((i, n)) = s.split_once('/') else {
+        bail!("--shard `{s}`: expected i/n");
+    };
+    let i: usize = i
+        .trim()
+        .parse()
+        .with_context(|| format!("--shard `{s}`: `{i}` is not an integer"))?;
+    let n: usize = n
+        .trim()
+        .parse()
+        .with_context(|| format!("--shard `{s}`: `{n}` is not an integer"))?;
+    if n == 0 || i >= n {
+        bail!("--shard `{s}`: need 0 ≤ i < n");
+    }
+    Ok((i, n))
+}
+
+/// Reads the records of a JSON Lines file; a malformed line is an error naming the line
+/// (except a truncated last line, left by an interrupted run, which is skipped).
+pub(crate) fn read_records(path: &Path) -> Result<Vec<Record>> {
+    let f = match std::fs::File::open(path) {
+        Ok(f) => f,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) => return Err(e).with_context(|| format!("{}: cannot read", path.display())),
+    };
+    let lines: Vec<String> = std::io::BufReader::new(f)
+        .lines()
+        .collect::<std::io::Result<_>>()
+        .with_context(|| format!("{}: cannot read", path.display()))?;
+    let mut out = Vec::new();
+    for (k, line) in lines.iter().enumerate() {
+        if line.trim().is_empty() {
+            continue;
+        }
+        match serde_json::from_str::<Record>(line) {
+            Ok(r) => out.push(r),
+            Err(_) if k + 1 == lines.len() => {
+                eprintln!(
+                    "{}:{}: skipping a truncated last line",
+                    path.display(),
+                    k + 1
+                );
+            }
+            Err(e) => bail!("{}:{}: not a stealthy record: {e}", path.display(), k + 1),
+        }
+    }
+    Ok(out)
+}
+
+/// The summary table: secure-scenario rate by robot count (rows) and schedule (columns).
+pub(crate) fn summary(records: &[Record]) -> String {
+    let mut schedules: Vec<String> = Vec::new();
+    let mut cells: BTreeMap<usize, BTreeMap<String, (usize, usize)>> = BTreeMap::new();
+    for r in records {
+        if !schedules.contains(&r.schedule) {
+            schedules.push(r.schedule.clone());
+        }
+        let e = cells
+            .entry(r.robots)
+            .or_default()
+            .entry(r.schedule.clone())
+            .or_default();
+        e.0 += r.secure as usize;
+        e.1 += 1;
+    }
+    let w = schedules.iter().map(|s| s.len()).max().unwrap_or(8).max(16);
+    let mut out = format!("{:>6}", "robots");
+    for s in &schedules {
+        out.push_str(&format!("  {s:>w$}"));
+    }
+    out.push('\n');
+    for (robots, row) in &cells {
+        out.push_str(&format!("{robots:>6}"));
+        for s in &schedules {
+            let cell = match row.get(s) {
+                Some(&(ok, n)) => format!("{:.1}% ({ok}/{n})", 100.0 * ok as f64 / n as f64),
+                None => "-".into(),
+            };
+            out.push_str(&format!("  {cell:>w$}"));
+        }
+        out.push('\n');
+    }
+    out.push_str("secure stealthy scenario rate: scenarios (attacker x forbidden cell) verified Secure at every decision time\n");
+    out
+}
+
+struct Job {
+    name: String,
+    schedule: ScheduleSpec,
+}
+
+fn instance_names(folder: &Path) -> Result<Vec<String>> {
+    let list = folder.join("instances.txt");
+    if list.exists() {
+        let text = std::fs::read_to_string(&list)
+            .with_context(|| format!("{}: cannot read", list.display()))?;
+        return Ok(text
+            .lines()
+            .map(str::trim)
+            .filter(|l| !l.is_empty() && !l.starts_with('#'))
+            .map(String::from)
+            .collect());
+    }
+    let maps = folder.join("maps");
+    let mut names: Vec<String> = std::fs::read_dir(&maps)
+        .with_context(|| format!("{}: cannot list (no instances.txt either)", maps.display()))?
+        .filter_map(|e| e.ok())
+        .filter_map(|e| {
+            let p = e.path();
+            (p.extension().and_then(|x| x.to_str()) == Some("yaml"))
+                .then(|| p.file_stem().map(|s| s.to_string_lossy().into_owned()))
+                .flatten()
+        })
+        .collect();
+    names.sort();
+    Ok(names)
+}
+
+/// The first `n` obstacles of an instance file in file order (SEMANTICS §7).
+fn obstacles_in_file_order(path: &Path, n: usize) -> Result<Vec<[u32; 2]>> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("{}: cannot read", path.display()))?;
+    let doc: InstanceDoc = serde_yaml_ng::from_str(&text)
+        .with_context(|| format!("{}: not an instance file", path.display()))?;
+    Ok(doc.map.obstacles.iter().take(n).copied().collect())
+}
+
+fn run_job(
+    folder: &Path,
+    job: &Job,
+    args: &Args,
+    done: &HashSet<(String, String, String, [u32; 2])>,
+) -> Result<Vec<Record>> {
+    let map = folder.join("maps").join(format!("{}.yaml", job.name));
+    let plan_path = folder.join("plans").join(format!("{}.yaml", job.name));
+    let inst = instances::formats::lmrp::load_instance(&map)?;
+    let plan = super::load_plan(&plan_path, &inst)?;
+    let g = &inst.grid;
+    let obst = obstacles_in_file_order(&map, args.forbidden)?;
+    let cells: Vec<Cell> = obst
+        .iter()
+        .map(|&[x, y]| {
+            g.cell(x as i64, y as i64)
+                .with_context(|| format!("{}: obstacle ({x},{y}) outside the grid", map.display()))
+        })
+        .collect::<Result<_>>()?;
+    let attackers: Vec<usize> = (0..args.attackers.min(plan.num_robots())).collect();
+    let t = plan.makespan();
+    let horizon = t.max(1) + args.extra_horizon;
+    let sched =
+        Schedule::from_spec(&job.schedule, &plan, horizon).map_err(|e| anyhow::anyhow!(e))?;
+    let label = sched.label.clone();
+    // Skip the whole job when every record is there.
+    let missing = cells.iter().any(|&c| {
+        attackers.iter().any(|&a| {
+            !done.contains(&(
+                job.name.clone(),
+                label.clone(),
+                inst.agents[a].name.clone(),
+                super::verify::xy(g, c),
+            ))
+        })
+    });
+    if !missing {
+        return Ok(Vec::new());
+    }
+    let outs = verifier::stealthy::run_scenarios(
+        g,
+        &plan,
+        &sched,
+        &cells,
+        &attackers,
+        args.sensor,
+        horizon,
+        args.engine,
+    )
+    .with_context(|| format!("{}: cannot verify", job.name))?;
+    Ok(outs
+        .into_iter()
+        .map(|o| {
+            let fu = o.first_unknown.as_ref();
+            Record {
+                instance: job.name.clone(),
+                robots: plan.num_robots(),
+                schedule: label.clone(),
+                attacker: inst.agents[o.attacker].name.clone(),
+                attacker_index: o.attacker,
+                forbidden: super::verify::xy(g, o.forbidden),
+                secure: o.secure,
+                decisions: o.decisions,
+                first_unknown_s: fu.map(|d| d.s),
+                branch: fu.map(|d| super::verify::branch_name(d.branch).to_string()),
+                u_star: fu.and_then(|d| d.u_star),
+                horizon,
+                makespan: t,
+                sensor: args.sensor.to_string(),
+                engine: args.engine.to_string(),
+                elapsed_ms: o.elapsed_ns as f64 / 1e6,
+            }
+        })
+        .filter(|r| !done.contains(&r.key()))
+        .collect())
+}
+
+/// Runs the experiment.
+pub fn run(args: Args) -> Result<ExitCode> {
+    let folder = &args.folder;
+    if !folder.join("maps").is_dir() || !folder.join("plans").is_dir() {
+        bail!(
+            "{}: not a benchmark folder (needs maps/ and plans/)",
+            folder.display()
+        );
+    }
+    let mut names = instance_names(folder)?;
+    if let Some(l) = args.limit {
+        names.truncate(l);
+    }
+    let (shard_i, shard_n) = match &args.shard {
+        Some(s) => parse_shard(s)?,
+        None => (0, 1),
+    };
+    let jobs: Vec<Job> = names
+        .iter()
+        .flat_map(|n| {
+            args.schedules.iter().map(move |s| Job {
+                name: n.clone(),
+                schedule: s.clone(),
+            })
+        })
+        .enumerate()
+        .filter(|(k, _)| k % shard_n == shard_i)
+        .map(|(_, j)| j)
+        .collect();
+    let existing = read_records(&args.output)?;
+    let done: HashSet<_> = existing.iter().map(Record::key).collect();
+    eprintln!(
+        "stealthy: {} job(s) (instances x schedules{}), {} record(s) already in {}",
+        jobs.len(),
+        if shard_n > 1 {
+            format!(", shard {shard_i}/{shard_n}")
+        } else {
+            String::new()
+        },
+        existing.len(),
+        args.output.display()
+    );
+    if let Some(dir) = args.output.parent() {
+        if !dir.as_os_str().is_empty() {
+            std::fs::create_dir_all(dir)
+                .with_context(|| format!("{}: cannot create folder", dir.display()))?;
+        }
+    }
+    // A truncated last line (interrupted run) must not glue onto the next record.
+    let needs_newline = std::fs::read(&args.output)
+        .map(|b| b.last().is_some_and(|&c| c != b'\n'))
+        .unwrap_or(false);
+    let mut file = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&args.output)
+        .with_context(|| format!("{}: cannot write", args.output.display()))?;
+    if needs_newline {
+        writeln!(file)?;
+    }
+    let writer = Mutex::new(file);
+    let finished = AtomicUsize::new(0);
+    let written = AtomicUsize::new(0);
+    let last_report = Mutex::new(Instant::now());
+    let start = Instant::now();
+    let pool = super::verify::pool(args.threads)?;
+    let result: Result<()> = pool.install(|| {
+        jobs.par_iter().try_for_each(|job| -> Result<()> {
+            let recs = run_job(folder, job, &args, &done)?;
+            if !recs.is_empty() {
+                let mut text = String::new();
+                for r in &recs {
+                    text.push_str(&serde_json::to_string(r)?);
+                    text.push('\n');
+                }
+                let mut f = writer.lock().expect("writer lock");
+                f.write_all(text.as_bytes())
+                    .and_then(|_| f.flush())
+                    .with_context(|| format!("{}: cannot write", args.output.display()))?;
+                written.fetch_add(recs.len(), Ordering::Relaxed);
+            }
+            let k = finished.fetch_add(1, Ordering::Relaxed) + 1;
+            let mut last = last_report.lock().expect("progress lock");
+            if last.elapsed().as_secs_f64() >= 2.0 || k == jobs.len() {
+                *last = Instant::now();
+                let el = start.elapsed().as_secs_f64();
+                let eta = el / k as f64 * (jobs.len() - k) as f64;
+                eprintln!(
+                    "stealthy: {k}/{} jobs ({:.0}%), {} new record(s), {el:.1} s elapsed, ~{eta:.1} s left",
+                    jobs.len(),
+                    100.0 * k as f64 / jobs.len().max(1) as f64,
+                    written.load(Ordering::Relaxed)
+                );
+            }
+            Ok(())
+        })
+    });
+    result?;
+    eprintln!(
+        "stealthy: done in {:.2} s, {} new record(s)",
+        start.elapsed().as_secs_f64(),
+        written.load(Ordering::Relaxed)
+    );
+    let all = read_records(&args.output)?;
+    print!("{}", summary(&all));
+    Ok(ExitCode::SUCCESS)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rec(instance: &str, robots: usize, schedule: &str, secure: bool) -> Record {
+        Record {
+            instance: instance.into(),
+            robots,
+            schedule: schedule.into(),
+            attacker: "agent0".into(),
+            attacker_index: 0,
+            forbidden: [1, 2],
+            secure,
+            decisions: 3,
+            first_unknown_s: (!secure).then_some(2),
+            branch: None,
+            u_star: None,
+            horizon: 5,
+            makespan: 5,
+            sensor: "von-neumann".into(),
+            engine: "paper".into(),
+            elapsed_ms: 0.1,
+        }
+    }
+
+    #[test]
+    fn shard_parsing_rejects_bad_shards() {
+        assert_eq!(parse_shard("1/3").unwrap(), (1, 3));
+        assert!(parse_shard("3/3").is_err());
+        assert!(parse_shard("0/0").is_err());
+        assert!(parse_shard("x/2").is_err());
+        assert!(parse_shard("2").is_err());
+    }
+
+    #[test]
+    fn records_resume_across_a_truncated_last_line() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("out.jsonl");
+        let a = serde_json::to_string(&rec("i1", 10, "(1,1)", true)).unwrap();
+        let b = serde_json::to_string(&rec("i2", 20, "(1,1)", false)).unwrap();
+        std::fs::write(&p, format!("{a}\n{}", &b[..b.len() / 2])).unwrap();
+        let got = read_records(&p).unwrap();
+        assert_eq!(got, vec![rec("i1", 10, "(1,1)", true)]);
+        // A malformed line that is not the last one is an error naming the line.
+        std::fs::write(&p, format!("{{oops\n{a}\n")).unwrap();
+        let e = read_records(&p).unwrap_err().to_string();
+        assert!(e.contains(":1:"), "{e}");
+    }
+
+    #[test]
+    fn summary_counts_secure_rates_by_robots_and_schedule() {
+        let rs = vec![
+            rec("i1", 10, "(1,1)", true),
+            rec("i2", 10, "(1,1)", false),
+            rec("i3", 20, "(5,5)", true),
+        ];
+        let s = summary(&rs);
+        assert!(s.contains("50.0% (1/2)"), "{s}");
+        assert!(s.contains("100.0% (1/1)"), "{s}");
+    }
+}
