@@ -90,7 +90,6 @@ pub fn continuations(
         return Ok(out);
     }
     let mut rows: Vec<Vec<Cell>> = vec![first];
-    #[allow(clippy::too_many_arguments)]
     fn extend(
         problem: &Problem,
         known: &[usize],
@@ -98,7 +97,6 @@ pub fn continuations(
         out: &mut Vec<Vec<Vec<Cell>>>,
         limit: usize,
     ) -> Result<(), ExactError> {
-        let g = &problem.grid;
         let h = problem.horizon;
         let n = known.len();
         let t = rows.len();
@@ -155,7 +153,6 @@ pub fn continuations(
             }
             Ok(())
         }
-        let _ = g;
         choose(problem, known, &prev, &mut cur, rows, out, limit)
     }
     extend(problem, &known, &mut rows, &mut out, limits.continuations)?;

@@ -139,3 +139,35 @@ fn query_answers_agree_with_enumerated_continuations() {
     }
     assert!(sat.get() > 0 && unsat.get() > 0);
 }
+
+/// Crowded 3x3 maps with 5–6 robots, so that vertex-conflict groups exceed the pairwise
+/// bound and use the sequential counter.
+#[test]
+fn crowded_maps_with_sequential_counter_groups_match_enumeration() {
+    let lim = Limits {
+        robots: 6,
+        continuations: 20_000,
+        ..Limits::default()
+    };
+    let mut compared = 0;
+    for seed in 0..60u64 {
+        let robots = 5 + (seed % 2) as usize;
+        let c = common::choices_from_seed(seed, 3, 3, robots, 2);
+        let Some(p) = common::build(&c) else { continue };
+        for s in 0..p.horizon {
+            let Ok(mut want) = brute::continuations(&p, s, &lim) else {
+                continue;
+            };
+            let mut got = ContinuationQuery::new(&p, 0, s, None)
+                .enumerate(lim.continuations)
+                .expect("no more models than continuations");
+            want.sort();
+            got.sort();
+            assert_eq!(got, want, "seed {seed}, s = {s}");
+            compared += 1;
+        }
+    }
+    eprintln!("crowded maps: {compared} (problem, s) pairs compared");
+    assert!(compared >= 20, "{compared}");
+    const { assert!(exact::encode::PAIRWISE_MAX < 5) };
+}

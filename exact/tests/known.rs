@@ -213,7 +213,6 @@ fn proof_run_refuses_a_walk_that_some_continuation_detects() {
         &dir.path().join("x.drat"),
     );
     assert!(e.unwrap_err().to_string().contains("satisfiable"));
-    let _ = Cell(0);
 }
 
 #[test]
@@ -236,4 +235,29 @@ fn exhausted_budgets_give_unknown_with_the_reason() {
         out.verdict
     );
     assert!(certificate(&p, &out, None).is_none());
+}
+
+#[test]
+fn brute_refuses_inputs_above_its_bound_with_a_clear_message() {
+    let (inst, plan) = instances::generate::random_instance_with_plan(8, 8, 6, 3, 1).unwrap();
+    let g = &inst.grid;
+    let cell = g.blocked().iter().next().unwrap();
+    let h = plan.makespan().max(1);
+    let p = Problem::new(
+        g.clone(),
+        plan.clone(),
+        SensorModel::VonNeumann,
+        Forbidden::single(g, cell),
+        Schedule::pk(1, 1, plan.num_robots(), h),
+        h,
+        Detection::CoObservation,
+    )
+    .unwrap();
+    let e = brute::decide(&p, 0, 0, &Limits::default())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("number of cells is 64, the bound is 25"), "{e}");
+    // The SAT path has no such bound.
+    let v = decide(&p, 0, 0, &Budget::default()).unwrap().verdict;
+    assert!(!matches!(v, Verdict::Unknown(_)), "{v:?}");
 }

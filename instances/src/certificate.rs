@@ -962,24 +962,15 @@ mod tests {
 
     #[test]
     fn secure_certificate_is_accepted_when_robot_watches_the_forbidden_cell() {
-        // Robot 1 parked on (1,0) observes (0,0) and (1,1)... make the forbidden cell (1,1)
-        // so that the attacker, to reach it, must pass (1,0)'s neighbourhood.
         let mut st = world_statement(Detection::CoObservation);
         st.plan = vec![vec![[0, 0], [0, 0], [0, 0]], vec![[1, 0], [1, 0], [1, 0]]];
-        st.forbidden = vec![ForbiddenZone {
-            x: 0,
-            y: 1,
-            from: None,
-            until: None,
-        }];
         // Under the plan itself, robot 1 on (1,0) observes (0,0) (a's planned cell) at
         // every t, so any deviation of a is a mismatch: the plan alone refutes every walk.
         let x = st.plan.clone();
-        let pad = |p: &Vec<Xy>| p.clone();
         let c = cert(
             st,
             CertifiedVerdict::Secure {
-                continuations: vec![x.iter().map(pad).collect()],
+                continuations: vec![x],
             },
         );
         let ok = check(&c, Path::new("."), None).unwrap();
@@ -995,7 +986,7 @@ mod tests {
             .map(|i| (0..=2).map(|t| w.plan.at(i, t)).collect())
             .collect();
         let walk = [Cell(0), Cell(3), Cell(3)];
-        assert!(surviving_walk(&w, &[x.clone()]).is_some());
+        assert!(surviving_walk(&w, std::slice::from_ref(&x)).is_some());
         let mut w2 = w.clone();
         w2.detection = Detection::CoObservation;
         assert!(surviving_walk(&w2, &[x]).is_none());

@@ -56,6 +56,11 @@ pub struct Args {
     /// Time limit of one `(a, s)` decision, in seconds (then `Unknown`).
     #[arg(long, default_value_t = 120.0)]
     pub time_limit: f64,
+    /// Instead of per-`(a, s)` verdicts: the exact maximum announcement of the plan — the
+    /// status of `(1, k)` for every `k ≤ H` and the largest horizon-limiting one, and the
+    /// per-decision-time uniform horizons (`exact::announce`).
+    #[arg(long, conflicts_with_all = ["certificate", "attackers", "times"])]
+    pub max_announcement: bool,
     /// Worker threads [default: all cores].
     #[arg(long)]
     pub threads: Option<usize>,
@@ -197,6 +202,9 @@ pub fn run(args: Args) -> Result<ExitCode> {
         total_time: Some(secs(args.time_limit, "--time-limit")?),
         ..Budget::default()
     };
+    if args.max_announcement {
+        return max_announcement(&problem, &label, &budget);
+    }
     let pairs: Vec<(usize, usize)> = attackers
         .iter()
         .flat_map(|&a| times.iter().map(move |&s| (a, s)))
@@ -329,6 +337,52 @@ pub fn run(args: Args) -> Result<ExitCode> {
     }
     w.flush()?;
     Ok(if all_secure {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
+
+fn status_name(st: &exact::announce::Status) -> String {
+    use exact::announce::Status;
+    match st {
+        Status::Secure => "secure".into(),
+        Status::Unknown => "unknown".into(),
+        Status::Attack { attacker, s } => format!("attack (a = {attacker}, s = {s})"),
+    }
+}
+
+fn max_announcement(problem: &Problem, label: &str, budget: &Budget) -> Result<ExitCode> {
+    let (table, best) = exact::announce::uniform_k(problem, problem.horizon, budget)?;
+    println!("# {label}");
+    println!("# H = {}, T = {}", problem.horizon, problem.plan.makespan());
+    println!("uniform (1,k):");
+    for (k, st) in &table {
+        println!("  k = {k:>2}: {}", status_name(st));
+    }
+    match best {
+        Some(k) => println!("largest horizon-limiting uniform k: {k}"),
+        None => println!(
+            "no uniform k in 1..={} is proved horizon-limiting",
+            problem.horizon
+        ),
+    }
+    let (cols, sched) = exact::announce::per_decision_time(problem, budget)?;
+    println!("per decision time s, uniform column h(s):");
+    for c in &cols {
+        let secure: Vec<String> = c
+            .tried
+            .iter()
+            .filter(|(_, st)| *st == exact::announce::Status::Secure)
+            .map(|(h, _)| h.to_string())
+            .collect();
+        println!("  s = {:>2}: secure h in {{{}}}", c.s, secure.join(", "));
+    }
+    match &sched {
+        Some(h) => println!("largest non-decreasing secure schedule h(s): {h:?}"),
+        None => println!("no non-decreasing schedule of secure columns exists"),
+    }
+    Ok(if best.is_some() {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(1)

@@ -421,10 +421,14 @@ pub fn run(args: Args) -> Result<ExitCode> {
             sc.detection
         );
     }
-    if let Some(p) = &args.save_scenario {
-        sc.save(p)?;
-    }
     let attackers = resolve_attackers(&sc, &args.attackers)?;
+    if let Some(p) = &args.save_scenario {
+        // The saved scenario records the attackers selected here, so that it replays the
+        // same decisions.
+        let mut saved = sc.clone();
+        saved.attackers = attackers.clone();
+        saved.save(p)?;
+    }
     let p = Problem {
         grid: &sc.instance.grid,
         plan: &sc.plan,
