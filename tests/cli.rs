@@ -343,3 +343,65 @@ fn exact_on_the_default_5x5_writes_certificates_that_check_and_tampering_is_reje
     assert_eq!(chk.status.code(), Some(1), "{text}");
     assert!(text.contains("rejected"), "{text}");
 }
+
+/// Issue 3, acceptance 1: a scenario saved by `verify --save-scenario` replays the same
+/// verdicts (attackers included), and `render --trace` draws the reachable sets of one
+/// decision from it.
+#[test]
+fn verify_saved_scenario_replays_and_renders_a_trace() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sc = tmp.path().join("sc.yaml");
+    let verdicts = |o: &Output| -> Vec<(String, u64, String)> {
+        String::from_utf8_lossy(&o.stdout)
+            .lines()
+            .map(|l| {
+                let v: serde_json::Value = serde_json::from_str(l).unwrap();
+                (
+                    v["attacker"].as_str().unwrap().to_string(),
+                    v["s"].as_u64().unwrap(),
+                    v["verdict"].as_str().unwrap().to_string(),
+                )
+            })
+            .collect()
+    };
+    let first = run(&[
+        "verify",
+        "--attackers",
+        "agent1,agent2",
+        "--format",
+        "jsonl",
+        "--save-scenario",
+        s(&sc),
+    ]);
+    // Exit code 1: some attacker is not certified (agent1 is not, in this scenario).
+    assert!(matches!(first.status.code(), Some(0 | 1)), "{}", text(&first));
+    let replay = run(&["verify", "--scenario", s(&sc), "--format", "jsonl"]);
+    assert_eq!(replay.status.code(), first.status.code(), "{}", text(&replay));
+    let (a, b) = (verdicts(&first), verdicts(&replay));
+    assert!(!a.is_empty());
+    assert_eq!(a, b);
+    let svg = tmp.path().join("trace.svg");
+    let o = run(&[
+        "render",
+        "--scenario",
+        s(&sc),
+        "--trace",
+        "agent1@0",
+        "-o",
+        s(&svg),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let body = std::fs::read_to_string(&svg).unwrap();
+    assert!(body.contains("X^a"), "no attacker set in the legend");
+    assert!(body.contains("agent1 at s = 0"), "no decision in the title");
+    let o = run(&[
+        "render",
+        "--scenario",
+        s(&sc),
+        "--trace",
+        "nobody@0",
+        "-o",
+        s(&svg),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+}

@@ -4,8 +4,10 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{bail, Result};
-use instances::render::{render_svg, RenderOptions};
-use instances::{Forbidden, ForbiddenZone};
+use instances::render::{render_svg, Overlay, RenderOptions};
+use instances::scenario::Scenario;
+use instances::{CellSet, Forbidden, ForbiddenZone};
+use verifier::{Engine, Problem, Verifier};
 
 /// Arguments of `hola render`.
 #[derive(clap::Args, Debug)]
@@ -27,6 +29,100 @@ pub struct Args {
     /// Draw the map and markers only, without paths.
     #[arg(long)]
     no_paths: bool,
+    /// A scenario file (instead of INSTANCE PLAN): its forbidden cells are drawn too.
+    #[arg(long, conflicts_with_all = ["instance", "plan"])]
+    scenario: Option<PathBuf>,
+    /// With `--scenario`: draw the verifier's reachable sets for attacker `A` (name or
+    /// index) at decision time `S`, at the first possible observation `u*` (or the last step
+    /// computed): `X^a`, the others' possible cells, `Q` and the cells `AttackExists` reaches
+    /// after a forbidden cell.
+    #[arg(long, value_name = "A@S", requires = "scenario")]
+    trace: Option<String>,
+    /// Verification engine for `--trace`.
+    #[arg(long, default_value = "paper-reach")]
+    engine: Engine,
+}
+
+/// The overlays of `--trace A@S` and a title line describing the decision.
+fn trace_overlays(
+    sc: &Scenario,
+    spec: &str,
+    engine: Engine,
+) -> Result<(Vec<Overlay>, String, usize)> {
+    let Some((a, s)) = spec.split_once('@') else {
+        bail!("--trace `{spec}`: expected ATTACKER@S, e.g. agent3@0");
+    };
+    let a = match sc.instance.agent_index(a) {
+        Some(i) => i,
+        None => a
+            .parse::<usize>()
+            .ok()
+            .filter(|&i| i < sc.instance.agents.len())
+            .ok_or_else(|| {
+                anyhow::anyhow!("--trace `{spec}`: `{a}` is neither a robot name nor an index")
+            })?,
+    };
+    let s: usize = s
+        .parse()
+        .map_err(|_| anyhow::anyhow!("--trace `{spec}`: `{s}` is not a decision time"))?;
+    let p = Problem {
+        grid: &sc.instance.grid,
+        plan: &sc.plan,
+        schedule: &sc.schedule,
+        forbidden: &sc.forbidden,
+        sensor: sc.sensor,
+        horizon: sc.horizon,
+    };
+    let v = Verifier::new(p, engine)?;
+    let tr = v.trace(a, s)?;
+    let d = &tr.decision;
+    let last = tr.attacker.len().saturating_sub(1);
+    let at = s + last;
+    let mut overlays = Vec::new();
+    let mut push = |label: String, cells: CellSet, color: &str| {
+        overlays.push(Overlay {
+            label,
+            cells,
+            color: color.into(),
+        })
+    };
+    if let Some(x) = tr.defenders.get(last) {
+        push(
+            format!("others' possible cells at u = {at}"),
+            x.clone(),
+            "#7f7f7f",
+        );
+    }
+    if let Some(x) = tr.attacker.get(last) {
+        push(
+            format!("X^a: attacker's possible cells at u = {at}"),
+            x.clone(),
+            "#1f77b4",
+        );
+    }
+    if let Some(b) = &tr.reach_forbidden {
+        push(
+            format!("reached unobserved after a forbidden cell by u* = {at}"),
+            b.clone(),
+            "#d62728",
+        );
+    }
+    let q = CellSet::from_cells(sc.instance.grid.num_cells(), d.q_set.iter().copied());
+    if !q.is_empty() {
+        push(
+            "Q: where the attacker may be seen at u*".into(),
+            q,
+            "#2ca02c",
+        );
+    }
+    let title = format!(
+        "{} at s = {s}: {:?} ({:?}), u* = {}",
+        sc.instance.agents[a].name,
+        d.verdict,
+        d.branch,
+        d.u_star.map_or("none".to_string(), |u| u.to_string())
+    );
+    Ok((overlays, title, a))
 }
 
 fn parse_xy(s: &str) -> Result<ForbiddenZone> {
@@ -48,14 +144,40 @@ fn parse_xy(s: &str) -> Result<ForbiddenZone> {
 
 /// Writes the SVG.
 pub fn run(args: Args) -> Result<ExitCode> {
-    let (inst, plan, source) = args.input.load_or_default()?;
+    let scenario = match &args.scenario {
+        Some(p) => Some(Scenario::load(p)?),
+        None => None,
+    };
+    let (inst, plan, source) = match &scenario {
+        Some(sc) => (
+            sc.instance.clone(),
+            sc.plan.clone(),
+            args.scenario
+                .as_ref()
+                .map(|p| p.display().to_string())
+                .unwrap_or_default(),
+        ),
+        None => args.input.load_or_default()?,
+    };
     let zones = args
         .forbidden
         .iter()
         .map(|s| parse_xy(s))
         .collect::<Result<Vec<_>>>()?;
-    let forbidden = Forbidden::new(&inst.grid, &zones)
+    let mut forbidden = Forbidden::new(&inst.grid, &zones)
         .map_err(|e| anyhow::anyhow!("--forbidden: {}", e.join("; ")))?;
+    if let Some(sc) = &scenario {
+        if zones.is_empty() {
+            forbidden = sc.forbidden.clone();
+        }
+    }
+    let (overlays, trace_title, trace_robot) = match (&scenario, &args.trace) {
+        (Some(sc), Some(spec)) => {
+            let (o, t, a) = trace_overlays(sc, spec, args.engine)?;
+            (o, Some(t), Some(a))
+        }
+        _ => (Vec::new(), None, None),
+    };
     let mut robots = Vec::new();
     for name in &args.robots {
         match inst.agent_index(name) {
@@ -63,15 +185,21 @@ pub fn run(args: Args) -> Result<ExitCode> {
             None => bail!("--robot `{name}`: no such robot in the instance"),
         }
     }
+    if robots.is_empty() {
+        // A trace is about one attacker: draw its path only unless --robot says otherwise.
+        robots.extend(trace_robot);
+    }
     let opts = RenderOptions {
         plan: (!args.no_paths).then_some(&plan),
-        forbidden: (!zones.is_empty()).then_some(&forbidden),
-        overlays: Vec::new(),
-        title: Some(format!(
-            "{source}: {} robots, makespan {}",
-            inst.agents.len(),
-            plan.makespan()
-        )),
+        forbidden: (!forbidden.ever().is_empty()).then_some(&forbidden),
+        overlays,
+        title: Some(trace_title.unwrap_or_else(|| {
+            format!(
+                "{source}: {} robots, makespan {}",
+                inst.agents.len(),
+                plan.makespan()
+            )
+        })),
         cell_px: Some(args.cell_px),
         robots,
     };
