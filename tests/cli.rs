@@ -374,9 +374,18 @@ fn verify_saved_scenario_replays_and_renders_a_trace() {
         s(&sc),
     ]);
     // Exit code 1: some attacker is not certified (agent1 is not, in this scenario).
-    assert!(matches!(first.status.code(), Some(0 | 1)), "{}", text(&first));
+    assert!(
+        matches!(first.status.code(), Some(0 | 1)),
+        "{}",
+        text(&first)
+    );
     let replay = run(&["verify", "--scenario", s(&sc), "--format", "jsonl"]);
-    assert_eq!(replay.status.code(), first.status.code(), "{}", text(&replay));
+    assert_eq!(
+        replay.status.code(),
+        first.status.code(),
+        "{}",
+        text(&replay)
+    );
     let (a, b) = (verdicts(&first), verdicts(&replay));
     assert!(!a.is_empty());
     assert_eq!(a, b);

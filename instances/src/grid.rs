@@ -282,9 +282,17 @@ impl Grid {
     /// Breadth-first distances on `G` from `from` over free cells (`u32::MAX` where
     /// unreachable). Used as the planner's admissible heuristic.
     pub fn distances_from(&self, from: Cell) -> Vec<u32> {
+        self.distances_within(from, &self.free)
+    }
+
+    /// Breadth-first distances from `from` under 4-neighbour moves within the cells of
+    /// `allowed` (`u32::MAX` where unreachable, and everywhere when `from` is not allowed).
+    /// Moves are symmetric, so this is also the distance *to* `from`. With `allowed` = the
+    /// free cells plus the forbidden cells it is the attacker's `G_a` (SEMANTICS §1).
+    pub fn distances_within(&self, from: Cell, allowed: &CellSet) -> Vec<u32> {
         let n = self.num_cells();
         let mut dist = vec![u32::MAX; n];
-        if !self.is_free(from) {
+        if !allowed.contains(from) {
             return dist;
         }
         let mut queue = std::collections::VecDeque::new();
@@ -293,7 +301,7 @@ impl Grid {
         while let Some(c) = queue.pop_front() {
             let d = dist[c.index()];
             for nb in self.neighbours4(c) {
-                if self.is_free(nb) && dist[nb.index()] == u32::MAX {
+                if allowed.contains(nb) && dist[nb.index()] == u32::MAX {
                     dist[nb.index()] = d + 1;
                     queue.push_back(nb);
                 }

@@ -133,31 +133,6 @@ fn load(args: &Args) -> Result<(Scenario, String)> {
     Ok(sc)
 }
 
-fn parse_times(spec: Option<&str>, all: std::ops::Range<usize>) -> Result<Vec<usize>> {
-    let Some(t) = spec else {
-        return Ok(all.collect());
-    };
-    let num = |v: &str| -> Result<usize> {
-        v.trim()
-            .parse::<usize>()
-            .with_context(|| format!("--times `{t}`: `{v}` is not a non-negative integer"))
-    };
-    let (a, b) = match t.split_once("..") {
-        Some((a, b)) => (num(a)?, num(b)?),
-        None => {
-            let a = num(t)?;
-            (a, a + 1)
-        }
-    };
-    if a >= b || b > all.end {
-        bail!(
-            "--times `{t}`: decision times must lie in 0..{} (min(T, H))",
-            all.end
-        );
-    }
-    Ok((a..b).collect())
-}
-
 #[derive(Serialize)]
 struct Record<'a> {
     attacker: &'a str,
@@ -192,7 +167,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let (sc, label) = load(&args)?;
     let problem = Problem::from_scenario(&sc)?;
     let attackers = super::verify::resolve_attackers(&sc, &args.attackers)?;
-    let times = parse_times(args.times.as_deref(), sc.decision_times())?;
+    let times = super::verify::parse_times(args.times.as_deref(), sc.decision_times())?;
     let secs = |v: f64, what: &str| -> Result<Duration> {
         Duration::try_from_secs_f64(v)
             .with_context(|| format!("{what} `{v}` is not a duration in seconds"))

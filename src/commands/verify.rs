@@ -263,7 +263,8 @@ pub(crate) fn resolve_attackers(sc: &Scenario, given: &[String]) -> Result<Vec<u
     Ok(out)
 }
 
-fn parse_times(spec: Option<&str>, all: std::ops::Range<usize>) -> Result<Vec<usize>> {
+/// Parses `--times`: `S` or `S..E` (E exclusive) within `all`; every time in `all` when absent.
+pub(crate) fn parse_times(spec: Option<&str>, all: std::ops::Range<usize>) -> Result<Vec<usize>> {
     let Some(t) = spec else {
         return Ok(all.collect());
     };

@@ -502,7 +502,7 @@ impl<'a> Verifier<'a> {
             p.forbidden
                 .zones()
                 .iter()
-                .map(|&(c, from, until)| (from, until, distances_within(g, &walk_a, c)))
+                .map(|&(c, from, until)| (from, until, g.distances_within(c, &walk_a)))
                 .collect()
         } else {
             Vec::new()
@@ -1076,27 +1076,4 @@ pub fn secure_per_attacker(robots: usize, decisions: &[Decision]) -> Vec<bool> {
         }
     }
     seen.iter().zip(ok).map(|(&s, o)| s && o).collect()
-}
-
-/// BFS distances on the cells `allowed` (4-neighbour moves) from every cell to `target`
-/// (`u32::MAX` where unreachable or not allowed). Moves are symmetric, so this is a BFS
-/// from `target`.
-fn distances_within(g: &Grid, allowed: &CellSet, target: Cell) -> Vec<u32> {
-    let mut dist = vec![u32::MAX; g.num_cells()];
-    if !allowed.contains(target) {
-        return dist;
-    }
-    let mut queue = std::collections::VecDeque::new();
-    dist[target.index()] = 0;
-    queue.push_back(target);
-    while let Some(c) = queue.pop_front() {
-        let d = dist[c.index()];
-        for nb in g.neighbours4(c) {
-            if allowed.contains(nb) && dist[nb.index()] == u32::MAX {
-                dist[nb.index()] = d + 1;
-                queue.push_back(nb);
-            }
-        }
-    }
-    dist
 }
