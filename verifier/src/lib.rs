@@ -21,6 +21,21 @@
 //! unbounded; here it stops at `H`), or every candidate observation point is reachable by an
 //! unobserved walk through a forbidden cell.
 //!
+//! # Engines
+//!
+//! - [`Engine::Paper`]: the algorithm below, and nothing else.
+//! - [`Engine::PaperReach`] (the command line's default): `Paper` plus one sound shortcut
+//!   that is not in the paper. When no walk of the attacker on `G_a` from `x_s^a` can stand
+//!   on a cell of `F(t)` at any `t ∈ (s, H]`, condition 1 of SEMANTICS §5 fails for every
+//!   walk, so no attack exists at `(a, s)` at all: `Secure` with
+//!   [`Branch::ForbiddenUnreachable`]. This is stronger than the per-`(a, s)` promise of a
+//!   `Paper` `Secure`, so the per-attacker guarantee above holds for any mix of the two
+//!   branches. Without it the horizon bound `H = T` (SEMANTICS §5's default) leaves the last
+//!   decision times of every plan `Unknown` ([`Branch::NoObservationByHorizon`]: nobody can
+//!   observe the attacker any more), and almost no attacker is certified. Every other
+//!   decision is `Paper`'s (test `paper_reach_shortcut_only_where_forbidden_cell_is_out_of_reach`;
+//!   the property test in `tests/full_announcement.rs` runs both engines).
+//!
 //! # The algorithm as implemented
 //!
 //! For attacker `a` and decision time `s` with horizons `h_i(s)` (robot `i`'s positions
