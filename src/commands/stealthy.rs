@@ -201,19 +201,7 @@ fn instance_names(folder: &Path) -> Result<Vec<String>> {
             .map(String::from)
             .collect());
     }
-    let maps = folder.join("maps");
-    let mut names: Vec<String> = std::fs::read_dir(&maps)
-        .with_context(|| format!("{}: cannot list (no instances.txt either)", maps.display()))?
-        .filter_map(|e| e.ok())
-        .filter_map(|e| {
-            let p = e.path();
-            (p.extension().and_then(|x| x.to_str()) == Some("yaml"))
-                .then(|| p.file_stem().map(|s| s.to_string_lossy().into_owned()))
-                .flatten()
-        })
-        .collect();
-    names.sort();
-    Ok(names)
+    super::benchmark_map_names(folder)
 }
 
 /// The first `n` obstacles of an instance file in file order (SEMANTICS §7).

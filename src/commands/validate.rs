@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 use instances::formats::lmrp;
 use instances::validate::{validate, validate_plan, Violation};
 
@@ -90,17 +90,7 @@ fn report(label: &str, violations: &[Violation]) {
 fn run_benchmark(dir: &std::path::Path, quiet: bool) -> Result<ExitCode> {
     let maps = dir.join("maps");
     let plans = dir.join("plans");
-    let mut names: Vec<String> = std::fs::read_dir(&maps)
-        .with_context(|| format!("{}: cannot list the benchmark's maps", maps.display()))?
-        .filter_map(|e| e.ok())
-        .filter_map(|e| {
-            let p = e.path();
-            (p.extension().and_then(|x| x.to_str()) == Some("yaml"))
-                .then(|| p.file_stem().map(|s| s.to_string_lossy().into_owned()))
-                .flatten()
-        })
-        .collect();
-    names.sort();
+    let names = super::benchmark_map_names(dir)?;
     if names.is_empty() {
         bail!("{}: no .yaml instances found", maps.display());
     }
