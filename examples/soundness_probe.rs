@@ -19,21 +19,37 @@
 //! one always-forbidden cell: an obstacle next to a free cell opened to the attacker
 //! (SEMANTICS §7) or a free cell that the plan never stands on.
 //!
+//! `--wide` draws other scenarios (seeded separately) that add, mixed by seed: 1..=3
+//! forbidden cells (opened obstacles or free cells), each with probability 1/2 forbidden
+//! only in a window `[from, until]` (SEMANTICS §1; a windowed free cell may lie on the plan
+//! outside its window), sensors `manhattan:2` and `chebyshev:2` besides von Neumann and
+//! Moore, schedules `(p,k)` with `p < k` (`(2,3)`, `(3,4)`, `(3,5)`, `(2,5)`) and robust
+//! (`Schedule::from_spec(&ScheduleSpec::Robust, ..)`) besides `(1,2)`, `(1,5)` and full,
+//! and horizons `H ∈ {T-3, …, T+3}` (so often `H < T`). It prints the figures per dimension.
+//! In every mode the probe also checks that the verifier and exact use the same decision
+//! times `0..min(T, H)` and both refuse the next one.
+//!
 //! Every scenario with a violation is written (inline, replayable with `hola verify` /
 //! `hola exact`) to `docs/counterexamples/seed-<seed>.yaml` with the violating attackers;
 //! the first `--minimize N` of them are shrunk greedily (drop robots, shorten the horizon
-//! and the plan, remove obstacles, cut border rows and columns, while the violation stays)
+//! and the plan, remove obstacles, drop forbidden cells, unbound windows, use the von
+//! Neumann sensor, cut border rows and columns, while the violation stays)
 //! and written as `seed-<seed>-min.yaml`, with the verifier's decisions and the exact
 //! engine's attack walk printed.
 //!
 //! ```text
 //! cargo run --release --example soundness_probe -- [--cases N] [--first-seed S]
-//!     [--dense] [--minimize N] [--out DIR] [--no-dump] [--seed S] [--self-test]
+//!     [--dense | --wide] [--brute] [--minimize N] [--out DIR] [--no-dump] [--seed S]
+//!     [--self-test]
 //! ```
 //!
 //! `--cases` (default 2000) scenarios with seeds `S..S+N` (`--first-seed`, default 1);
-//! `--dense` draws up to `WH/3` obstacles and 2..=6 robots instead; `--seed S` runs that one
-//! seed and prints every decision; `--out` defaults to `docs/counterexamples` of the
+//! `--dense` draws up to `WH/3` obstacles and 2..=6 robots instead; `--wide` see above (with
+//! up to `WH/6` obstacles and 2..=5 robots); `--seed S` runs that one seed (of the mode
+//! given) and prints every decision; `--brute` also decides every `(a, s)` that fits
+//! `exact::brute` (at most 25 cells, 4 robots, `H ≤ 8`, 20 000 continuations, 200 000 walk
+//! prefixes) and counts where it contradicts exact's final verdicts (a check of the exact
+//! side; minimized cases always get it); `--out` defaults to `docs/counterexamples` of the
 //! workspace; `--no-dump` writes no file. `--self-test` checks that the probe can fail: exact
 //! then uses localization-only detection (SEMANTICS §4), which the verifier does not model,
 //! so violations must be reported (and the first one minimized); nothing is written. Exact
@@ -43,7 +59,10 @@
 use exact::{Budget, Detection};
 use instances::rng::Rng;
 use instances::scenario::Scenario;
-use instances::{Agent, Cell, Forbidden, Grid, Instance, Plan, Schedule, SensorModel};
+use instances::{
+    Agent, Cell, Forbidden, ForbiddenZone, Grid, Instance, Plan, Schedule, ScheduleSpec,
+    SensorModel,
+};
 use rayon::prelude::*;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -57,6 +76,8 @@ const ENGINES: [Engine; 2] = [Engine::Paper, Engine::PaperReach];
 enum Sched {
     Pk(usize, usize),
     Full,
+    /// `instances::robust_horizons` of the plan.
+    Robust,
 }
 
 impl Sched {
@@ -64,6 +85,7 @@ impl Sched {
         match self {
             Sched::Pk(p, k) => format!("({p},{k})"),
             Sched::Full => "full".into(),
+            Sched::Robust => "robust".into(),
         }
     }
 }
@@ -73,6 +95,33 @@ impl Sched {
 enum FKind {
     OpenedObstacle,
     FreeOffPlan,
+    /// A free cell (`--wide`), possibly on the plan outside its window.
+    Free,
+}
+
+/// One forbidden cell with its inclusive window `[from, until]` (`until = usize::MAX`:
+/// unbounded), SEMANTICS §1.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Zone {
+    cell: Cell,
+    from: usize,
+    until: usize,
+    kind: FKind,
+}
+
+impl Zone {
+    fn always(cell: Cell, kind: FKind) -> Zone {
+        Zone {
+            cell,
+            from: 0,
+            until: usize::MAX,
+            kind,
+        }
+    }
+
+    fn windowed(&self) -> bool {
+        self.from != 0 || self.until != usize::MAX
+    }
 }
 
 /// One scenario in a form that the minimizer can edit.
@@ -82,8 +131,8 @@ struct Case {
     grid: Grid,
     names: Vec<String>,
     paths: Vec<Vec<Cell>>,
-    forbidden: Cell,
-    fkind: FKind,
+    /// The forbidden zones (one always-forbidden cell except in `--wide`).
+    forbidden: Vec<Zone>,
     sched: Sched,
     horizon: usize,
     sensor: SensorModel,
@@ -112,11 +161,58 @@ impl Case {
         match self.sched {
             Sched::Pk(p, k) => Schedule::pk(p, k, n, self.horizon),
             Sched::Full => Schedule::full(n, self.horizon, self.horizon),
+            Sched::Robust => Schedule::from_spec(&ScheduleSpec::Robust, &self.plan(), self.horizon)
+                .expect("robust is not a custom schedule"),
         }
     }
 
     fn forbidden(&self) -> Forbidden {
-        Forbidden::single(&self.grid, self.forbidden)
+        match self.forbidden.as_slice() {
+            [z] if !z.windowed() => Forbidden::single(&self.grid, z.cell),
+            zones => {
+                let zones: Vec<ForbiddenZone> = zones
+                    .iter()
+                    .map(|z| {
+                        let (x, y) = self.grid.xy(z.cell);
+                        ForbiddenZone {
+                            x: x as i64,
+                            y: y as i64,
+                            from: (z.from != 0).then_some(z.from),
+                            until: (z.until != usize::MAX).then_some(z.until),
+                        }
+                    })
+                    .collect();
+                Forbidden::new(&self.grid, &zones).expect("zones lie inside the grid")
+            }
+        }
+    }
+
+    fn is_forbidden_cell(&self, cell: Cell) -> bool {
+        self.forbidden.iter().any(|z| z.cell == cell)
+    }
+
+    /// Category tags of the case for the `--wide` breakdown.
+    fn tags(&self) -> Vec<String> {
+        let t = self.makespan();
+        let mut v = vec![
+            format!("schedule {}", self.sched.label()),
+            format!("sensor {}", self.sensor),
+            format!("{} forbidden cell(s)", self.forbidden.len()),
+            if self.forbidden.iter().any(Zone::windowed) {
+                "some window bounded".into()
+            } else {
+                "no window bounded".into()
+            },
+        ];
+        v.push(
+            match self.horizon.cmp(&t) {
+                std::cmp::Ordering::Less => "H < T",
+                std::cmp::Ordering::Equal => "H = T",
+                std::cmp::Ordering::Greater => "H > T",
+            }
+            .into(),
+        );
+        v
     }
 
     fn instance(&self) -> Instance {
@@ -158,10 +254,27 @@ impl Case {
     }
 
     fn summary(&self) -> String {
-        let (fx, fy) = self.grid.xy(self.forbidden);
+        let zones: Vec<String> = self
+            .forbidden
+            .iter()
+            .map(|z| {
+                let (fx, fy) = self.grid.xy(z.cell);
+                let window = match (z.from, z.until) {
+                    (0, usize::MAX) => String::new(),
+                    (f, usize::MAX) => format!(" from {f}"),
+                    (f, u) => format!(" in [{f}, {u}]"),
+                };
+                let kind = match z.kind {
+                    FKind::OpenedObstacle => "(opened obstacle)",
+                    FKind::FreeOffPlan => "(free cell off the plan)",
+                    FKind::Free => "(free cell)",
+                };
+                format!("({fx},{fy}){window} {kind}")
+            })
+            .collect();
         format!(
             "{}x{} grid, {} obstacles, {} robots, T = {}, H = {}, schedule {}, sensor {}, \
-             forbidden ({fx},{fy}) {}",
+             forbidden {}",
             self.grid.width(),
             self.grid.height(),
             self.grid.obstacles().len(),
@@ -170,10 +283,7 @@ impl Case {
             self.horizon,
             self.sched.label(),
             self.sensor,
-            match self.fkind {
-                FKind::OpenedObstacle => "(opened obstacle)",
-                FKind::FreeOffPlan => "(free cell off the plan)",
-            }
+            zones.join(", ")
         )
     }
 }
@@ -220,7 +330,7 @@ fn generate(seed: u64, dense: bool) -> Result<Case, String> {
         .iter()
         .filter(|&c| (0..plan.num_robots()).all(|i| (0..=t).all(|u| plan.at(i, u) != c)))
         .collect();
-    let (fkind, cell) = match (want_obstacle, opened.is_empty(), off_plan.is_empty()) {
+    let (kind, cell) = match (want_obstacle, opened.is_empty(), off_plan.is_empty()) {
         (_, true, true) => return Err("no candidate forbidden cell".into()),
         (true, false, _) | (false, false, true) => {
             (FKind::OpenedObstacle, opened[rng.index(opened.len())])
@@ -232,8 +342,7 @@ fn generate(seed: u64, dense: bool) -> Result<Case, String> {
         grid: inst.grid.clone(),
         names: inst.agents.iter().map(|a| a.name.clone()).collect(),
         paths: plan.paths.clone(),
-        forbidden: cell,
-        fkind,
+        forbidden: vec![Zone::always(cell, kind)],
         sched,
         horizon: t + extra,
         sensor,
@@ -246,6 +355,140 @@ fn generate(seed: u64, dense: bool) -> Result<Case, String> {
         ));
     }
     Ok(case)
+}
+
+/// The schedules of `--wide`: general `(p,k)` with `p < k`, robust, and a few of the
+/// default ones (to mix them with the other new dimensions).
+const WIDE_SCHEDS: [Sched; 9] = [
+    Sched::Pk(2, 3),
+    Sched::Pk(3, 5),
+    Sched::Pk(2, 5),
+    Sched::Pk(3, 4),
+    Sched::Robust,
+    Sched::Robust,
+    Sched::Pk(1, 2),
+    Sched::Pk(1, 5),
+    Sched::Full,
+];
+
+/// Draws the `--wide` scenario of `seed`: like [`generate`], plus 1..=3 forbidden cells
+/// (each bounded by a window `[from, until]` with probability 1/2; a windowed free cell may
+/// lie on the plan outside its window), radius-2 sensors, the schedules [`WIDE_SCHEDS`] and
+/// horizons `H ∈ {T-3, T-2, T-1, T, T, T+2, T+3}` (at least 1).
+fn generate_wide(seed: u64) -> Result<Case, String> {
+    let mut rng = Rng::new(seed ^ 0x0a1d_e5ee_d0f1_d1de);
+    let w = 4 + rng.below(4) as u32;
+    let h = 4 + rng.below(4) as u32;
+    let obstacles = 1 + rng.index(((w * h) as usize / 6).max(1));
+    let robots = 2 + rng.index(4);
+    let sched = WIDE_SCHEDS[rng.index(WIDE_SCHEDS.len())];
+    let extra = [-3i64, -2, -1, 0, 0, 2, 3][rng.index(7)];
+    let sensor = [
+        SensorModel::VonNeumann,
+        SensorModel::Moore,
+        SensorModel::Manhattan(2),
+        SensorModel::Chebyshev(2),
+    ][rng.index(4)];
+    let nzones = 1 + rng.index(3);
+    let (inst, plan) =
+        instances::generate::random_instance_with_plan(w, h, obstacles, robots, seed)
+            .map_err(|e| format!("generation: {e}"))?;
+    let t = plan.makespan();
+    if t == 0 {
+        return Err("makespan 0".into());
+    }
+    let horizon = (t as i64 + extra).max(1) as usize;
+    let g = &inst.grid;
+    let opened: Vec<Cell> = g
+        .blocked()
+        .iter()
+        .filter(|&c| g.neighbours4(c).any(|d| g.is_free(d)))
+        .collect();
+    let free: Vec<Cell> = g.free().iter().collect();
+    let on_plan = |c: Cell, from: usize, until: usize| {
+        (0..plan.num_robots()).any(|i| (from..=until.min(horizon)).any(|u| plan.at(i, u) == c))
+    };
+    let mut zones: Vec<Zone> = Vec::new();
+    let mut tries = 0;
+    while zones.len() < nzones && tries < 40 {
+        tries += 1;
+        let windowed = rng.chance(1, 2);
+        let (from, until) = if windowed {
+            let from = rng.index(t + 1);
+            let until = if rng.chance(1, 4) {
+                usize::MAX
+            } else {
+                from + rng.index(4)
+            };
+            (from, until)
+        } else {
+            (0, usize::MAX)
+        };
+        let (kind, cell) = if !opened.is_empty() && rng.chance(1, 2) {
+            (FKind::OpenedObstacle, opened[rng.index(opened.len())])
+        } else {
+            (FKind::Free, free[rng.index(free.len())])
+        };
+        if zones.iter().any(|z| z.cell == cell)
+            || (kind == FKind::Free && on_plan(cell, from, until))
+        {
+            continue;
+        }
+        zones.push(Zone {
+            cell,
+            from,
+            until,
+            kind,
+        });
+    }
+    if zones.is_empty() {
+        return Err("no candidate forbidden cell".into());
+    }
+    let case = Case {
+        seed,
+        grid: inst.grid.clone(),
+        names: inst.agents.iter().map(|a| a.name.clone()).collect(),
+        paths: plan.paths.clone(),
+        forbidden: zones,
+        sched,
+        horizon,
+        sensor,
+        detection: Detection::CoObservation,
+    };
+    if !case.valid() {
+        return Err(format!(
+            "invalid scenario: {}",
+            case.scenario(&[], "").err().unwrap_or_default()
+        ));
+    }
+    Ok(case)
+}
+
+/// Whether the verifier and exact use the same decision times `0..min(T, H)` and both
+/// refuse the first time past them (SEMANTICS §5; matters for `H < T`).
+fn times_agree(c: &Case) -> bool {
+    let (plan, sched, forb) = (c.plan(), c.schedule(), c.forbidden());
+    let v = Verifier::new(
+        verifier::Problem {
+            grid: &c.grid,
+            plan: &plan,
+            schedule: &sched,
+            forbidden: &forb,
+            sensor: c.sensor,
+            horizon: c.horizon,
+        },
+        Engine::Paper,
+    )
+    .expect("a checked case fits the verifier");
+    let p = exact_problem(c);
+    let times = c.times();
+    let mut ok = v.decision_times() == (0..times)
+        && exact::announce::decision_times(&p) == (0..times)
+        && v.decide(0, times).is_err();
+    if times == c.horizon {
+        ok &= exact::decide(&p, 0, times, &budget()).is_err();
+    }
+    ok
 }
 
 /// Exact's answer at one `(a, s)`.
@@ -348,9 +591,52 @@ struct CaseResult {
     counts: [Counts; 2],
     /// Per engine, the violating attackers.
     violators: [Vec<usize>; 2],
+    /// Whether both sides use the decision times `0..min(T, H)` ([`times_agree`]).
+    times_ok: bool,
+    /// `--brute`: `(a, s)` pairs that `exact::brute` decided, and those where it
+    /// contradicts exact's final verdict.
+    brute_checked: usize,
+    brute_mismatch: usize,
 }
 
-fn run_case(c: &Case, verbose: bool) -> CaseResult {
+/// `--brute`: decides every `(a, s)` of `c` with `exact::brute` (small limits; `None` per
+/// `s` it cannot enumerate) and returns `(checked, mismatches)` against `ex`.
+fn brute_check(c: &Case, p: &exact::Problem, ex: &[Vec<Ex>]) -> (usize, usize) {
+    let limits = exact::brute::Limits {
+        continuations: 20_000,
+        walk_nodes: 200_000,
+        ..exact::brute::Limits::default()
+    };
+    let (mut checked, mut bad) = (0, 0);
+    for s in 0..c.times() {
+        let Ok(ys) = exact::brute::continuations(p, s, &limits) else {
+            continue;
+        };
+        for (a, row) in ex.iter().enumerate() {
+            let Ok(v) = exact::brute::decide_given(p, a, s, &ys, &limits) else {
+                continue;
+            };
+            let agree = match (&v, &row[s]) {
+                (_, Ex::Unknown) => continue,
+                (exact::brute::BruteVerdict::Secure, Ex::Secure) => true,
+                (exact::brute::BruteVerdict::Attack(_), Ex::Attack(_)) => true,
+                _ => false,
+            };
+            checked += 1;
+            if !agree {
+                bad += 1;
+                println!(
+                    "  brute/exact mismatch: seed {} a={a} s={s}: brute {v:?}, exact {}",
+                    c.seed,
+                    ex_str(&c.grid, &row[s])
+                );
+            }
+        }
+    }
+    (checked, bad)
+}
+
+fn run_case(c: &Case, verbose: bool, brute: bool) -> CaseResult {
     let n = c.paths.len();
     let attackers: Vec<usize> = (0..n).collect();
     let p = exact_problem(c);
@@ -359,6 +645,11 @@ fn run_case(c: &Case, verbose: bool) -> CaseResult {
         .iter()
         .map(|&a| (0..times).map(|s| exact_one(&p, a, s)).collect())
         .collect();
+    let (brute_checked, brute_mismatch) = if brute {
+        brute_check(c, &p, &ex)
+    } else {
+        (0, 0)
+    };
     let mut r = CaseResult {
         case: c.clone(),
         pairs: n * times,
@@ -369,6 +660,9 @@ fn run_case(c: &Case, verbose: bool) -> CaseResult {
         exact_limiting: 0,
         counts: Default::default(),
         violators: Default::default(),
+        times_ok: times_agree(c),
+        brute_checked,
+        brute_mismatch,
     };
     for row in &ex {
         for e in row {
@@ -470,7 +764,8 @@ fn cut_line(c: &Case, col: bool, at: u32) -> Option<Case> {
             y == at
         }
     };
-    if on_line(c.forbidden) || c.paths.iter().flatten().any(|&p| on_line(p)) {
+    if c.forbidden.iter().any(|z| on_line(z.cell)) || c.paths.iter().flatten().any(|&p| on_line(p))
+    {
         return None;
     }
     let (nw, nh) = if col { (w - 1, h) } else { (w, h - 1) };
@@ -501,7 +796,9 @@ fn cut_line(c: &Case, col: bool, at: u32) -> Option<Case> {
         .iter()
         .map(|p| p.iter().map(|&q| map(q)).collect())
         .collect();
-    d.forbidden = map(c.forbidden);
+    for z in &mut d.forbidden {
+        z.cell = map(z.cell);
+    }
     Some(d)
 }
 
@@ -546,7 +843,27 @@ fn reductions(c: &Case, a: usize) -> Vec<(String, Case, usize)> {
         d.horizon = c.horizon.saturating_sub(1).max(1);
         out.push(("drop the plan's first step and H - 1".into(), d, a));
     }
-    for o in c.grid.blocked().iter().filter(|&o| o != c.forbidden) {
+    if c.forbidden.len() > 1 {
+        for k in 0..c.forbidden.len() {
+            let mut d = c.clone();
+            let z = d.forbidden.remove(k);
+            out.push((format!("drop forbidden cell {:?}", c.grid.xy(z.cell)), d, a));
+        }
+    }
+    for k in 0..c.forbidden.len() {
+        let z = c.forbidden[k];
+        if z.windowed() {
+            let mut d = c.clone();
+            d.forbidden[k].from = 0;
+            d.forbidden[k].until = usize::MAX;
+            out.push((
+                format!("unbound the window of {:?}", c.grid.xy(z.cell)),
+                d,
+                a,
+            ));
+        }
+    }
+    for o in c.grid.blocked().iter().filter(|&o| !c.is_forbidden_cell(o)) {
         let mut d = c.clone();
         d.grid.set_blocked(o, false);
         out.push((format!("remove obstacle {:?}", c.grid.xy(o)), d, a));
@@ -558,7 +875,7 @@ fn reductions(c: &Case, a: usize) -> Vec<(String, Case, usize)> {
             out.push((format!("cut {what} {at}"), d, a));
         }
     }
-    if c.sensor == SensorModel::Moore {
+    if c.sensor != SensorModel::VonNeumann {
         let mut d = c.clone();
         d.sensor = SensorModel::VonNeumann;
         out.push(("sensor von-neumann".into(), d, a));
@@ -592,7 +909,7 @@ fn draw(c: &Case) -> String {
         for x in 0..g.width() {
             let cell = g.cell(x as i64, y as i64).expect("inside");
             let robot = c.paths.iter().position(|p| p[0] == cell);
-            let ch = if cell == c.forbidden {
+            let ch = if c.is_forbidden_cell(cell) {
                 if g.is_free(cell) {
                     'F'
                 } else {
@@ -636,6 +953,8 @@ struct Args {
     dump: bool,
     single: Option<u64>,
     dense: bool,
+    wide: bool,
+    brute: bool,
     self_test: bool,
 }
 
@@ -648,6 +967,8 @@ fn parse_args() -> Result<Args, String> {
         dump: true,
         single: None,
         dense: false,
+        wide: false,
+        brute: false,
         self_test: false,
     };
     let mut it = std::env::args().skip(1);
@@ -664,6 +985,8 @@ fn parse_args() -> Result<Args, String> {
             "--out" => a.out = PathBuf::from(val()?),
             "--no-dump" => a.dump = false,
             "--dense" => a.dense = true,
+            "--wide" => a.wide = true,
+            "--brute" => a.brute = true,
             "--self-test" => {
                 a.self_test = true;
                 a.dump = false;
@@ -672,7 +995,18 @@ fn parse_args() -> Result<Args, String> {
             other => return Err(format!("unknown argument `{other}`")),
         }
     }
+    if a.wide && a.dense {
+        return Err("--wide and --dense exclude each other".into());
+    }
     Ok(a)
+}
+
+fn generate_for(seed: u64, args: &Args) -> Result<Case, String> {
+    if args.wide {
+        generate_wide(seed)
+    } else {
+        generate(seed, args.dense)
+    }
 }
 
 fn main() {
@@ -684,10 +1018,10 @@ fn main() {
         }
     };
     if let Some(seed) = args.single {
-        match generate(seed, args.dense) {
+        match generate_for(seed, &args) {
             Ok(c) => {
                 print!("{}", describe(&c, usize::MAX));
-                let r = run_case(&c, true);
+                let r = run_case(&c, true, args.brute);
                 println!(
                     "violators: Paper {:?}, PaperReach {:?}",
                     r.violators[0], r.violators[1]
@@ -708,12 +1042,12 @@ fn main() {
     let results: Vec<Result<CaseResult, (u64, String)>> = seeds
         .par_iter()
         .map(|&seed| {
-            generate(seed, args.dense)
+            generate_for(seed, &args)
                 .map(|mut c| {
                     if args.self_test {
                         c.detection = Detection::LocalizationOnly;
                     }
-                    run_case(&c, false)
+                    run_case(&c, false, args.brute)
                 })
                 .map_err(|e| (seed, e))
         })
@@ -768,10 +1102,19 @@ fn main() {
     }
     println!();
     println!("Per schedule (Paper engine): cases, (a, s), violations, disagreements, gap");
-    for label in ["(1,1)", "(1,2)", "(1,3)", "(2,2)", "(1,5)", "full"] {
+    let labels: Vec<String> = if args.wide {
+        let mut l: Vec<String> = WIDE_SCHEDS.iter().map(|s| s.label()).collect();
+        l.dedup();
+        l
+    } else {
+        ["(1,1)", "(1,2)", "(1,3)", "(2,2)", "(1,5)", "full"]
+            .map(String::from)
+            .to_vec()
+    };
+    for label in &labels {
         let sel: Vec<&CaseResult> = ok
             .iter()
-            .filter(|r| r.case.sched.label() == label)
+            .filter(|r| r.case.sched.label() == *label)
             .collect();
         let mut tot = Counts::default();
         for r in &sel {
@@ -786,6 +1129,43 @@ fn main() {
             tot.disagree,
             tot.gap
         );
+    }
+    let bad_times = ok.iter().filter(|r| !r.times_ok).count();
+    println!();
+    println!("decision times 0..min(T, H): verifier and exact disagree in {bad_times} cases");
+    if args.brute {
+        let checked: usize = ok.iter().map(|r| r.brute_checked).sum();
+        let bad: usize = ok.iter().map(|r| r.brute_mismatch).sum();
+        let cases = ok.iter().filter(|r| r.brute_checked > 0).count();
+        println!(
+            "exact::brute: {checked} (a, s) pairs decided in {cases} cases, {bad} contradict exact"
+        );
+    }
+    if args.wide {
+        println!();
+        println!("Per dimension: cases, (a, s), violations Paper/PaperReach, disagreements Paper, gap Paper/PaperReach");
+        let mut tags: Vec<String> = ok.iter().flat_map(|r| r.case.tags()).collect();
+        tags.sort();
+        tags.dedup();
+        for tag in &tags {
+            let sel: Vec<&CaseResult> = ok.iter().filter(|r| r.case.tags().contains(tag)).collect();
+            let (mut t0, mut t1) = (Counts::default(), Counts::default());
+            for r in &sel {
+                t0.add(&r.counts[0]);
+                t1.add(&r.counts[1]);
+            }
+            let p: usize = sel.iter().map(|r| r.pairs).sum();
+            println!(
+                "  {tag:24} {:5} cases {:6} pairs  violations {}/{}  disagreements {:5}  gap {}/{}",
+                sel.len(),
+                p,
+                t0.violations,
+                t1.violations,
+                t0.disagree,
+                t0.gap,
+                t1.gap
+            );
+        }
     }
     let violating: Vec<&CaseResult> = ok
         .iter()
@@ -839,7 +1219,7 @@ fn main() {
             println!("  minimizing seed {} attacker {a} under {engine}", c.seed);
             let (m, ma) = minimize(c, engine, a);
             print!("{}", describe(&m, ma));
-            let rm = run_case(&m, true);
+            let rm = run_case(&m, true, true);
             println!(
                 "  minimized violators: Paper {:?}, PaperReach {:?}",
                 rm.violators[0], rm.violators[1]
