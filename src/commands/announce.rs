@@ -78,12 +78,9 @@ fn verify_schedule(
     let mut n = 0;
     for f in zones {
         let p = Problem {
-            grid: &sc.instance.grid,
-            plan: &sc.plan,
             schedule: sched,
             forbidden: f,
-            sensor: sc.sensor,
-            horizon: sc.horizon,
+            ..Problem::from_scenario(sc)
         };
         let v = Verifier::new(p, engine)?;
         let d = v.decide_all(attackers)?;

@@ -52,27 +52,12 @@ fn trace_overlays(
     let Some((a, s)) = spec.split_once('@') else {
         bail!("--trace `{spec}`: expected ATTACKER@S, e.g. agent3@0");
     };
-    let a = match sc.instance.agent_index(a) {
-        Some(i) => i,
-        None => a
-            .parse::<usize>()
-            .ok()
-            .filter(|&i| i < sc.instance.agents.len())
-            .ok_or_else(|| {
-                anyhow::anyhow!("--trace `{spec}`: `{a}` is neither a robot name nor an index")
-            })?,
-    };
+    let a = super::verify::resolve_attackers(sc, &[a.to_string()])
+        .map_err(|e| anyhow::anyhow!("--trace `{spec}`: {e}"))?[0];
     let s: usize = s
         .parse()
         .map_err(|_| anyhow::anyhow!("--trace `{spec}`: `{s}` is not a decision time"))?;
-    let p = Problem {
-        grid: &sc.instance.grid,
-        plan: &sc.plan,
-        schedule: &sc.schedule,
-        forbidden: &sc.forbidden,
-        sensor: sc.sensor,
-        horizon: sc.horizon,
-    };
+    let p = Problem::from_scenario(sc);
     let v = Verifier::new(p, engine)?;
     let tr = v.trace(a, s)?;
     let d = &tr.decision;

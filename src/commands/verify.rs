@@ -430,14 +430,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         saved.attackers = attackers.clone();
         saved.save(p)?;
     }
-    let p = Problem {
-        grid: &sc.instance.grid,
-        plan: &sc.plan,
-        schedule: &sc.schedule,
-        forbidden: &sc.forbidden,
-        sensor: sc.sensor,
-        horizon: sc.horizon,
-    };
+    let p = Problem::from_scenario(&sc);
     let v = Verifier::new(p, args.engine)?;
     let times = parse_times(args.times.as_deref(), v.decision_times())?;
     let pool = pool(args.threads)?;

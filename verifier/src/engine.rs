@@ -155,6 +155,21 @@ pub struct Problem<'a> {
     pub horizon: usize,
 }
 
+impl<'a> Problem<'a> {
+    /// The problem of a scenario (its detection mode must be co-observation, SEMANTICS §4;
+    /// the verifier decides nothing else).
+    pub fn from_scenario(sc: &'a instances::scenario::Scenario) -> Problem<'a> {
+        Problem {
+            grid: &sc.instance.grid,
+            plan: &sc.plan,
+            schedule: &sc.schedule,
+            forbidden: &sc.forbidden,
+            sensor: sc.sensor,
+            horizon: sc.horizon,
+        }
+    }
+}
+
 /// Errors of building a [`Verifier`]: the inputs do not fit together.
 #[derive(Debug, thiserror::Error, PartialEq, Eq)]
 pub enum Error {
