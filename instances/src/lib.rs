@@ -4,6 +4,8 @@
 //! - [`SensorModel`] (§1);
 //! - [`Instance`] and [`Plan`] (§2), their file [`formats`] and [`validate`]-ion;
 //! - announcement [`schedule`]s (§3) and forbidden [`zones`] (§1);
+//! - [`problem`]: the one borrowed problem view that every engine decides (§1–§5);
+//!   [`decision`]: the one decision type per `(a, s)` (§6); [`engine`]: the engine trait;
 //! - [`scenario`]: everything one verification run needs, in one replayable file;
 //! - [`coobs`]: co-observation schedules and inter-observation times (§4, §7);
 //! - [`render`]: SVG drawings of maps, plans and cell sets;
@@ -16,12 +18,15 @@
 pub mod bitset;
 pub mod certificate;
 pub mod coobs;
+pub mod decision;
+pub mod engine;
 pub mod error;
 pub mod formats;
 pub mod generate;
 pub mod grid;
 pub mod model;
 pub mod planner;
+pub mod problem;
 pub mod render;
 pub mod rng;
 pub mod scenario;
@@ -33,9 +38,12 @@ pub mod validate;
 pub mod zones;
 
 pub use bitset::CellSet;
+pub use decision::{Decision, Guarantee, Outcome, UnknownReason, Verdict};
+pub use engine::{Engine, EngineError, Session};
 pub use error::{Error, Place, Result};
 pub use grid::{Cell, Grid};
-pub use model::{Agent, Instance, Plan};
+pub use model::{Agent, Detection, Instance, Plan};
+pub use problem::{ProblemError, ProblemView};
 pub use schedule::{Schedule, ScheduleSpec};
 pub use sensor::SensorModel;
 pub use zones::{Forbidden, ForbiddenZone};

@@ -1,6 +1,8 @@
 //! MAPF instances and plans (SEMANTICS §2).
 
 use crate::{Cell, Grid};
+use serde::{Deserialize, Serialize};
+use std::fmt;
 
 /// A robot of an instance: its name (as in the instance file), start and goal.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -188,5 +190,27 @@ impl NamedPlan {
                 })
                 .collect(),
         }
+    }
+}
+
+/// Which detections the central entity uses (SEMANTICS §4).
+#[derive(Copy, Clone, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Detection {
+    /// Collisions and co-observation mismatches (Def. 4 of the paper). The default.
+    #[default]
+    #[serde(alias = "coobs")]
+    CoObservation,
+    /// Collisions only (the paper's "no mitigation" baseline).
+    #[serde(alias = "localization")]
+    LocalizationOnly,
+}
+
+impl fmt::Display for Detection {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Detection::CoObservation => "co-observation",
+            Detection::LocalizationOnly => "localization-only",
+        })
     }
 }

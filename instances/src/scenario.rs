@@ -51,27 +51,7 @@ use std::fmt;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
-/// Which detections the central entity uses (SEMANTICS §4).
-#[derive(Copy, Clone, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Detection {
-    /// Collisions and co-observation mismatches (Def. 4 of the paper). The default.
-    #[default]
-    #[serde(alias = "coobs")]
-    CoObservation,
-    /// Collisions only (the paper's "no mitigation" baseline).
-    #[serde(alias = "localization")]
-    LocalizationOnly,
-}
-
-impl fmt::Display for Detection {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            Detection::CoObservation => "co-observation",
-            Detection::LocalizationOnly => "localization-only",
-        })
-    }
-}
+pub use crate::model::Detection;
 
 /// The `schedule` entry of a scenario file: a spec string or an inline table.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize)]

@@ -137,12 +137,14 @@
 
 pub mod announce;
 pub mod engine;
+pub mod engines;
 pub mod stealthy;
 
 pub use engine::{
     secure_per_attacker, Branch, Decision, Engine, Error, Problem, Slab, Trace, Verdict, Verifier,
     Workspace,
 };
+pub use engines::PaperEngine;
 
 #[cfg(test)]
 mod tests;

@@ -1,0 +1,87 @@
+//! The interface that every engine implements, so that the command line, the cross-check
+//! and the experiments call the paper's verifier, the certified verifier, the exact SAT
+//! engine and the brute-force oracle the same way (stateright's interchangeable checkers are
+//! the model).
+//!
+//! An [`Engine`] is a configuration (budgets, variant). [`Engine::prepare`] checks a
+//! [`ProblemView`] and precomputes what does not depend on `(a, s)`, giving a [`Session`]
+//! that decides single `(a, s)` queries. Every answer is a [`Decision`]; what its `Secure`
+//! promises is the engine's [`Guarantee`] (SEMANTICS §6).
+
+use crate::decision::{Decision, Guarantee};
+use crate::problem::{ProblemError, ProblemView};
+
+/// Errors of an engine: the problem is not one of SEMANTICS §5, or the engine broke its own
+/// contract (never turned into a verdict).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum EngineError {
+    /// The problem or the query breaks SEMANTICS §1–§5.
+    #[error(transparent)]
+    Problem(#[from] ProblemError),
+    /// The trusted checker rejected a certificate that the engine produced: an internal
+    /// error of the engine, never a `Secure`.
+    #[error("internal error: the trusted checker rejected the certificate of (attacker #{attacker}, s = {s}) from engine `{engine}`: {reason}")]
+    CertificateRejected {
+        /// The engine.
+        engine: String,
+        /// The attacker.
+        attacker: usize,
+        /// The decision time.
+        s: usize,
+        /// The checker's reason.
+        reason: String,
+    },
+    /// The engine refuses the problem as a whole (e.g. the brute-force oracle's size
+    /// bound); no decision is made.
+    #[error("engine `{engine}` refuses the problem: {why}")]
+    Refused {
+        /// The engine.
+        engine: String,
+        /// Why.
+        why: String,
+    },
+    /// Any other failure of the engine (a solver error, an I/O error writing a proof).
+    #[error("engine `{engine}`: {message}")]
+    Internal {
+        /// The engine.
+        engine: String,
+        /// What went wrong.
+        message: String,
+    },
+}
+
+/// One engine, configured. Implementations document their soundness limits in their
+/// [`Engine::guarantee`] and API docs.
+pub trait Engine: Send + Sync {
+    /// The engine's name on the command line and in records (e.g. `paper`, `certified`).
+    fn name(&self) -> String;
+
+    /// What a `Secure` answer of this engine promises.
+    fn guarantee(&self) -> Guarantee;
+
+    /// Checks `problem` and precomputes what every `(a, s)` shares.
+    fn prepare<'p>(&self, problem: ProblemView<'p>) -> Result<Box<dyn Session + 'p>, EngineError>;
+}
+
+/// An engine prepared for one problem.
+pub trait Session: Send + Sync {
+    /// Decides `(a, s)`.
+    fn decide(&self, attacker: usize, s: usize) -> Result<Decision, EngineError>;
+
+    /// Decides every `(a, s)` of `attackers × decision times`, in attacker-major order
+    /// (attacker, then `s`). Engines may override it to share work or run in parallel; the
+    /// result must equal the sequential one.
+    fn decide_all(
+        &self,
+        attackers: &[usize],
+        times: std::ops::Range<usize>,
+    ) -> Result<Vec<Decision>, EngineError> {
+        let mut out = Vec::with_capacity(attackers.len() * times.len());
+        for &a in attackers {
+            for s in times.clone() {
+                out.push(self.decide(a, s)?);
+            }
+        }
+        Ok(out)
+    }
+}
