@@ -521,11 +521,10 @@ fn exact_problem(c: &Case) -> exact::Problem {
 }
 
 fn exact_one(p: &exact::Problem, a: usize, s: usize) -> Ex {
-    let out = exact::decide(p, a, s, &budget()).expect("valid query");
-    match out.verdict {
-        exact::Verdict::Secure => Ex::Secure,
-        exact::Verdict::Attack => Ex::Attack(out.walk.expect("an attack has a walk")),
-        exact::Verdict::Unknown(_) => Ex::Unknown,
+    match exact::decide(p, a, s, &budget()).expect("valid query").outcome {
+        instances::Outcome::Secure { .. } => Ex::Secure,
+        instances::Outcome::Attack { walk } => Ex::Attack(walk),
+        instances::Outcome::Unknown { .. } => Ex::Unknown,
     }
 }
 

@@ -40,6 +40,8 @@ enum Command {
     Exact(commands::exact::Args),
     /// Check a certificate written by `hola exact --certificate` (SEMANTICS §6).
     CheckCertificate(commands::check_certificate::Args),
+    /// Differential testing of every engine on generated tiny scenarios (SEMANTICS §6).
+    CrossCheck(commands::cross_check::Args),
 }
 
 fn run() -> anyhow::Result<ExitCode> {
@@ -55,6 +57,7 @@ fn run() -> anyhow::Result<ExitCode> {
         Command::Announce(a) => commands::announce::run(a),
         Command::Exact(a) => commands::exact::run(a),
         Command::CheckCertificate(a) => commands::check_certificate::run(a),
+        Command::CrossCheck(a) => commands::cross_check::run(a),
     }
 }
 

@@ -14,7 +14,8 @@
 //! robot count) from `../shared/benchmark-8x8` (or `$HOLA_BENCHMARK_8X8`), planned with the
 //! built-in planner. Budgets: 30 s per SAT call, 60 s per `(a, s)`.
 
-use exact::{decide, Budget, Detection, Problem, Verdict};
+use exact::{decide_with_stats, Budget, Detection, Problem};
+use instances::Verdict;
 use instances::{Forbidden, Instance, Plan, Schedule, SensorModel};
 use std::time::Duration;
 
@@ -107,17 +108,17 @@ fn row(
         makespans.push(plan.makespan() as f64);
         for s in 0..plan.makespan().min(horizon) {
             for a in 0..robots {
-                let out = decide(&p, a, s, &budget).expect("valid query");
-                match out.verdict {
+                let (out, sat) = decide_with_stats(&p, a, s, &budget).expect("valid query");
+                match out.verdict() {
                     Verdict::Attack => attack += 1,
                     Verdict::Secure => secure += 1,
-                    Verdict::Unknown(_) => unknown += 1,
+                    Verdict::Unknown => unknown += 1,
                 }
-                ms.push(out.stats.seconds * 1e3);
-                rounds.push(out.stats.rounds as f64);
-                sats.push(out.stats.sat_calls as f64);
-                vars.push(out.stats.vars as f64);
-                clauses.push(out.stats.clauses as f64);
+                ms.push(out.effort.engine_ns as f64 / 1e6);
+                rounds.push(out.effort.rounds as f64);
+                sats.push(out.effort.sat_calls as f64);
+                vars.push(sat.vars as f64);
+                clauses.push(sat.clauses as f64);
             }
         }
     }

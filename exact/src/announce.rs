@@ -8,9 +8,9 @@
 //! which helps the attacker's "for every continuation"), so every value is tried and the
 //! results are reported as found, never interpolated.
 
-use crate::cegar::{decide, Budget, Verdict};
+use crate::cegar::{decide, Budget};
 use crate::problem::{ExactError, Problem};
-use instances::Schedule;
+use instances::{Schedule, Verdict};
 use serde::Serialize;
 
 /// Outcome of one schedule or column: all secure, some attack, or undecided.
@@ -30,17 +30,18 @@ pub enum Status {
     Unknown,
 }
 
-/// The decision times that horizon-limiting quantifies over: `s < min(T, H)`.
+/// The decision times that horizon-limiting quantifies over: `s < min(T, H)`, the
+/// workspace's definition ([`instances::ProblemView::decision_times`], SEMANTICS §5).
 pub fn decision_times(problem: &Problem) -> std::ops::Range<usize> {
-    0..problem.plan.makespan().min(problem.horizon)
+    problem.decision_times()
 }
 
 fn status_at(problem: &Problem, s: usize, budget: &Budget) -> Result<Status, ExactError> {
     let mut unknown = false;
     for a in 0..problem.robots() {
-        match decide(problem, a, s, budget)?.verdict {
+        match decide(problem, a, s, budget)?.verdict() {
             Verdict::Attack => return Ok(Status::Attack { attacker: a, s }),
-            Verdict::Unknown(_) => unknown = true,
+            Verdict::Unknown => unknown = true,
             Verdict::Secure => {}
         }
     }

@@ -11,9 +11,13 @@
 //!    as some continuation detects it (detection at `t` stays a detection for every longer
 //!    end `e ≥ t`); every prefix `p_s..p_t` that visited `F` is tested as an attack with end
 //!    `e = t`: `t = H`, or `y_t^a = p_t` for every `y`.
+//!
+//! The continuations that cut walks make a `Secure` certificate ([`decide_certified`]);
+//! [`crate::engines::BruteEngine`] puts the oracle behind the engine trait.
 
-use crate::problem::{Detection, ExactError, Problem};
+use crate::problem::{ExactError, Problem};
 use instances::Cell;
+use instances::Detection;
 
 /// Size bounds of the oracle.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -56,28 +60,35 @@ fn too_large(what: &'static str, value: usize, limit: usize) -> ExactError {
     ExactError::TooLarge { what, value, limit }
 }
 
+/// Checks the bounds of `limits` that concern the problem as a whole (cells, robots,
+/// horizon); [`ExactError::TooLarge`] names the first one broken. The other bounds
+/// (`|Y(s)|`, walk prefixes) concern one `s` or one `(a, s)` and are checked while
+/// enumerating.
+pub fn check_size(problem: &Problem, limits: &Limits) -> Result<(), ExactError> {
+    let cells = problem.grid.num_cells();
+    if cells > limits.cells {
+        return Err(too_large("the number of cells", cells, limits.cells));
+    }
+    let n = problem.plan.num_robots();
+    if n > limits.robots {
+        return Err(too_large("the number of robots", n, limits.robots));
+    }
+    if problem.horizon > limits.horizon {
+        return Err(too_large("the horizon H", problem.horizon, limits.horizon));
+    }
+    Ok(())
+}
+
 /// Every `y ∈ Y(s)` as `y[i][t]`, `t = 0..=H`, in a deterministic order.
 pub fn continuations(
     problem: &Problem,
     s: usize,
     limits: &Limits,
 ) -> Result<Vec<Vec<Vec<Cell>>>, ExactError> {
+    check_size(problem, limits)?;
     let g = &problem.grid;
     let n = problem.plan.num_robots();
     let h = problem.horizon;
-    if g.num_cells() > limits.cells {
-        return Err(too_large(
-            "the number of cells",
-            g.num_cells(),
-            limits.cells,
-        ));
-    }
-    if n > limits.robots {
-        return Err(too_large("the number of robots", n, limits.robots));
-    }
-    if h > limits.horizon {
-        return Err(too_large("the horizon H", h, limits.horizon));
-    }
     let known: Vec<usize> = (0..n)
         .map(|i| problem.schedule.horizons[i][s].min(h + 1))
         .collect();
@@ -213,6 +224,22 @@ pub fn decide_given(
     ys: &[Vec<Vec<Cell>>],
     limits: &Limits,
 ) -> Result<BruteVerdict, ExactError> {
+    decide_certified(problem, a, s, ys, limits).map(|(v, _)| v)
+}
+
+/// [`decide_given`], and for `Secure` the indices (into `ys`, ascending) of the
+/// continuations that refuted some walk: the first continuation that detects a walk
+/// prefix where the enumeration cuts it, and the first one that disagrees with the end of
+/// a walk through `F` that ends before `H`. They are a certificate of SEMANTICS §6: every
+/// walk of §5 (1) is enumerated until it is cut, so each is detected by, or disagrees at its
+/// end with, one of them. For `Attack` the list is empty.
+pub fn decide_certified(
+    problem: &Problem,
+    a: usize,
+    s: usize,
+    ys: &[Vec<Vec<Cell>>],
+    limits: &Limits,
+) -> Result<(BruteVerdict, Vec<usize>), ExactError> {
     problem.check_query(a, s)?;
     let mut w = Walks {
         problem,
@@ -222,11 +249,13 @@ pub fn decide_given(
         limits,
         nodes: 0,
         walk: vec![problem.plan.at(a, s)],
+        used: vec![false; ys.len()],
     };
     if w.dfs(false)? {
-        Ok(BruteVerdict::Attack(w.walk))
+        Ok((BruteVerdict::Attack(w.walk), Vec::new()))
     } else {
-        Ok(BruteVerdict::Secure)
+        let used = (0..ys.len()).filter(|&k| w.used[k]).collect();
+        Ok((BruteVerdict::Secure, used))
     }
 }
 
@@ -240,6 +269,8 @@ struct Walks<'p> {
     nodes: usize,
     /// The current prefix `p_s..p_t`.
     walk: Vec<Cell>,
+    /// `used[k]`: `ys[k]` refuted some walk (see [`decide_certified`]).
+    used: Vec<bool>,
 }
 
 impl Walks<'_> {
@@ -267,13 +298,24 @@ impl Walks<'_> {
                     self.limits.walk_nodes,
                 ));
             }
-            if self.ys.iter().any(|y| detects(p, self.a, y, t, prev, cur)) {
+            if let Some(k) = self
+                .ys
+                .iter()
+                .position(|y| detects(p, self.a, y, t, prev, cur))
+            {
+                self.used[k] = true;
                 continue;
             }
             let hit2 = hit || p.forbidden.contains(cur, t);
             self.walk.push(cur);
-            if hit2 && (t == p.horizon || self.ys.iter().all(|y| y[self.a][t] == cur)) {
-                return Ok(true);
+            if hit2 {
+                if t == p.horizon {
+                    return Ok(true);
+                }
+                match self.ys.iter().position(|y| y[self.a][t] != cur) {
+                    None => return Ok(true),
+                    Some(k) => self.used[k] = true,
+                }
             }
             if self.dfs(hit2)? {
                 return Ok(true);

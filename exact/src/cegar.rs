@@ -7,15 +7,22 @@
 //! Each round removes the current candidate, and there are finitely many walks, so the
 //! loop ends; budgets (time per query, total time, rounds) turn into `Unknown` with the
 //! reason.
+//!
+//! The answer is the workspace's shared [`Decision`] (SEMANTICS §6);
+//! [`crate::engines::SatEngine`] puts this loop behind the engine trait.
 
 use crate::encode::{ContinuationQuery, QueryAnswer};
 use crate::problem::{ExactError, Problem};
 use crate::search::Survivors;
 use instances::certificate::{Certificate, CertifiedVerdict, ProofFiles, FORMAT};
+use instances::decision::{Decision, Effort, Outcome, UnknownReason};
 use instances::Cell;
 use serde::Serialize;
 use std::path::Path;
 use std::time::{Duration, Instant};
+
+/// The engine label written into the certificates of [`decide`].
+pub const ENGINE_LABEL: &str = "exact (cegar, varisat 0.2.2)";
 
 /// Budgets of one `(a, s)` decision.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -39,113 +46,91 @@ impl Default for Budget {
     }
 }
 
-/// A verdict of SEMANTICS §6.
-#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "kebab-case", tag = "verdict", content = "reason")]
-pub enum Verdict {
-    /// No stealthy attack at `(a, s)`.
-    Secure,
-    /// A stealthy attack at `(a, s)`.
-    Attack,
-    /// A budget ran out; the reason says which.
-    Unknown(String),
-}
-
-/// Effort of one decision.
-#[derive(Clone, Debug, Default, PartialEq, Serialize)]
-pub struct Stats {
-    /// Refinement rounds (candidate searches).
-    pub rounds: usize,
-    /// SAT solver calls.
-    pub sat_calls: usize,
+/// The size of the SAT instance of one decision: what the shared
+/// [`instances::decision::Effort`] has no field for.
+#[derive(Copy, Clone, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct SatStats {
     /// SAT variables.
     pub vars: usize,
     /// SAT clauses.
     pub clauses: usize,
-    /// Wall-clock time in seconds.
-    pub seconds: f64,
 }
 
-/// The result of deciding `(a, s)`.
-#[derive(Clone, Debug)]
-pub struct Outcome {
-    /// Attacker.
-    pub attacker: usize,
-    /// Decision time.
-    pub s: usize,
-    /// The verdict.
-    pub verdict: Verdict,
-    /// For `Attack`: the walk `p_s..p_e`.
-    pub walk: Option<Vec<Cell>>,
-    /// The continuations found (for `Secure`: the certificate).
-    pub continuations: Vec<Vec<Vec<Cell>>>,
-    /// Effort.
-    pub stats: Stats,
-}
-
-/// Decides `(a, s)` by refinement (see the module docs).
+/// Decides `(a, s)` by refinement (see the module docs), with the shared decision of
+/// SEMANTICS §6: `Secure` carries the continuations found (`certificate: Some(..)`),
+/// `Attack` the walk `p_s..p_e`, and an exhausted budget is `Unknown` with
+/// [`UnknownReason::RoundLimit`] or [`UnknownReason::TimeLimit`] (the total limit, or the
+/// per-query SAT limit), never an error. `Effort::continuations` counts the continuations
+/// found, also for `Unknown`.
 pub fn decide(
     problem: &Problem,
     a: usize,
     s: usize,
     budget: &Budget,
-) -> Result<Outcome, ExactError> {
+) -> Result<Decision, ExactError> {
+    decide_with_stats(problem, a, s, budget).map(|(d, _)| d)
+}
+
+/// [`decide`], and the size of the SAT instance it built.
+pub fn decide_with_stats(
+    problem: &Problem,
+    a: usize,
+    s: usize,
+    budget: &Budget,
+) -> Result<(Decision, SatStats), ExactError> {
     problem.check_query(a, s)?;
     let start = Instant::now();
     let mut query = ContinuationQuery::new(problem, a, s, budget.query_time);
     let mut survivors = Survivors::new(problem, a, s);
-    let mut continuations = Vec::new();
+    let mut continuations: Vec<Vec<Vec<Cell>>> = Vec::new();
     let mut rounds = 0;
-    let finish = |verdict, walk, continuations, rounds, q: &ContinuationQuery| Outcome {
-        attacker: a,
-        s,
-        verdict,
-        walk,
-        continuations,
-        stats: Stats {
-            rounds,
-            sat_calls: q.sat_calls,
+    let finish = |outcome, found: usize, rounds, q: &ContinuationQuery| {
+        let decision = Decision {
+            attacker: a,
+            s,
+            outcome,
+            effort: Effort {
+                rounds,
+                continuations: found,
+                sat_calls: q.sat_calls,
+                engine_ns: u64::try_from(start.elapsed().as_nanos()).unwrap_or(u64::MAX),
+                check_ns: 0,
+            },
+        };
+        let stats = SatStats {
             vars: q.vars,
             clauses: q.clauses,
-            seconds: start.elapsed().as_secs_f64(),
-        },
+        };
+        (decision, stats)
     };
+    let unknown = |reason| Outcome::Unknown { reason };
     loop {
         if rounds >= budget.max_rounds {
-            let why = format!("round limit {} reached", budget.max_rounds);
-            return Ok(finish(
-                Verdict::Unknown(why),
-                None,
-                continuations,
-                rounds,
-                &query,
-            ));
+            let reason = UnknownReason::RoundLimit {
+                rounds: budget.max_rounds,
+            };
+            return Ok(finish(unknown(reason), continuations.len(), rounds, &query));
         }
         if let Some(limit) = budget.total_time {
             if start.elapsed() > limit {
-                let why = format!("time limit {:.1} s per (a, s) reached", limit.as_secs_f64());
-                return Ok(finish(
-                    Verdict::Unknown(why),
-                    None,
-                    continuations,
-                    rounds,
-                    &query,
-                ));
+                let reason = UnknownReason::TimeLimit {
+                    seconds: limit.as_secs_f64(),
+                };
+                return Ok(finish(unknown(reason), continuations.len(), rounds, &query));
             }
         }
         rounds += 1;
         let Some(walk) = survivors.candidate() else {
-            return Ok(finish(Verdict::Secure, None, continuations, rounds, &query));
+            let found = continuations.len();
+            let outcome = Outcome::Secure {
+                certificate: Some(instances::SecureCertificate::of(continuations)),
+            };
+            return Ok(finish(outcome, found, rounds, &query));
         };
         match query.query(Some(&walk)) {
             QueryAnswer::Unrefuted => {
-                return Ok(finish(
-                    Verdict::Attack,
-                    Some(walk),
-                    continuations,
-                    rounds,
-                    &query,
-                ));
+                let outcome = Outcome::Attack { walk };
+                return Ok(finish(outcome, continuations.len(), rounds, &query));
             }
             QueryAnswer::Refuted(y) => {
                 if !refutes(problem, a, s, &y, &walk) {
@@ -157,17 +142,10 @@ pub fn decide(
                 continuations.push(y);
             }
             QueryAnswer::OutOfBudget => {
-                let why = format!(
-                    "SAT time limit {:.1} s per query reached",
-                    budget.query_time.unwrap_or_default().as_secs_f64()
-                );
-                return Ok(finish(
-                    Verdict::Unknown(why),
-                    None,
-                    continuations,
-                    rounds,
-                    &query,
-                ));
+                let reason = UnknownReason::TimeLimit {
+                    seconds: budget.query_time.unwrap_or_default().as_secs_f64(),
+                };
+                return Ok(finish(unknown(reason), continuations.len(), rounds, &query));
             }
         }
     }
@@ -186,7 +164,7 @@ fn refutes(problem: &Problem, a: usize, s: usize, y: &[Vec<Cell>], walk: &[Cell]
         let (prev, cur) = (walk[t - s - 1], walk[t - s]);
         let others = || (0..y.len()).filter(|&j| j != a);
         let collision = others().any(|j| y[j][t] == cur || (y[j][t] == prev && y[j][t - 1] == cur));
-        let mismatch = problem.detection == crate::Detection::CoObservation
+        let mismatch = problem.detection == instances::Detection::CoObservation
             && cur != y[a][t]
             && others().any(|j| {
                 problem.sensor.observes(g, y[j][t], y[a][t])
@@ -201,26 +179,38 @@ fn xy(problem: &Problem, c: Cell) -> [u32; 2] {
     [x, y]
 }
 
-/// The certificate of a final outcome (`None` for `Unknown`); `proof` names the CNF and
-/// DRAT files of an attack, as written by [`write_proof`].
+/// The certificate of a final decision of [`decide`] (`None` for `Unknown`, and for a
+/// `Secure` without continuations); `proof` names the CNF and DRAT files of an attack, as
+/// written by [`write_proof`].
 pub fn certificate(
     problem: &Problem,
-    outcome: &Outcome,
+    decision: &Decision,
     proof: Option<ProofFiles>,
 ) -> Option<Certificate> {
-    let verdict = match &outcome.verdict {
-        Verdict::Unknown(_) => return None,
-        Verdict::Attack => {
-            let walk = outcome.walk.as_ref()?;
-            CertifiedVerdict::Attack {
-                walk: walk.iter().map(|&c| xy(problem, c)).collect(),
-                end: outcome.s + walk.len() - 1,
-                proof,
-            }
-        }
-        Verdict::Secure => CertifiedVerdict::Secure {
-            continuations: outcome
-                .continuations
+    certificate_from(problem, ENGINE_LABEL, decision, proof)
+}
+
+/// The certificate of any final decision on `problem` (SEMANTICS §6), labelled `engine`:
+/// the statement [`Problem::statement`] of `(decision.attacker, decision.s)` and the walk or
+/// the continuations of the outcome. `None` for `Unknown` and for a `Secure` without
+/// continuations.
+pub fn certificate_from(
+    problem: &Problem,
+    engine: &str,
+    decision: &Decision,
+    proof: Option<ProofFiles>,
+) -> Option<Certificate> {
+    let verdict = match &decision.outcome {
+        Outcome::Unknown { .. } => return None,
+        Outcome::Attack { walk } => CertifiedVerdict::Attack {
+            walk: walk.iter().map(|&c| xy(problem, c)).collect(),
+            end: decision.s + walk.len() - 1,
+            proof,
+        },
+        Outcome::Secure { certificate } => CertifiedVerdict::Secure {
+            continuations: certificate
+                .as_ref()?
+                .continuations(&problem.plan, problem.horizon)
                 .iter()
                 .map(|y| {
                     y.iter()
@@ -232,8 +222,8 @@ pub fn certificate(
     };
     Some(Certificate {
         format: FORMAT.into(),
-        engine: "exact (cegar, varisat 0.2.2)".into(),
-        statement: problem.statement(outcome.attacker, outcome.s),
+        engine: engine.into(),
+        statement: problem.statement(decision.attacker, decision.s),
         verdict,
     })
 }

@@ -34,8 +34,9 @@
 //! makes `solve` return with an error. The query then reports [`QueryAnswer::OutOfBudget`]
 //! and the solver is unusable (the engine answers `Unknown`).
 
-use crate::problem::{Detection, Problem};
+use crate::problem::Problem;
 use instances::Cell;
+use instances::Detection;
 use std::cell::Cell as StdCell;
 use std::rc::Rc;
 use std::time::{Duration, Instant};

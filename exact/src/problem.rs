@@ -18,21 +18,26 @@
 //! `t ∈ (s, e]` under any `y ∈ Y(s)`, (3) `e = H`, or `p_e = y_e^a` for every `y ∈ Y(s)`.
 //! `(a, s)` is **secure** iff there is none.
 //!
-//! [`Problem`] holds the world; engines take `(problem, a, s)`. Every engine of this
+//! [`Problem`] holds the world (an owned [`ProblemView`]); engines take `(problem, a, s)`. Every engine of this
 //! crate ([`crate::brute`], [`crate::cegar`]) and the certificate checker
 //! ([`instances::certificate`]) implement this same definition independently.
 
 use instances::certificate::Statement;
-pub use instances::scenario::Detection;
+use instances::problem::{ProblemError, ProblemView};
 use instances::scenario::Scenario;
-use instances::validate::{check_forbidden, validate_plan};
-use instances::{Agent, Forbidden, Grid, Instance, Plan, Schedule, SensorModel};
+use instances::Detection;
+use instances::{Forbidden, Grid, Instance, Plan, Schedule, SensorModel};
+use std::ops::Range;
 
 /// Errors of the `exact` crate.
 #[derive(Debug, thiserror::Error)]
 pub enum ExactError {
-    /// The problem breaks a rule of SEMANTICS §2–§5; the message names robot, time and
-    /// rule.
+    /// The problem or the query breaks a rule of SEMANTICS §1–§5, as the workspace's
+    /// problem view ([`ProblemView::check`], [`ProblemView::check_query`]) states it.
+    #[error("invalid problem: {0}")]
+    Problem(#[from] ProblemError),
+    /// A statement built from the problem does not resolve (SEMANTICS §6); the message
+    /// names robot, time and rule.
     #[error("invalid problem: {0}")]
     Invalid(String),
     /// The brute-force oracle refuses an input above its size bound.
@@ -58,11 +63,13 @@ pub enum ExactError {
     Solver(String),
 }
 
-/// The world of the exact problem (see the module docs).
+/// The world of the exact problem (see the module docs): an owned copy of a workspace
+/// [`ProblemView`], so that engines of this crate can keep it beyond the view's borrow.
 ///
-/// Invariants (checked by [`Problem::new`]): the plan is valid (§2) and off `F(t)` at
-/// forbidden times for `t ≤ H`; the schedule has a row per robot satisfying §3 and covers
-/// every decision time `s < H`; `H ≥ 1`.
+/// Invariants (checked by [`Problem::new`] and [`Problem::from_view`], through
+/// [`ProblemView::check`]): the plan is valid (§2) and off `F(t)` at forbidden times for
+/// `t ≤ H` (§1); the schedule has a row per robot satisfying §3 and covers every decision
+/// time `s < min(T, H)`; `H ≥ 1`.
 #[derive(Clone, Debug)]
 pub struct Problem {
     /// The map `G`.
@@ -101,81 +108,53 @@ impl Problem {
             horizon,
             detection,
         };
-        p.check()?;
+        p.view().check()?;
         Ok(p)
     }
 
-    /// The problem of a scenario (its schedule, forbidden cells, sensor, horizon and
-    /// detection mode; the scenario's attacker subset is the caller's business).
-    pub fn from_scenario(sc: &Scenario) -> Result<Problem, ExactError> {
-        Problem::new(
-            sc.instance.grid.clone(),
-            sc.plan.clone(),
-            sc.sensor,
-            sc.forbidden.clone(),
-            sc.schedule.clone(),
-            sc.horizon,
-            sc.detection,
-        )
+    /// The owned problem of a workspace view, after [`ProblemView::check`].
+    pub fn from_view(view: &ProblemView<'_>) -> Result<Problem, ExactError> {
+        view.check()?;
+        Ok(Problem {
+            grid: view.grid.clone(),
+            plan: view.plan.clone(),
+            sensor: view.sensor,
+            forbidden: view.forbidden.clone(),
+            schedule: view.schedule.clone(),
+            horizon: view.horizon,
+            detection: view.detection,
+        })
     }
 
-    fn check(&self) -> Result<(), ExactError> {
-        let n = self.plan.num_robots();
-        if n == 0 || self.plan.paths.iter().any(Vec::is_empty) {
-            return Err(ExactError::Invalid("the plan needs non-empty paths".into()));
+    /// The problem of a scenario (its schedule, forbidden cells, sensor, horizon and
+    /// detection mode; the scenario's attacker subset is the caller's business), through
+    /// [`ProblemView::from_scenario`].
+    pub fn from_scenario(sc: &Scenario) -> Result<Problem, ExactError> {
+        Problem::from_view(&ProblemView::from_scenario(sc))
+    }
+
+    /// The workspace view of this problem (borrowed).
+    pub fn view(&self) -> ProblemView<'_> {
+        ProblemView {
+            grid: &self.grid,
+            plan: &self.plan,
+            schedule: &self.schedule,
+            forbidden: &self.forbidden,
+            sensor: self.sensor,
+            horizon: self.horizon,
+            detection: self.detection,
         }
-        if self.horizon == 0 {
-            return Err(ExactError::Invalid(
-                "the horizon H must be at least 1".into(),
-            ));
-        }
-        let inst = self.instance();
-        let mut bad: Vec<String> = validate_plan(&inst, &self.plan)
-            .iter()
-            .map(ToString::to_string)
-            .collect();
-        bad.extend(
-            check_forbidden(&inst, &self.plan, &self.forbidden, self.horizon)
-                .iter()
-                .map(ToString::to_string),
-        );
-        if self.schedule.horizons.len() != n {
-            bad.push(format!(
-                "the schedule has {} rows for {n} robots",
-                self.schedule.horizons.len()
-            ));
-        } else if self.schedule.num_times() < self.horizon {
-            bad.push(format!(
-                "the schedule covers decision times 0..{}, but H = {} needs 0..{}",
-                self.schedule.num_times(),
-                self.horizon,
-                self.horizon
-            ));
-        }
-        bad.extend(self.schedule.check());
-        if bad.is_empty() {
-            Ok(())
-        } else {
-            Err(ExactError::Invalid(bad.join("; ")))
-        }
+    }
+
+    /// The decision times of the problem, [`ProblemView::decision_times`]: `0..min(T, H)`
+    /// (SEMANTICS §5).
+    pub fn decision_times(&self) -> Range<usize> {
+        self.view().decision_times()
     }
 
     /// An instance whose robots start on the plan's first cells (goals: last cells).
     pub fn instance(&self) -> Instance {
-        Instance {
-            grid: self.grid.clone(),
-            agents: self
-                .plan
-                .paths
-                .iter()
-                .enumerate()
-                .map(|(i, p)| Agent {
-                    name: format!("robot{i}"),
-                    start: p[0],
-                    goal: p[p.len() - 1],
-                })
-                .collect(),
-        }
+        self.view().instance()
     }
 
     /// Number of robots.
@@ -185,48 +164,25 @@ impl Problem {
 
     /// `h_i(s)` per robot.
     pub fn announced(&self, s: usize) -> Vec<usize> {
-        (0..self.robots())
-            .map(|i| self.schedule.horizon(i, s))
-            .collect()
+        self.view().horizons(s)
     }
 
-    /// Checks that `(a, s)` is a query of this problem (`a` a robot, `s < H`).
+    /// Checks that `(a, s)` is a query of this problem ([`ProblemView::check_query`]: `a` a
+    /// robot, `s < H`, `s` covered by the schedule).
     pub fn check_query(&self, a: usize, s: usize) -> Result<(), ExactError> {
-        if a >= self.robots() {
-            return Err(ExactError::Invalid(format!(
-                "attacker #{a} is not a robot ({} robots)",
-                self.robots()
-            )));
-        }
-        if s >= self.horizon {
-            return Err(ExactError::Invalid(format!(
-                "decision time s = {s} is not below H = {}",
-                self.horizon
-            )));
-        }
-        Ok(())
+        Ok(self.view().check_query(a, s)?)
     }
 
-    /// The certificate statement of `(a, s)` (SEMANTICS §6).
+    /// The certificate statement of `(a, s)` (SEMANTICS §6), [`ProblemView::statement`].
     pub fn statement(&self, a: usize, s: usize) -> Statement {
-        Statement::new(
-            &self.grid,
-            &self.plan,
-            self.sensor,
-            &self.forbidden,
-            self.detection,
-            self.horizon,
-            a,
-            s,
-            self.announced(s),
-        )
+        self.view().statement(a, s)
     }
 
     /// The same world with another schedule (used by [`crate::announce`]).
     pub fn with_schedule(&self, schedule: Schedule) -> Result<Problem, ExactError> {
         let mut p = self.clone();
         p.schedule = schedule;
-        p.check()?;
+        p.view().check()?;
         Ok(p)
     }
 }

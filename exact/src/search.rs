@@ -11,7 +11,8 @@
 //! states `(t, p_t, hit)`, where `hit` records whether a forbidden cell was visited at a
 //! forbidden time. It is exact: a surviving walk exists iff an accepting state is reached.
 
-use crate::problem::{Detection, Problem};
+use crate::problem::Problem;
+use instances::Detection;
 use instances::{Cell, Grid};
 
 /// The set of continuations found so far, compiled for the search.

@@ -2,9 +2,10 @@
 //! DRAT proofs checked by `rate`.
 
 use exact::brute::{self, BruteVerdict, Limits};
-use exact::{certificate, decide, write_proof, Budget, Detection, Problem, Verdict};
+use exact::{certificate, decide, write_proof, Budget, Detection, Problem};
 use instances::certificate::{self as cert, CertifiedVerdict, ProofFiles};
-use instances::{Cell, Forbidden, Grid, Plan, Schedule, SensorModel};
+use instances::{Cell, Decision, Forbidden, Grid, Outcome, Plan, Schedule, SensorModel};
+use instances::{UnknownReason, Verdict};
 use std::path::Path;
 
 /// A 6x2 map: row 0 free, row 1 obstacles; the obstacle (0,1) is forbidden (opened to the
@@ -30,6 +31,14 @@ fn corridor(other: (u32, u32), schedule: Schedule, detection: Detection) -> Prob
     .unwrap()
 }
 
+/// The walk of an attack decision.
+fn walk_of(d: &Decision) -> Vec<Cell> {
+    match &d.outcome {
+        Outcome::Attack { walk } => walk.clone(),
+        other => panic!("expected an attack, got {other:?}"),
+    }
+}
+
 fn rate() -> Option<std::path::PathBuf> {
     let r = cert::find_rate();
     if r.is_none() {
@@ -43,8 +52,8 @@ fn unwatched_attacker_reaches_the_forbidden_cell_under_every_continuation() {
     // Robot 1 far away on (5,0); with (1,1) it can come at most to (4,0) by t = 2.
     let p = corridor((5, 0), Schedule::pk(1, 1, 2, 2), Detection::CoObservation);
     let out = decide(&p, 0, 0, &Budget::default()).unwrap();
-    assert_eq!(out.verdict, Verdict::Attack);
-    let walk = out.walk.clone().unwrap();
+    assert_eq!(out.verdict(), Verdict::Attack);
+    let walk = walk_of(&out);
     assert_eq!(walk[0], p.grid.cell(0, 0).unwrap());
     assert!(walk.contains(&p.grid.cell(0, 1).unwrap()));
     assert!(matches!(
@@ -64,7 +73,7 @@ fn watched_attacker_is_seen_on_every_walk() {
     let p = corridor((1, 0), full.clone(), Detection::CoObservation);
     for s in 0..2 {
         let out = decide(&p, 0, s, &Budget::default()).unwrap();
-        assert_eq!(out.verdict, Verdict::Secure, "s = {s}");
+        assert_eq!(out.verdict(), Verdict::Secure, "s = {s}");
         assert_eq!(
             brute::decide(&p, 0, s, &Limits::default()).unwrap(),
             BruteVerdict::Secure
@@ -75,7 +84,7 @@ fn watched_attacker_is_seen_on_every_walk() {
     // Without co-observation only collisions detect: the same walk is an attack.
     let q = corridor((1, 0), full, Detection::LocalizationOnly);
     assert_eq!(
-        decide(&q, 0, 0, &Budget::default()).unwrap().verdict,
+        decide(&q, 0, 0, &Budget::default()).unwrap().verdict(),
         Verdict::Attack
     );
 }
@@ -149,8 +158,8 @@ fn attack_proof_is_verified_by_rate_and_a_proof_for_another_formula_is_rejected(
     // P: robot 1 far away on (5,0): an attack, with its proof.
     let p = corridor((5, 0), Schedule::pk(1, 1, 2, 2), Detection::CoObservation);
     let out = decide(&p, 0, 0, &Budget::default()).unwrap();
-    assert_eq!(out.verdict, Verdict::Attack);
-    let walk = out.walk.clone().unwrap();
+    assert_eq!(out.verdict(), Verdict::Attack);
+    let walk = walk_of(&out);
     write_proof(&p, 0, 0, &walk, &d.join("p.cnf"), &d.join("p.drat")).unwrap();
     let files = |cnf: &str, drat: &str| ProofFiles {
         cnf: cnf.into(),
@@ -223,16 +232,30 @@ fn exhausted_budgets_give_unknown_with_the_reason() {
         ..Budget::default()
     };
     let out = decide(&p, 0, 0, &no_rounds).unwrap();
-    assert!(matches!(&out.verdict, Verdict::Unknown(r) if r.contains("round limit")));
+    assert!(
+        matches!(
+            &out.outcome,
+            Outcome::Unknown {
+                reason: UnknownReason::RoundLimit { rounds: 0 }
+            }
+        ),
+        "{:?}",
+        out.outcome
+    );
     let no_time = Budget {
         query_time: Some(std::time::Duration::ZERO),
         ..Budget::default()
     };
     let out = decide(&p, 0, 0, &no_time).unwrap();
     assert!(
-        matches!(&out.verdict, Verdict::Unknown(r) if r.contains("SAT time limit")),
+        matches!(
+            &out.outcome,
+            Outcome::Unknown {
+                reason: UnknownReason::TimeLimit { seconds }
+            } if *seconds == 0.0
+        ),
         "{:?}",
-        out.verdict
+        out.outcome
     );
     assert!(certificate(&p, &out, None).is_none());
 }
@@ -258,6 +281,6 @@ fn brute_refuses_inputs_above_its_bound_with_a_clear_message() {
         .to_string();
     assert!(e.contains("number of cells is 64, the bound is 25"), "{e}");
     // The SAT path has no such bound.
-    let v = decide(&p, 0, 0, &Budget::default()).unwrap().verdict;
-    assert!(!matches!(v, Verdict::Unknown(_)), "{v:?}");
+    let v = decide(&p, 0, 0, &Budget::default()).unwrap().verdict();
+    assert!(v != Verdict::Unknown, "{v:?}");
 }

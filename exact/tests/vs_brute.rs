@@ -4,8 +4,9 @@
 mod common;
 
 use exact::brute::{self, BruteVerdict, Limits};
-use exact::{certificate, decide, Budget, ExactError, Verdict};
+use exact::{certificate, decide, Budget, ExactError};
 use instances::certificate as cert;
+use instances::{Outcome, Verdict};
 use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestRng, TestRunner};
 use std::path::Path;
 
@@ -60,10 +61,10 @@ fn exact_agrees_with_brute_on_generated_tiny_scenarios() {
                     BruteVerdict::Secure => Verdict::Secure,
                     BruteVerdict::Attack(_) => Verdict::Attack,
                 };
-                if out.verdict != want {
+                if out.verdict() != want {
                     return Err(TestCaseError::fail(format!(
                         "(a = {a}, s = {s}): exact {:?}, brute {b:?}; problem {p:?}",
-                        out.verdict
+                        out.outcome
                     )));
                 }
                 if want == Verdict::Attack {
@@ -137,21 +138,14 @@ fn certificates_of_generated_6x6_scenarios_are_accepted() {
                 for a in 0..p.robots() {
                     let out = decide(&p, a, s, &Budget::default()).unwrap();
                     let mut proof = None;
-                    if out.verdict == Verdict::Attack {
+                    if let Outcome::Attack { walk } = &out.outcome {
                         attack += 1;
                         let (c, d) = (
                             format!("{seed}-{a}-{s}.cnf"),
                             format!("{seed}-{a}-{s}.drat"),
                         );
-                        write_proof(
-                            &p,
-                            a,
-                            s,
-                            out.walk.as_ref().unwrap(),
-                            &dir.path().join(&c),
-                            &dir.path().join(&d),
-                        )
-                        .unwrap();
+                        write_proof(&p, a, s, walk, &dir.path().join(&c), &dir.path().join(&d))
+                            .unwrap();
                         if rate.is_some() {
                             proof = Some(cert::ProofFiles { cnf: c, drat: d });
                         }

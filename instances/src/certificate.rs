@@ -33,6 +33,7 @@ use crate::model::Agent;
 use crate::validate::{check_forbidden, validate_plan};
 use crate::{Cell, Forbidden, ForbiddenZone, Grid, Instance, Plan, SensorModel};
 use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 /// The format tag written into every certificate file.
@@ -781,71 +782,428 @@ pub fn check(cert: &Certificate, base: &Path, rate: Option<&Path>) -> Result<Acc
     }
 }
 
-/// Per `hit` bit and cell, the state at `t - 1` a state at `t` was first reached from.
-type Layer = Vec<Vec<Option<(usize, usize)>>>;
-
 /// A walk `p_s..p_e` satisfying §5 (1) and (3) (for the continuations given) that no
-/// continuation in `ys` detects, if one exists: a breadth-first search over the states
-/// `(t, p_t, hit)`.
+/// continuation in `ys` detects, if one exists. The continuations are assumed to be in
+/// `Y(s)` (checked separately); see [`SecureChecker`] for the search.
 pub fn surviving_walk(world: &World, ys: &[Vec<Vec<Cell>>]) -> Option<Vec<Cell>> {
-    let g = &world.grid;
-    let nc = g.num_cells();
-    let a = world.attacker;
-    let s = world.s;
-    // parent[t - s][hit][cell] = the state at t - 1 it was first reached from.
-    let mut layers: Vec<Layer> = Vec::new();
-    let mut current = vec![vec![None; nc]; 2];
-    let start = world.plan.at(a, s);
-    current[0][start.index()] = Some((usize::MAX, 0));
-    layers.push(current);
-    for t in s + 1..=world.horizon {
-        let mut next = vec![vec![None; nc]; 2];
-        for hit in 0..2 {
-            for c in 0..nc {
-                if layers[t - s - 1][hit][c].is_none() {
-                    continue;
-                }
-                let prev = Cell(c as u32);
-                for d in 0..nc {
-                    let cur = Cell(d as u32);
-                    if !g.adjacent_or_same(prev, cur) || !world.attacker_may_use(cur) {
-                        continue;
-                    }
-                    if ys.iter().any(|y| world.detected(y, t, prev, cur)) {
-                        continue;
-                    }
-                    let h2 = if hit == 1 || world.forbidden.contains(cur, t) {
-                        1
-                    } else {
-                        0
-                    };
-                    if next[h2][d].is_none() {
-                        next[h2][d] = Some((c, hit));
-                    }
+    let checker = SecureChecker::from_world(world);
+    let tables: Vec<Tables> = ys
+        .iter()
+        .map(|y| Tables::sparse(world, y, world.s))
+        .collect();
+    let refs: Vec<&Tables> = tables.iter().collect();
+    let yrefs: Vec<&Vec<Vec<Cell>>> = ys.iter().collect();
+    checker.search(world.attacker, world.s, &yrefs, &refs)
+}
+
+/// Per time `t ∈ from..=H`, where the robots of one continuation `y` stand and how many of
+/// them observe each cell: the facts of SEMANTICS §4, tabulated so that a detection test
+/// costs a few look-ups. Dense arrays for the plan `x` (built once per checker, shared by
+/// every `(a, s)`); maps for other continuations, so that their size follows the robots.
+enum Tables {
+    Dense {
+        from: usize,
+        cells: usize,
+        /// `occupant[(t - from) * cells + c]` = robot on `c` at `t`, plus one (0: none).
+        occupant: Vec<u32>,
+        /// `seen[(t - from) * cells + c]` = robots (the attacker included) observing `c`.
+        seen: Vec<u32>,
+    },
+    Sparse {
+        from: usize,
+        occupant: Vec<HashMap<Cell, usize>>,
+        seen: Vec<HashMap<Cell, u32>>,
+    },
+}
+
+impl Tables {
+    fn observed(world: &World, c: Cell) -> Vec<Cell> {
+        if world.detection == Detection::CoObservation {
+            world.sensor.observed_set(&world.grid, c).iter().collect()
+        } else {
+            Vec::new()
+        }
+    }
+
+    fn dense(world: &World, y: &[Vec<Cell>]) -> Tables {
+        let cells = world.grid.num_cells();
+        let times = world.horizon + 1;
+        let mut occupant = vec![0u32; times * cells];
+        let mut seen = vec![0u32; times * cells];
+        for t in 0..times {
+            for (j, p) in y.iter().enumerate() {
+                occupant[t * cells + p[t].index()] = j as u32 + 1;
+                for c in Tables::observed(world, p[t]) {
+                    seen[t * cells + c.index()] += 1;
                 }
             }
         }
-        layers.push(next);
-        for d in 0..nc {
-            if layers[t - s][1][d].is_none() {
-                continue;
+        Tables::Dense {
+            from: 0,
+            cells,
+            occupant,
+            seen,
+        }
+    }
+
+    fn sparse(world: &World, y: &[Vec<Cell>], from: usize) -> Tables {
+        let mut occupant = Vec::with_capacity(world.horizon + 1 - from);
+        let mut seen = Vec::with_capacity(world.horizon + 1 - from);
+        for t in from..=world.horizon {
+            let mut occ = HashMap::with_capacity(y.len());
+            let mut sn: HashMap<Cell, u32> = HashMap::new();
+            for (j, p) in y.iter().enumerate() {
+                occ.insert(p[t], j);
+                for c in Tables::observed(world, p[t]) {
+                    *sn.entry(c).or_insert(0) += 1;
+                }
             }
-            let back = t == world.horizon || ys.iter().all(|y| y[a][t].index() == d);
-            if back {
-                let mut walk = vec![Cell(d as u32)];
-                let (mut c, mut hit) = (d, 1);
-                for k in (1..=t - s).rev() {
-                    let (pc, ph) = layers[k][hit][c].expect("reached");
-                    walk.push(Cell(pc as u32));
-                    c = pc;
-                    hit = ph;
+            occupant.push(occ);
+            seen.push(sn);
+        }
+        Tables::Sparse {
+            from,
+            occupant,
+            seen,
+        }
+    }
+
+    /// The robot standing on `c` at `t`.
+    fn occupant(&self, t: usize, c: Cell) -> Option<usize> {
+        match self {
+            Tables::Dense {
+                from,
+                cells,
+                occupant,
+                ..
+            } => {
+                let v = occupant[(t - from) * cells + c.index()];
+                (v > 0).then(|| v as usize - 1)
+            }
+            Tables::Sparse { from, occupant, .. } => occupant[t - from].get(&c).copied(),
+        }
+    }
+
+    /// How many robots observe `c` at `t`.
+    fn seen(&self, t: usize, c: Cell) -> u32 {
+        match self {
+            Tables::Dense {
+                from, cells, seen, ..
+            } => seen[(t - from) * cells + c.index()],
+            Tables::Sparse { from, seen, .. } => seen[t - from].get(&c).copied().unwrap_or(0),
+        }
+    }
+}
+
+/// The trusted checker of `Secure` claims (SEMANTICS §6), for many `(a, s)` of one world:
+/// the plan is resolved and validated once, then [`SecureChecker::check`] takes the
+/// announced horizons and the continuations of one `(a, s)`.
+///
+/// What it checks, straight from SEMANTICS §3–§5 and with no code shared with any engine:
+/// 1. every continuation is in `Y(s)`: one path per robot over `t = 0..=H`, equal to the
+///    announced prefixes (`u < min(h_i(s), H + 1)`), valid (§2, [`validate_plan`]) and off
+///    `F(t)` ([`check_forbidden`]); a continuation equal to the plan `x` padded with waits
+///    was validated when the checker was built;
+/// 2. no walk of the attacker on `G_a` from `x_s^a` visits `F(t)` for some `s < t ≤ e`,
+///    stays undetected (§4) under every continuation at every `t ∈ (s, e]`, and ends at
+///    `e = H` or back on `y_e^a` of every continuation (§5 (1)–(3)). A walk's future
+///    depends only on `(t, p_t, hit)` (`hit`: a forbidden cell was visited), so a
+///    breadth-first search over these states decides it exactly. It is skipped when no
+///    forbidden cell is reachable on `G_a` at a forbidden time at all (plain distances,
+///    ignoring detection): then §5 (1) fails for every walk.
+pub struct SecureChecker {
+    world: World,
+    /// The plan padded to `t = 0..=H`.
+    x: Vec<Vec<Cell>>,
+    /// Per forbidden zone `(cell, from, until)`: `G_a` distances from the cell.
+    zone_dist: Vec<(usize, usize, Vec<u32>)>,
+    /// The tables of `x`, built on first use.
+    x_tables: std::sync::OnceLock<Tables>,
+}
+
+impl SecureChecker {
+    /// Resolves the world of a problem (the plan must be valid and off `F(t)`; the error
+    /// says which rule it breaks).
+    pub fn new(
+        grid: &Grid,
+        plan: &Plan,
+        sensor: SensorModel,
+        forbidden: &Forbidden,
+        detection: Detection,
+        horizon: usize,
+    ) -> Result<SecureChecker, String> {
+        let n = plan.num_robots();
+        if n == 0 || horizon == 0 {
+            return Err("the plan has no robot or H = 0".into());
+        }
+        // Resolve through a statement so that the checks of `Statement::resolve` apply.
+        let st = Statement::new(
+            grid,
+            plan,
+            sensor,
+            forbidden,
+            detection,
+            horizon,
+            0,
+            0,
+            vec![2; n],
+        );
+        let world = st.resolve()?;
+        Ok(SecureChecker::from_world(&world))
+    }
+
+    fn from_world(world: &World) -> SecureChecker {
+        let g = &world.grid;
+        let x = (0..world.robots())
+            .map(|i| (0..=world.horizon).map(|t| world.plan.at(i, t)).collect())
+            .collect();
+        let zone_dist = world
+            .forbidden
+            .zones()
+            .iter()
+            .map(|&(c, from, until)| (from, until, ga_distances(world, g, c)))
+            .collect();
+        SecureChecker {
+            world: world.clone(),
+            x,
+            zone_dist,
+            x_tables: std::sync::OnceLock::new(),
+        }
+    }
+
+    /// Checks the claim "no stealthy attack at `(a, s)`" with the continuations `ys`, where
+    /// `announced[i] = h_i(s)`. `Ok` means the claim is proven; the error names the rule
+    /// broken or the walk that survives.
+    pub fn check(
+        &self,
+        a: usize,
+        s: usize,
+        announced: &[usize],
+        ys: &[Vec<Vec<Cell>>],
+    ) -> Result<(), String> {
+        self.check_with_plan(a, s, announced, false, ys)
+    }
+
+    /// [`SecureChecker::check`] with the plan `x` (padded with waits, validated when the
+    /// checker was built) added to the continuations when `plan` is set.
+    pub fn check_with_plan(
+        &self,
+        a: usize,
+        s: usize,
+        announced: &[usize],
+        plan: bool,
+        witnesses: &[Vec<Vec<Cell>>],
+    ) -> Result<(), String> {
+        let mut refs: Vec<&Vec<Vec<Cell>>> = Vec::with_capacity(witnesses.len() + 1);
+        if plan {
+            refs.push(&self.x);
+        }
+        refs.extend(witnesses.iter());
+        self.check_refs(a, s, announced, &refs)
+    }
+
+    fn check_refs(
+        &self,
+        a: usize,
+        s: usize,
+        announced: &[usize],
+        ys: &[&Vec<Vec<Cell>>],
+    ) -> Result<(), String> {
+        let w = &self.world;
+        let n = w.robots();
+        let h = w.horizon;
+        if a >= n {
+            return Err(format!("attacker #{a} is not a robot ({n} robots)"));
+        }
+        if s >= h {
+            return Err(format!("s = {s} is not below H = {h}"));
+        }
+        if announced.len() != n {
+            return Err(format!(
+                "{} announced horizons for {n} robots",
+                announced.len()
+            ));
+        }
+        if let Some(i) = announced.iter().position(|&hi| hi < s + 2) {
+            return Err(format!(
+                "robot #{i}: announced horizon {} < s + 2 (SEMANTICS §3)",
+                announced[i]
+            ));
+        }
+        let is_x: Vec<bool> = ys.iter().map(|&y| *y == self.x).collect();
+        if is_x.iter().any(|&b| !b) {
+            let mut at = w.clone();
+            at.attacker = a;
+            at.s = s;
+            at.fixed = announced.iter().map(|&hi| hi.min(h + 1)).collect();
+            for (k, y) in ys.iter().enumerate() {
+                if is_x[k] {
+                    continue;
+                }
+                if let Some(why) = continuation_problem(&at, y) {
+                    return Err(format!("continuation #{k} is not in Y(s): {why}"));
+                }
+            }
+        }
+        if !self.forbidden_reachable(a, s) {
+            return Ok(());
+        }
+        let own: Vec<Option<Tables>> = ys
+            .iter()
+            .zip(&is_x)
+            .map(|(y, &x)| (!x).then(|| Tables::sparse(w, y, s)))
+            .collect();
+        let tables: Vec<&Tables> = own
+            .iter()
+            .map(|t| match t {
+                Some(t) => t,
+                None => self.x_tables.get_or_init(|| Tables::dense(w, &self.x)),
+            })
+            .collect();
+        match self.search(a, s, ys, &tables) {
+            None => Ok(()),
+            Some(walk) => {
+                let shown: Vec<String> = walk
+                    .iter()
+                    .map(|&c| {
+                        let (x, y) = w.grid.xy(c);
+                        format!("({x},{y})")
+                    })
+                    .collect();
+                Err(format!(
+                    "a walk survives every continuation: {} (t = {}..{})",
+                    shown.join(" "),
+                    s,
+                    s + walk.len() - 1
+                ))
+            }
+        }
+    }
+
+    /// Whether some walk on `G_a` from `x_s^a` can stand on a forbidden cell at a forbidden
+    /// time in `(s, H]` (waiting is allowed, so distance `d` reaches every `t ≥ s + d`).
+    fn forbidden_reachable(&self, a: usize, s: usize) -> bool {
+        let start = self.world.plan.at(a, s).index();
+        let h = self.world.horizon;
+        self.zone_dist.iter().any(|(from, until, dist)| {
+            let d = dist[start];
+            d != u32::MAX && (s + d as usize).max(s + 1).max(*from) <= (*until).min(h)
+        })
+    }
+
+    /// Whether the attacker moving `prev → cur` at `t` is detected under continuation `y`
+    /// with tables `tb` (SEMANTICS §4).
+    fn detected(
+        &self,
+        a: usize,
+        y: &[Vec<Cell>],
+        tb: &Tables,
+        t: usize,
+        prev: Cell,
+        cur: Cell,
+    ) -> bool {
+        let w = &self.world;
+        if let Some(j) = tb.occupant(t, cur) {
+            if j != a {
+                return true;
+            }
+        }
+        if let Some(j) = tb.occupant(t, prev) {
+            if j != a && y[j][t - 1] == cur {
+                return true;
+            }
+        }
+        if w.detection == Detection::CoObservation && cur != y[a][t] {
+            let expected = y[a][t];
+            let by_others = |c: Cell| {
+                let total = tb.seen(t, c);
+                let own = u32::from(w.sensor.observes(&w.grid, expected, c));
+                total > own
+            };
+            if by_others(expected) || by_others(cur) {
+                return true;
+            }
+        }
+        false
+    }
+
+    /// The breadth-first search of point 2 (see the type docs); a surviving walk if any.
+    fn search(
+        &self,
+        a: usize,
+        s: usize,
+        ys: &[&Vec<Vec<Cell>>],
+        tables: &[&Tables],
+    ) -> Option<Vec<Cell>> {
+        let w = &self.world;
+        let g = &w.grid;
+        let nc = g.num_cells();
+        // layers[k] = states at t = s + k: (cell, hit, index of the parent in layers[k-1]).
+        let mut layers: Vec<Vec<(Cell, bool, usize)>> = vec![vec![(w.plan.at(a, s), false, 0)]];
+        let mut mark = vec![0u32; 2 * nc];
+        let mut stamp = 0u32;
+        for t in s + 1..=w.horizon {
+            stamp += 1;
+            let mut next = Vec::new();
+            for (pi, &(prev, hit, _)) in layers[t - s - 1].iter().enumerate() {
+                for cur in std::iter::once(prev).chain(g.neighbours4(prev)) {
+                    if !w.attacker_may_use(cur) {
+                        continue;
+                    }
+                    let h2 = hit || w.forbidden.contains(cur, t);
+                    let slot = 2 * cur.index() + usize::from(h2);
+                    if mark[slot] == stamp {
+                        continue;
+                    }
+                    if ys
+                        .iter()
+                        .zip(tables)
+                        .any(|(&y, &tb)| self.detected(a, y, tb, t, prev, cur))
+                    {
+                        continue;
+                    }
+                    mark[slot] = stamp;
+                    next.push((cur, h2, pi));
+                }
+            }
+            if next.is_empty() {
+                return None;
+            }
+            let found = next.iter().position(|&(c, hit, _)| {
+                hit && (t == w.horizon || ys.iter().all(|y| y[a][t] == c))
+            });
+            layers.push(next);
+            if let Some(mut idx) = found {
+                let mut walk = Vec::with_capacity(t - s + 1);
+                for k in (0..=t - s).rev() {
+                    let (c, _, parent) = layers[k][idx];
+                    walk.push(c);
+                    idx = parent;
                 }
                 walk.reverse();
                 return Some(walk);
             }
         }
+        None
     }
-    None
+}
+
+/// Breadth-first distances on `G_a` (free cells plus cells forbidden at some time) from
+/// `from`; `u32::MAX` where unreachable.
+fn ga_distances(world: &World, g: &Grid, from: Cell) -> Vec<u32> {
+    let mut dist = vec![u32::MAX; g.num_cells()];
+    let mut queue = std::collections::VecDeque::new();
+    dist[from.index()] = 0;
+    queue.push_back(from);
+    while let Some(c) = queue.pop_front() {
+        for d in g.neighbours4(c) {
+            if world.attacker_may_use(d) && dist[d.index()] == u32::MAX {
+                dist[d.index()] = dist[c.index()] + 1;
+                queue.push_back(d);
+            }
+        }
+    }
+    dist
 }
 
 #[cfg(test)]

@@ -134,6 +134,52 @@ impl fmt::Display for UnknownReason {
     }
 }
 
+/// The evidence of a `Secure` answer (SEMANTICS §6): continuations `y¹…yᵐ ∈ Y(s)` under
+/// which no walk satisfies §5 (1)–(3). The plan `x` (padded with waits, always in `Y(s)`) is
+/// named by a flag instead of being copied into every certificate. No continuation at all
+/// means: no walk satisfies §5 (1) (the forbidden cells are out of reach).
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct SecureCertificate {
+    /// Whether the plan `x` is one of the continuations.
+    pub plan: bool,
+    /// The other continuations, each one path per robot over `t = 0..=H`.
+    pub witnesses: Vec<Continuation>,
+}
+
+impl SecureCertificate {
+    /// A certificate made of explicit continuations only.
+    pub fn of(witnesses: Vec<Continuation>) -> SecureCertificate {
+        SecureCertificate {
+            plan: false,
+            witnesses,
+        }
+    }
+
+    /// Number of continuations (the plan included).
+    pub fn len(&self) -> usize {
+        usize::from(self.plan) + self.witnesses.len()
+    }
+
+    /// Whether there is no continuation at all.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Every continuation, the plan (padded to `t = 0..=horizon`) first if included.
+    pub fn continuations(&self, plan: &crate::Plan, horizon: usize) -> Vec<Continuation> {
+        let mut out = Vec::with_capacity(self.len());
+        if self.plan {
+            out.push(
+                (0..plan.num_robots())
+                    .map(|i| (0..=horizon).map(|t| plan.at(i, t)).collect())
+                    .collect(),
+            );
+        }
+        out.extend(self.witnesses.iter().cloned());
+        out
+    }
+}
+
 /// The answer with its evidence.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case", tag = "verdict")]
@@ -142,9 +188,8 @@ pub enum Outcome {
     Secure {
         /// The continuations that refute every walk (SEMANTICS §6), when the engine has
         /// them; for [`Guarantee::Certified`] and [`Guarantee::Exact`] engines always
-        /// `Some`, and accepted by the trusted checker. Empty means: no walk satisfies §5 (1)
-        /// at all.
-        certificate: Option<Vec<Continuation>>,
+        /// `Some`, and accepted by the trusted checker.
+        certificate: Option<SecureCertificate>,
     },
     /// A stealthy attack: the walk `p_s..p_e` (its end is `e = s + walk.len() - 1`).
     Attack {

@@ -85,3 +85,31 @@ pub trait Session: Send + Sync {
         Ok(out)
     }
 }
+
+/// The answer of a [`Refuter`] for one candidate walk.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Refutation {
+    /// A continuation `y ∈ Y(s)` that detects the walk at some `t ∈ (s, e]`, or (for
+    /// `e < H`) has `y_e^a ≠ p_e` (SEMANTICS §5 (2)–(3)). It is checked again by the trusted
+    /// checker before any `Secure` relies on it.
+    Refuted(crate::decision::Continuation),
+    /// Proven: no continuation refutes the walk, so it is a stealthy attack (SEMANTICS §5).
+    Unrefutable,
+    /// The refuter gave up (a budget, a size bound); the reason says which.
+    GaveUp(String),
+}
+
+/// A source of continuations that refute candidate walks, for engines that refine a set of
+/// continuations (the certified verifier): typically the exact engine's continuation query,
+/// plugged in by a crate that depends on both (the verifier does not depend on `exact`).
+pub trait Refuter: Send + Sync {
+    /// Looks for a continuation of `Y(s)` that refutes `walk` (`p_s..p_e`, SEMANTICS §5)
+    /// for attacker `attacker`.
+    fn refute(
+        &self,
+        problem: &ProblemView<'_>,
+        attacker: usize,
+        s: usize,
+        walk: &[crate::Cell],
+    ) -> Refutation;
+}

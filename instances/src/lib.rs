@@ -21,6 +21,7 @@ pub mod coobs;
 pub mod decision;
 pub mod engine;
 pub mod error;
+pub mod families;
 pub mod formats;
 pub mod generate;
 pub mod grid;
@@ -38,8 +39,8 @@ pub mod validate;
 pub mod zones;
 
 pub use bitset::CellSet;
-pub use decision::{Decision, Guarantee, Outcome, UnknownReason, Verdict};
-pub use engine::{Engine, EngineError, Session};
+pub use decision::{Decision, Guarantee, Outcome, SecureCertificate, UnknownReason, Verdict};
+pub use engine::{Engine, EngineError, Refutation, Refuter, Session};
 pub use error::{Error, Place, Result};
 pub use grid::{Cell, Grid};
 pub use model::{Agent, Detection, Instance, Plan};

@@ -256,3 +256,220 @@ mod tests {
         assert!(svg.contains("forbidden (1,1)"));
     }
 }
+
+/// What [`render_attack_frames_svg`] draws: one attack at `(a, s)` step by step.
+#[derive(Clone, Debug)]
+pub struct AttackFrames<'a> {
+    /// The plan `x`.
+    pub plan: &'a Plan,
+    /// The forbidden cells.
+    pub forbidden: &'a Forbidden,
+    /// The sensor model (observed cells per step).
+    pub sensor: crate::SensorModel,
+    /// The attacker.
+    pub attacker: usize,
+    /// The decision time `s`.
+    pub s: usize,
+    /// `h_i(s)` per robot (announced prefixes `u < h_i(s)`).
+    pub horizons: &'a [usize],
+    /// The attack walk `p_s..p_e`.
+    pub walk: &'a [crate::Cell],
+    /// The horizon `H` (frames run to `max(e, …)` but not past `H`).
+    pub horizon: usize,
+    /// The continuation that matters (drawn dashed), if any; otherwise the plan.
+    pub continuation: Option<&'a [Vec<crate::Cell>]>,
+    /// Title above the frames.
+    pub title: String,
+}
+
+/// One SVG with a frame per time step `t = s..=e` of an attack: obstacles (dark),
+/// forbidden cells (hatched while forbidden at `t`, outlined otherwise), the cells observed
+/// by the other robots at `t` (light blue), every other robot on its continuation cell
+/// (filled while announced at `t < h_i(s)`, hollow once past its announced prefix), the
+/// attacker's planned cell (hollow red) and its real position on the walk (red cross),
+/// with the walk so far as a red line. A legend line lists the announced prefixes.
+pub fn render_attack_frames_svg(instance: &Instance, f: &AttackFrames<'_>) -> String {
+    let g = &instance.grid;
+    let c = 22.0f64;
+    let e = f.s + f.walk.len().saturating_sub(1);
+    let last = e.max(f.s + 1).min(f.horizon.max(f.s + 1));
+    let frames = last - f.s + 1;
+    let fw = g.width() as f64 * c;
+    let fh = g.height() as f64 * c;
+    let gap = 12.0;
+    let top = 40.0;
+    let legend = 18.0 * (f.plan.num_robots() as f64 + 2.0);
+    let w = frames as f64 * (fw + gap) + gap;
+    let h = top + fh + 24.0 + legend;
+    let n = f.plan.num_robots();
+    let pos = |i: usize, t: usize| -> crate::Cell {
+        match f.continuation {
+            Some(y) if t < y[i].len() => y[i][t],
+            _ => f.plan.at(i, t),
+        }
+    };
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w:.0}" height="{h:.0}" viewBox="0 0 {w:.0} {h:.0}" font-family="sans-serif">"#
+    );
+    let _ = writeln!(
+        s,
+        r##"<defs><pattern id="hatch" width="6" height="6" patternUnits="userSpaceOnUse" patternTransform="rotate(45)"><rect width="6" height="6" fill="#fdd"/><line x1="0" y1="0" x2="0" y2="6" stroke="#d62728" stroke-width="3"/></pattern></defs>"##
+    );
+    let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
+    let _ = writeln!(
+        s,
+        r#"<text x="6" y="18" font-size="14">{}</text>"#,
+        esc(&f.title)
+    );
+    for (k, t) in (f.s..=last).enumerate() {
+        let ox = gap + k as f64 * (fw + gap);
+        let oy = top;
+        let _ = writeln!(s, r#"<g class="frame" id="t{t}">"#);
+        let _ = writeln!(
+            s,
+            r#"<text x="{:.1}" y="{:.1}" font-size="12">t = {t}{}</text>"#,
+            ox,
+            oy - 6.0,
+            if t == f.s { " (s)" } else { "" }
+        );
+        let _ = writeln!(
+            s,
+            r##"<rect x="{ox:.1}" y="{oy:.1}" width="{fw:.1}" height="{fh:.1}" fill="#f7f7f7" stroke="#999"/>"##
+        );
+        // Observed cells: the other robots' sensors at t.
+        let mut observed = g.empty_set();
+        for j in (0..n).filter(|&j| j != f.attacker) {
+            observed.union_with(&f.sensor.observed_set(g, pos(j, t)));
+        }
+        for cell in observed.iter() {
+            let (x, y) = g.xy(cell);
+            let _ = writeln!(
+                s,
+                r##"<rect x="{:.1}" y="{:.1}" width="{c:.1}" height="{c:.1}" fill="#9ecae1" fill-opacity="0.55"/>"##,
+                ox + x as f64 * c,
+                oy + y as f64 * c
+            );
+        }
+        for cell in g.blocked().iter() {
+            let (x, y) = g.xy(cell);
+            let _ = writeln!(
+                s,
+                r##"<rect x="{:.1}" y="{:.1}" width="{c:.1}" height="{c:.1}" fill="#444"/>"##,
+                ox + x as f64 * c,
+                oy + y as f64 * c
+            );
+        }
+        for cell in f.forbidden.ever().iter() {
+            let (x, y) = g.xy(cell);
+            let fill = if f.forbidden.contains(cell, t) {
+                "url(#hatch)"
+            } else {
+                "none"
+            };
+            let _ = writeln!(
+                s,
+                r##"<rect x="{:.1}" y="{:.1}" width="{c:.1}" height="{c:.1}" fill="{fill}" stroke="#d62728" stroke-width="1.5"/>"##,
+                ox + x as f64 * c,
+                oy + y as f64 * c
+            );
+        }
+        let centre = |cell: crate::Cell| {
+            let (x, y) = g.xy(cell);
+            (ox + (x as f64 + 0.5) * c, oy + (y as f64 + 0.5) * c)
+        };
+        for i in 0..n {
+            let (cx, cy) = centre(pos(i, t));
+            let announced = t < f.horizons.get(i).copied().unwrap_or(0);
+            let col = if i == f.attacker {
+                "#d62728".to_string()
+            } else {
+                robot_color(i)
+            };
+            let (fill, dash) = if i == f.attacker {
+                ("none", "")
+            } else if announced {
+                (col.as_str(), "")
+            } else {
+                ("white", r#" stroke-dasharray="2,2""#)
+            };
+            let _ = writeln!(
+                s,
+                r#"<circle cx="{cx:.1}" cy="{cy:.1}" r="{:.1}" fill="{fill}" stroke="{col}" stroke-width="2"{dash}/>"#,
+                c * 0.33
+            );
+            let _ = writeln!(
+                s,
+                r#"<text x="{cx:.1}" y="{:.1}" font-size="9" text-anchor="middle" fill="{}">{i}</text>"#,
+                cy + 3.0,
+                if fill == "white" || fill == "none" {
+                    col.as_str()
+                } else {
+                    "white"
+                }
+            );
+        }
+        // The walk so far and the attacker's real position.
+        let upto = (t - f.s).min(f.walk.len().saturating_sub(1));
+        if f.walk.len() > 1 {
+            let pts: Vec<String> = f.walk[..=upto]
+                .iter()
+                .map(|&q| {
+                    let (x, y) = centre(q);
+                    format!("{x:.1},{y:.1}")
+                })
+                .collect();
+            let _ = writeln!(
+                s,
+                r##"<polyline points="{}" fill="none" stroke="#d62728" stroke-width="2" stroke-opacity="0.6"/>"##,
+                pts.join(" ")
+            );
+        }
+        if let Some(&p) = f.walk.get(t - f.s) {
+            let (x, y) = centre(p);
+            let r = c * 0.3;
+            let _ = writeln!(
+                s,
+                r##"<path d="M{:.1},{:.1}L{:.1},{:.1}M{:.1},{:.1}L{:.1},{:.1}" stroke="#d62728" stroke-width="3"/>"##,
+                x - r,
+                y - r,
+                x + r,
+                y + r,
+                x - r,
+                y + r,
+                x + r,
+                y - r
+            );
+        }
+        let _ = writeln!(s, "</g>");
+    }
+    let mut ly = top + fh + 22.0;
+    let _ = writeln!(
+        s,
+        r#"<text x="6" y="{ly:.1}" font-size="11">cross: attacker r{} on its walk; hollow red: where it is expected; blue: observed by the others; hatched: forbidden at t; dashed: past the announced prefix</text>"#,
+        f.attacker
+    );
+    for i in 0..n {
+        ly += 16.0;
+        let cells: Vec<String> = (0..=f.horizon)
+            .map(|t| {
+                let (x, y) = g.xy(pos(i, t));
+                let mark = if t < f.horizons.get(i).copied().unwrap_or(0) {
+                    ""
+                } else {
+                    "?"
+                };
+                format!("({x},{y}){mark}")
+            })
+            .collect();
+        let _ = writeln!(
+            s,
+            r#"<text x="6" y="{ly:.1}" font-size="11">r{i}: h = {}; {}</text>"#,
+            f.horizons.get(i).copied().unwrap_or(0),
+            esc(&cells.join(" "))
+        );
+    }
+    let _ = writeln!(s, "</svg>");
+    s
+}

@@ -16,9 +16,10 @@ use std::process::ExitCode;
 use std::time::Duration;
 
 use anyhow::{bail, Context, Result};
-use exact::{Budget, Outcome, Problem, Verdict};
+use exact::{Budget, Problem, SatStats};
 use instances::certificate::ProofFiles;
 use instances::scenario::{Detection, Scenario, ScheduleDoc};
+use instances::{Decision, Outcome, UnknownReason, Verdict};
 use instances::{ScheduleSpec, SensorModel};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -139,7 +140,7 @@ struct Record<'a> {
     attacker_index: usize,
     s: usize,
     verdict: &'static str,
-    reason: Option<&'a str>,
+    reason: Option<String>,
     walk: Option<Vec<[u32; 2]>>,
     end: Option<usize>,
     rounds: usize,
@@ -154,18 +155,40 @@ struct Record<'a> {
     horizon: usize,
 }
 
-fn verdict_name(v: &Verdict) -> &'static str {
+fn verdict_name(v: Verdict) -> &'static str {
     match v {
         Verdict::Secure => "secure",
         Verdict::Attack => "attack",
-        Verdict::Unknown(_) => "unknown",
+        Verdict::Unknown => "unknown",
+    }
+}
+
+/// The reason of an `Unknown`, naming which time limit of `budget` ran out when the
+/// seconds tell them apart.
+fn unknown_text(reason: &UnknownReason, budget: &Budget) -> String {
+    if let UnknownReason::TimeLimit { seconds } = reason {
+        let is = |d: Option<Duration>| d.map(|d| d.as_secs_f64()) == Some(*seconds);
+        match (is(budget.query_time), is(budget.total_time)) {
+            (true, false) => return format!("SAT time limit {seconds:.1} s per query reached"),
+            (false, true) => return format!("time limit {seconds:.1} s per (a, s) reached"),
+            _ => {}
+        }
+    }
+    reason.to_string()
+}
+
+/// The attack walk of a decision, if it is one.
+fn walk_of(d: &Decision) -> Option<&[instances::Cell]> {
+    match &d.outcome {
+        Outcome::Attack { walk } => Some(walk),
+        _ => None,
     }
 }
 
 /// Runs `hola exact`.
 pub fn run(args: Args) -> Result<ExitCode> {
     let (sc, label) = load(&args)?;
-    let problem = Problem::from_scenario(&sc)?;
+    let problem = Problem::from_view(&instances::ProblemView::from_scenario(&sc))?;
     let attackers = super::verify::resolve_attackers(&sc, &args.attackers)?;
     let times = super::verify::parse_times(args.times.as_deref(), sc.decision_times())?;
     let secs = |v: f64, what: &str| -> Result<Duration> {
@@ -185,21 +208,20 @@ pub fn run(args: Args) -> Result<ExitCode> {
         .flat_map(|&a| times.iter().map(move |&s| (a, s)))
         .collect();
     let pool = super::verify::pool(args.threads)?;
-    let outcomes: Vec<Outcome> = pool.install(|| {
+    let outcomes: Vec<(Decision, SatStats)> = pool.install(|| {
         pairs
             .par_iter()
-            .map(|&(a, s)| exact::decide(&problem, a, s, &budget))
+            .map(|&(a, s)| exact::decide_with_stats(&problem, a, s, &budget))
             .collect::<Result<Vec<_>, _>>()
     })?;
     let mut cert_names = vec![None; outcomes.len()];
     if let Some(dir) = &args.certificate {
         std::fs::create_dir_all(dir)
             .with_context(|| format!("{}: cannot create folder", dir.display()))?;
-        for (k, out) in outcomes.iter().enumerate() {
+        for (k, (out, _)) in outcomes.iter().enumerate() {
             let stem = format!("cert-a{}-s{}", out.attacker, out.s);
             let mut proof = None;
-            if args.proof && out.verdict == Verdict::Attack {
-                let walk = out.walk.as_ref().expect("attack walk");
+            if let (true, Some(walk)) = (args.proof, walk_of(out)) {
                 let (cnf, drat) = (format!("{stem}.cnf"), format!("{stem}.drat"));
                 exact::write_proof(
                     &problem,
@@ -249,31 +271,29 @@ pub fn run(args: Args) -> Result<ExitCode> {
         )?;
     }
     let mut all_secure = true;
-    for (k, out) in outcomes.iter().enumerate() {
-        all_secure &= out.verdict == Verdict::Secure;
-        let reason = match &out.verdict {
-            Verdict::Unknown(r) => Some(r.as_str()),
+    for (k, (out, sat)) in outcomes.iter().enumerate() {
+        all_secure &= out.is_secure();
+        let reason = match &out.outcome {
+            Outcome::Unknown { reason } => Some(unknown_text(reason, &budget)),
             _ => None,
         };
-        let walk = out
-            .walk
-            .as_ref()
-            .map(|p| p.iter().map(|&c| xy(c)).collect::<Vec<_>>());
+        let walk = walk_of(out).map(|p| p.iter().map(|&c| xy(c)).collect::<Vec<_>>());
+        let seconds = out.effort.engine_ns as f64 / 1e9;
         match args.format {
             Format::Jsonl => {
                 let rec = Record {
                     attacker: names[out.attacker],
                     attacker_index: out.attacker,
                     s: out.s,
-                    verdict: verdict_name(&out.verdict),
+                    verdict: verdict_name(out.verdict()),
                     reason,
-                    end: out.walk.as_ref().map(|p| out.s + p.len() - 1),
+                    end: walk_of(out).map(|p| out.s + p.len() - 1),
                     walk,
-                    rounds: out.stats.rounds,
-                    sat_calls: out.stats.sat_calls,
-                    vars: out.stats.vars,
-                    clauses: out.stats.clauses,
-                    seconds: out.stats.seconds,
+                    rounds: out.effort.rounds,
+                    sat_calls: out.effort.sat_calls,
+                    vars: sat.vars,
+                    clauses: sat.clauses,
+                    seconds,
                     certificate: cert_names[k].clone(),
                     schedule: &sc.schedule.label,
                     sensor: sc.sensor.to_string(),
@@ -283,16 +303,18 @@ pub fn run(args: Args) -> Result<ExitCode> {
                 writeln!(w, "{}", serde_json::to_string(&rec)?)?;
             }
             Format::Table => {
-                let detail = match (&out.verdict, &walk) {
-                    (Verdict::Unknown(r), _) => r.clone(),
-                    (Verdict::Attack, Some(p)) => format!(
+                let detail = match (&out.outcome, &walk, reason) {
+                    (Outcome::Unknown { .. }, _, Some(r)) => r,
+                    (Outcome::Attack { .. }, Some(p), _) => format!(
                         "walk {}",
                         p.iter()
                             .map(|[x, y]| format!("({x},{y})"))
                             .collect::<Vec<_>>()
                             .join(" ")
                     ),
-                    (Verdict::Secure, _) => format!("{} continuations", out.continuations.len()),
+                    (Outcome::Secure { .. }, _, _) => {
+                        format!("{} continuations", out.effort.continuations)
+                    }
                     _ => String::new(),
                 };
                 writeln!(
@@ -300,12 +322,12 @@ pub fn run(args: Args) -> Result<ExitCode> {
                     "{:<10} {:>3}  {:<8} {:>6} {:>5} {:>7} {:>8} {:>9.2}  {detail}",
                     names[out.attacker],
                     out.s,
-                    verdict_name(&out.verdict),
-                    out.stats.rounds,
-                    out.stats.sat_calls,
-                    out.stats.vars,
-                    out.stats.clauses,
-                    out.stats.seconds * 1e3
+                    verdict_name(out.verdict()),
+                    out.effort.rounds,
+                    out.effort.sat_calls,
+                    sat.vars,
+                    sat.clauses,
+                    seconds * 1e3
                 )?;
             }
         }

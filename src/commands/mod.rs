@@ -5,6 +5,7 @@
 
 pub mod announce;
 pub mod check_certificate;
+pub mod cross_check;
 pub mod exact;
 pub mod generate;
 pub mod info;

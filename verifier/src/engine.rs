@@ -259,6 +259,13 @@ pub(crate) struct Rules {
     /// Reading: continuations avoid `F(t)` (SEMANTICS §1; off: they may enter free forbidden
     /// cells).
     pub continuations_avoid_forbidden: bool,
+    /// Mutant (feature `mutants`, unsound by construction): `Secure` whenever `Q` is
+    /// non-empty, without `AttackExists`.
+    pub mutant_skip_attack_exists: bool,
+    /// Mutant: forbidden cells that are obstacles are ignored (not forbidden, not on `G_a`).
+    pub mutant_ignore_obstacle_forbidden: bool,
+    /// Mutant: `AttackExists` does not count forbidden cells reached at `u*` itself.
+    pub mutant_forbidden_before_u_star_only: bool,
 }
 
 impl Rules {
@@ -277,6 +284,9 @@ impl Rules {
         mask_open_interval: true,
         stop_at_first_observation: true,
         continuations_avoid_forbidden: true,
+        mutant_skip_attack_exists: false,
+        mutant_ignore_obstacle_forbidden: false,
+        mutant_forbidden_before_u_star_only: false,
     };
 }
 
@@ -504,6 +514,9 @@ impl<'a> Verifier<'a> {
         for u in 0..n_f {
             let mut f = g.empty_set();
             p.forbidden.cells_at(u, &mut f);
+            if rules.mutant_ignore_obstacle_forbidden {
+                f.intersect_with(g.free());
+            }
             let mut a = g.free().clone();
             if rules.continuations_avoid_forbidden {
                 a.difference_with(&f);
@@ -512,7 +525,9 @@ impl<'a> Verifier<'a> {
             free_nf.push(a);
         }
         let mut walk_a = g.free().clone();
-        walk_a.union_with(p.forbidden.ever());
+        if !rules.mutant_ignore_obstacle_forbidden {
+            walk_a.union_with(p.forbidden.ever());
+        }
         let zone_dist = if engine == Engine::PaperReach {
             p.forbidden
                 .zones()
@@ -1029,7 +1044,9 @@ impl<'a> Verifier<'a> {
         }
         d.forbidden_reachable = !ws.b_set.is_empty();
         // Secure iff some q ∈ Q is not in B (the printed ⋁_{q∈Q} ¬AttackExists(q)).
-        ws.tmp.difference_with(&ws.b_set);
+        if !self.rules.mutant_skip_attack_exists {
+            ws.tmp.difference_with(&ws.b_set);
+        }
         d.witness = ws.tmp.first();
         if d.witness.is_some() {
             d.verdict = Verdict::Secure;
@@ -1063,7 +1080,9 @@ impl<'a> Verifier<'a> {
                 ws.dil.difference_with(&ws.masks[u - s]);
             }
             std::mem::swap(&mut ws.b_set, &mut ws.dil);
-            ws.tmp2_union_forbidden(self.forb_at(u));
+            if !(self.rules.mutant_forbidden_before_u_star_only && u == u_star) {
+                ws.tmp2_union_forbidden(self.forb_at(u));
+            }
         }
     }
 }

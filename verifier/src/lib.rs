@@ -136,10 +136,14 @@
 #![deny(missing_docs)]
 
 pub mod announce;
+pub mod certified;
 pub mod engine;
 pub mod engines;
+#[cfg(feature = "mutants")]
+pub mod mutants;
 pub mod stealthy;
 
+pub use certified::{CertifiedEngine, Fault};
 pub use engine::{
     secure_per_attacker, Branch, Decision, Engine, Error, Problem, Slab, Trace, Verdict, Verifier,
     Workspace,

@@ -1,0 +1,135 @@
+//! `hola cross-check`: differential testing of every engine on generated tiny scenarios
+//! (the `cross-check` crate; SEMANTICS §6). A thin wrapper: parse, run, print.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{bail, Result};
+use cross_check::driver::{ci_failures, run as run_check, summary, Config};
+use instances::families::Family;
+
+/// Arguments of `hola cross-check`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Number of generated cases (families in turn).
+    #[arg(long, default_value_t = 600)]
+    pub cases: u64,
+    /// The run's seed (same seed, same output).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Families, comma-separated (default: random, per-robot, parked, corridor, bench8x8,
+    /// localization; also gap-6x6, gap-bench).
+    #[arg(long)]
+    pub families: Option<String>,
+    /// Engines compared against exact, comma-separated (default: all).
+    #[arg(long)]
+    pub engines: Option<String>,
+    /// Exhaustive small-scope mode with this bound (`tiny`, `small`, `medium`).
+    #[arg(long)]
+    pub exhaustive: Option<String>,
+    /// Run only the cases `i` with `index % n == i`, as `i/n`.
+    #[arg(long)]
+    pub shard: Option<String>,
+    /// JSON Lines output, one line per (a, s).
+    #[arg(short = 'o', long)]
+    pub output: Option<PathBuf>,
+    /// Folder for shrunk cases (YAML + SVG) and plots.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Findings shrunk per (engine, kind).
+    #[arg(long, default_value_t = 3)]
+    pub shrink: usize,
+    /// Exit with 1 on a soundness violation of an engine claiming soundness, an exact/brute
+    /// disagreement or a rejected certificate.
+    #[arg(long)]
+    pub fail_on_unsound: bool,
+    /// Plans for the announcement-loss histogram (0: none).
+    #[arg(long, default_value_t = 0)]
+    pub loss_plans: usize,
+}
+
+fn parse_shard(s: &str) -> Result<(u64, u64)> {
+    let Some((i, n)) = s.split_once('/') else {
+        bail!("--shard `{s}`: expected i/n");
+    };
+    let (i, n): (u64, u64) = (i.trim().parse()?, n.trim().parse()?);
+    if n == 0 || i >= n {
+        bail!("--shard `{s}`: need 0 <= i < n");
+    }
+    Ok((i, n))
+}
+
+/// Runs the command.
+pub fn run(args: Args) -> Result<ExitCode> {
+    let engines = match &args.engines {
+        Some(list) => cross_check::engines::engines_by_names(list).map_err(anyhow::Error::msg)?,
+        None => cross_check::engines::default_engines(),
+    };
+    if let Some(bound) = &args.exhaustive {
+        let out =
+            cross_check::exhaustive::run_bound(bound, &engines).map_err(anyhow::Error::msg)?;
+        print!("{}", out.text);
+        return Ok(if args.fail_on_unsound && !out.failures.is_empty() {
+            ExitCode::from(1)
+        } else {
+            ExitCode::SUCCESS
+        });
+    }
+    let families = match &args.families {
+        Some(list) => list
+            .split(',')
+            .map(|f| Family::parse(f.trim()).ok_or_else(|| anyhow::anyhow!("unknown family `{f}`")))
+            .collect::<Result<Vec<_>>>()?,
+        None => Family::DEFAULT_MIX.to_vec(),
+    };
+    let cfg = Config {
+        cases: args.cases,
+        seed: args.seed,
+        families,
+        shard: args
+            .shard
+            .as_deref()
+            .map(parse_shard)
+            .transpose()?
+            .unwrap_or((0, 1)),
+        jsonl: args.output.clone(),
+        out: args.out.clone(),
+        shrink_per_engine: args.shrink,
+        progress: true,
+        ..Config::default()
+    };
+    println!(
+        "cross-check: {} cases, seed {}, families {}, engines {}",
+        cfg.cases,
+        cfg.seed,
+        cfg.families
+            .iter()
+            .map(|f| f.name())
+            .collect::<Vec<_>>()
+            .join(","),
+        engines
+            .iter()
+            .map(|e| e.name())
+            .collect::<Vec<_>>()
+            .join(",")
+    );
+    let rep = run_check(&cfg, &engines)?;
+    print!("{}", summary(&rep));
+    if let Some(dir) = &args.out {
+        let files = cross_check::plots::write_plots(dir, &rep, &engines, args.loss_plans)
+            .map_err(anyhow::Error::msg)?;
+        for f in files {
+            println!("wrote {}", f.display());
+        }
+    }
+    eprintln!("cross-check: {:.1} s", rep.seconds);
+    let fails = ci_failures(&rep);
+    for f in &fails {
+        println!("FAILURE: {f}");
+    }
+    Ok(if args.fail_on_unsound && !fails.is_empty() {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    })
+}

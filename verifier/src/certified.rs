@@ -1,0 +1,971 @@
+//! The certified verifier: sound by construction, the default engine of hola.
+//!
+//! # What a verdict guarantees (SEMANTICS §6)
+//!
+//! [`CertifiedEngine`] answers `Secure` at `(a, s)` **only after the trusted checker
+//! ([`instances::certificate::SecureChecker`]) accepted its certificate**: a set `W ⊆ Y(s)`
+//! of continuations under which no walk satisfies SEMANTICS §5 (1)–(3). That is a proof
+//! that no stealthy attack exists at `(a, s)` itself — stronger than the paper's verifier,
+//! whose single `Secure` promises only part of that and whose per-attacker claim the
+//! cross-check refutes (`docs/soundness.md`). A rejected certificate is an
+//! [`EngineError::CertificateRejected`], never a `Secure`. The engine answers `Attack` only
+//! when a [`Refuter`] proved the walk unrefutable (the exact engine's UNSAT answer); else a
+//! surviving walk is `Unknown` ([`UnknownReason::CandidateSurvives`], the walk to look at).
+//!
+//! # The algorithm (counterexample-guided refinement over continuations)
+//!
+//! For `(a, s)` with `L_i = min(h_i(s), H + 1)` (SEMANTICS §3):
+//! 1. If no walk of `G_a` from `x_s^a` can stand on `F(t)` at a forbidden time in `(s, H]`,
+//!    `Secure` with `W = ∅` (§5 (1) fails for every walk).
+//! 2. `W = {x}` (the plan padded with waits, always in `Y(s)`).
+//! 3. **Candidate search**: a walk on `G_a` from `x_s^a` that visits `F(t)`, is undetected
+//!    (§4) under every `y ∈ W`, and ends at `H` or at a `t` where every `y ∈ W` agrees on
+//!    `y_t^a` and the walk stands there. Detection at `t` depends only on `(p_{t-1}, p_t)`
+//!    and the continuations at `t - 1, t`, so this is a breadth-first search over
+//!    `(t, cell, hit)` on cell bitsets: per step a dilation and a few word operations per
+//!    continuation. Every stealthy attack of `Y(s)` is a candidate under `W ⊆ Y(s)`, so no
+//!    candidate means no attack.
+//! 4. **Witnesses** for a candidate `p` (end `e`), cheapest first: replan one robot `j`
+//!    past its announced prefix (from `(L_j - 1, x^j_{L_j-1})`, the other robots on `x`):
+//!    a space-time search over the cells from which `j` can still move conflict-free to `H`
+//!    (SEMANTICS §2, avoiding `F(t)` §1) reaches a state where `j` detects `p` (collision,
+//!    or it observes `p_t` or the cell `x_t^a` where `a` is expected while `p_t ≠ x_t^a`),
+//!    then goes to watch the forbidden cells (a guard). For `j = a` the attacker's own
+//!    expected path is replanned so that another robot observes it where `p` is not, or so
+//!    that it disagrees with `p_e` at `e < H`. Robots are tried by how soon they can come
+//!    within sensing range of `p`. Then, if configured, the [`Refuter`] (the exact engine's
+//!    continuation query). The witness joins `W`; repeat from 3.
+//! 5. No candidate left: the certificate `W` goes to the trusted checker; accepted ⇒
+//!    `Secure`. Budgets (rounds) and a candidate that no witness refutes ⇒ `Unknown`.
+//!
+//! Every cell set, table and search here is the engine's own; the checker shares none of
+//! it (SEMANTICS §6).
+
+use instances::certificate::SecureChecker;
+use instances::decision::{
+    Continuation, Decision, Effort, Guarantee, Outcome, SecureCertificate, UnknownReason,
+};
+use instances::engine::{EngineError, Refutation, Refuter, Session};
+use instances::problem::ProblemView;
+use instances::{Cell, CellSet, Detection, Grid};
+use rayon::prelude::*;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// A fault injected into the engine, for tests that show that a wrong certificate never
+/// becomes a `Secure` (SEMANTICS §6). Never set outside tests.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Fault {
+    /// Every witness continuation is corrupted before the check: one robot jumps to
+    /// another cell right after its announced prefix ends, breaking SEMANTICS §2.
+    CorruptWitness,
+    /// The certificate is checked without its witnesses (only `x`), so that any `Secure`
+    /// that needed a witness must be rejected.
+    DropWitnesses,
+}
+
+/// The certified verifier (see the module docs), as an [`instances::Engine`].
+#[derive(Clone)]
+pub struct CertifiedEngine {
+    /// Most refinement rounds (candidate searches) per `(a, s)`.
+    pub max_rounds: usize,
+    /// Most robots tried as single-robot witnesses per round.
+    pub robots_per_round: usize,
+    /// The source of continuations used when no cheap witness refutes a candidate (e.g. the
+    /// exact engine's continuation query); `None`: give up with `Unknown`.
+    pub refuter: Option<Arc<dyn Refuter>>,
+    /// Test-only fault injection (see [`Fault`]).
+    pub fault: Option<Fault>,
+}
+
+impl Default for CertifiedEngine {
+    /// 64 rounds, 8 robots per round, no refuter, no fault.
+    fn default() -> Self {
+        CertifiedEngine {
+            max_rounds: 64,
+            robots_per_round: 8,
+            refuter: None,
+            fault: None,
+        }
+    }
+}
+
+impl std::fmt::Debug for CertifiedEngine {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("CertifiedEngine")
+            .field("max_rounds", &self.max_rounds)
+            .field("robots_per_round", &self.robots_per_round)
+            .field("refuter", &self.refuter.is_some())
+            .field("fault", &self.fault)
+            .finish()
+    }
+}
+
+impl instances::Engine for CertifiedEngine {
+    fn name(&self) -> String {
+        "certified".into()
+    }
+
+    fn guarantee(&self) -> Guarantee {
+        Guarantee::Certified
+    }
+
+    fn prepare<'p>(&self, problem: ProblemView<'p>) -> Result<Box<dyn Session + 'p>, EngineError> {
+        Ok(Box::new(Prepared::new(self.clone(), problem)?))
+    }
+}
+
+/// What the engine knows about one problem, shared by every `(a, s)`.
+pub(crate) struct Prepared<'p> {
+    cfg: CertifiedEngine,
+    view: ProblemView<'p>,
+    n: usize,
+    h: usize,
+    /// `G_a`: free cells plus cells forbidden at some time.
+    ga: CellSet,
+    /// `F(t)`, one set if static.
+    forb: Vec<CellSet>,
+    /// Cells from which a robot observes a cell of `F(t)` (same indexing as `forb`).
+    guard: Vec<CellSet>,
+    /// Grid distances (over free cells) to the nearest guard cell of the ever-forbidden
+    /// cells.
+    guard_dist: Vec<u32>,
+    /// `x_t^i` at `pos[t * n + i]`, `t = 0..=H`.
+    pos: Vec<Cell>,
+    /// Cells occupied under `x` at `t`.
+    occ: Vec<CellSet>,
+    /// Cells observed by at least one / two robots under `x` at `t` (co-observation only).
+    cov1: Vec<CellSet>,
+    cov2: Vec<CellSet>,
+    /// Per forbidden zone: its window and `G_a` distances from its cell.
+    zone_dist: Vec<(usize, usize, Vec<u32>)>,
+    /// Per `t = 0..=H`: the cells from which some forbidden cell can still be reached on
+    /// `G_a` at a forbidden time `≤ H` (ignoring detection). A walk that has not visited
+    /// `F` yet and stands outside this set at `t` can never satisfy SEMANTICS §5 (1), so
+    /// the candidate search drops it (exact pruning).
+    live: Vec<CellSet>,
+    /// Per `t ≥ 1`: `(j, x_t^j, x_{t-1}^j)` of the robots that move at `t` under `x`.
+    movers: Vec<Vec<(usize, Cell, Cell)>>,
+    checker: SecureChecker,
+    radius: u32,
+}
+
+/// Scratch sets of one thread.
+struct Scratch {
+    a: CellSet,
+    b: CellSet,
+    c: CellSet,
+    d: CellSet,
+    pair: (CellSet, CellSet),
+    layers: Vec<(CellSet, CellSet)>,
+}
+
+impl Scratch {
+    fn new(g: &Grid) -> Scratch {
+        Scratch {
+            a: g.empty_set(),
+            b: g.empty_set(),
+            c: g.empty_set(),
+            d: g.empty_set(),
+            pair: (g.empty_set(), g.empty_set()),
+            layers: Vec::new(),
+        }
+    }
+}
+
+/// A witness continuation in `W` (besides `x`, whose sets come from [`Prepared`]) with its
+/// per-time sets for attacker `a`, computed lazily for
+/// `t = s, s+1, …` as the candidate search needs them (it usually stops early).
+struct Member {
+    /// The continuation.
+    y: Continuation,
+    /// Per `t - s`: the cells where the attacker may stand at `t` undetected by a
+    /// collision or sighting (swaps are handled with `swaps`).
+    allowed: Vec<CellSet>,
+    /// Per `t - s`: `(y_t^j, y_{t-1}^j)` of the other robots that move at `t`: the attacker
+    /// may not step from the first to the second (a swap, SEMANTICS §4).
+    swaps: Vec<Vec<(Cell, Cell)>>,
+    /// `y_t^a` per `t - s`.
+    expected: Vec<Cell>,
+}
+
+impl Member {
+    fn new(y: Continuation) -> Member {
+        Member {
+            y,
+            allowed: Vec::new(),
+            swaps: Vec::new(),
+            expected: Vec::new(),
+        }
+    }
+}
+
+fn sensor_radius(sensor: instances::SensorModel) -> u32 {
+    match sensor {
+        instances::SensorModel::VonNeumann | instances::SensorModel::Moore => 1,
+        instances::SensorModel::Manhattan(r) => r,
+        instances::SensorModel::Chebyshev(r) => 2 * r,
+    }
+}
+
+impl<'p> Prepared<'p> {
+    fn new(cfg: CertifiedEngine, view: ProblemView<'p>) -> Result<Prepared<'p>, EngineError> {
+        view.check()?;
+        let g = view.grid;
+        let n = view.robots();
+        let h = view.horizon;
+        let checker =
+            SecureChecker::new(g, view.plan, view.sensor, view.forbidden, view.detection, h)
+                .map_err(|e| EngineError::Internal {
+                    engine: "certified".into(),
+                    message: format!("the trusted checker refuses the problem: {e}"),
+                })?;
+        let mut ga = g.free().clone();
+        ga.union_with(view.forbidden.ever());
+        let nf = if view.forbidden.is_static() { 1 } else { h + 1 };
+        let mut scratch = Scratch::new(g);
+        let mut forb = Vec::with_capacity(nf);
+        let mut guard = Vec::with_capacity(nf);
+        for t in 0..nf {
+            let mut f = g.empty_set();
+            view.forbidden.cells_at(t, &mut f);
+            let mut gd = g.empty_set();
+            view.sensor.dilate(g, &f, &mut gd, &mut scratch.pair);
+            forb.push(f);
+            guard.push(gd);
+        }
+        let mut ever_guard = g.empty_set();
+        view.sensor
+            .dilate(g, view.forbidden.ever(), &mut ever_guard, &mut scratch.pair);
+        ever_guard.intersect_with(g.free());
+        let guard_dist = multi_source_distances(g, &ever_guard);
+        let mut pos = Vec::with_capacity((h + 1) * n);
+        for t in 0..=h {
+            for i in 0..n {
+                pos.push(view.plan.at(i, t));
+            }
+        }
+        let coobs = view.detection == Detection::CoObservation;
+        let mut occ = Vec::with_capacity(h + 1);
+        let mut cov1 = Vec::with_capacity(if coobs { h + 1 } else { 0 });
+        let mut cov2 = Vec::with_capacity(if coobs { h + 1 } else { 0 });
+        for t in 0..=h {
+            let row = &pos[t * n..(t + 1) * n];
+            occ.push(CellSet::from_cells(g.num_cells(), row.iter().copied()));
+            if coobs {
+                let mut c1 = g.empty_set();
+                let mut c2 = g.empty_set();
+                for &c in row {
+                    scratch.a.clear();
+                    scratch.a.insert(c);
+                    view.sensor
+                        .dilate(g, &scratch.a, &mut scratch.b, &mut scratch.pair);
+                    scratch.c.copy_from(&scratch.b);
+                    scratch.c.intersect_with(&c1);
+                    c2.union_with(&scratch.c);
+                    c1.union_with(&scratch.b);
+                }
+                cov1.push(c1);
+                cov2.push(c2);
+            }
+        }
+        let zone_dist: Vec<(usize, usize, Vec<u32>)> = view
+            .forbidden
+            .zones()
+            .iter()
+            .map(|&(c, from, until)| (from, until, g.distances_within(c, &ga)))
+            .collect();
+        let movers = (0..=h)
+            .map(|t| {
+                if t == 0 {
+                    return Vec::new();
+                }
+                (0..n)
+                    .filter_map(|j| {
+                        let (p, c) = (pos[(t - 1) * n + j], pos[t * n + j]);
+                        (p != c).then_some((j, c, p))
+                    })
+                    .collect()
+            })
+            .collect();
+        // latest time from which cell v still reaches a zone in its window
+        let mut latest = vec![-1i64; g.num_cells()];
+        for (_, until, dist) in &zone_dist {
+            for (v, &d) in dist.iter().enumerate() {
+                if d != u32::MAX {
+                    let l = (*until).min(h) as i64 - d as i64;
+                    latest[v] = latest[v].max(l);
+                }
+            }
+        }
+        let live = (0..=h)
+            .map(|t| {
+                CellSet::from_cells(
+                    g.num_cells(),
+                    (0..g.num_cells())
+                        .filter(|&v| latest[v] >= t as i64)
+                        .map(|v| Cell(v as u32)),
+                )
+            })
+            .collect();
+        Ok(Prepared {
+            live,
+            movers,
+            radius: sensor_radius(view.sensor),
+            cfg,
+            view,
+            n,
+            h,
+            ga,
+            forb,
+            guard,
+            guard_dist,
+            pos,
+            occ,
+            cov1,
+            cov2,
+            zone_dist,
+            checker,
+        })
+    }
+
+    #[inline]
+    fn at(&self, i: usize, t: usize) -> Cell {
+        self.pos[t * self.n + i]
+    }
+
+    #[inline]
+    fn forb_at(&self, t: usize) -> &CellSet {
+        &self.forb[if self.forb.len() == 1 { 0 } else { t }]
+    }
+
+    #[inline]
+    fn guard_at(&self, t: usize) -> &CellSet {
+        &self.guard[if self.guard.len() == 1 { 0 } else { t }]
+    }
+
+    fn coobs(&self) -> bool {
+        self.view.detection == Detection::CoObservation
+    }
+
+    /// Whether some walk on `G_a` from `x_s^a` stands on `F(t)` at some forbidden
+    /// `t ∈ (s, H]` (waiting is always possible on `G_a`).
+    fn forbidden_reachable(&self, a: usize, s: usize) -> bool {
+        let start = self.at(a, s).index();
+        self.zone_dist.iter().any(|(from, until, dist)| {
+            let d = dist[start];
+            d != u32::MAX && (s + d as usize).max(s + 1).max(*from) <= (*until).min(self.h)
+        })
+    }
+
+    /// `obs(c)` into `dst`.
+    fn obs_into(&self, c: Cell, dst: &mut CellSet, sc: &mut (CellSet, CellSet), one: &mut CellSet) {
+        one.clear();
+        one.insert(c);
+        self.view.sensor.dilate(self.view.grid, one, dst, sc);
+    }
+
+    /// Cells observed at `t` under `x` by a robot other than `a` (into `dst`).
+    fn cover_others_x(&self, a: usize, t: usize, dst: &mut CellSet, sc: &mut Scratch) {
+        let mut obs_a = std::mem::replace(&mut sc.b, CellSet::new(0));
+        self.obs_into(self.at(a, t), &mut obs_a, &mut sc.pair, &mut sc.a);
+        dst.copy_from(&self.cov1[t]);
+        dst.difference_with(&obs_a);
+        dst.union_with(&self.cov2[t]);
+        sc.b = obs_a;
+    }
+
+    /// Extends the cached sets of the witness member `m` (for attacker `a` at `s`) to
+    /// cover `t = s + k`.
+    fn extend(&self, m: &mut Member, a: usize, s: usize, k: usize, sc: &mut Scratch) {
+        let g = self.view.grid;
+        while m.allowed.len() <= k {
+            let t = s + m.allowed.len();
+            let y = &m.y;
+            let e = y[a][t];
+            let mut sw = Vec::new();
+            let mut others = g.empty_set();
+            for (j, p) in y.iter().enumerate() {
+                if j != a {
+                    others.insert(p[t]);
+                    if t > s && p[t - 1] != p[t] {
+                        sw.push((p[t], p[t - 1]));
+                    }
+                }
+            }
+            let mut al = self.ga.clone();
+            if self.coobs() {
+                let mut cover = std::mem::replace(&mut sc.c, CellSet::new(0));
+                self.view
+                    .sensor
+                    .dilate(g, &others, &mut cover, &mut sc.pair);
+                if cover.contains(e) {
+                    al.clear();
+                } else {
+                    al.difference_with(&cover);
+                }
+                sc.c = cover;
+            }
+            al.difference_with(&others);
+            al.insert(e);
+            m.allowed.push(al);
+            m.swaps.push(sw);
+            m.expected.push(e);
+        }
+    }
+
+    /// The cells where attacker `a` may stand at `t` undetected by a collision or sighting
+    /// under `x` (into `dst`); swaps are handled with `movers`.
+    fn allowed_x(&self, a: usize, t: usize, dst: &mut CellSet, sc: &mut Scratch) {
+        let e = self.at(a, t);
+        dst.copy_from(&self.ga);
+        if self.coobs() {
+            let mut cover = std::mem::replace(&mut sc.c, CellSet::new(0));
+            self.cover_others_x(a, t, &mut cover, sc);
+            if cover.contains(e) {
+                dst.clear();
+            } else {
+                dst.difference_with(&cover);
+            }
+            sc.c = cover;
+        }
+        dst.difference_with(&self.occ[t]);
+        dst.insert(e);
+    }
+
+    /// A candidate walk under `{x} ∪ w` (module docs, step 3), if any. `layers` holds the
+    /// reached sets `(hit = 0, hit = 1)` per step (reused between calls).
+    fn candidate(
+        &self,
+        a: usize,
+        s: usize,
+        w: &mut [Member],
+        layers: &mut Vec<(CellSet, CellSet)>,
+        sc: &mut Scratch,
+    ) -> Option<Vec<Cell>> {
+        let g = self.view.grid;
+        let steps = self.h - s;
+        while layers.len() <= steps {
+            layers.push((g.empty_set(), g.empty_set()));
+        }
+        layers[0].0.clear();
+        layers[0].0.insert(self.at(a, s));
+        layers[0].1.clear();
+        let mut allowed = std::mem::replace(&mut sc.d, CellSet::new(0));
+        let mut result = None;
+        // `pinned`: the reached sets are exactly ({x_{t-1}^a}, ∅). With only `x` in `W`, a
+        // step to a time where another robot observes `x_t^a` keeps them pinned (any other
+        // cell is a mismatch, and the planned step is valid and off `F(t)`), so the sets are
+        // written without any set operation.
+        let mut pinned = true;
+        for k in 1..=steps {
+            let t = s + k;
+            if pinned && w.is_empty() && self.coobs() {
+                let e = self.at(a, t);
+                if self.cov2[t].contains(e) {
+                    let (d0, d1) = &mut layers[k];
+                    d0.clear();
+                    d1.clear();
+                    if !self.live[t].contains(e) {
+                        break;
+                    }
+                    d0.insert(e);
+                    continue;
+                }
+            }
+            self.allowed_x(a, t, &mut allowed, sc);
+            for m in w.iter_mut() {
+                self.extend(m, a, s, k, sc);
+                allowed.intersect_with(&m.allowed[k]);
+            }
+            let (done, rest) = layers.split_at_mut(k);
+            let (p0, p1) = &done[k - 1];
+            let (d0, d1) = &mut rest[0];
+            g.dilate_von_neumann(p0, d0);
+            d0.intersect_with(&allowed);
+            g.dilate_von_neumann(p1, d1);
+            d1.intersect_with(&allowed);
+            // entering F(t) moves a state from hit = 0 to hit = 1
+            sc.c.copy_from(d0);
+            sc.c.intersect_with(self.forb_at(t));
+            d1.union_with(&sc.c);
+            d0.difference_with(self.forb_at(t));
+            d0.intersect_with(&self.live[t]);
+            // swaps: a cell reached only along a swapping edge is not reached
+            let xs = self.movers[t].iter().filter(|m| m.0 != a).map(|m| m.2);
+            let ws = w.iter().flat_map(|m| m.swaps[k].iter().map(|sw| sw.1));
+            for to in xs.chain(ws) {
+                for hit in [false, true] {
+                    let layer = if hit { &mut *d1 } else { &mut *d0 };
+                    if layer.contains(to) && self.pred(g, p0, p1, to, t, hit, a, w, k).is_none() {
+                        layer.remove(to);
+                    }
+                }
+            }
+            if d0.is_empty() && d1.is_empty() {
+                break;
+            }
+            let e = self.at(a, t);
+            pinned = d1.is_empty() && d0.contains(e) && d0.count() == 1;
+            // an end at t: t = H, or every member agrees on y_t^a and the walk stands there
+            let end = if t == self.h {
+                d1.first()
+            } else {
+                let e = self.at(a, t);
+                (w.iter().all(|m| m.expected[k] == e) && d1.contains(e)).then_some(e)
+            };
+            if let Some(c) = end {
+                result = Some(self.backtrack(g, layers, s, k, c, a, w));
+                break;
+            }
+        }
+        sc.d = allowed;
+        result
+    }
+
+    /// A predecessor of `(to, hit)` at `t` (layer `k`): `(cell, hit')` in the previous
+    /// layer `(p0, p1)` whose step to `to` swaps with no other robot of `x` or of `w`.
+    #[allow(clippy::too_many_arguments)]
+    fn pred(
+        &self,
+        g: &Grid,
+        p0: &CellSet,
+        p1: &CellSet,
+        to: Cell,
+        t: usize,
+        hit: bool,
+        a: usize,
+        w: &[Member],
+        k: usize,
+    ) -> Option<(Cell, bool)> {
+        let in_f = self.forb_at(t).contains(to);
+        for prev in std::iter::once(to).chain(g.neighbours4(to)) {
+            let swap_x = self.movers[t]
+                .iter()
+                .any(|&(j, cur, old)| j != a && cur == prev && old == to);
+            if swap_x
+                || w.iter()
+                    .any(|m| m.swaps[k].iter().any(|&(f, tt)| f == prev && tt == to))
+            {
+                continue;
+            }
+            if hit {
+                if p1.contains(prev) {
+                    return Some((prev, true));
+                }
+                if in_f && p0.contains(prev) {
+                    return Some((prev, false));
+                }
+            } else if !in_f && p0.contains(prev) {
+                return Some((prev, false));
+            }
+        }
+        None
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn backtrack(
+        &self,
+        g: &Grid,
+        layers: &[(CellSet, CellSet)],
+        s: usize,
+        k_end: usize,
+        end: Cell,
+        a: usize,
+        w: &[Member],
+    ) -> Vec<Cell> {
+        let mut walk = vec![end];
+        let (mut c, mut hit) = (end, true);
+        for k in (1..=k_end).rev() {
+            let (p0, p1) = &layers[k - 1];
+            let (pc, ph) = self
+                .pred(g, p0, p1, c, s + k, hit, a, w, k)
+                .expect("every reached state has a predecessor");
+            walk.push(pc);
+            c = pc;
+            hit = ph;
+        }
+        walk.reverse();
+        walk
+    }
+
+    /// Robots worth replanning against walk `p` (end `e = s + p.len() - 1`), most
+    /// promising first: the attacker itself, then robots by how early they can come within
+    /// sensing range of the walk after their prefix ends.
+    fn witness_order(&self, a: usize, s: usize, p: &[Cell], fixed: &[usize]) -> Vec<usize> {
+        let g = self.view.grid;
+        let e = s + p.len() - 1;
+        let mut scored: Vec<(i64, usize)> = Vec::new();
+        for j in 0..self.n {
+            let t0 = fixed[j] - 1;
+            if t0 >= e {
+                continue;
+            }
+            if j == a {
+                scored.push((i64::MIN, j));
+                continue;
+            }
+            let from = self.at(j, t0);
+            let mut best = i64::MAX;
+            for t in (t0 + 1).max(s + 1)..=e {
+                let d = g.manhattan(from, p[t - s]) as i64 - self.radius as i64;
+                let slack = d - (t - t0) as i64;
+                best = best.min(slack.max(0) * 1000 + t as i64);
+            }
+            if best != i64::MAX {
+                scored.push((best, j));
+            }
+        }
+        scored.sort();
+        scored.into_iter().map(|(_, j)| j).collect()
+    }
+
+    /// A continuation that replans robot `j` past its prefix (the others on `x`) so that it
+    /// refutes walk `p` (module docs, step 4), if the search finds one.
+    fn replan(
+        &self,
+        a: usize,
+        s: usize,
+        j: usize,
+        t0: usize,
+        p: &[Cell],
+        sc: &mut Scratch,
+    ) -> Option<Continuation> {
+        let g = self.view.grid;
+        let h = self.h;
+        let e = s + p.len() - 1;
+        let free = g.free();
+        // forward reachable sets of j, t = t0..=H
+        let mut reach: Vec<CellSet> = Vec::with_capacity(h + 1 - t0);
+        let mut st = g.empty_set();
+        st.insert(self.at(j, t0));
+        reach.push(st);
+        for t in t0 + 1..=h {
+            let mut nx = g.empty_set();
+            g.dilate_von_neumann(&reach[t - t0 - 1], &mut nx);
+            nx.intersect_with(free);
+            nx.difference_with(self.forb_at(t));
+            nx.difference_with(&self.occ[t]);
+            let own = self.at(j, t);
+            if reach[t - t0 - 1].contains(own)
+                || g.neighbours4(own).any(|c| reach[t - t0 - 1].contains(c))
+            {
+                // j's own planned cell is free of the others at t (x is valid)
+                nx.insert(own);
+            }
+            // swaps with the other robots: j may not step x_{t}^k -> x_{t-1}^k
+            for k in 0..self.n {
+                if k == j {
+                    continue;
+                }
+                let (pk, ck) = (self.at(k, t - 1), self.at(k, t));
+                if pk != ck && nx.contains(pk) {
+                    let ok = std::iter::once(pk)
+                        .chain(g.neighbours4(pk))
+                        .any(|q| q != ck && reach[t - t0 - 1].contains(q));
+                    if !ok {
+                        nx.remove(pk);
+                    }
+                }
+            }
+            if nx.is_empty() {
+                return None;
+            }
+            reach.push(nx);
+        }
+        // backward: cells from which H is reachable conflict-free
+        let mut alive = reach.clone();
+        for t in (t0..h).rev() {
+            let k = t - t0;
+            let mut back = g.empty_set();
+            g.dilate_von_neumann(&alive[k + 1], &mut back);
+            alive[k].intersect_with(&back);
+            // a step c -> c' that swaps with robot q (x_t^q = c', x_{t+1}^q = c) is no step
+            for q in 0..self.n {
+                if q == j {
+                    continue;
+                }
+                let (cq, nq) = (self.at(q, t), self.at(q, t + 1));
+                if cq != nq && alive[k].contains(nq) {
+                    let ok = std::iter::once(nq)
+                        .chain(g.neighbours4(nq))
+                        .any(|c2| c2 != cq && alive[k + 1].contains(c2));
+                    if !ok {
+                        alive[k].remove(nq);
+                    }
+                }
+            }
+        }
+        if !alive[0].contains(self.at(j, t0)) {
+            return None;
+        }
+        // where j refutes p at t ∈ (max(s, t0), e]
+        let coobs = self.coobs();
+        let mut target: Option<(usize, Cell)> = None;
+        let mut det = g.empty_set();
+        let mut tmp = g.empty_set();
+        for t in (t0 + 1).max(s + 1)..=e {
+            let pt = p[t - s];
+            det.clear();
+            if j == a {
+                if coobs && pt != self.at(a, t) {
+                    // a expected where another robot sees it, and p is not there
+                    self.cover_others_x(a, t, &mut det, sc);
+                    det.remove(pt);
+                }
+                if t == e && e < h {
+                    det.copy_from(free);
+                    det.remove(pt);
+                }
+            } else {
+                if free.contains(pt) {
+                    det.insert(pt);
+                }
+                if coobs && pt != self.at(a, t) {
+                    self.obs_into(pt, &mut tmp, &mut sc.pair, &mut sc.a);
+                    det.union_with(&tmp);
+                    self.obs_into(self.at(a, t), &mut tmp, &mut sc.pair, &mut sc.a);
+                    det.union_with(&tmp);
+                }
+            }
+            det.intersect_with(&alive[t - t0]);
+            if let Some(c) = det.first() {
+                target = Some((t, c));
+                break;
+            }
+        }
+        let (tt, tc) = target?;
+        // path: backwards from (tt, tc) through alive sets, then forward as a guard
+        let mut path = vec![Cell(0); h + 1];
+        for u in 0..=t0 {
+            path[u] = self.at(j, u);
+        }
+        path[tt] = tc;
+        for t in (t0 + 1..=tt).rev() {
+            let c = path[t];
+            let prev = std::iter::once(c).chain(g.neighbours4(c)).find(|&q| {
+                alive[t - 1 - t0].contains(q) && !self.swaps_with_others(j, t - 1, q, c)
+            })?;
+            path[t - 1] = prev;
+        }
+        if path[t0] != self.at(j, t0) {
+            return None;
+        }
+        for t in tt..h {
+            let c = path[t];
+            let mut best: Option<(u32, u8, Cell)> = None;
+            for q in std::iter::once(c).chain(g.neighbours4(c)) {
+                if !alive[t + 1 - t0].contains(q) || self.swaps_with_others(j, t, c, q) {
+                    continue;
+                }
+                let watch = if self.guard_at(t + 1).contains(q) {
+                    0
+                } else {
+                    1
+                };
+                let d = if watch == 0 {
+                    0
+                } else {
+                    self.guard_dist[q.index()]
+                };
+                let key = (d, u8::from(q != c), q);
+                if best.is_none_or(|b| key < b) {
+                    best = Some(key);
+                }
+            }
+            path[t + 1] = best?.2;
+        }
+        let mut y: Continuation = (0..self.n)
+            .map(|i| (0..=h).map(|t| self.at(i, t)).collect())
+            .collect();
+        y[j] = path;
+        Some(y)
+    }
+
+    /// Whether robot `j` stepping `c -> c2` at `t -> t + 1` swaps with another robot of `x`.
+    fn swaps_with_others(&self, j: usize, t: usize, c: Cell, c2: Cell) -> bool {
+        c != c2 && (0..self.n).any(|q| q != j && self.at(q, t) == c2 && self.at(q, t + 1) == c)
+    }
+
+    fn corrupt(&self, y: &mut Continuation, fixed: &[usize]) {
+        let g = self.view.grid;
+        for (i, p) in y.iter_mut().enumerate() {
+            let t = fixed[i];
+            if t <= self.h {
+                let far = g.free().iter().max_by_key(|&c| g.manhattan(c, p[t - 1]));
+                if let Some(c) = far {
+                    if g.manhattan(c, p[t - 1]) > 1 {
+                        p[t] = c;
+                        return;
+                    }
+                }
+            }
+        }
+    }
+
+    /// Decides `(a, s)`.
+    fn decide_pair(&self, a: usize, s: usize, sc: &mut Scratch) -> Result<Decision, EngineError> {
+        self.view.check_query(a, s)?;
+        if s >= self.view.decision_times().end {
+            return Err(EngineError::Problem(instances::ProblemError::OutOfRange {
+                attacker: a,
+                s,
+                why: "not a decision time (s < min(T, H) needed)",
+            }));
+        }
+        let start = Instant::now();
+        let announced = self.view.horizons(s);
+        let fixed = self.view.fixed(s);
+        let mut effort = Effort::default();
+        let mut certificate = SecureCertificate::default();
+        if self.forbidden_reachable(a, s) {
+            let mut w: Vec<Member> = Vec::new();
+            let mut layers = std::mem::take(&mut sc.layers);
+            loop {
+                effort.rounds += 1;
+                let Some(p) = self.candidate(a, s, &mut w, &mut layers, sc) else {
+                    break;
+                };
+                if effort.rounds > self.cfg.max_rounds {
+                    effort.continuations = w.len();
+                    effort.engine_ns = start.elapsed().as_nanos() as u64;
+                    return Ok(Decision {
+                        attacker: a,
+                        s,
+                        outcome: Outcome::Unknown {
+                            reason: UnknownReason::RoundLimit {
+                                rounds: self.cfg.max_rounds,
+                            },
+                        },
+                        effort,
+                    });
+                }
+                let mut found = None;
+                for j in self
+                    .witness_order(a, s, &p, &fixed)
+                    .into_iter()
+                    .take(self.cfg.robots_per_round)
+                {
+                    if let Some(y) = self.replan(a, s, j, fixed[j] - 1, &p, sc) {
+                        found = Some(y);
+                        break;
+                    }
+                }
+                if found.is_none() {
+                    if let Some(r) = &self.cfg.refuter {
+                        match r.refute(&self.view, a, s, &p) {
+                            Refutation::Refuted(y) => found = Some(y),
+                            Refutation::Unrefutable => {
+                                effort.continuations = w.len();
+                                effort.engine_ns = start.elapsed().as_nanos() as u64;
+                                return Ok(Decision {
+                                    attacker: a,
+                                    s,
+                                    outcome: Outcome::Attack { walk: p },
+                                    effort,
+                                });
+                            }
+                            Refutation::GaveUp(_) => {}
+                        }
+                    }
+                }
+                let Some(y) = found else {
+                    effort.continuations = w.len();
+                    effort.engine_ns = start.elapsed().as_nanos() as u64;
+                    return Ok(Decision {
+                        attacker: a,
+                        s,
+                        outcome: Outcome::Unknown {
+                            reason: UnknownReason::CandidateSurvives {
+                                walk: p,
+                                continuations: w.len(),
+                            },
+                        },
+                        effort,
+                    });
+                };
+                w.push(Member::new(y));
+            }
+            sc.layers = layers;
+            certificate.plan = true;
+            certificate.witnesses = w.into_iter().map(|m| m.y).collect();
+        }
+        effort.continuations = certificate.len();
+        effort.engine_ns = start.elapsed().as_nanos() as u64;
+        let mut checked = certificate;
+        match self.cfg.fault {
+            Some(Fault::CorruptWitness) => {
+                for y in checked.witnesses.iter_mut() {
+                    self.corrupt(y, &fixed);
+                }
+            }
+            Some(Fault::DropWitnesses) => checked.witnesses.clear(),
+            None => {}
+        }
+        let t_check = Instant::now();
+        let verdict =
+            self.checker
+                .check_with_plan(a, s, &announced, checked.plan, &checked.witnesses);
+        effort.check_ns = t_check.elapsed().as_nanos() as u64;
+        match verdict {
+            Ok(()) => Ok(Decision {
+                attacker: a,
+                s,
+                outcome: Outcome::Secure {
+                    certificate: Some(checked),
+                },
+                effort,
+            }),
+            Err(reason) => Err(EngineError::CertificateRejected {
+                engine: "certified".into(),
+                attacker: a,
+                s,
+                reason,
+            }),
+        }
+    }
+}
+
+/// Breadth-first distances over free cells from every cell of `sources`.
+fn multi_source_distances(g: &Grid, sources: &CellSet) -> Vec<u32> {
+    let mut dist = vec![u32::MAX; g.num_cells()];
+    let mut queue = std::collections::VecDeque::new();
+    for c in sources.iter() {
+        dist[c.index()] = 0;
+        queue.push_back(c);
+    }
+    while let Some(c) = queue.pop_front() {
+        for d in g.neighbours4(c) {
+            if g.is_free(d) && dist[d.index()] == u32::MAX {
+                dist[d.index()] = dist[c.index()] + 1;
+                queue.push_back(d);
+            }
+        }
+    }
+    dist
+}
+
+impl Session for Prepared<'_> {
+    fn decide(&self, attacker: usize, s: usize) -> Result<Decision, EngineError> {
+        let mut sc = Scratch::new(self.view.grid);
+        self.decide_pair(attacker, s, &mut sc)
+    }
+
+    fn decide_all(
+        &self,
+        attackers: &[usize],
+        times: std::ops::Range<usize>,
+    ) -> Result<Vec<Decision>, EngineError> {
+        let pairs: Vec<(usize, usize)> = attackers
+            .iter()
+            .flat_map(|&a| times.clone().map(move |s| (a, s)))
+            .collect();
+        pairs
+            .par_iter()
+            .map_init(
+                || Scratch::new(self.view.grid),
+                |sc, &(a, s)| self.decide_pair(a, s, sc),
+            )
+            .collect()
+    }
+}
