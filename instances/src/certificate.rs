@@ -814,15 +814,39 @@ enum Tables {
         occupant: Vec<HashMap<Cell, usize>>,
         seen: Vec<HashMap<Cell, u32>>,
     },
+    /// A continuation that differs from `x` only in the paths of `changed` (from `from`
+    /// on): the dense tables of `x`, corrected for those robots at every look-up.
+    Delta {
+        /// `(robot, its path in y)` for every robot whose path differs from `x`.
+        changed: Vec<(usize, Vec<Cell>)>,
+    },
 }
 
 impl Tables {
+    /// `obs(c)` straight from the sensor's definition ([`SensorModel::observes`]) over the
+    /// cells within its radius; empty under localization-only detection (§4).
     fn observed(world: &World, c: Cell) -> Vec<Cell> {
-        if world.detection == Detection::CoObservation {
-            world.sensor.observed_set(&world.grid, c).iter().collect()
-        } else {
-            Vec::new()
+        if world.detection != Detection::CoObservation {
+            return Vec::new();
         }
+        let g = &world.grid;
+        let r = match world.sensor {
+            SensorModel::VonNeumann | SensorModel::Moore => 1,
+            SensorModel::Manhattan(r) | SensorModel::Chebyshev(r) => r as i64,
+        };
+        let (x, y) = g.xy(c);
+        let (x, y) = (x as i64, y as i64);
+        let mut out = Vec::new();
+        for dy in -r..=r {
+            for dx in -r..=r {
+                if let Some(d) = g.cell(x + dx, y + dy) {
+                    if world.sensor.observes(g, c, d) {
+                        out.push(d);
+                    }
+                }
+            }
+        }
+        out
     }
 
     fn dense(world: &World, y: &[Vec<Cell>]) -> Tables {
@@ -868,9 +892,42 @@ impl Tables {
         }
     }
 
-    /// The robot standing on `c` at `t`.
+    /// The robot standing on `c` at `t` (`base`: the dense tables of `x`, `xs`: the padded
+    /// plan, both used by [`Tables::Delta`] only).
+    fn occupant_in(&self, base: &Tables, t: usize, c: Cell) -> Option<usize> {
+        match self {
+            Tables::Delta { changed, .. } => {
+                if let Some((j, _)) = changed.iter().find(|(_, p)| p[t] == c) {
+                    return Some(*j);
+                }
+                base.occupant(t, c)
+                    .filter(|&j| !changed.iter().any(|(k, _)| *k == j))
+            }
+            _ => self.occupant(t, c),
+        }
+    }
+
+    /// How many robots observe `c` at `t` (see [`Tables::occupant_in`]).
+    fn seen_in(&self, world: &World, base: &Tables, xs: &[Vec<Cell>], t: usize, c: Cell) -> u32 {
+        match self {
+            Tables::Delta { changed, .. } => {
+                let mut n = base.seen(t, c) as i64;
+                if world.detection == Detection::CoObservation {
+                    for (j, p) in changed {
+                        n -= i64::from(world.sensor.observes(&world.grid, xs[*j][t], c));
+                        n += i64::from(world.sensor.observes(&world.grid, p[t], c));
+                    }
+                }
+                n.max(0) as u32
+            }
+            _ => self.seen(t, c),
+        }
+    }
+
+    /// The robot standing on `c` at `t` (dense and sparse tables).
     fn occupant(&self, t: usize, c: Cell) -> Option<usize> {
         match self {
+            Tables::Delta { .. } => unreachable!("delta tables are read through occupant_in"),
             Tables::Dense {
                 from,
                 cells,
@@ -884,9 +941,10 @@ impl Tables {
         }
     }
 
-    /// How many robots observe `c` at `t`.
+    /// How many robots observe `c` at `t` (dense and sparse tables).
     fn seen(&self, t: usize, c: Cell) -> u32 {
         match self {
+            Tables::Delta { .. } => unreachable!("delta tables are read through seen_in"),
             Tables::Dense {
                 from, cells, seen, ..
             } => seen[(t - from) * cells + c.index()],
@@ -919,6 +977,10 @@ pub struct SecureChecker {
     zone_dist: Vec<(usize, usize, Vec<u32>)>,
     /// The tables of `x`, built on first use.
     x_tables: std::sync::OnceLock<Tables>,
+    /// Per attacker: the smallest `s` at which this checker proved that no walk survives
+    /// the plan `x` alone (`usize::MAX`: none yet). See [`SecureChecker::check`] for the
+    /// lemma that makes this reusable for every later decision time.
+    plan_alone: Vec<std::sync::atomic::AtomicUsize>,
 }
 
 impl SecureChecker {
@@ -964,6 +1026,9 @@ impl SecureChecker {
             .map(|&(c, from, until)| (from, until, ga_distances(world, g, c)))
             .collect();
         SecureChecker {
+            plan_alone: (0..world.robots())
+                .map(|_| std::sync::atomic::AtomicUsize::new(usize::MAX))
+                .collect(),
             world: world.clone(),
             x,
             zone_dist,
@@ -974,6 +1039,14 @@ impl SecureChecker {
     /// Checks the claim "no stealthy attack at `(a, s)`" with the continuations `ys`, where
     /// `announced[i] = h_i(s)`. `Ok` means the claim is proven; the error names the rule
     /// broken or the walk that survives.
+    ///
+    /// **Lemma (reuse for the plan alone).** If no walk from `(s, x_s^a)` survives `{x}`,
+    /// then none from `(s', x_{s'}^a)` survives `{x}` for any `s < s' < H`: following the
+    /// plan from `s` to `s'` is never detected under `x` (`p_t = x_t^a`, and `x` is valid),
+    /// so a surviving walk from `s'` prefixed with the plan would survive from `s` (its
+    /// forbidden visit lies in `(s', e] ⊆ (s, e]`, and §5 (3) is the same condition).
+    /// `{x}` does not depend on the schedule, so the checker records per attacker the
+    /// smallest `s` it proved for `{x}` alone and accepts later ones without a search.
     pub fn check(
         &self,
         a: usize,
@@ -1048,20 +1121,30 @@ impl SecureChecker {
         if !self.forbidden_reachable(a, s) {
             return Ok(());
         }
+        use std::sync::atomic::Ordering;
+        let plan_alone = !ys.is_empty() && is_x.iter().all(|&b| b);
+        if plan_alone && self.plan_alone[a].load(Ordering::Relaxed) <= s {
+            return Ok(());
+        }
         let own: Vec<Option<Tables>> = ys
             .iter()
             .zip(&is_x)
-            .map(|(y, &x)| (!x).then(|| Tables::sparse(w, y, s)))
+            .map(|(&y, &x)| (!x).then(|| self.tables_of(y, s)))
             .collect();
         let tables: Vec<&Tables> = own
             .iter()
             .map(|t| match t {
                 Some(t) => t,
-                None => self.x_tables.get_or_init(|| Tables::dense(w, &self.x)),
+                None => self.x_tables(),
             })
             .collect();
         match self.search(a, s, ys, &tables) {
-            None => Ok(()),
+            None => {
+                if plan_alone {
+                    self.plan_alone[a].fetch_min(s, Ordering::Relaxed);
+                }
+                Ok(())
+            }
             Some(walk) => {
                 let shown: Vec<String> = walk
                     .iter()
@@ -1077,6 +1160,28 @@ impl SecureChecker {
                     s + walk.len() - 1
                 ))
             }
+        }
+    }
+
+    /// The dense tables of the plan `x` (built on first use).
+    fn x_tables(&self) -> &Tables {
+        self.x_tables
+            .get_or_init(|| Tables::dense(&self.world, &self.x))
+    }
+
+    /// The tables of a continuation `y` (already checked to be in `Y(s)`) from `s` on: the
+    /// tables of `x` corrected for the few robots whose path differs, or its own.
+    fn tables_of(&self, y: &[Vec<Cell>], s: usize) -> Tables {
+        let changed: Vec<(usize, Vec<Cell>)> = y
+            .iter()
+            .enumerate()
+            .filter(|(j, p)| p[s..] != self.x[*j][s..])
+            .map(|(j, p)| (j, p.clone()))
+            .collect();
+        if changed.len() <= 4 {
+            Tables::Delta { changed }
+        } else {
+            Tables::sparse(&self.world, y, s)
         }
     }
 
@@ -1103,12 +1208,14 @@ impl SecureChecker {
         cur: Cell,
     ) -> bool {
         let w = &self.world;
-        if let Some(j) = tb.occupant(t, cur) {
+        let base = self.x_tables();
+        let xs = &self.x;
+        if let Some(j) = tb.occupant_in(base, t, cur) {
             if j != a {
                 return true;
             }
         }
-        if let Some(j) = tb.occupant(t, prev) {
+        if let Some(j) = tb.occupant_in(base, t, prev) {
             if j != a && y[j][t - 1] == cur {
                 return true;
             }
@@ -1116,7 +1223,7 @@ impl SecureChecker {
         if w.detection == Detection::CoObservation && cur != y[a][t] {
             let expected = y[a][t];
             let by_others = |c: Cell| {
-                let total = tb.seen(t, c);
+                let total = tb.seen_in(w, base, xs, t, c);
                 let own = u32::from(w.sensor.observes(&w.grid, expected, c));
                 total > own
             };

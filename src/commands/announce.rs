@@ -14,8 +14,8 @@ use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
 use instances::{Forbidden, Schedule, ScheduleSpec};
-use verifier::announce::{synthesize, Mode};
-use verifier::{Engine, Problem, Verifier};
+use verifier::announce::{synthesize, synthesize_certified, Mode};
+use verifier::{CertifiedEngine, EngineKind};
 
 /// Synthesis modes.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -43,10 +43,12 @@ pub struct Args {
     /// Largest k of the (1,k) and (k,k) schedules compared against [default: H].
     #[arg(long)]
     pub max_k: Option<usize>,
-    /// Verification engine: `paper-reach` (the paper's Alg. 1 plus a sound reachability
-    /// shortcut, see `verifier::Engine`) or `paper` (exactly the paper's Alg. 1).
-    #[arg(long, default_value = "paper-reach")]
-    pub engine: Engine,
+    /// Verification engine: `certified` (every Secure checked by the trusted checker; the
+    /// written schedule is re-verified with certificates before it is written), `paper` or
+    /// `paper-reach` (the paper's Alg. 1, unchecked, not sound on some inputs:
+    /// docs/soundness.md).
+    #[arg(long, default_value = "certified")]
+    pub engine: EngineKind,
     /// Worker threads for the comparison runs [default: all cores].
     #[arg(long)]
     pub threads: Option<usize>,
@@ -66,24 +68,25 @@ fn average_lookahead(s: &Schedule, times: usize, makespan: usize) -> f64 {
     cut.average_lookahead(Some(makespan))
 }
 
-/// Secure decisions / all decisions over every zone, and whether all are secure.
+/// Secure decisions / all decisions over every zone (decision times `0..min(T, H)`).
 fn verify_schedule(
     sc: &instances::scenario::Scenario,
     zones: &[Forbidden],
     sched: &Schedule,
     attackers: &[usize],
-    engine: Engine,
+    engine: EngineKind,
 ) -> Result<(usize, usize)> {
     let mut ok = 0;
     let mut n = 0;
+    let eng = engine.build();
     for f in zones {
-        let p = Problem {
+        let view = instances::ProblemView {
             schedule: sched,
             forbidden: f,
-            ..Problem::from_scenario(sc)
+            ..instances::ProblemView::from_scenario(sc)
         };
-        let v = Verifier::new(p, engine)?;
-        let d = v.decide_all(attackers)?;
+        let session = eng.prepare(view)?;
+        let d = session.decide_all(attackers, view.decision_times())?;
         ok += d.iter().filter(|d| d.is_secure()).count();
         n += d.len();
     }
@@ -111,17 +114,54 @@ pub fn run(args: Args) -> Result<ExitCode> {
         ModeArg::PerRobot => Mode::PerRobot,
     };
     let start = Instant::now();
-    let ann = synthesize(
-        g,
-        &sc.plan,
-        &zones,
-        &attackers,
-        sc.sensor,
-        sc.horizon,
-        mode,
-        args.engine,
-    )?;
+    let ann = match args.engine.paper_variant() {
+        Some(e) => {
+            eprintln!("hola announce: engine {}: {}", args.engine, verifier::UNCHECKED_NOTE);
+            synthesize(g, &sc.plan, &zones, &attackers, sc.sensor, sc.horizon, mode, e)?
+        }
+        None => synthesize_certified(
+            &CertifiedEngine::default(),
+            g,
+            &sc.plan,
+            &zones,
+            &attackers,
+            sc.sensor,
+            sc.horizon,
+            mode,
+        )?,
+    };
     let took = start.elapsed();
+    // Re-verification with certificates before the file is written: every decision time
+    // marked verified must have every (a, s) of every zone Secure under the certified
+    // engine (its Secure answers passed the trusted checker).
+    let recheck = Instant::now();
+    let mut rechecked = 0usize;
+    if args.engine == EngineKind::Certified {
+        let eng = CertifiedEngine::default();
+        for f in &zones {
+            let view = instances::ProblemView {
+                schedule: &ann.schedule,
+                forbidden: f,
+                ..instances::ProblemView::from_scenario(&sc)
+            };
+            let session = instances::Engine::prepare(&eng, view)?;
+            for (s, &v) in ann.verified.iter().enumerate() {
+                if !v {
+                    continue;
+                }
+                for &a in &attackers {
+                    let d = session.decide(a, s)?;
+                    if !d.is_secure() {
+                        bail!(
+                            "internal error: the synthesized schedule is not re-verified at (attacker #{a}, s = {s}); nothing written"
+                        );
+                    }
+                    rechecked += 1;
+                }
+            }
+        }
+    }
+    let recheck = recheck.elapsed();
     let unverified: Vec<usize> = ann
         .verified
         .iter()
@@ -153,6 +193,12 @@ pub fn run(args: Args) -> Result<ExitCode> {
             format!(" (unverified, one step ahead: {unverified:?})")
         }
     );
+    if args.engine == EngineKind::Certified {
+        println!(
+            "re-verified before writing: {rechecked} (a, s) Secure with certificates accepted by the trusted checker ({:.2} s)",
+            recheck.as_secs_f64()
+        );
+    }
     let abs = std::fs::canonicalize(&args.output).unwrap_or(args.output.clone());
     println!(
         "wrote {} (check with: hola verify <same scenario> --schedule custom:{})",

@@ -25,7 +25,7 @@ use instances::formats::lmrp::InstanceDoc;
 use instances::{Cell, Schedule, ScheduleSpec, SensorModel};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use verifier::Engine;
+use verifier::EngineKind;
 
 /// Arguments of `hola stealthy`.
 #[derive(clap::Args, Debug)]
@@ -56,10 +56,11 @@ pub struct Args {
     /// At most this many instances (in list order), e.g. for a quick look.
     #[arg(long)]
     pub limit: Option<usize>,
-    /// Verification engine: `paper-reach` (the paper's Alg. 1 plus a sound reachability
-    /// shortcut, see `verifier::Engine`) or `paper` (exactly the paper's Alg. 1).
-    #[arg(long, default_value = "paper-reach")]
-    pub engine: Engine,
+    /// Verification engine: `certified` (every Secure checked by the trusted checker),
+    /// `paper` (the paper's Alg. 1, unchecked, not sound on some inputs: docs/soundness.md)
+    /// or `paper-reach` (`paper` plus a sound reachability shortcut, unchecked).
+    #[arg(long, default_value = "certified")]
+    pub engine: EngineKind,
     /// Worker threads [default: all cores].
     #[arg(long)]
     pub threads: Option<usize>,
@@ -252,6 +253,50 @@ fn run_job(
     if !missing {
         return Ok(Vec::new());
     }
+    if args.engine.paper_variant().is_none() {
+        let engine = args.engine.build();
+        let outs = verifier::stealthy::run_scenarios_with(
+            engine.as_ref(),
+            g,
+            &plan,
+            &sched,
+            &cells,
+            &attackers,
+            args.sensor,
+            horizon,
+        )
+        .with_context(|| format!("{}: cannot verify", job.name))?;
+        return Ok(outs
+            .into_iter()
+            .map(|o| {
+                let fu = o.first_not_secure.as_ref();
+                Record {
+                    instance: job.name.clone(),
+                    robots: plan.num_robots(),
+                    schedule: label.clone(),
+                    attacker: inst.agents[o.attacker].name.clone(),
+                    attacker_index: o.attacker,
+                    forbidden: super::verify::xy(g, o.forbidden),
+                    secure: o.secure,
+                    decisions: o.decisions,
+                    first_unknown_s: fu.map(|d| d.s),
+                    branch: fu.map(|d| match &d.outcome {
+                        instances::Outcome::Unknown { reason } => {
+                            super::verify::reason_name(reason).to_string()
+                        }
+                        _ => "attack".to_string(),
+                    }),
+                    u_star: None,
+                    horizon,
+                    makespan: t,
+                    sensor: args.sensor.to_string(),
+                    engine: args.engine.to_string(),
+                    elapsed_ms: (o.engine_ns + o.check_ns) as f64 / 1e6,
+                }
+            })
+            .filter(|r| !done.contains(&r.key()))
+            .collect());
+    }
     let outs = verifier::stealthy::run_scenarios(
         g,
         &plan,
@@ -260,7 +305,7 @@ fn run_job(
         &attackers,
         args.sensor,
         horizon,
-        args.engine,
+        args.engine.paper_variant().expect("a paper engine"),
     )
     .with_context(|| format!("{}: cannot verify", job.name))?;
     Ok(outs

@@ -1,5 +1,7 @@
-//! `hola verify`: the paper's Alg. 1 on one scenario (SEMANTICS §5, §6), per attacker and
-//! decision time, as a verdict table, JSON Lines, or explanations.
+//! `hola verify`: a verifier engine on one scenario (SEMANTICS §5, §6), per attacker and
+//! decision time, as a verdict table, JSON Lines, or explanations. The default engine is
+//! the certified verifier (every `Secure` checked by the trusted checker); `--engine paper`
+//! and `--engine paper-reach` run the paper's Alg. 1, whose verdicts are unchecked.
 //!
 //! Inputs: a scenario file (`--scenario`), or an instance and plan with schedule, forbidden
 //! cells, sensor and horizon flags, or nothing: the built-in default scenario (the built-in
@@ -18,7 +20,11 @@ use anyhow::{bail, Context, Result};
 use instances::scenario::{Detection, Scenario, ScenarioDoc, ScheduleDoc};
 use instances::{Cell, ForbiddenZone, Grid, ScheduleSpec, SensorModel};
 use serde::Serialize;
-use verifier::{Branch, Decision, Engine, Problem, Verdict, Verifier};
+use instances::certificate::{Certificate, CertifiedVerdict, FORMAT};
+use instances::{Outcome, ProblemView, UnknownReason};
+use verifier::{
+    Branch, CertifiedEngine, Decision, EngineKind, Problem, Verdict, Verifier, Witness,
+};
 
 /// Output formats.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -71,13 +77,19 @@ pub struct Args {
     /// Output format.
     #[arg(long, value_enum, default_value = "table")]
     pub format: Format,
-    /// Explain every selected decision (u*, Q, the deciding branch, conflicts).
+    /// Explain every selected decision (certified: the candidate walks and the witnesses
+    /// that refuted them; paper engines: u*, Q, the deciding branch, conflicts).
     #[arg(long)]
     pub explain: bool,
-    /// Verification engine: `paper-reach` (the paper's Alg. 1 plus a sound reachability
-    /// shortcut, see `verifier::Engine`) or `paper` (exactly the paper's Alg. 1).
-    #[arg(long, default_value = "paper-reach")]
-    pub engine: Engine,
+    /// Verification engine: `certified` (every Secure checked by the trusted checker),
+    /// `paper` (the paper's Alg. 1, unchecked, not sound on some inputs: docs/soundness.md)
+    /// or `paper-reach` (`paper` plus a sound reachability shortcut, unchecked).
+    #[arg(long, default_value = "certified")]
+    pub engine: EngineKind,
+    /// Write one certificate per Secure (or Attack) decision into this folder
+    /// (`cert-a<A>-s<S>.json`, the format `hola check-certificate` reads).
+    #[arg(long)]
+    pub certificate: Option<PathBuf>,
     /// Worker threads [default: all cores].
     #[arg(long)]
     pub threads: Option<usize>,
@@ -319,18 +331,30 @@ struct Record<'a> {
     attacker_index: usize,
     s: usize,
     verdict: &'static str,
-    branch: &'static str,
+    /// Why `Unknown` (kebab-case reason), `None` otherwise.
+    reason: Option<String>,
+    /// Whether the trusted checker accepted this `Secure` (SEMANTICS §6).
+    checked: bool,
+    /// Continuations in the certificate (certified engine).
+    continuations: usize,
+    /// Refinement rounds (certified engine).
+    rounds: usize,
+    /// Alg. 1's branch (paper engines).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    branch: Option<&'static str>,
+    /// Alg. 1's first possible observation (paper engines).
+    #[serde(skip_serializing_if = "Option::is_none")]
     u_star: Option<usize>,
-    q: Vec<[u32; 2]>,
-    witness: Option<[u32; 2]>,
-    forbidden_reachable: bool,
-    restarts: u32,
-    conflicts: u32,
+    /// The walk no witness refuted (certified `Unknown`) or the attack walk.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    walk: Option<Vec<[u32; 2]>>,
     elapsed_us: f64,
+    check_us: f64,
     schedule: &'a str,
     engine: String,
     sensor: String,
     horizon: usize,
+    detection: String,
 }
 
 fn fmt_cells(grid: &Grid, cells: impl IntoIterator<Item = Cell>, max: usize) -> String {
@@ -349,7 +373,30 @@ fn fmt_cells(grid: &Grid, cells: impl IntoIterator<Item = Cell>, max: usize) -> 
     format!("{{{}}}", s.join(", "))
 }
 
-fn explain(v: &Verifier<'_>, sc: &Scenario, a: usize, s: usize) -> Result<String> {
+fn walk_text(grid: &Grid, walk: &[Cell]) -> String {
+    walk.iter()
+        .map(|&c| {
+            let (x, y) = grid.xy(c);
+            format!("({x},{y})")
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// A short kebab-case name of an `Unknown` reason, for tables and records.
+pub(crate) fn reason_name(r: &UnknownReason) -> &'static str {
+    match r {
+        UnknownReason::AttackNotExcluded { .. } => "attack-not-excluded",
+        UnknownReason::NoObservationByHorizon => "no-observation-by-horizon",
+        UnknownReason::PlanConflict => "plan-conflict",
+        UnknownReason::CandidateSurvives { .. } => "candidate-survives",
+        UnknownReason::RoundLimit { .. } => "round-limit",
+        UnknownReason::TimeLimit { .. } => "time-limit",
+        UnknownReason::TooLarge { .. } => "too-large",
+    }
+}
+
+fn explain_paper(v: &Verifier<'_>, sc: &Scenario, a: usize, s: usize) -> Result<String> {
     let g = &sc.instance.grid;
     let t = v.trace(a, s)?;
     let d = &t.decision;
@@ -358,7 +405,7 @@ fn explain(v: &Verifier<'_>, sc: &Scenario, a: usize, s: usize) -> Result<String
     let mut out = format!(
         "{name} at s = {s} (at ({px},{py})): {}",
         match d.verdict {
-            Verdict::Secure => "Secure",
+            Verdict::Secure => "Secure (unchecked)",
             Verdict::Unknown => "Unknown",
         }
     );
@@ -367,6 +414,8 @@ fn explain(v: &Verifier<'_>, sc: &Scenario, a: usize, s: usize) -> Result<String
         None => {
             if d.branch == Branch::PlanConflict {
                 out.push_str("  a dead end on an announced cell: the plan violates SEMANTICS §1-§2 (e.g. it enters a forbidden cell).\n");
+            } else if d.branch == Branch::ForbiddenUnreachable {
+                out.push_str("  no walk of the attacker reaches a forbidden cell at a forbidden time by H.\n");
             } else {
                 out.push_str(&format!(
                     "  no robot can possibly observe {name} at any time in ({s}, {}] (H): the algorithm has no observation to separate attacks with.\n",
@@ -395,7 +444,7 @@ fn explain(v: &Verifier<'_>, sc: &Scenario, a: usize, s: usize) -> Result<String
                 Some(w) => {
                     let (wx, wy) = g.xy(w);
                     out.push_str(&format!(
-                        "  q = ({wx},{wy}) cannot be reached after a forbidden cell: some continuation observes {name} there at u* and every forbidden deviation is detected before or at u*. Secure (this (a, s) alone covers attacks that reach a forbidden cell by u*; SEMANTICS §6).\n"
+                        "  q = ({wx},{wy}) cannot be reached after a forbidden cell: Alg. 1 assumes some continuation observes {name} there at u*. Secure by the paper's argument, which is not sound on every input (docs/soundness.md).\n"
                     ));
                 }
                 None => out.push_str(
@@ -413,12 +462,113 @@ fn explain(v: &Verifier<'_>, sc: &Scenario, a: usize, s: usize) -> Result<String
     Ok(out)
 }
 
+fn explain_certified(view: ProblemView<'_>, sc: &Scenario, a: usize, s: usize) -> Result<String> {
+    let g = &sc.instance.grid;
+    let (d, rounds) = CertifiedEngine::default().explain(view, a, s)?;
+    let name = &sc.instance.agents[a].name;
+    let (px, py) = g.xy(sc.plan.at(a, s));
+    let mut out = format!("{name} at s = {s} (at ({px},{py})): ");
+    match &d.outcome {
+        Outcome::Secure { certificate } => {
+            let n = certificate.as_ref().map_or(0, |c| c.len());
+            out.push_str(&format!(
+                "Secure, checked: {n} continuation(s) refute every walk (SEMANTICS §6)\n"
+            ));
+            if n == 0 {
+                out.push_str(
+                    "  no walk reaches a forbidden cell at a forbidden time by H at all.\n",
+                );
+            }
+        }
+        Outcome::Attack { walk } => {
+            out.push_str(&format!("Attack: {}\n", walk_text(g, walk)));
+        }
+        Outcome::Unknown { reason } => out.push_str(&format!("Unknown ({reason})\n")),
+    }
+    for (k, r) in rounds.iter().enumerate() {
+        out.push_str(&format!(
+            "  round {}: candidate walk {} (t = {}..{})\n",
+            k + 1,
+            walk_text(g, &r.candidate),
+            s,
+            s + r.candidate.len() - 1
+        ));
+        match &r.witness {
+            Some(Witness::Replanned { robot, t, cell }) => {
+                let (cx, cy) = g.xy(*cell);
+                let who = &sc.instance.agents[*robot].name;
+                if *robot == a {
+                    out.push_str(&format!(
+                        "    killed by a continuation where {who}'s own unannounced path puts its expected position at ({cx},{cy}) at t = {t}, where the walk is not\n"
+                    ));
+                } else {
+                    out.push_str(&format!(
+                        "    killed by a continuation where {who}, replanned past its announced prefix, stands on ({cx},{cy}) at t = {t} and detects the walk\n"
+                    ));
+                }
+            }
+            Some(Witness::Refuter) => {
+                out.push_str("    killed by a continuation from the exact continuation query\n")
+            }
+            None => out.push_str("    no witness found: the walk may be a real attack\n"),
+        }
+    }
+    if rounds.is_empty() && d.is_secure() && d.effort.continuations > 0 {
+        out.push_str("  the announced plan alone refutes every walk\n");
+    }
+    Ok(out)
+}
+
+/// Writes the certificate of one decision into `dir` as `cert-a<A>-s<S>.json`, the format
+/// `hola check-certificate` reads; returns its file name (`None` without evidence).
+pub(crate) fn write_certificate(
+    dir: &Path,
+    view: &ProblemView<'_>,
+    engine: &str,
+    d: &instances::Decision,
+) -> Result<Option<String>> {
+    let g = view.grid;
+    let verdict = match &d.outcome {
+        Outcome::Secure {
+            certificate: Some(c),
+        } => CertifiedVerdict::Secure {
+            continuations: c
+                .continuations(view.plan, view.horizon)
+                .iter()
+                .map(|y| {
+                    y.iter()
+                        .map(|p| p.iter().map(|&c| xy(g, c)).collect())
+                        .collect()
+                })
+                .collect(),
+        },
+        Outcome::Attack { walk } => CertifiedVerdict::Attack {
+            walk: walk.iter().map(|&c| xy(g, c)).collect(),
+            end: d.s + walk.len() - 1,
+            proof: None,
+        },
+        _ => return Ok(None),
+    };
+    let cert = Certificate {
+        format: FORMAT.into(),
+        engine: engine.into(),
+        statement: view.statement(d.attacker, d.s),
+        verdict,
+    };
+    let name = format!("cert-a{}-s{}.json", d.attacker, d.s);
+    let path = dir.join(&name);
+    std::fs::write(&path, serde_json::to_string_pretty(&cert)?)
+        .with_context(|| format!("{}: cannot write", path.display()))?;
+    Ok(Some(name))
+}
+
 /// Runs the command.
 pub fn run(args: Args) -> Result<ExitCode> {
     let (sc, label) = args.input.load()?;
-    if sc.detection != Detection::CoObservation {
+    let paper = args.engine.paper_variant();
+    if paper.is_some() && sc.detection != Detection::CoObservation {
         bail!(
-            "the verifier decides co-observation detection (SEMANTICS §4); the scenario asks for {}",
+            "the paper's verifier decides co-observation detection (SEMANTICS §4); the scenario asks for {} (use --engine certified)",
             sc.detection
         );
     }
@@ -430,13 +580,39 @@ pub fn run(args: Args) -> Result<ExitCode> {
         saved.attackers = attackers.clone();
         saved.save(p)?;
     }
-    let p = Problem::from_scenario(&sc);
-    let v = Verifier::new(p, args.engine)?;
-    let times = parse_times(args.times.as_deref(), v.decision_times())?;
+    let view = ProblemView::from_scenario(&sc);
+    let engine = args.engine.build();
+    let times = parse_times(args.times.as_deref(), view.decision_times())?;
     let pool = pool(args.threads)?;
     let start = Instant::now();
-    let decisions: Vec<Decision> = pool.install(|| v.decide_many(&attackers, &times))?;
+    let session = engine.prepare(view)?;
+    let range = match (times.first(), times.last()) {
+        (Some(&a), Some(&b)) => a..b + 1,
+        _ => 0..0,
+    };
+    let decisions: Vec<instances::Decision> =
+        pool.install(|| session.decide_all(&attackers, range))?;
     let wall = start.elapsed();
+    let paper_v = match paper {
+        Some(e) => Some(Verifier::new(Problem::from_scenario(&sc), e)?),
+        None => None,
+    };
+    let paper_d = |a: usize, s: usize| -> Option<Decision> {
+        paper_v.as_ref().and_then(|v| v.decide(a, s).ok())
+    };
+    if paper.is_some() {
+        eprintln!("hola verify: engine {}: {}", args.engine, verifier::UNCHECKED_NOTE);
+    }
+    let mut written = 0usize;
+    if let Some(dir) = &args.certificate {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("{}: cannot create the folder", dir.display()))?;
+        for d in &decisions {
+            if write_certificate(dir, &view, &engine.name(), d)?.is_some() {
+                written += 1;
+            }
+        }
+    }
     let mut out: Box<dyn Write> = match &args.output {
         Some(p) => Box::new(std::io::BufWriter::new(
             std::fs::File::create(p).with_context(|| format!("{}: cannot write", p.display()))?,
@@ -444,27 +620,45 @@ pub fn run(args: Args) -> Result<ExitCode> {
         None => Box::new(std::io::BufWriter::new(std::io::stdout().lock())),
     };
     let g = &sc.instance.grid;
-    let all_secure = decisions.iter().all(Decision::is_secure);
+    let all_secure = decisions.iter().all(|d| d.is_secure());
+    let checked = engine.guarantee() != instances::Guarantee::Unchecked;
     match args.format {
         Format::Jsonl => {
             for d in &decisions {
+                let pd = paper_d(d.attacker, d.s);
+                let walk = match &d.outcome {
+                    Outcome::Attack { walk }
+                    | Outcome::Unknown {
+                        reason: UnknownReason::CandidateSurvives { walk, .. },
+                    } => Some(walk.iter().map(|&c| xy(g, c)).collect()),
+                    _ => None,
+                };
                 let r = Record {
                     attacker: &sc.instance.agents[d.attacker].name,
                     attacker_index: d.attacker,
                     s: d.s,
-                    verdict: if d.is_secure() { "secure" } else { "unknown" },
-                    branch: branch_name(d.branch),
-                    u_star: d.u_star,
-                    q: d.q_set.iter().map(|&c| xy(g, c)).collect(),
-                    witness: d.witness.map(|c| xy(g, c)),
-                    forbidden_reachable: d.forbidden_reachable,
-                    restarts: d.restarts,
-                    conflicts: d.conflicts,
-                    elapsed_us: d.elapsed_ns as f64 / 1000.0,
+                    verdict: match d.verdict() {
+                        instances::Verdict::Secure => "secure",
+                        instances::Verdict::Attack => "attack",
+                        instances::Verdict::Unknown => "unknown",
+                    },
+                    reason: match &d.outcome {
+                        Outcome::Unknown { reason } => Some(reason_name(reason).to_string()),
+                        _ => None,
+                    },
+                    checked: checked && d.is_secure(),
+                    continuations: d.effort.continuations,
+                    rounds: d.effort.rounds,
+                    branch: pd.as_ref().map(|p| branch_name(p.branch)),
+                    u_star: pd.as_ref().and_then(|p| p.u_star),
+                    walk,
+                    elapsed_us: d.effort.engine_ns as f64 / 1000.0,
+                    check_us: d.effort.check_ns as f64 / 1000.0,
                     schedule: &sc.schedule.label,
                     engine: args.engine.to_string(),
                     sensor: sc.sensor.to_string(),
                     horizon: sc.horizon,
+                    detection: sc.detection.to_string(),
                 };
                 writeln!(out, "{}", serde_json::to_string(&r)?)?;
             }
@@ -488,18 +682,23 @@ pub fn run(args: Args) -> Result<ExitCode> {
             writeln!(out, "scenario: {label}")?;
             writeln!(
                 out,
-                "schedule {}, sensor {}, H = {}, T = {}, engine {}, forbidden {}",
+                "schedule {}, sensor {}, H = {}, T = {}, detection {}, engine {} ({}), forbidden {}",
                 sc.schedule.label,
                 sc.sensor,
                 sc.horizon,
                 sc.plan.makespan(),
+                sc.detection,
                 args.engine,
+                engine.guarantee(),
                 if zones.is_empty() {
                     "none".to_string()
                 } else {
                     zones.join(" ")
                 }
             )?;
+            if paper.is_some() {
+                writeln!(out, "note: {}", verifier::UNCHECKED_NOTE)?;
+            }
             let name_w = attackers
                 .iter()
                 .map(|&a| sc.instance.agents[a].name.len())
@@ -508,24 +707,32 @@ pub fn run(args: Args) -> Result<ExitCode> {
                 .max(5);
             writeln!(
                 out,
-                "{:<name_w$}  {:>9}  {:>6}  {:>7}  {:>9}  first unknown",
+                "{:<name_w$}  {:>9}  {:>6}  {:>7}  {:>9}  first not secure",
                 "robot", "decisions", "secure", "unknown", "certified"
             )?;
             let mut certified = 0;
             for &a in &attackers {
-                let ds: Vec<&Decision> = decisions.iter().filter(|d| d.attacker == a).collect();
+                let ds: Vec<&instances::Decision> =
+                    decisions.iter().filter(|d| d.attacker == a).collect();
                 let secure = ds.iter().filter(|d| d.is_secure()).count();
                 let first = ds.iter().find(|d| !d.is_secure());
                 let ok = first.is_none() && !ds.is_empty();
                 certified += ok as usize;
                 let first = match first {
                     None => "-".to_string(),
-                    Some(d) => format!(
-                        "s={} ({}{})",
-                        d.s,
-                        branch_name(d.branch),
-                        d.u_star.map(|u| format!(", u*={u}")).unwrap_or_default()
-                    ),
+                    Some(d) => match &d.outcome {
+                        Outcome::Unknown { reason } => {
+                            let extra = match reason {
+                                UnknownReason::AttackNotExcluded { u_star } => {
+                                    format!(", u*={u_star}")
+                                }
+                                _ => String::new(),
+                            };
+                            format!("s={} ({}{extra})", d.s, reason_name(reason))
+                        }
+                        Outcome::Attack { .. } => format!("s={} (attack)", d.s),
+                        Outcome::Secure { .. } => unreachable!("filtered"),
+                    },
                 };
                 writeln!(
                     out,
@@ -537,7 +744,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
                     if ok { "yes" } else { "no" }
                 )?;
             }
-            let whole = times.len() == v.decision_times().len();
+            let whole = times.len() == view.decision_times().len();
             writeln!(
                 out,
                 "{} {certified}/{} attackers (Secure at every {}decision time; SEMANTICS §6)",
@@ -550,19 +757,35 @@ pub fn run(args: Args) -> Result<ExitCode> {
                 if whole { "" } else { "selected " }
             )?;
             let n = decisions.len().max(1);
+            let check_ms: f64 = decisions
+                .iter()
+                .map(|d| d.effort.check_ns as f64 / 1e6)
+                .sum();
             writeln!(
                 out,
-                "{} decisions in {:.1} ms ({:.1} µs each, {} thread(s))",
+                "{} decisions in {:.1} ms ({:.1} µs each, {} thread(s)){}",
                 decisions.len(),
                 wall.as_secs_f64() * 1e3,
                 wall.as_secs_f64() * 1e6 / n as f64,
-                pool.current_num_threads()
+                pool.current_num_threads(),
+                if checked {
+                    format!("; trusted checker {check_ms:.1} ms of it")
+                } else {
+                    String::new()
+                }
             )?;
+            if let Some(dir) = &args.certificate {
+                writeln!(out, "{written} certificate(s) written to {}", dir.display())?;
+            }
         }
     }
     if args.explain {
         for d in &decisions {
-            write!(out, "{}", explain(&v, &sc, d.attacker, d.s)?)?;
+            let text = match &paper_v {
+                Some(v) => explain_paper(v, &sc, d.attacker, d.s)?,
+                None => explain_certified(view, &sc, d.attacker, d.s)?,
+            };
+            write!(out, "{text}")?;
         }
     }
     out.flush()?;

@@ -118,6 +118,135 @@ impl Checker<'_, '_> {
     }
 }
 
+/// Decides "is this row `Secure` at `s` for every zone and attacker" with the certified
+/// engine ([`crate::CertifiedEngine`]); every `Secure` behind a `true` passed the trusted
+/// checker for that row.
+struct CertifiedChecker<'v, 'a> {
+    deciders: &'v [crate::RowDecider<'a>],
+    attackers: &'v [usize],
+    computed: usize,
+    /// The first engine error met (a rejected certificate); it ends the synthesis.
+    error: Option<instances::EngineError>,
+}
+
+impl CertifiedChecker<'_, '_> {
+    fn check(&mut self, s: usize, row: &[usize]) -> bool {
+        use rayon::prelude::*;
+        let jobs: Vec<(usize, usize)> = (0..self.deciders.len())
+            .flat_map(|z| self.attackers.iter().map(move |&a| (z, a)))
+            .collect();
+        let results: Vec<Result<bool, instances::EngineError>> = jobs
+            .par_iter()
+            .map(|&(z, a)| self.deciders[z].decide(a, s, row).map(|d| d.is_secure()))
+            .collect();
+        self.computed += results.len();
+        let mut ok = true;
+        for r in results {
+            match r {
+                Ok(b) => ok &= b,
+                Err(e) => {
+                    self.error.get_or_insert(e);
+                    ok = false;
+                }
+            }
+        }
+        ok
+    }
+}
+
+/// The two ways of checking rows.
+enum Oracle<'v, 'a> {
+    Paper(Checker<'v, 'a>),
+    Certified(CertifiedChecker<'v, 'a>),
+}
+
+impl Oracle<'_, '_> {
+    fn check(&mut self, s: usize, row: &[usize], base: Option<&[usize]>) -> bool {
+        match self {
+            Oracle::Paper(c) => c.check(s, row, base),
+            Oracle::Certified(c) => c.check(s, row),
+        }
+    }
+
+    fn reset(&mut self) {
+        if let Oracle::Paper(c) = self {
+            c.cache.iter_mut().for_each(|c| *c = None);
+        }
+    }
+
+    fn computed(&self) -> usize {
+        match self {
+            Oracle::Paper(c) => c.computed,
+            Oracle::Certified(c) => c.computed,
+        }
+    }
+}
+
+/// [`synthesize`] with the certified engine: every decision time marked verified has every
+/// `(a, s)` of every zone `Secure` with a certificate that the trusted checker accepted, so
+/// a fully verified result is horizon-limiting (SEMANTICS §5). Because `Y(s)` only grows
+/// when horizons shrink, a certificate for a row stays valid for every smaller row: the
+/// feasible uniform lookaheads at `s` are `1..=k*(s)`, found by binary search.
+#[allow(clippy::too_many_arguments)]
+pub fn synthesize_certified(
+    engine: &crate::CertifiedEngine,
+    grid: &Grid,
+    plan: &Plan,
+    zones: &[Forbidden],
+    attackers: &[usize],
+    sensor: SensorModel,
+    horizon: usize,
+    mode: Mode,
+) -> Result<Announcement, instances::EngineError> {
+    let robots = plan.num_robots();
+    let dummy = Schedule::full(robots, horizon + 1, horizon);
+    let none;
+    let zones: &[Forbidden] = if zones.is_empty() {
+        none = [Forbidden::none(grid)];
+        &none
+    } else {
+        zones
+    };
+    let mut deciders = Vec::with_capacity(zones.len());
+    for f in zones {
+        let view = instances::ProblemView {
+            grid,
+            plan,
+            schedule: &dummy,
+            forbidden: f,
+            sensor,
+            horizon,
+            detection: instances::Detection::CoObservation,
+        };
+        deciders.push(engine.prepare_rows(view)?);
+    }
+    for &a in attackers {
+        if a >= robots {
+            return Err(instances::EngineError::Problem(
+                instances::ProblemError::OutOfRange {
+                    attacker: a,
+                    s: 0,
+                    why: "no such robot",
+                },
+            ));
+        }
+    }
+    let times = 0..plan.makespan().min(horizon);
+    let mut oracle = Oracle::Certified(CertifiedChecker {
+        deciders: &deciders,
+        attackers,
+        computed: 0,
+        error: None,
+    });
+    let out = synthesize_in(&mut oracle, times, robots, horizon, mode, true);
+    if let Oracle::Certified(c) = &mut oracle {
+        if let Some(e) = c.error.take() {
+            return Err(e);
+        }
+    }
+    Ok(out)
+}
+
 /// Synthesizes the schedule for `plan` (see the module docs). `zones` are the forbidden
 /// scenarios (each checked separately); `attackers` the robots to guard against.
 #[allow(clippy::too_many_arguments)]
@@ -164,13 +293,26 @@ pub fn synthesize(
         }
     }
     let times = verifiers[0].decision_times();
-    let mut checker = Checker {
+    let mut oracle = Oracle::Paper(Checker {
         verifiers: &verifiers,
         attackers,
         ws: verifiers[0].workspace(),
         cache: vec![None; zones.len() * attackers.len()],
         computed: 0,
-    };
+    });
+    Ok(synthesize_in(&mut oracle, times, robots, horizon, mode, false))
+}
+
+/// The two passes of the module docs over the rows that `oracle` proves. `downward`: the
+/// feasible uniform lookaheads at each `s` are known to form `1..=k*(s)` (binary search).
+fn synthesize_in(
+    oracle: &mut Oracle<'_, '_>,
+    times: std::ops::Range<usize>,
+    robots: usize,
+    horizon: usize,
+    mode: Mode,
+    downward: bool,
+) -> Announcement {
     let n = times.len();
     // F(s): the uniform lookaheads k ∈ 1..=H-s whose row h_i(s) = s + 1 + k is Secure at s
     // for every attacker and zone (largest first, so the cache of u* is reused downwards).
@@ -179,12 +321,28 @@ pub fn synthesize(
     for s in times.clone() {
         let km = k_of(s);
         let mut f = vec![false; km + 1];
-        checker.cache.iter_mut().for_each(|c| *c = None);
-        let mut base: Option<Vec<usize>> = None;
-        for k in (1..=km).rev() {
-            let row = vec![s + 1 + k; robots];
-            f[k] = checker.check(s, &row, base.as_deref());
-            base = Some(row);
+        oracle.reset();
+        if downward {
+            // largest feasible k by binary search over 0..=km (0: none)
+            let (mut lo, mut hi) = (0usize, km);
+            while lo < hi {
+                let mid = (lo + hi).div_ceil(2);
+                if oracle.check(s, &vec![s + 1 + mid; robots], None) {
+                    lo = mid;
+                } else {
+                    hi = mid - 1;
+                }
+            }
+            for fk in f.iter_mut().take(lo + 1).skip(1) {
+                *fk = true;
+            }
+        } else {
+            let mut base: Option<Vec<usize>> = None;
+            for k in (1..=km).rev() {
+                let row = vec![s + 1 + k; robots];
+                f[k] = oracle.check(s, &row, base.as_deref());
+                base = Some(row);
+            }
         }
         feasible.push(f);
     }
@@ -266,9 +424,9 @@ pub fn synthesize(
             if !verified[s] {
                 continue;
             }
-            checker.cache.iter_mut().for_each(|c| *c = None);
+            oracle.reset();
             let mut row = rows[s].clone();
-            let ok = checker.check(s, &row, None);
+            let ok = oracle.check(s, &row, None);
             debug_assert!(ok, "a verified row stays verified");
             for i in 0..robots {
                 let cap = if s + 1 < n {
@@ -279,11 +437,16 @@ pub fn synthesize(
                 while row[i] < cap {
                     let mut cand = row.clone();
                     cand[i] += 1;
-                    let saved = checker.cache.clone();
-                    if checker.check(s, &cand, Some(&row)) {
+                    let saved = match &oracle {
+                        Oracle::Paper(c) => Some(c.cache.clone()),
+                        Oracle::Certified(_) => None,
+                    };
+                    if oracle.check(s, &cand, Some(&row)) {
                         row = cand;
                     } else {
-                        checker.cache = saved;
+                        if let (Oracle::Paper(c), Some(saved)) = (&mut *oracle, saved) {
+                            c.cache = saved;
+                        }
                         break;
                     }
                 }
@@ -306,15 +469,15 @@ pub fn synthesize(
         Mode::Uniform => "synthesized-uniform",
         Mode::PerRobot => "synthesized-per-robot",
     };
-    Ok(Announcement {
+    Announcement {
         schedule: Schedule {
             label: label.into(),
             horizons,
         },
         verified,
         uniform_k,
-        decisions_computed: checker.computed,
-    })
+        decisions_computed: oracle.computed(),
+    }
 }
 
 #[cfg(test)]

@@ -101,6 +101,74 @@ impl std::fmt::Debug for CertifiedEngine {
     }
 }
 
+/// How a candidate walk was refuted (for `--explain`).
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case", tag = "kind")]
+pub enum Witness {
+    /// Robot `robot` replanned past its prefix detects the walk at `t` from `cell` (for the
+    /// attacker itself: its expected path moved so that it is missed at `cell`).
+    Replanned {
+        /// The replanned robot.
+        robot: usize,
+        /// When it detects the walk.
+        t: usize,
+        /// Where it stands then.
+        cell: Cell,
+    },
+    /// The configured [`Refuter`] found the continuation.
+    Refuter,
+}
+
+/// One refinement round: the candidate walk and what refuted it (`None`: nothing did).
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct Round {
+    /// The candidate walk `p_s..p_e`.
+    pub candidate: Vec<Cell>,
+    /// Its refutation.
+    pub witness: Option<Witness>,
+}
+
+impl CertifiedEngine {
+    /// Decides `(a, s)` and returns the refinement rounds that led there (candidate walks
+    /// and the witnesses that killed them), for explanations.
+    pub fn explain(
+        &self,
+        problem: ProblemView<'_>,
+        a: usize,
+        s: usize,
+    ) -> Result<(Decision, Vec<Round>), EngineError> {
+        let p = Prepared::new(self.clone(), problem)?;
+        let mut sc = Scratch::new(problem.grid);
+        let mut log = Vec::new();
+        let d = p.decide_row(a, s, &problem.horizons(s), &mut sc, Some(&mut log))?;
+        Ok((d, log))
+    }
+
+    /// Prepares the engine for `problem` with access to row-level decisions (announcement
+    /// synthesis).
+    pub fn prepare_rows<'p>(&self, problem: ProblemView<'p>) -> Result<RowDecider<'p>, EngineError> {
+        Ok(RowDecider {
+            prepared: Prepared::new(self.clone(), problem)?,
+        })
+    }
+}
+
+/// The certified engine prepared for one problem, deciding `(a, s)` for any row of
+/// horizons `h_i(s)` (not only the problem's schedule), e.g. to synthesize announcements.
+/// Every `Secure` passed the trusted checker for that row.
+pub struct RowDecider<'p> {
+    prepared: Prepared<'p>,
+}
+
+impl RowDecider<'_> {
+    /// Decides `(a, s)` when robot `i` has announced its positions `u < row[i]`
+    /// (`row[i] ≥ s + 2`).
+    pub fn decide(&self, a: usize, s: usize, row: &[usize]) -> Result<Decision, EngineError> {
+        let mut sc = Scratch::new(self.prepared.view.grid);
+        self.prepared.decide_row(a, s, row, &mut sc, None)
+    }
+}
+
 impl instances::Engine for CertifiedEngine {
     fn name(&self) -> String {
         "certified".into()
@@ -148,6 +216,10 @@ pub(crate) struct Prepared<'p> {
     movers: Vec<Vec<(usize, Cell, Cell)>>,
     checker: SecureChecker,
     radius: u32,
+    /// Per attacker: the smallest `s` at which the candidate search under `{x}` alone found
+    /// nothing (`usize::MAX`: none yet). By the lemma of
+    /// [`SecureChecker::check`], no candidate survives `{x}` at any later `s` either.
+    plan_alone: Vec<std::sync::atomic::AtomicUsize>,
 }
 
 /// Scratch sets of one thread.
@@ -309,6 +381,9 @@ impl<'p> Prepared<'p> {
             })
             .collect();
         Ok(Prepared {
+            plan_alone: (0..n)
+                .map(|_| std::sync::atomic::AtomicUsize::new(usize::MAX))
+                .collect(),
             live,
             movers,
             radius: sensor_radius(view.sensor),
@@ -605,12 +680,18 @@ impl<'p> Prepared<'p> {
                 scored.push((i64::MIN, j));
                 continue;
             }
+            // j detects p at t only from within sensing (or collision) range of p_t or of
+            // x_t^a: a robot that cannot get there in time is skipped (manhattan distance
+            // is a lower bound on its travel time).
             let from = self.at(j, t0);
             let mut best = i64::MAX;
             for t in (t0 + 1).max(s + 1)..=e {
-                let d = g.manhattan(from, p[t - s]) as i64 - self.radius as i64;
-                let slack = d - (t - t0) as i64;
-                best = best.min(slack.max(0) * 1000 + t as i64);
+                let near = g
+                    .manhattan(from, p[t - s])
+                    .min(g.manhattan(from, self.at(a, t))) as i64;
+                if near - self.radius as i64 <= (t - t0) as i64 {
+                    best = best.min(t as i64);
+                }
             }
             if best != i64::MAX {
                 scored.push((best, j));
@@ -630,7 +711,7 @@ impl<'p> Prepared<'p> {
         t0: usize,
         p: &[Cell],
         sc: &mut Scratch,
-    ) -> Option<Continuation> {
+    ) -> Option<(Continuation, usize, Cell)> {
         let g = self.view.grid;
         let h = self.h;
         let e = s + p.len() - 1;
@@ -779,7 +860,7 @@ impl<'p> Prepared<'p> {
             .map(|i| (0..=h).map(|t| self.at(i, t)).collect())
             .collect();
         y[j] = path;
-        Some(y)
+        Some((y, tt, tc))
     }
 
     /// Whether robot `j` stepping `c -> c2` at `t -> t + 1` swaps with another robot of `x`.
@@ -803,8 +884,21 @@ impl<'p> Prepared<'p> {
         }
     }
 
-    /// Decides `(a, s)`.
+    /// Decides `(a, s)` with the schedule's horizons.
     fn decide_pair(&self, a: usize, s: usize, sc: &mut Scratch) -> Result<Decision, EngineError> {
+        self.decide_row(a, s, &self.view.horizons(s), sc, None)
+    }
+
+    /// Decides `(a, s)` with the horizons `announced[i] = h_i(s)` (each `≥ s + 2`), logging
+    /// the refinement rounds into `log` when given.
+    fn decide_row(
+        &self,
+        a: usize,
+        s: usize,
+        announced: &[usize],
+        sc: &mut Scratch,
+        mut log: Option<&mut Vec<Round>>,
+    ) -> Result<Decision, EngineError> {
         self.view.check_query(a, s)?;
         if s >= self.view.decision_times().end {
             return Err(EngineError::Problem(instances::ProblemError::OutOfRange {
@@ -814,20 +908,32 @@ impl<'p> Prepared<'p> {
             }));
         }
         let start = Instant::now();
-        let announced = self.view.horizons(s);
-        let fixed = self.view.fixed(s);
+        if announced.len() != self.n || announced.iter().any(|&h| h < s + 2) {
+            return Err(EngineError::Problem(instances::ProblemError::InvalidSchedule(
+                vec![format!("a row of horizons at s = {s} needs one entry ≥ s + 2 per robot")],
+            )));
+        }
+        let fixed: Vec<usize> = announced.iter().map(|&h| h.min(self.h + 1)).collect();
         let mut effort = Effort::default();
         let mut certificate = SecureCertificate::default();
         if self.forbidden_reachable(a, s) {
+            use std::sync::atomic::Ordering;
             let mut w: Vec<Member> = Vec::new();
             let mut layers = std::mem::take(&mut sc.layers);
+            let known = self.plan_alone[a].load(Ordering::Relaxed) <= s;
             loop {
+                if known && w.is_empty() {
+                    break;
+                }
                 effort.rounds += 1;
                 let Some(p) = self.candidate(a, s, &mut w, &mut layers, sc) else {
+                    if w.is_empty() {
+                        self.plan_alone[a].fetch_min(s, Ordering::Relaxed);
+                    }
                     break;
                 };
                 if effort.rounds > self.cfg.max_rounds {
-                    effort.continuations = w.len();
+                    effort.continuations = w.len() + 1;
                     effort.engine_ns = start.elapsed().as_nanos() as u64;
                     return Ok(Decision {
                         attacker: a,
@@ -846,7 +952,17 @@ impl<'p> Prepared<'p> {
                     .into_iter()
                     .take(self.cfg.robots_per_round)
                 {
-                    if let Some(y) = self.replan(a, s, j, fixed[j] - 1, &p, sc) {
+                    if let Some((y, t, c)) = self.replan(a, s, j, fixed[j] - 1, &p, sc) {
+                        if let Some(l) = log.as_deref_mut() {
+                            l.push(Round {
+                                candidate: p.clone(),
+                                witness: Some(Witness::Replanned {
+                                    robot: j,
+                                    t,
+                                    cell: c,
+                                }),
+                            });
+                        }
                         found = Some(y);
                         break;
                     }
@@ -854,9 +970,17 @@ impl<'p> Prepared<'p> {
                 if found.is_none() {
                     if let Some(r) = &self.cfg.refuter {
                         match r.refute(&self.view, a, s, &p) {
-                            Refutation::Refuted(y) => found = Some(y),
+                            Refutation::Refuted(y) => {
+                                if let Some(l) = log.as_deref_mut() {
+                                    l.push(Round {
+                                        candidate: p.clone(),
+                                        witness: Some(Witness::Refuter),
+                                    });
+                                }
+                                found = Some(y)
+                            }
                             Refutation::Unrefutable => {
-                                effort.continuations = w.len();
+                                effort.continuations = w.len() + 1;
                                 effort.engine_ns = start.elapsed().as_nanos() as u64;
                                 return Ok(Decision {
                                     attacker: a,
@@ -870,7 +994,13 @@ impl<'p> Prepared<'p> {
                     }
                 }
                 let Some(y) = found else {
-                    effort.continuations = w.len();
+                    if let Some(l) = log.as_deref_mut() {
+                        l.push(Round {
+                            candidate: p.clone(),
+                            witness: None,
+                        });
+                    }
+                    effort.continuations = w.len() + 1;
                     effort.engine_ns = start.elapsed().as_nanos() as u64;
                     return Ok(Decision {
                         attacker: a,
@@ -878,7 +1008,7 @@ impl<'p> Prepared<'p> {
                         outcome: Outcome::Unknown {
                             reason: UnknownReason::CandidateSurvives {
                                 walk: p,
-                                continuations: w.len(),
+                                continuations: w.len() + 1,
                             },
                         },
                         effort,
@@ -905,7 +1035,7 @@ impl<'p> Prepared<'p> {
         let t_check = Instant::now();
         let verdict =
             self.checker
-                .check_with_plan(a, s, &announced, checked.plan, &checked.witnesses);
+                .check_with_plan(a, s, announced, checked.plan, &checked.witnesses);
         effort.check_ns = t_check.elapsed().as_nanos() as u64;
         match verdict {
             Ok(()) => Ok(Decision {

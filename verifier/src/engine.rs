@@ -264,8 +264,8 @@ pub(crate) struct Rules {
     pub mutant_skip_attack_exists: bool,
     /// Mutant: forbidden cells that are obstacles are ignored (not forbidden, not on `G_a`).
     pub mutant_ignore_obstacle_forbidden: bool,
-    /// Mutant: `AttackExists` does not count forbidden cells reached at `u*` itself.
-    pub mutant_forbidden_before_u_star_only: bool,
+    /// Mutant: `Q = N_S(X^{R∖a}_{u*})`, without `∩ X^a_{u*}`.
+    pub mutant_q_without_planned_set: bool,
 }
 
 impl Rules {
@@ -286,7 +286,7 @@ impl Rules {
         continuations_avoid_forbidden: true,
         mutant_skip_attack_exists: false,
         mutant_ignore_obstacle_forbidden: false,
-        mutant_forbidden_before_u_star_only: false,
+        mutant_q_without_planned_set: false,
     };
 }
 
@@ -1038,6 +1038,9 @@ impl<'a> Verifier<'a> {
                 .step(&ws.defenders, self.p.grid.free(), &mut ws.dil);
             ws.tmp.intersect_with(&ws.dil);
         }
+        if self.rules.mutant_q_without_planned_set {
+            ws.tmp.copy_from(&ws.masks[o_star]);
+        }
         d.q_set = ws.tmp.iter().collect();
         match self.engine {
             Engine::Paper | Engine::PaperReach => self.attack_search(a, s, u_star, ws, false),
@@ -1080,9 +1083,7 @@ impl<'a> Verifier<'a> {
                 ws.dil.difference_with(&ws.masks[u - s]);
             }
             std::mem::swap(&mut ws.b_set, &mut ws.dil);
-            if !(self.rules.mutant_forbidden_before_u_star_only && u == u_star) {
-                ws.tmp2_union_forbidden(self.forb_at(u));
-            }
+            ws.tmp2_union_forbidden(self.forb_at(u));
         }
     }
 }

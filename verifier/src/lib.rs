@@ -143,12 +143,87 @@ pub mod engines;
 pub mod mutants;
 pub mod stealthy;
 
-pub use certified::{CertifiedEngine, Fault};
+pub use certified::{CertifiedEngine, Fault, RowDecider, Round, Witness};
 pub use engine::{
     secure_per_attacker, Branch, Decision, Engine, Error, Problem, Slab, Trace, Verdict, Verifier,
     Workspace,
 };
 pub use engines::PaperEngine;
+
+/// The engines of this crate by name, for command lines and records (`certified`, `paper`,
+/// `paper-reach`). What each guarantees (SEMANTICS §6):
+///
+/// | engine | `Secure` at `(a, s)` means | checked by the trusted checker |
+/// |---|---|---|
+/// | `certified` (default) | no stealthy attack at `(a, s)` | yes, every `Secure` |
+/// | `paper` | the paper's claim: with `Secure` at every `s`, no attack by `a` — **false on some inputs** (`docs/soundness.md`) | no |
+/// | `paper-reach` | as `paper`, plus `forbidden-unreachable` answers that are true | no |
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum EngineKind {
+    /// [`CertifiedEngine`]: sound by construction.
+    #[default]
+    Certified,
+    /// [`Engine::Paper`]: the paper's Alg. 1, unchecked.
+    Paper,
+    /// [`Engine::PaperReach`]: Alg. 1 plus a sound reachability shortcut, unchecked.
+    PaperReach,
+}
+
+impl EngineKind {
+    /// The engine, with default settings.
+    pub fn build(self) -> Box<dyn instances::Engine> {
+        match self {
+            EngineKind::Certified => Box::new(CertifiedEngine::default()),
+            EngineKind::Paper => Box::new(PaperEngine::new(Engine::Paper)),
+            EngineKind::PaperReach => Box::new(PaperEngine::new(Engine::PaperReach)),
+        }
+    }
+
+    /// What its `Secure` answers promise.
+    pub fn guarantee(self) -> instances::Guarantee {
+        match self {
+            EngineKind::Certified => instances::Guarantee::Certified,
+            EngineKind::Paper | EngineKind::PaperReach => instances::Guarantee::Unchecked,
+        }
+    }
+
+    /// The Alg. 1 variant, for the paper engines.
+    pub fn paper_variant(self) -> Option<Engine> {
+        match self {
+            EngineKind::Certified => None,
+            EngineKind::Paper => Some(Engine::Paper),
+            EngineKind::PaperReach => Some(Engine::PaperReach),
+        }
+    }
+}
+
+impl std::fmt::Display for EngineKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            EngineKind::Certified => "certified",
+            EngineKind::Paper => "paper",
+            EngineKind::PaperReach => "paper-reach",
+        })
+    }
+}
+
+impl std::str::FromStr for EngineKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.trim() {
+            "certified" => Ok(EngineKind::Certified),
+            "paper" => Ok(EngineKind::Paper),
+            "paper-reach" => Ok(EngineKind::PaperReach),
+            other => Err(format!(
+                "unknown engine `{other}` (expected: certified, paper or paper-reach)"
+            )),
+        }
+    }
+}
+
+/// The line that every output of a paper engine carries: its verdicts are not checked.
+pub const UNCHECKED_NOTE: &str = "verdicts of the paper's Alg. 1 are NOT checked: the algorithm is not sound on some inputs (see docs/soundness.md); use --engine certified (the default) for checked verdicts";
 
 #[cfg(test)]
 mod tests;

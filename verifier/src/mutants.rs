@@ -9,11 +9,13 @@
 //!   forbidden nor on `G_a` (the paper's experiments open one obstacle per scenario,
 //!   SEMANTICS §7). Unsound: `AttackExists` never reaches the opened cell, so every attack
 //!   through it is missed.
-//! - [`Mutant::ForbiddenBeforeUStarOnly`]: `AttackExists` counts forbidden cells reached
-//!   strictly before `u*` only (an off-by-one of the loop bound; reading R2 of the crate
-//!   docs says that cells reached at `u*` itself count). Unsound: an attacker that stands on
-//!   a forbidden cell exactly at its first possible observation, unobserved there under
-//!   every continuation, is certified.
+//! - [`Mutant::QWithoutPlannedSet`]: `Q = N_S(X^{R∖a}_{u*})`, dropping `∩ X^a_{u*}`. The
+//!   observation at `u*` forces the attacker onto `q` only if `a` is *expected* at `q` in
+//!   some continuation (a co-observation mismatch otherwise needs the attacker elsewhere);
+//!   a `q` where `a` is never expected forces nothing, yet it is almost never in `B`, so the
+//!   mutant answers `Secure` wherever anyone can observe anything at `u*`. (An off-by-one
+//!   that drops forbidden cells reached at `u*` from `B` was tried first and is not caught:
+//!   600 cases, no violation; those cells are rarely the only way to an attack.)
 //!
 //! Never use them outside tests.
 
@@ -30,8 +32,8 @@ pub enum Mutant {
     SkipAttackExists,
     /// Obstacle forbidden cells ignored.
     IgnoreObstacleForbidden,
-    /// Forbidden cells reached at `u*` not counted.
-    ForbiddenBeforeUStarOnly,
+    /// `Q` without `∩ X^a_{u*}`.
+    QWithoutPlannedSet,
 }
 
 impl Mutant {
@@ -39,7 +41,7 @@ impl Mutant {
     pub const ALL: [Mutant; 3] = [
         Mutant::SkipAttackExists,
         Mutant::IgnoreObstacleForbidden,
-        Mutant::ForbiddenBeforeUStarOnly,
+        Mutant::QWithoutPlannedSet,
     ];
 
     /// The engine name, `mutant-…`.
@@ -47,7 +49,7 @@ impl Mutant {
         match self {
             Mutant::SkipAttackExists => "mutant-skip-attack-exists",
             Mutant::IgnoreObstacleForbidden => "mutant-ignore-obstacle-forbidden",
-            Mutant::ForbiddenBeforeUStarOnly => "mutant-forbidden-before-u-star",
+            Mutant::QWithoutPlannedSet => "mutant-q-without-planned-set",
         }
     }
 
@@ -56,7 +58,7 @@ impl Mutant {
         match self {
             Mutant::SkipAttackExists => r.mutant_skip_attack_exists = true,
             Mutant::IgnoreObstacleForbidden => r.mutant_ignore_obstacle_forbidden = true,
-            Mutant::ForbiddenBeforeUStarOnly => r.mutant_forbidden_before_u_star_only = true,
+            Mutant::QWithoutPlannedSet => r.mutant_q_without_planned_set = true,
         }
         r
     }

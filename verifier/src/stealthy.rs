@@ -109,6 +109,91 @@ pub fn run_scenarios(
     Ok(out)
 }
 
+/// The outcome of one scenario (attacker, forbidden cell) under any engine of the
+/// workspace ([`instances::Engine`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct EngineOutcome {
+    /// The attacker (robot index).
+    pub attacker: usize,
+    /// The forbidden cell (opened to the attacker).
+    pub forbidden: Cell,
+    /// Whether every decision time was answered `Secure`; with an engine of guarantee
+    /// [`instances::Guarantee::Certified`] every one of them passed the trusted checker.
+    pub secure: bool,
+    /// Decisions computed (all of them when secure; up to the first non-`Secure` otherwise).
+    pub decisions: usize,
+    /// The first decision that is not `Secure`, if any.
+    pub first_not_secure: Option<instances::Decision>,
+    /// Continuations in the largest certificate (0 for engines without certificates).
+    pub max_continuations: usize,
+    /// Sum of the decisions' engine times in nanoseconds (diagnostic only).
+    pub engine_ns: u64,
+    /// Sum of the trusted checker's times in nanoseconds (diagnostic only).
+    pub check_ns: u64,
+}
+
+/// [`run_scenarios`] with any engine (e.g. [`crate::CertifiedEngine`]): every scenario
+/// `attackers × forbidden_cells`, each cell always forbidden and opened to the attacker
+/// (`G_a`, SEMANTICS §1), co-observation detection, decided time by time until the first
+/// answer that is not `Secure`. Sequential; parallelize over instances outside.
+#[allow(clippy::too_many_arguments)]
+pub fn run_scenarios_with(
+    engine: &dyn instances::Engine,
+    grid: &Grid,
+    plan: &Plan,
+    schedule: &Schedule,
+    forbidden_cells: &[Cell],
+    attackers: &[usize],
+    sensor: SensorModel,
+    horizon: usize,
+) -> Result<Vec<EngineOutcome>, instances::EngineError> {
+    let mut out = Vec::with_capacity(forbidden_cells.len() * attackers.len());
+    for &c in forbidden_cells {
+        let f = Forbidden::single(grid, c);
+        let view = instances::ProblemView {
+            grid,
+            plan,
+            schedule,
+            forbidden: &f,
+            sensor,
+            horizon,
+            detection: instances::Detection::CoObservation,
+        };
+        let session = engine.prepare(view)?;
+        for &a in attackers {
+            let mut o = EngineOutcome {
+                attacker: a,
+                forbidden: c,
+                secure: true,
+                decisions: 0,
+                first_not_secure: None,
+                max_continuations: 0,
+                engine_ns: 0,
+                check_ns: 0,
+            };
+            for s in view.decision_times() {
+                let d = session.decide(a, s)?;
+                o.decisions += 1;
+                o.engine_ns += d.effort.engine_ns;
+                o.check_ns += d.effort.check_ns;
+                if let instances::Outcome::Secure {
+                    certificate: Some(cert),
+                } = &d.outcome
+                {
+                    o.max_continuations = o.max_continuations.max(cert.len());
+                }
+                if !d.is_secure() {
+                    o.secure = false;
+                    o.first_not_secure = Some(d);
+                    break;
+                }
+            }
+            out.push(o);
+        }
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
