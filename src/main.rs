@@ -1,14 +1,16 @@
 //! The `hola` command: a thin layer over the workspace's libraries.
 //!
-//! `main` → [`run`] → exit code. Exit codes: 0 success (and, for checks, "all secure /
-//! valid"), 1 a check found a problem (invalid plan, attack, rejected certificate),
-//! 2 bad input or usage (the error names the file and place).
+//! `main` → [`run`] → exit code. One rule for every command: 0 success (and, for checks,
+//! "all secure / valid"), 1 a problem found in well-formed input (invalid plan, attack,
+//! rejected certificate, no plan found: an error carrying `commands::Finding`), 2 input that
+//! cannot be read or understood, or bad usage (the error names the file and place).
 
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
 mod commands;
+mod jsonl;
 
 /// Horizon-limiting MAPF announcements: instances, verification and exact checks.
 #[derive(Parser, Debug)]
@@ -20,6 +22,8 @@ struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
+    /// Plan an instance file with the built-in planner (prioritized, then complete LaCAM).
+    Plan(commands::plan::Args),
     /// Validate an instance and a plan (SEMANTICS §2); reports every violation.
     Validate(commands::validate::Args),
     /// Generate an instance (random or warehouse map) with a plan from the built-in planner.
@@ -28,7 +32,7 @@ enum Command {
     Info(commands::info::Args),
     /// Draw a map with paths, forbidden cells and start/goal markers as SVG.
     Render(commands::render::Args),
-    /// Verify announcements with the paper's Alg. 1 (the built-in default scenario without arguments).
+    /// Verify announcements (certified engine by default; the built-in default scenario without arguments).
     Verify(commands::verify::Args),
     /// The paper's secure-stealthy-scenario experiment over a benchmark folder (JSON Lines, resumable, shardable).
     Stealthy(commands::stealthy::Args),
@@ -40,6 +44,8 @@ enum Command {
     Exact(commands::exact::Args),
     /// Check a certificate written by `hola exact --certificate` (SEMANTICS §6).
     CheckCertificate(commands::check_certificate::Args),
+    /// Print the verifier engines' figures (speed, certified attackers, announcement synthesis).
+    Bench(commands::bench::Args),
     /// Differential testing of every engine on generated tiny scenarios (SEMANTICS §6).
     CrossCheck(commands::cross_check::Args),
 }
@@ -47,6 +53,7 @@ enum Command {
 fn run() -> anyhow::Result<ExitCode> {
     let cli = Cli::parse();
     match cli.command {
+        Command::Plan(a) => commands::plan::run(a),
         Command::Validate(a) => commands::validate::run(a),
         Command::Generate(a) => commands::generate::run(a),
         Command::Info(a) => commands::info::run(a),
@@ -58,6 +65,7 @@ fn run() -> anyhow::Result<ExitCode> {
         Command::Exact(a) => commands::exact::run(a),
         Command::CheckCertificate(a) => commands::check_certificate::run(a),
         Command::CrossCheck(a) => commands::cross_check::run(a),
+        Command::Bench(a) => commands::bench::run(a),
     }
 }
 
@@ -91,7 +99,7 @@ fn main() -> ExitCode {
                 return ExitCode::SUCCESS;
             }
             eprintln!("hola: error: {}", error_chain(&e));
-            ExitCode::from(2)
+            ExitCode::from(commands::exit_code_of(&e))
         }
     }
 }

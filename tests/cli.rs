@@ -1,4 +1,5 @@
-//! Integration tests of the `hola` binary (one test binary, ripgrep-style).
+//! Integration tests of the `hola` binary (one test binary, ripgrep-style); [`regression`]
+//! holds one test per fixed bug, named after it.
 //!
 //! Tests that need the public benchmark (`../shared/benchmark`) skip with a printed reason
 //! when it is absent; the others use instances that hola generates.
@@ -9,15 +10,17 @@ use std::process::{Command, Output};
 use instances::formats::lmrp;
 use instances::Plan;
 
-fn hola() -> Command {
+mod regression;
+
+pub(crate) fn hola() -> Command {
     Command::new(env!("CARGO_BIN_EXE_hola"))
 }
 
-fn run(args: &[&str]) -> Output {
+pub(crate) fn run(args: &[&str]) -> Output {
     hola().args(args).output().expect("hola runs")
 }
 
-fn text(o: &Output) -> String {
+pub(crate) fn text(o: &Output) -> String {
     format!(
         "{}{}",
         String::from_utf8_lossy(&o.stdout),
@@ -25,11 +28,11 @@ fn text(o: &Output) -> String {
     )
 }
 
-fn s(p: &Path) -> &str {
+pub(crate) fn s(p: &Path) -> &str {
     p.to_str().expect("utf-8 path")
 }
 
-fn benchmark_dir() -> Option<PathBuf> {
+pub(crate) fn benchmark_dir() -> Option<PathBuf> {
     let dir = std::env::var_os("HOLA_BENCHMARK")
         .map(PathBuf::from)
         .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/benchmark"));
@@ -183,20 +186,21 @@ fn render_writes_an_svg_with_every_path() {
     assert!(svg.contains("forbidden (0,0)"));
 }
 
-fn write(dir: &Path, name: &str, body: &str) -> PathBuf {
+pub(crate) fn write(dir: &Path, name: &str, body: &str) -> PathBuf {
     let p = dir.join(name);
     std::fs::write(&p, body).unwrap();
     p
 }
 
-const TINY: &str = "map:\n  dimensions: [3, 2]\n  obstacles: [[1, 1]]\nagents:\n- name: a\n  start: [0, 0]\n  goal: [2, 0]\n";
+pub(crate) const TINY: &str = "map:\n  dimensions: [3, 2]\n  obstacles: [[1, 1]]\nagents:\n- name: a\n  start: [0, 0]\n  goal: [2, 0]\n";
 
-/// Every kind of bad input gives exit code 2 and an error that names the file.
+/// Every kind of input that cannot be read or understood gives exit code 2 and an error
+/// that names the file (a plan that names unknown robots is a finding, exit 1: see
+/// `regression::exit_codes_differed_between_commands`).
 #[test]
 fn bad_input_exits_2_naming_the_file() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
-    let inst = write(d, "inst.yaml", TINY);
     let cases: Vec<(PathBuf, Option<PathBuf>)> = vec![
         (write(d, "malformed.yaml", "map: [dimensions: {"), None),
         (
@@ -236,14 +240,7 @@ fn bad_input_exits_2_naming_the_file() {
             ),
             None,
         ),
-        (
-            inst.clone(),
-            Some(write(
-                d,
-                "unknown.yaml",
-                "schedule:\n  a:\n  - {x: 0, y: 0, t: 0}\n  zed:\n  - {x: 2, y: 0, t: 0}\n",
-            )),
-        ),
+        (write(d, "noagents.yaml", "map:\n  dimensions: [3, 2]\n"), None),
     ];
     let scen = write(
         d,
@@ -260,12 +257,7 @@ fn bad_input_exits_2_naming_the_file() {
         let o = run(&args);
         let out = text(&o);
         assert_eq!(o.status.code(), Some(2), "{}: {out}", instance.display());
-        let named = if plan.ends_with("unknown.yaml") {
-            &plan
-        } else {
-            &instance
-        };
-        let fname = named.file_name().unwrap().to_str().unwrap();
+        let fname = instance.file_name().unwrap().to_str().unwrap();
         assert!(out.contains(fname), "error does not name {fname}: {out}");
         assert!(!out.contains("panicked"), "{out}");
     }
@@ -295,7 +287,8 @@ fn exact_on_the_default_5x5_writes_certificates_that_check_and_tampering_is_reje
     assert!(!recs.is_empty());
     let mut secure = None;
     for r in &recs {
-        assert!(r["rounds"].as_u64().unwrap() >= 1);
+        // The staged engine's trivial stage (forbidden cells out of reach) needs no round.
+        assert!(r["rounds"].as_u64().unwrap() >= 1 || r["stage"] == "trivial");
         let v = r["verdict"].as_str().unwrap();
         assert!(["secure", "attack", "unknown"].contains(&v));
         let Some(cert) = r["certificate"].as_str() else {
@@ -413,4 +406,68 @@ fn verify_saved_scenario_replays_and_renders_a_trace() {
         s(&svg),
     ]);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+}
+
+/// Issue 8, acceptance 1–2: `verify` uses the certified engine by default and says so; its
+/// `--certificate` output is accepted by `check-certificate`, a tampered file is rejected;
+/// the paper engine's output says that its verdicts are unchecked.
+#[test]
+fn verify_defaults_to_the_certified_engine_and_writes_checkable_certificates() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("certs");
+    let o = run(&[
+        "verify",
+        "--attackers",
+        "agent2",
+        "--times",
+        "0..6",
+        "--certificate",
+        s(&dir),
+    ]);
+    let out = text(&o);
+    assert!(matches!(o.status.code(), Some(0 | 1)), "{out}");
+    assert!(out.contains("engine certified (certified)"), "{out}");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    files.sort();
+    assert!(!files.is_empty(), "no certificate written: {out}");
+    for f in &files {
+        let c = run(&["check-certificate", s(f)]);
+        assert_eq!(c.status.code(), Some(0), "{}", text(&c));
+        assert!(text(&c).contains("accepted"), "{}", text(&c));
+    }
+    // Tamper: drop every continuation of a certificate that has some; it must be rejected.
+    let mut tampered = false;
+    for f in &files {
+        let mut v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(f).unwrap()).unwrap();
+        let Some(ys) = v["verdict"]["continuations"].as_array_mut() else {
+            continue;
+        };
+        if ys.is_empty() {
+            continue;
+        }
+        ys.clear();
+        let bad = tmp.path().join("tampered.json");
+        std::fs::write(&bad, serde_json::to_string(&v).unwrap()).unwrap();
+        let c = run(&["check-certificate", s(&bad)]);
+        if c.status.code() == Some(1) {
+            assert!(text(&c).contains("rejected"), "{}", text(&c));
+            tampered = true;
+            break;
+        }
+    }
+    assert!(tampered, "no certificate whose continuations matter");
+    let o = run(&["verify", "--engine", "paper", "--attackers", "agent2"]);
+    assert!(text(&o).contains("NOT checked"), "{}", text(&o));
+    let o = run(&["verify", "--attackers", "agent2", "--format", "jsonl"]);
+    let first: serde_json::Value =
+        serde_json::from_str(String::from_utf8_lossy(&o.stdout).lines().next().unwrap())
+            .unwrap();
+    for key in ["checked", "continuations", "rounds", "engine"] {
+        assert!(first.get(key).is_some(), "no `{key}` in {first}");
+    }
+    assert_eq!(first["engine"], "certified");
 }

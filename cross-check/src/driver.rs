@@ -247,6 +247,7 @@ pub fn run(cfg: &Config, engines: &[Box<dyn Engine>]) -> Result<Report, RunError
             let seed = case_seed(cfg.seed, i);
             let r = generate(family, seed)
                 .map_err(|e| e.to_string())
+                .and_then(|case| announced(case, seed))
                 .and_then(|case| run_case(i, &case, engines));
             let lines = r.as_ref().map(records).unwrap_or_default();
             emitter.lock().expect("emitter").push(pos, lines);
@@ -277,6 +278,41 @@ pub fn run(cfg: &Config, engines: &[Box<dyn Engine>]) -> Result<Report, RunError
         seconds: start.elapsed().as_secs_f64(),
     })
 }
+
+/// For [`Family::Announce`] cases: the per-robot schedule that `hola announce` synthesizes
+/// from the paper's verifier (`paper` for even seeds, `paper-reach` for odd ones), over the
+/// case's forbidden cells and every attacker. Other cases pass unchanged.
+pub fn announced(mut case: Case, seed: u64) -> Result<Case, String> {
+    if case.family != Family::Announce.name() {
+        return Ok(case);
+    }
+    let engine = if seed % 2 == 0 {
+        verifier::Engine::Paper
+    } else {
+        verifier::Engine::PaperReach
+    };
+    let plan = case.plan();
+    let attackers: Vec<usize> = (0..case.robots()).collect();
+    let a = verifier::announce::synthesize(
+        &case.grid,
+        &plan,
+        &[case.forbidden()],
+        &attackers,
+        case.sensor,
+        case.horizon,
+        verifier::announce::Mode::PerRobot,
+        engine,
+    )
+    .map_err(|e| format!("announce: {e}"))?;
+    case.sched = instances::families::Sched::Custom {
+        label: format!("announce-{engine}"),
+        horizons: a.schedule.horizons,
+    };
+    Ok(case)
+}
+
+/// A shrinking predicate.
+type Pred<'e> = dyn Fn(&Case, usize) -> bool + Sync + 'e;
 
 fn find<'e>(engines: &'e [Box<dyn Engine>], name: &str) -> Option<&'e dyn Engine> {
     engines
@@ -334,7 +370,7 @@ pub fn shrink_findings(
         .collect();
     jobs.par_iter()
         .filter_map(|(kind, engine, r, a)| {
-            let shows: Box<dyn Fn(&Case, usize) -> bool + Sync> = match kind {
+            let shows: Box<Pred> = match kind {
                 FindingKind::Violation => {
                     let e = find(engines, engine)?;
                     Box::new(move |c: &Case, a: usize| shows_violation(c, e, exact, a))
@@ -449,7 +485,7 @@ pub fn counts(results: &[&CaseResult], name: &str) -> Counts {
         c.cases += 1;
         let lim = r.limiting_attackers();
         let mut violated_case = false;
-        for a in 0..r.robots() {
+        for (a, &limiting) in lim.iter().enumerate() {
             c.attackers += 1;
             let cert = run.certifies(r.times, a);
             c.certified += usize::from(cert);
@@ -467,7 +503,7 @@ pub fn counts(results: &[&CaseResult], name: &str) -> Counts {
             }
             c.violations += usize::from(v);
             violated_case |= v;
-            if lim[a] {
+            if limiting {
                 c.limiting += 1;
                 c.gap_attackers += usize::from(!cert);
             }

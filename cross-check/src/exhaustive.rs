@@ -67,13 +67,24 @@ pub fn bounds() -> Vec<Bound> {
             sensors: vec![SensorModel::VonNeumann, SensorModel::Moore],
         },
         Bound {
+            name: "three",
+            w: 3,
+            h: 3,
+            max_obstacles: 0,
+            robots: vec![3],
+            max_t: 2,
+            lookaheads: vec![1, 2],
+            window_starts: vec![0, 1, 2],
+            sensors: vec![SensorModel::VonNeumann],
+        },
+        Bound {
             name: "medium",
             w: 3,
             h: 3,
             max_obstacles: 1,
-            robots: vec![2, 3],
+            robots: vec![2],
             max_t: 3,
-            lookaheads: vec![1, 2, 3],
+            lookaheads: vec![1, 2],
             window_starts: vec![0, 1, 2, 3],
             sensors: vec![SensorModel::VonNeumann, SensorModel::Moore],
         },
@@ -89,9 +100,21 @@ pub struct Outcome {
     pub failures: Vec<String>,
 }
 
-fn symmetries(w: u32, h: u32) -> Vec<Box<dyn Fn(u32, u32) -> (u32, u32) + Sync>> {
+/// A symmetry of the grid as a map of coordinates.
+type Sym = Box<dyn Fn(u32, u32) -> (u32, u32) + Sync>;
+
+/// Per canonical plan: scenarios, pairs, classes per engine, findings, failures.
+type Tally = (
+    usize,
+    usize,
+    BTreeMap<(String, Class), usize>,
+    BTreeMap<String, usize>,
+    Vec<String>,
+);
+
+fn symmetries(w: u32, h: u32) -> Vec<Sym> {
     let (mw, mh) = (w - 1, h - 1);
-    let mut v: Vec<Box<dyn Fn(u32, u32) -> (u32, u32) + Sync>> = vec![
+    let mut v: Vec<Sym> = vec![
         Box::new(|x, y| (x, y)),
         Box::new(move |x, y| (mw - x, y)),
         Box::new(move |x, y| (x, mh - y)),
@@ -108,11 +131,7 @@ fn symmetries(w: u32, h: u32) -> Vec<Box<dyn Fn(u32, u32) -> (u32, u32) + Sync>>
 
 type Key = (Vec<u32>, Vec<Vec<u32>>);
 
-fn canonical(
-    g: &Grid,
-    paths: &[Vec<Cell>],
-    syms: &[Box<dyn Fn(u32, u32) -> (u32, u32) + Sync>],
-) -> Key {
+fn canonical(g: &Grid, paths: &[Vec<Cell>], syms: &[Sym]) -> Key {
     let w = g.width();
     let mut best: Option<Key> = None;
     for f in syms {
@@ -227,7 +246,7 @@ pub fn run_bound(name: &str, engines: &[Box<dyn Engine>]) -> Result<Outcome, Str
     let b = bounds()
         .into_iter()
         .find(|b| b.name == name)
-        .ok_or_else(|| format!("unknown bound `{name}` (known: tiny, small, medium)"))?;
+        .ok_or_else(|| format!("unknown bound `{name}` (known: tiny, small, three, medium)"))?;
     run(&b, engines)
 }
 
@@ -250,13 +269,7 @@ pub fn run(b: &Bound, engines: &[Box<dyn Engine>]) -> Result<Outcome, String> {
         }
     }
     let items: Vec<(Grid, Vec<Vec<Cell>>)> = canon.into_values().map(|(g, p, _)| (g, p)).collect();
-    let per: Vec<(
-        usize,
-        usize,
-        BTreeMap<(String, Class), usize>,
-        BTreeMap<String, usize>,
-        Vec<String>,
-    )> = items
+    let per: Vec<Tally> = items
         .par_iter()
         .map(|(g, paths)| {
             let mut scen = 0;

@@ -11,6 +11,8 @@
 //! - [`driver`]: the run over many cases (rayon), JSON Lines, summary tables with 95% Wilson
 //!   intervals, shrinking and drawing of findings;
 //! - [`shrink`]: delta debugging, local search, mechanism signatures;
+//! - [`staged`]: the staged exact pipeline (certified engine first, SAT on surviving
+//!   candidates), [`staged::StagedEngine`];
 //! - [`exhaustive`]: the exhaustive small-scope mode with symmetry reduction;
 //! - [`plots`]: gap vs `k`, gap vs density, announcement-loss histogram (plotters), and
 //!   the announcement loss per plan.
@@ -24,4 +26,5 @@ pub mod plots;
 pub mod progress;
 pub mod run;
 pub mod shrink;
+pub mod staged;
 pub mod stats;

@@ -247,7 +247,16 @@ pub fn run_case(
         .iter()
         .map(|e| run_engine(e.as_ref(), &sc))
         .collect();
-    Ok(classify(index, case.clone(), &view, times, n, runs, start))
+    let mut r = classify(index, case.clone(), &view, times, n, runs, start);
+    // The certificates were checked; keep only the verdicts (memory over long runs).
+    for run in &mut r.runs {
+        for d in run.decisions.iter_mut().flatten() {
+            if let Outcome::Secure { certificate } = &mut d.outcome {
+                *certificate = None;
+            }
+        }
+    }
+    Ok(r)
 }
 
 fn classify(

@@ -35,8 +35,13 @@ fn rows(c: &Case) -> Vec<Vec<usize>> {
 
 fn with_rows(c: &Case, rows: Vec<Vec<usize>>) -> Case {
     let mut d = c.clone();
+    let uniform = rows.windows(2).all(|w| w[0] == w[1]);
     d.sched = Sched::Custom {
-        label: c.sched.label(),
+        label: if uniform {
+            c.sched.label()
+        } else {
+            "per-robot".into()
+        },
         horizons: rows,
     };
     d
@@ -274,8 +279,37 @@ pub fn reductions(c: &Case, a: usize) -> Vec<(String, Case, usize)> {
             out.push((format!("r{i} waits at its start"), d, a));
         }
     }
-    out.retain(|(_, d, da)| *da < d.robots() && d.valid());
+    let m = measure(c);
+    out.retain(|(_, d, da)| *da < d.robots() && measure(d) < m && d.valid());
     out
+}
+
+/// A weighted size that every accepted reduction strictly decreases (so shrinking ends):
+/// robots, cells, `H`, `T`, zones, obstacles, path lengths, bounded windows and their
+/// lengths, a sensor other than von Neumann, and the sum of the horizons.
+pub fn measure(c: &Case) -> usize {
+    let windows: usize = c
+        .zones
+        .iter()
+        .filter(|z| z.windowed())
+        .map(|z| {
+            5 + if z.until == UNBOUNDED {
+                0
+            } else {
+                z.until - z.from
+            }
+        })
+        .sum();
+    let hs: usize = c.schedule().horizons.iter().flatten().sum();
+    10_000 * c.robots()
+        + 500 * c.grid.num_cells()
+        + 300 * (c.horizon + c.makespan())
+        + 40 * c.zones.len()
+        + 20 * c.grid.obstacles().len()
+        + 10 * c.paths.iter().map(Vec::len).sum::<usize>()
+        + windows
+        + 2 * usize::from(c.sensor != SensorModel::VonNeumann)
+        + hs
 }
 
 /// Greedy minimization (see the module docs); returns the smallest case, its attacker and

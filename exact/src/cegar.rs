@@ -151,6 +151,102 @@ pub fn decide_with_stats(
     }
 }
 
+/// [`decide`] with the reduced continuation query of [`crate::reduce`] in place of the
+/// full one: the same refinement loop (candidate search under the continuations found,
+/// then the continuation query of the candidate), each query encoding only what can matter
+/// for the candidate under `reductions` (each reduction exact, see [`crate::reduce`]), the
+/// formula reused across rounds when it covers the next candidate. Returns the decision and
+/// the summed size of the formulas built.
+pub fn decide_reduced(
+    problem: &Problem,
+    a: usize,
+    s: usize,
+    budget: &Budget,
+    reductions: crate::reduce::Reductions,
+) -> Result<(Decision, crate::reduce::QueryStats), ExactError> {
+    use crate::reduce::{Answer, QueryCache};
+    problem.check_query(a, s)?;
+    let view = problem.view();
+    let start = Instant::now();
+    let mut cache = QueryCache::default();
+    let mut survivors = Survivors::new(problem, a, s);
+    let mut continuations: Vec<Vec<Vec<Cell>>> = Vec::new();
+    let mut rounds = 0;
+    let finish = |outcome, found: usize, rounds, cache: &mut QueryCache| {
+        let stats = cache.take_stats();
+        let decision = Decision {
+            attacker: a,
+            s,
+            outcome,
+            effort: Effort {
+                rounds,
+                continuations: found,
+                sat_calls: stats.sat_calls,
+                engine_ns: u64::try_from(start.elapsed().as_nanos()).unwrap_or(u64::MAX),
+                check_ns: 0,
+            },
+        };
+        (decision, stats)
+    };
+    let unknown = |reason| Outcome::Unknown { reason };
+    loop {
+        if rounds >= budget.max_rounds {
+            let reason = UnknownReason::RoundLimit {
+                rounds: budget.max_rounds,
+            };
+            return Ok(finish(
+                unknown(reason),
+                continuations.len(),
+                rounds,
+                &mut cache,
+            ));
+        }
+        if let Some(limit) = budget.total_time {
+            if start.elapsed() > limit {
+                let reason = UnknownReason::TimeLimit {
+                    seconds: limit.as_secs_f64(),
+                };
+                return Ok(finish(
+                    unknown(reason),
+                    continuations.len(),
+                    rounds,
+                    &mut cache,
+                ));
+            }
+        }
+        rounds += 1;
+        let Some(walk) = survivors.candidate() else {
+            let found = continuations.len();
+            let outcome = Outcome::Secure {
+                certificate: Some(instances::SecureCertificate::of(continuations)),
+            };
+            return Ok(finish(outcome, found, rounds, &mut cache));
+        };
+        match cache.ask(&view, a, s, &walk, reductions, budget.query_time) {
+            Answer::Unrefuted => {
+                let outcome = Outcome::Attack { walk };
+                return Ok(finish(outcome, continuations.len(), rounds, &mut cache));
+            }
+            Answer::Refuted(y) => {
+                survivors.add(&y);
+                continuations.push(y);
+            }
+            Answer::OutOfBudget => {
+                let reason = UnknownReason::TimeLimit {
+                    seconds: budget.query_time.unwrap_or_default().as_secs_f64(),
+                };
+                return Ok(finish(
+                    unknown(reason),
+                    continuations.len(),
+                    rounds,
+                    &mut cache,
+                ));
+            }
+            Answer::Error(e) => return Err(ExactError::Solver(e)),
+        }
+    }
+}
+
 /// Whether `y` detects `walk = p_s..p_e` at some `t ∈ (s, e]` or, for `e < H`, has
 /// `y_e^a ≠ p_e` (SEMANTICS §4, §5 (3)): the progress guarantee of the loop, checked on
 /// every refinement so that an encoding bug shows as an error, not as a loop.

@@ -40,6 +40,19 @@ pub struct SatEngine {
     pub budget: Budget,
 }
 
+/// The SAT refinement engine with the reduced continuation query
+/// ([`crate::cegar::decide_reduced`], [`crate::reduce`]) as an [`instances::Engine`] named
+/// `exact-reduced`, with [`Guarantee::Exact`]: the SAT-only engine, encoding only what can
+/// matter for each candidate walk. Its verdicts equal [`SatEngine`]'s (the reductions are
+/// exact; the cross-check families are compared in the tests).
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct ReducedSatEngine {
+    /// The budget of every `(a, s)` decision.
+    pub budget: Budget,
+    /// Which reductions are on.
+    pub reductions: crate::reduce::Reductions,
+}
+
 /// The brute-force oracle ([`crate::brute`]) as an [`instances::Engine`] named `brute`,
 /// with [`Guarantee::Exact`] (see the module docs).
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
@@ -135,6 +148,44 @@ impl instances::Engine for SatEngine {
         Ok(Box::new(SatSession {
             problem,
             budget: self.budget.clone(),
+        }))
+    }
+}
+
+struct ReducedSession {
+    problem: Problem,
+    engine: ReducedSatEngine,
+}
+
+impl Session for ReducedSession {
+    fn decide(&self, attacker: usize, s: usize) -> Result<Decision, EngineError> {
+        let name = "exact-reduced";
+        let (d, _) = cegar::decide_reduced(
+            &self.problem,
+            attacker,
+            s,
+            &self.engine.budget,
+            self.engine.reductions,
+        )
+        .map_err(|e| engine_error(name, e))?;
+        certify(&self.problem, name, d)
+    }
+}
+
+impl instances::Engine for ReducedSatEngine {
+    fn name(&self) -> String {
+        "exact-reduced".into()
+    }
+
+    fn guarantee(&self) -> Guarantee {
+        Guarantee::Exact
+    }
+
+    fn prepare<'p>(&self, problem: ProblemView<'p>) -> Result<Box<dyn Session + 'p>, EngineError> {
+        let problem = Problem::from_view(&problem).map_err(|e| engine_error("exact-reduced", e))?;
+        Ok(Box::new(ReducedSession {
+            problem,
+            engine: self.clone(),
         }))
     }
 }

@@ -1,9 +1,16 @@
-//! Exact decision of the stealthy-attack problem (SEMANTICS §5) on small instances
-//! (up to about 8x8 grids, 8 robots, horizons of 20).
+//! Exact decision of the stealthy-attack problem (SEMANTICS §5). The full encoding
+//! ([`encode`], [`decide`]) suits small instances (up to about 8x8 grids, 8 robots, horizons
+//! of 20); the reduced continuation query ([`reduce`], [`decide_reduced`], [`SatRefuter`])
+//! encodes only what can matter for one candidate walk and, behind the certified engine's
+//! cheap stages (`cross_check::staged`), decides the paper's 32x32 benchmark
+//! (`docs/exact-at-scale.md`).
 //!
 //! - [`problem`]: the problem, stated once ([`Problem`], an owned
 //!   [`instances::ProblemView`]);
 //! - [`encode`]: the continuation query as incremental SAT (varisat);
+//! - [`reduce`]: the continuation query of one candidate walk encoding only what can matter
+//!   (three exact, switchable reductions), and [`SatRefuter`], that query as an
+//!   [`instances::Refuter`] for the certified engine's staged pipeline;
 //! - [`search`]: the candidate search over the time-expanded `G_a`;
 //! - [`cegar`]: the refinement loop ([`decide`]), verdicts, certificates and DRAT proofs;
 //! - [`brute`]: the brute-force oracle for tiny inputs (shares no code with the SAT path);
@@ -24,9 +31,13 @@ pub mod cegar;
 pub mod encode;
 pub mod engines;
 pub mod problem;
+pub mod reduce;
 pub mod search;
 
-pub use cegar::{certificate, decide, decide_with_stats, write_proof, Budget, SatStats};
-pub use engines::{BruteEngine, SatEngine};
+pub use cegar::{
+    certificate, decide, decide_reduced, decide_with_stats, write_proof, Budget, SatStats,
+};
+pub use engines::{BruteEngine, ReducedSatEngine, SatEngine};
 pub use instances::Detection;
 pub use problem::{ExactError, Problem};
+pub use reduce::{Reductions, SatRefuter};

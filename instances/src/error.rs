@@ -70,8 +70,9 @@ pub enum Error {
         message: String,
     },
     /// Well-formed input that breaks a semantic rule; one message per violation, each naming
-    /// the robot, time step and cell where they apply.
-    #[error("{file}: {} problem(s):\n  {}", messages.len(), messages.join("\n  "))]
+    /// the robot, time step and cell where they apply. The display lists the first
+    /// [`MAX_LISTED`] messages and counts the rest.
+    #[error("{}", list_problems(file, messages))]
     Invalid {
         /// The file (or label) the input came from.
         file: String,
@@ -99,6 +100,26 @@ impl Error {
             messages,
         }
     }
+}
+
+/// How many messages of an [`Error::Invalid`] its display lists; the rest are counted.
+pub const MAX_LISTED: usize = 20;
+
+/// `FILE: N problem(s):` and the first [`MAX_LISTED`] messages, one a line, then
+/// `... and K more` when there are more.
+pub fn list_problems(file: &str, messages: &[String]) -> String {
+    let mut s = format!("{file}: {} problem(s):", messages.len());
+    for m in messages.iter().take(MAX_LISTED) {
+        s.push_str("\n  ");
+        s.push_str(m);
+    }
+    if messages.len() > MAX_LISTED {
+        s.push_str(&format!(
+            "\n  ... and {} more (the first {MAX_LISTED} are listed)",
+            messages.len() - MAX_LISTED
+        ));
+    }
+    s
 }
 
 /// Result alias of this crate.

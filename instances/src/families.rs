@@ -370,11 +370,17 @@ pub enum Family {
     /// Tiny scopes: 3x3..4x4 grids, 3–4 robots on dense random walks, `T ≤ 4`,
     /// `H ∈ T..=T+2`, per-robot or uniform schedules, any window.
     Scope,
+    /// Plans and zones of [`Family::Scope`] and [`Family::Forced`] whose schedule is the one
+    /// `hola announce` synthesizes (per robot, from the paper's verifier). This crate cannot
+    /// run the verifier: the case carries a placeholder per-robot schedule labelled
+    /// `announce?`, which the cross-check replaces (`cross_check::driver`).
+    Announce,
 }
 
 impl Family {
     /// Every family.
-    pub const ALL: [Family; 10] = [
+    pub const ALL: [Family; 11] = [
+        Family::Announce,
         Family::Scope,
         Family::Forced,
         Family::Random,
@@ -388,7 +394,8 @@ impl Family {
     ];
 
     /// The families of the default mix (the gap-table families are run on request).
-    pub const DEFAULT_MIX: [Family; 8] = [
+    pub const DEFAULT_MIX: [Family; 9] = [
+        Family::Announce,
         Family::Scope,
         Family::Forced,
         Family::Random,
@@ -412,6 +419,7 @@ impl Family {
             Family::GapBench => "gap-bench",
             Family::Forced => "forced",
             Family::Scope => "scope",
+            Family::Announce => "announce",
         }
     }
 
@@ -600,13 +608,49 @@ fn parked_zones(rng: &mut Rng, g: &Grid, paths: &[Vec<Cell>], horizon: usize) ->
             }
         }
     }
+    // Preferred: the window begins exactly when a parked robot leaves its cell (it is
+    // forced off by the window in every continuation).
+    let mut leaving: Vec<(usize, Cell)> = Vec::new();
+    for w in 2..=t {
+        for i in 0..paths.len() {
+            let v = at(i, w - 1);
+            if at(i, w - 2) == v && at(i, w) != v {
+                leaving.push((w, v));
+            }
+        }
+    }
+    if !leaving.is_empty() && rng.chance(2, 3) {
+        let mut k = rng.index(leaving.len());
+        for _ in 0..leaving.len() {
+            let (w, cell) = leaving[k];
+            let z = Zone {
+                cell,
+                from: w,
+                until: if rng.chance(1, 2) {
+                    UNBOUNDED
+                } else {
+                    w + rng.index(3)
+                },
+            };
+            if respects(paths, &z, horizon) {
+                cands.retain(|&(cw, _)| cw == w);
+                cands.insert(0, (w, cell));
+                break;
+            }
+            k = (k + 1) % leaving.len();
+        }
+    }
     if cands.is_empty() {
         return Vec::new();
     }
     let joint = rng.chance(1, 2);
     let mut zones: Vec<Zone> = Vec::new();
-    for _ in 0..40 {
-        let (w, cell) = cands[rng.index(cands.len())];
+    for attempt in 0..40 {
+        let (w, cell) = if attempt == 0 && rng.chance(2, 3) {
+            cands[0]
+        } else {
+            cands[rng.index(cands.len())]
+        };
         let until = match rng.index(3) {
             0 => UNBOUNDED,
             _ => w + rng.index(3),
@@ -676,9 +720,7 @@ pub fn random_walk_plan(
                 .filter(|&d| !(0..i).any(|j| cur[j] == prev[i] && prev[j] == d))
                 .collect();
             let wait_ok = !cur.contains(&prev[i]);
-            let d = if wait_ok && rng.below(100) < wait_pct {
-                prev[i]
-            } else if opts.is_empty() {
+            let d = if (wait_ok && rng.below(100) < wait_pct) || opts.is_empty() {
                 prev[i]
             } else {
                 opts[rng.index(opts.len())]
@@ -846,7 +888,7 @@ pub fn generate(family: Family, seed: u64) -> Result<Case, Skip> {
                 .ok_or_else(|| skip("random walks blocked".into()))?;
             (g, paths)
         }
-        Family::Scope => {
+        Family::Scope | Family::Announce => {
             let w = 3 + rng.index(2) as u32;
             let h = 3 + rng.index(2) as u32;
             let obstacles = rng.index(3);
@@ -875,12 +917,16 @@ pub fn generate(family: Family, seed: u64) -> Result<Case, Skip> {
     }
     let horizon = match family {
         Family::Gap6x6 | Family::GapBench => t,
-        Family::Scope => t + rng.index(3),
+        Family::Scope | Family::Announce => t + rng.index(5),
         _ => pick_horizon(&mut rng, t),
     };
     let sched = match family {
         Family::PerRobot | Family::Forced => per_robot_sched(&mut rng, paths.len(), horizon),
         Family::Scope if rng.chance(2, 3) => per_robot_sched(&mut rng, paths.len(), horizon),
+        Family::Announce => Sched::Custom {
+            label: "announce?".into(),
+            horizons: extend_rows(&vec![Vec::new(); paths.len()], horizon.max(1)),
+        },
         Family::Gap6x6 | Family::GapBench => match seed % 5 {
             0 => Sched::Pk { p: 1, k: 1 },
             1 => Sched::Pk { p: 1, k: 3 },
@@ -896,7 +942,7 @@ pub fn generate(family: Family, seed: u64) -> Result<Case, Skip> {
     };
     let zones = match family {
         Family::Parked | Family::Forced => parked_zones(&mut rng, &grid, &paths, horizon),
-        Family::Scope if rng.chance(1, 2) => {
+        Family::Scope | Family::Announce if rng.chance(1, 2) => {
             let z = parked_zones(&mut rng, &grid, &paths, horizon);
             if z.is_empty() {
                 random_zones(&mut rng, &grid, &paths, horizon, 2)

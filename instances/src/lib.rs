@@ -10,7 +10,8 @@
 //! - [`coobs`]: co-observation schedules and inter-observation times (§4, §7);
 //! - [`render`]: SVG drawings of maps, plans and cell sets;
 //! - [`generate`]: seeded generators of maps and instances, and [`planner`], a prioritized
-//!   space-time A* so that generated instances come with plans.
+//!   space-time A* with the complete [`lacam`] search as its fallback, so that generated and
+//!   given instances come with plans.
 //!
 //! This crate depends on no other crate of the workspace.
 #![deny(missing_docs)]
@@ -25,6 +26,8 @@ pub mod families;
 pub mod formats;
 pub mod generate;
 pub mod grid;
+pub mod lacam;
+pub mod limits;
 pub mod model;
 pub mod planner;
 pub mod problem;

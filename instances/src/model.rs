@@ -2,6 +2,7 @@
 
 use crate::{Cell, Grid};
 use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
 use std::fmt;
 
 /// A robot of an instance: its name (as in the instance file), start and goal.
@@ -33,41 +34,158 @@ impl Instance {
         self.agents.iter().position(|a| a.name == name)
     }
 
-    /// Checks the invariants; returns one message per broken rule, naming the robot.
+    /// Checks the invariants; returns one message per broken rule, naming the robot (the
+    /// [`fmt::Display`] of each of [`Instance::problems`]).
     pub fn check(&self) -> Vec<String> {
+        self.problems()
+            .iter()
+            .map(|p| p.display(self).to_string())
+            .collect()
+    }
+
+    /// Checks the invariants in linear time; returns every broken rule, typed, with the
+    /// robot's index.
+    pub fn problems(&self) -> Vec<InstanceProblem> {
         let mut errs = Vec::new();
         let g = &self.grid;
-        let mut names = std::collections::HashMap::new();
-        let mut starts = std::collections::HashMap::new();
-        let mut goals = std::collections::HashMap::new();
-        for a in &self.agents {
-            if names.insert(a.name.as_str(), ()).is_some() {
-                errs.push(format!("robot `{}`: duplicate robot name", a.name));
+        let mut names: HashMap<&str, usize> = HashMap::with_capacity(self.agents.len());
+        let mut starts: HashMap<Cell, usize> = HashMap::with_capacity(self.agents.len());
+        let mut goals: HashMap<Cell, usize> = HashMap::with_capacity(self.agents.len());
+        for (robot, a) in self.agents.iter().enumerate() {
+            if let Some(&first) = names.get(a.name.as_str()) {
+                errs.push(InstanceProblem::DuplicateName { robot, first });
+            } else {
+                names.insert(a.name.as_str(), robot);
             }
-            for (what, c, seen) in [
-                ("start", a.start, &mut starts),
-                ("goal", a.goal, &mut goals),
+            for (end, c, seen) in [
+                (Endpoint::Start, a.start, &mut starts),
+                (Endpoint::Goal, a.goal, &mut goals),
             ] {
                 if !g.contains(c) {
-                    errs.push(format!("robot `{}`: {what} outside the grid", a.name));
+                    errs.push(InstanceProblem::OutsideGrid { robot, end });
                     continue;
                 }
-                let (x, y) = g.xy(c);
                 if !g.is_free(c) {
-                    errs.push(format!(
-                        "robot `{}`: {what} ({x},{y}) is an obstacle",
-                        a.name
-                    ));
+                    errs.push(InstanceProblem::OnObstacle {
+                        robot,
+                        end,
+                        cell: g.xy(c),
+                    });
                 }
-                if let Some(other) = seen.insert(c, a.name.clone()) {
-                    errs.push(format!(
-                        "robot `{}`: {what} ({x},{y}) is also the {what} of robot `{other}`",
-                        a.name
-                    ));
+                if let Some(&other) = seen.get(&c) {
+                    errs.push(InstanceProblem::Shared {
+                        robot,
+                        end,
+                        cell: g.xy(c),
+                        other,
+                    });
+                } else {
+                    seen.insert(c, robot);
                 }
             }
         }
         errs
+    }
+}
+
+/// A robot's start or goal.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Endpoint {
+    /// The start cell.
+    Start,
+    /// The goal cell.
+    Goal,
+}
+
+impl fmt::Display for Endpoint {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Endpoint::Start => "start",
+            Endpoint::Goal => "goal",
+        })
+    }
+}
+
+/// One broken invariant of an [`Instance`], with the robot's index (`robot`) in
+/// [`Instance::agents`]. [`InstanceProblem::display`] names the robots.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum InstanceProblem {
+    /// A second robot with the name of robot `first`.
+    DuplicateName {
+        /// The later robot.
+        robot: usize,
+        /// The first robot of that name.
+        first: usize,
+    },
+    /// A start or goal outside the grid.
+    OutsideGrid {
+        /// The robot.
+        robot: usize,
+        /// Which end.
+        end: Endpoint,
+    },
+    /// A start or goal on an obstacle.
+    OnObstacle {
+        /// The robot.
+        robot: usize,
+        /// Which end.
+        end: Endpoint,
+        /// The cell `(x, y)`.
+        cell: (u32, u32),
+    },
+    /// A start (or goal) that is also the start (goal) of the earlier robot `other`.
+    Shared {
+        /// The later robot.
+        robot: usize,
+        /// Which end.
+        end: Endpoint,
+        /// The cell `(x, y)`.
+        cell: (u32, u32),
+        /// The earlier robot.
+        other: usize,
+    },
+}
+
+impl InstanceProblem {
+    /// The robot the problem is about (the later one of a pair).
+    pub fn robot(&self) -> usize {
+        match *self {
+            InstanceProblem::DuplicateName { robot, .. }
+            | InstanceProblem::OutsideGrid { robot, .. }
+            | InstanceProblem::OnObstacle { robot, .. }
+            | InstanceProblem::Shared { robot, .. } => robot,
+        }
+    }
+
+    /// The message, naming the robots of `instance`: `robot `NAME`: ...`.
+    pub fn display<'a>(&'a self, instance: &'a Instance) -> impl fmt::Display + 'a {
+        struct D<'a>(&'a InstanceProblem, &'a Instance);
+        impl fmt::Display for D<'_> {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                let name = |i: usize| self.1.agents[i].name.as_str();
+                write!(f, "robot `{}`: ", name(self.0.robot()))?;
+                match *self.0 {
+                    InstanceProblem::DuplicateName { .. } => f.write_str("duplicate robot name"),
+                    InstanceProblem::OutsideGrid { end, .. } => {
+                        write!(f, "{end} outside the grid")
+                    }
+                    InstanceProblem::OnObstacle {
+                        end, cell: (x, y), ..
+                    } => write!(f, "{end} ({x},{y}) is an obstacle"),
+                    InstanceProblem::Shared {
+                        end,
+                        cell: (x, y),
+                        other,
+                        ..
+                    } => write!(
+                        f,
+                        "{end} ({x},{y}) is also the {end} of robot `{}`",
+                        name(other)
+                    ),
+                }
+            }
+        }
+        D(self, instance)
     }
 }
 

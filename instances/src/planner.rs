@@ -19,8 +19,11 @@
 //!
 //! If a robot finds no path, planning restarts with another priority order: a seeded random
 //! permutation with the robot that failed moved to the front. The first order is the
-//! instance's order.
+//! instance's order. Prioritized planning is incomplete (dense instances defeat every
+//! order); when all orders fail, [`plan`] tries [`EXTRA_RESTARTS`] more and then falls back
+//! to the complete [`crate::lacam`] search.
 
+use crate::lacam::{plan_lacam, LacamConfig};
 use crate::rng::Rng;
 use crate::{Cell, CellSet, Error, Grid, Instance, Plan, Result};
 use std::collections::BinaryHeap;
@@ -265,7 +268,9 @@ impl Search {
     }
 }
 
-/// Plans every robot of `instance` with prioritized space-time A* (see the module docs).
+/// Plans every robot of `instance`: prioritized space-time A* first ([`plan_prioritized`],
+/// see the module docs), and when no priority order works, the complete ECBS search
+/// ([`plan_ecbs`] with its default budget and this time bound).
 ///
 /// Guarantees on success: one path per robot, aligned with `instance.agents`; path `i` starts
 /// at robot `i`'s start, ends at its goal (with no trailing waits) and has at most
@@ -274,10 +279,40 @@ impl Search {
 ///
 /// # Errors
 /// - [`Error::Invalid`] if the instance breaks its invariants ([`Instance::check`]);
-/// - [`Error::Planning`] naming the robot if a goal is unreachable from its start, or if no
-///   priority order among the `1 + max_restarts` tried gave a plan (naming the robot that
-///   failed in the last order).
+/// - [`Error::Planning`] naming the robot if a goal is unreachable from its start, or if
+///   neither a priority order among the `1 + max_restarts` tried (naming the robot that
+///   failed in the last order) nor LaCAM within its budget gave a plan (or LaCAM proved that none exists).
 pub fn plan(instance: &Instance, cfg: &PlannerConfig) -> Result<Plan> {
+    let prioritized = match plan_prioritized(instance, cfg) {
+        Err(Error::Planning(m)) => m,
+        done => return done,
+    };
+    // Many more random orders are cheap and solve most dense instances (with good plans).
+    let more = PlannerConfig {
+        max_restarts: cfg.max_restarts.max(EXTRA_RESTARTS),
+        seed: cfg.seed.wrapping_add(1),
+        ..cfg.clone()
+    };
+    if let Ok(p) = plan_prioritized(instance, &more) {
+        return Ok(p);
+    }
+    let lacam = LacamConfig {
+        seed: cfg.seed,
+        ..LacamConfig::default()
+    };
+    plan_lacam(instance, &lacam)
+        .map_err(|e| Error::Planning(format!("{prioritized}; then {}", strip_planning(&e))))
+}
+
+/// How many priority orders [`plan`] tries in its second round, before LaCAM.
+pub const EXTRA_RESTARTS: usize = 10_000;
+
+/// Prioritized planning alone (see the module docs): fast, and incomplete. [`plan`] falls
+/// back to [`plan_lacam`] when this fails.
+///
+/// # Errors
+/// As [`plan`], without the fallback.
+pub fn plan_prioritized(instance: &Instance, cfg: &PlannerConfig) -> Result<Plan> {
     let problems = instance.check();
     if !problems.is_empty() {
         return Err(Error::invalid("<instance>", problems));
@@ -333,13 +368,22 @@ pub fn plan(instance: &Instance, cfg: &PlannerConfig) -> Result<Plan> {
         }
     }
     let (r, rank) = last_failure;
-    Err(Error::Planning(format!(
+    let prioritized = format!(
         "no plan found with {} priority order(s) (max time {max_t}): in the last one, robot `{}` \
          (priority {} of {n}) found no conflict-free path to its goal",
         cfg.max_restarts + 1,
         instance.agents[r].name,
         rank + 1
-    )))
+    );
+    Err(Error::Planning(prioritized))
+}
+
+/// The message of a planning error without its "planning failed: " prefix.
+fn strip_planning(e: &Error) -> String {
+    match e {
+        Error::Planning(m) => m.clone(),
+        other => other.to_string(),
+    }
 }
 
 #[cfg(test)]
@@ -499,7 +543,7 @@ mod tests {
             max_restarts: 0,
             ..PlannerConfig::default()
         };
-        assert!(plan(&inst, &no_restart).is_err());
+        assert!(plan_prioritized(&inst, &no_restart).is_err());
         let p = plan(&inst, &PlannerConfig::default()).unwrap();
         check_plan(&inst, &p, default_max_time(&inst)).unwrap();
         assert!(p.paths[0].contains(&c(2, 1)));
@@ -564,7 +608,10 @@ mod tests {
             max_time: Some(4),
             ..PlannerConfig::default()
         };
-        assert!(matches!(plan(&inst, &tight), Err(Error::Planning(_))));
+        assert!(matches!(
+            plan_prioritized(&inst, &tight),
+            Err(Error::Planning(_))
+        ));
         let enough = PlannerConfig {
             max_time: Some(5),
             ..PlannerConfig::default()

@@ -278,3 +278,37 @@ mod tests {
         }
     }
 }
+
+/// A case of one of the named [`families`](crate::families) (SEMANTICS §1–§5), drawn from a
+/// family index and a seed, so that failures shrink towards the first family and small
+/// seeds. Seeds that give no case (see [`crate::families::Skip`]) are filtered out.
+///
+/// Guarantees: [`crate::families::Case::valid`] holds (the scenario passes every check).
+pub fn family_case() -> impl Strategy<Value = crate::families::Case> {
+    use crate::families::{generate, Family};
+    (0..Family::ALL.len(), 0u64..1_000_000).prop_filter_map("the seed gave no case", |(f, seed)| {
+        generate(Family::ALL[f], seed).ok()
+    })
+}
+
+#[cfg(test)]
+mod family_tests {
+    use super::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(48))]
+        /// Every drawn case is a checked scenario whose plan never stands on a forbidden
+        /// cell while forbidden, and whose schedule satisfies SEMANTICS §3.
+        #[test]
+        fn family_cases_are_valid_problems(c in family_case()) {
+            let sc = c.scenario().expect("valid");
+            prop_assert!(sc.schedule.check().is_empty());
+            for (i, _) in c.paths.iter().enumerate() {
+                for t in 0..=c.horizon {
+                    prop_assert!(!sc.forbidden.contains(c.at(i, t), t));
+                }
+            }
+            prop_assert!(c.robots() >= 2);
+        }
+    }
+}

@@ -15,7 +15,9 @@
 //! motion never enters `F(t)` at a forbidden time) depends on the scenario and is checked
 //! separately by [`check_forbidden`].
 //!
-//! Every check reports **all** violations, one [`Violation`] each.
+//! Every check reports **all** violations, one [`Violation`] each, with one bound that keeps
+//! reports linear in the input: more than [`CROWD`] robots on one cell at one time are
+//! reported as one vertex conflict per robot (with the first robot there), not per pair.
 
 use crate::model::NamedPlan;
 use crate::{Cell, Error, Forbidden, Grid, Instance, Plan};
@@ -424,6 +426,10 @@ fn check_cells(
     in_bounds
 }
 
+/// Above this many robots on one cell at one time, a vertex conflict is reported once per
+/// robot (paired with the first robot there) instead of once per pair.
+pub const CROWD: usize = 8;
+
 /// Vertex and edge conflicts among the robots with a usable path (`paths[i] = Some`,
 /// non-empty, inside the grid), on the paths padded with waits up to the longest one.
 fn check_conflicts(
@@ -459,8 +465,12 @@ fn check_conflicts(
             while e < now.len() && now[e].0 == now[k].0 {
                 e += 1;
             }
+            // Pairs within the run: all of them for a few robots; for a crowd, each robot
+            // once with the first of the run (so that the report stays linear in size).
+            let all_pairs = e - k <= CROWD;
             for a in k..e {
-                for b in a + 1..e {
+                let partners = if all_pairs || a == k { a + 1..e } else { e..e };
+                for b in partners {
                     out.push(Violation::VertexConflict {
                         file: file.to_string(),
                         robots: [name(now[a].1), name(now[b].1)],
@@ -516,12 +526,19 @@ pub fn validate(instance: &Instance, plan: &NamedPlan, file: &str) -> Result<Pla
     let mut aligned: Vec<Option<Vec<Cell>>> = vec![None; n];
     let mut seen = vec![false; n];
     let mut broken = vec![false; n];
+    let index: HashMap<&str, usize> = instance
+        .agents
+        .iter()
+        .enumerate()
+        .rev()
+        .map(|(i, a)| (a.name.as_str(), i))
+        .collect();
     for path in &plan.paths {
         let label = match path.line {
             Some(l) => format!("{file}:{l}"),
             None => file.to_string(),
         };
-        let Some(i) = instance.agent_index(&path.name) else {
+        let Some(&i) = index.get(path.name.as_str()) else {
             out.push(Violation::UnknownRobot {
                 file: label,
                 robot: path.name.clone(),

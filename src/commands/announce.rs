@@ -116,8 +116,14 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let start = Instant::now();
     let ann = match args.engine.paper_variant() {
         Some(e) => {
-            eprintln!("hola announce: engine {}: {}", args.engine, verifier::UNCHECKED_NOTE);
-            synthesize(g, &sc.plan, &zones, &attackers, sc.sensor, sc.horizon, mode, e)?
+            eprintln!(
+                "hola announce: engine {}: {}",
+                args.engine,
+                verifier::UNCHECKED_NOTE
+            );
+            synthesize(
+                g, &sc.plan, &zones, &attackers, sc.sensor, sc.horizon, mode, e,
+            )?
         }
         None => synthesize_certified(
             &CertifiedEngine::default(),

@@ -24,7 +24,7 @@ pub struct Args {
     /// Engines compared against exact, comma-separated (default: all).
     #[arg(long)]
     pub engines: Option<String>,
-    /// Exhaustive small-scope mode with this bound (`tiny`, `small`, `medium`).
+    /// Exhaustive small-scope mode with this bound (`tiny`, `small`, `three`, `medium`).
     #[arg(long)]
     pub exhaustive: Option<String>,
     /// Run only the cases `i` with `index % n == i`, as `i/n`.

@@ -7,8 +7,32 @@
 //! planner; `(1,2)` announcements; the first obstacle next to a free cell opened as the
 //! forbidden cell), because exact is meant for small instances.
 //!
+//! **Engines** (`--engine`, issue 9):
+//! - `staged` (default): the staged pipeline of `cross_check::staged` — the certified
+//!   verifier's candidate search under `{x}` and its cheap single-robot witnesses decide what
+//!   they can, and only a candidate walk that survives every witness goes to SAT, as the
+//!   reduced continuation query of `exact::reduce` (`exact::SatRefuter`). The staging lives
+//!   in the `cross-check` crate because it needs both `verifier` and `exact`, which do not
+//!   depend on each other. `Secure` carries the continuations that the trusted checker
+//!   accepted; `Attack` the walk (UNSAT of the continuation query), with a DRAT proof of the
+//!   trusted CNF on `--proof` (that CNF is the unreduced one of SEMANTICS §6: on 32x32
+//!   benchmark instances it needs gigabytes). `--time-limit` does not apply (rounds are
+//!   bounded instead);
+//!   `--query-time` bounds each SAT call.
+//! - `sat`: the SAT-only refinement loop on the full encoding (`exact::decide`), as before.
+//! - `sat-reduced`: the SAT-only loop on the reduced query (`exact::decide_reduced`).
+//!
+//! `--no-truncation`, `--no-relevance`, `--no-tight-domains` switch the reductions of
+//! `exact::reduce` off (each is exact; they are there for comparisons).
+//!
+//! `--benchmark DIR` runs the sweep of `docs/exact-at-scale.md` instead (see
+//! [`sweep`]).
+//!
 //! Exit code 0 when every selected `(a, s)` is `Secure`, 1 otherwise (an attack or an
 //! unknown), 2 on bad input.
+
+#[path = "exact_sweep.rs"]
+pub mod sweep;
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -65,9 +89,48 @@ pub struct Args {
     /// Worker threads [default: all cores].
     #[arg(long)]
     pub threads: Option<usize>,
-    /// Write the output here instead of standard output.
+    /// Write the output here instead of standard output (with `--benchmark`: the JSON
+    /// Lines file of the sweep, appended and resumed).
     #[arg(long, short)]
     pub output: Option<PathBuf>,
+    /// Engine: `staged` (certified stages, then SAT on surviving candidates), `sat` (the
+    /// SAT-only loop on the full encoding) or `sat-reduced` (the SAT-only loop on the
+    /// reduced encoding).
+    #[arg(long, value_enum, default_value = "staged")]
+    pub engine: ExactEngine,
+    /// Switch off reduction 1 of `exact::reduce` (time truncation).
+    #[arg(long)]
+    pub no_truncation: bool,
+    /// Switch off reduction 2 of `exact::reduce` (robots that cannot matter stay on plan).
+    #[arg(long)]
+    pub no_relevance: bool,
+    /// Switch off reduction 3 of `exact::reduce` (domains without constant robots' cells).
+    #[arg(long)]
+    pub no_tight_domains: bool,
+    #[command(flatten)]
+    pub sweep: sweep::SweepArgs,
+}
+
+/// The engines of `hola exact` (module docs).
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ExactEngine {
+    /// Certified stages first, SAT only on surviving candidates.
+    Staged,
+    /// SAT-only refinement, full encoding.
+    Sat,
+    /// SAT-only refinement, reduced encoding.
+    SatReduced,
+}
+
+impl Args {
+    /// The reductions selected by the `--no-*` flags.
+    pub fn reductions(&self) -> exact::Reductions {
+        exact::Reductions {
+            truncation: !self.no_truncation,
+            relevance: !self.no_relevance,
+            tight_domains: !self.no_tight_domains,
+        }
+    }
 }
 
 /// The built-in small scenario (see the module docs).
@@ -148,6 +211,10 @@ struct Record<'a> {
     vars: usize,
     clauses: usize,
     seconds: f64,
+    engine: &'static str,
+    stage: &'static str,
+    sat_seconds: f64,
+    check_seconds: f64,
     certificate: Option<String>,
     schedule: &'a str,
     sensor: String,
@@ -185,8 +252,23 @@ fn walk_of(d: &Decision) -> Option<&[instances::Cell]> {
     }
 }
 
+/// What one `(a, s)` decision of `hola exact` cost, whichever engine made it.
+#[derive(Clone, Debug, Default)]
+struct Row {
+    vars: usize,
+    clauses: usize,
+    stage: &'static str,
+    sat_ns: u64,
+}
+
+/// The label written into the certificates of the staged pipeline.
+pub const STAGED_LABEL: &str = "exact-staged (certified stages + reduced SAT, varisat 0.2.2)";
+
 /// Runs `hola exact`.
 pub fn run(args: Args) -> Result<ExitCode> {
+    if args.sweep.benchmark.is_some() || args.sweep.report.is_some() {
+        return sweep::run(&args);
+    }
     let (sc, label) = load(&args)?;
     let problem = Problem::from_view(&instances::ProblemView::from_scenario(&sc))?;
     let attackers = super::verify::resolve_attackers(&sc, &args.attackers)?;
@@ -208,12 +290,72 @@ pub fn run(args: Args) -> Result<ExitCode> {
         .flat_map(|&a| times.iter().map(move |&s| (a, s)))
         .collect();
     let pool = super::verify::pool(args.threads)?;
-    let outcomes: Vec<(Decision, SatStats)> = pool.install(|| {
-        pairs
-            .par_iter()
-            .map(|&(a, s)| exact::decide_with_stats(&problem, a, s, &budget))
-            .collect::<Result<Vec<_>, _>>()
-    })?;
+    let reductions = args.reductions();
+    let engine_label = match args.engine {
+        ExactEngine::Staged => STAGED_LABEL,
+        ExactEngine::Sat => exact::cegar::ENGINE_LABEL,
+        ExactEngine::SatReduced => "exact-reduced (cegar, reduced query, varisat 0.2.2)",
+    };
+    let outcomes: Vec<(Decision, Row)> = match args.engine {
+        ExactEngine::Staged => {
+            let engine = cross_check::staged::StagedEngine::with(budget.query_time, reductions);
+            let session = engine.session(problem.view())?;
+            pool.install(|| {
+                pairs
+                    .par_iter()
+                    .map(|&(a, s)| {
+                        let (d, st) = session.decide_staged(a, s)?;
+                        Ok((
+                            d,
+                            Row {
+                                vars: st.query.vars,
+                                clauses: st.query.clauses,
+                                stage: st.stage.name(),
+                                sat_ns: st.sat_ns,
+                            },
+                        ))
+                    })
+                    .collect::<Result<Vec<_>, instances::EngineError>>()
+            })?
+        }
+        ExactEngine::Sat => pool.install(|| {
+            pairs
+                .par_iter()
+                .map(|&(a, s)| {
+                    let (d, st): (Decision, SatStats) =
+                        exact::decide_with_stats(&problem, a, s, &budget)?;
+                    let sat_ns = d.effort.engine_ns;
+                    Ok((
+                        d,
+                        Row {
+                            vars: st.vars,
+                            clauses: st.clauses,
+                            stage: "sat",
+                            sat_ns,
+                        },
+                    ))
+                })
+                .collect::<Result<Vec<_>, exact::ExactError>>()
+        })?,
+        ExactEngine::SatReduced => pool.install(|| {
+            pairs
+                .par_iter()
+                .map(|&(a, s)| {
+                    let (d, st) = exact::decide_reduced(&problem, a, s, &budget, reductions)?;
+                    let sat_ns = d.effort.engine_ns;
+                    Ok((
+                        d,
+                        Row {
+                            vars: st.vars,
+                            clauses: st.clauses,
+                            stage: "sat",
+                            sat_ns,
+                        },
+                    ))
+                })
+                .collect::<Result<Vec<_>, exact::ExactError>>()
+        })?,
+    };
     let mut cert_names = vec![None; outcomes.len()];
     if let Some(dir) = &args.certificate {
         std::fs::create_dir_all(dir)
@@ -233,7 +375,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
                 )?;
                 proof = Some(ProofFiles { cnf, drat });
             }
-            if let Some(c) = exact::certificate(&problem, out, proof) {
+            if let Some(c) = exact::cegar::certificate_from(&problem, engine_label, out, proof) {
                 let path = dir.join(format!("{stem}.json"));
                 let text = serde_json::to_string_pretty(&c)?;
                 super::write_file(&path, &text)?;
@@ -266,8 +408,8 @@ pub fn run(args: Args) -> Result<ExitCode> {
         )?;
         writeln!(
             w,
-            "{:<10} {:>3}  {:<8} {:>6} {:>5} {:>7} {:>8} {:>9}  detail",
-            "attacker", "s", "verdict", "rounds", "sat", "vars", "clauses", "ms"
+            "{:<10} {:>3}  {:<8} {:<9} {:>6} {:>5} {:>7} {:>8} {:>9}  detail",
+            "attacker", "s", "verdict", "stage", "rounds", "sat", "vars", "clauses", "ms"
         )?;
     }
     let mut all_secure = true;
@@ -294,6 +436,14 @@ pub fn run(args: Args) -> Result<ExitCode> {
                     vars: sat.vars,
                     clauses: sat.clauses,
                     seconds,
+                    engine: match args.engine {
+                        ExactEngine::Staged => "exact-staged",
+                        ExactEngine::Sat => "exact",
+                        ExactEngine::SatReduced => "exact-reduced",
+                    },
+                    stage: sat.stage,
+                    sat_seconds: sat.sat_ns as f64 / 1e9,
+                    check_seconds: out.effort.check_ns as f64 / 1e9,
                     certificate: cert_names[k].clone(),
                     schedule: &sc.schedule.label,
                     sensor: sc.sensor.to_string(),
@@ -319,10 +469,11 @@ pub fn run(args: Args) -> Result<ExitCode> {
                 };
                 writeln!(
                     w,
-                    "{:<10} {:>3}  {:<8} {:>6} {:>5} {:>7} {:>8} {:>9.2}  {detail}",
+                    "{:<10} {:>3}  {:<8} {:<9} {:>6} {:>5} {:>7} {:>8} {:>9.2}  {detail}",
                     names[out.attacker],
                     out.s,
                     verdict_name(out.verdict()),
+                    sat.stage,
                     out.effort.rounds,
                     out.effort.sat_calls,
                     sat.vars,

@@ -18,6 +18,10 @@ pub enum Format {
 
 /// Arguments of `hola info`.
 #[derive(clap::Args, Debug)]
+#[command(
+    after_help = "Examples:\n  hola info\n  hola info map.yaml plan.yaml --sensor moore --format json\n  \
+                        hola info map.yaml   (plans it with the built-in planner)"
+)]
 pub struct Args {
     #[command(flatten)]
     input: super::InstanceArgs,
@@ -30,6 +34,10 @@ pub struct Args {
     /// Output format.
     #[arg(long, value_enum, default_value = "text")]
     format: Format,
+    /// Memory limit of the statistics (e.g. 512M, 2G); a horizon that would need more is
+    /// refused up front. Default: a quarter of the machine's memory, at most 4 GiB.
+    #[arg(long, value_name = "SIZE")]
+    max_memory: Option<instances::limits::MemoryLimit>,
 }
 
 #[derive(Serialize)]
@@ -62,6 +70,13 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let (inst, plan, source) = args.input.load_or_default()?;
     let g = &inst.grid;
     let horizon = args.horizon.unwrap_or_else(|| plan.makespan());
+    instances::limits::check_horizon(
+        "co-observation statistics",
+        inst.agents.len(),
+        g.num_cells(),
+        horizon,
+        args.max_memory.unwrap_or_default(),
+    )?;
     let co = co_observations(g, &plan, args.sensor, horizon);
     let per_robot = inst
         .agents

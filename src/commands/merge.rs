@@ -1,21 +1,22 @@
 //! `hola merge`: joins the JSON Lines outputs of `hola stealthy --shard i/n` runs.
 //!
-//! Records are keyed by (instance, schedule, attacker, forbidden cell); the first record of a
-//! key wins (a record repeated across parts is written once; conflicting duplicates are
-//! reported on standard error). The output is sorted by key, and the summary table of
-//! `hola stealthy` is printed for the merged records.
+//! Records are keyed by (instance, schedule, attacker, forbidden cell); a record repeated
+//! across parts is written once. Errors (exit 2, nothing written): a missing or unreadable
+//! input; records of other settings than the first record's (see [`crate::jsonl::Settings`]);
+//! two records of one key with different verdicts. The output is sorted by key, and the
+//! summary table of `hola stealthy` is printed for the merged records.
 
 use std::collections::BTreeMap;
-use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 
 use super::stealthy::{read_records, summary, Record};
 
 /// Arguments of `hola merge`.
 #[derive(clap::Args, Debug)]
+#[command(after_help = "Example:\n  hola merge part0.jsonl part1.jsonl -o all.jsonl")]
 pub struct Args {
     /// The shard outputs to join.
     #[arg(required = true)]
@@ -33,18 +34,26 @@ pub fn run(args: Args) -> Result<ExitCode> {
             args.output.display()
         );
     }
-    let mut merged: BTreeMap<_, Record> = BTreeMap::new();
-    let mut conflicts = 0usize;
+    let mut merged: BTreeMap<_, (Record, &PathBuf)> = BTreeMap::new();
     let mut total = 0usize;
     for p in &args.inputs {
         for r in read_records(p)? {
             total += 1;
+            if let Some((first, _)) = merged.values().next() {
+                if first.settings != r.settings {
+                    bail!(
+                        "{}: a record of other settings than the first input's ({})",
+                        p.display(),
+                        first.settings.differences(&r.settings).join("; ")
+                    );
+                }
+            }
             match merged.get(&r.key()) {
-                Some(prev) => {
+                Some((prev, from)) => {
                     if prev.secure != r.secure || prev.first_unknown_s != r.first_unknown_s {
-                        conflicts += 1;
-                        eprintln!(
-                            "merge: {}: conflicting duplicate for {} / {} / {} / {:?} (kept the first)",
+                        bail!(
+                            "{} and {}: two different verdicts for {} / {} / {} / {:?}",
+                            from.display(),
                             p.display(),
                             r.instance,
                             r.schedule,
@@ -54,37 +63,23 @@ pub fn run(args: Args) -> Result<ExitCode> {
                     }
                 }
                 None => {
-                    merged.insert(r.key(), r);
+                    merged.insert(r.key(), (r, p));
                 }
             }
         }
     }
-    let mut text = String::new();
-    for r in merged.values() {
-        text.push_str(&serde_json::to_string(r)?);
-        text.push('\n');
-    }
-    let mut f = std::fs::File::create(&args.output)
-        .with_context(|| format!("{}: cannot write", args.output.display()))?;
-    f.write_all(text.as_bytes())
-        .with_context(|| format!("{}: cannot write", args.output.display()))?;
+    let all: Vec<Record> = merged.into_values().map(|(r, _)| r).collect();
+    crate::jsonl::write_all(&args.output, &all)?;
     eprintln!(
-        "merge: {} record(s) read from {} file(s), {} written to {}{}",
+        "merge: {} record(s) read from {} file(s), {} written to {}",
         total,
         args.inputs.len(),
-        merged.len(),
+        all.len(),
         args.output.display(),
-        if conflicts > 0 {
-            format!(", {conflicts} conflicting duplicate(s)")
-        } else {
-            String::new()
-        }
     );
-    let all: Vec<Record> = merged.into_values().collect();
+    if let Some(r) = all.first() {
+        println!("settings: {}", r.settings);
+    }
     print!("{}", summary(&all));
-    Ok(if conflicts > 0 {
-        ExitCode::from(1)
-    } else {
-        ExitCode::SUCCESS
-    })
+    Ok(ExitCode::SUCCESS)
 }

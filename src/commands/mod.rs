@@ -4,12 +4,14 @@
 //! read, so that every command accepts the same files in the same way.
 
 pub mod announce;
+pub mod bench;
 pub mod check_certificate;
 pub mod cross_check;
 pub mod exact;
 pub mod generate;
 pub mod info;
 pub mod merge;
+pub mod plan;
 pub mod render;
 pub mod stealthy;
 pub mod validate;
@@ -20,6 +22,38 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context, Result};
 use instances::formats::{lmrp, movingai, plaintext};
 use instances::{Instance, Plan};
+
+/// A *finding*: the inputs were read and understood, and the command found a problem in
+/// what it checks (an invalid plan, no plan for an instance). `main` exits 1 for an error
+/// whose chain holds a `Finding`, and 2 for every other error (input that cannot be read or
+/// understood, bad usage). The one exit-code rule of every command:
+/// 0 done / all good, 1 a problem found in well-formed input, 2 unreadable input or usage.
+#[derive(Debug)]
+pub struct Finding(String);
+
+impl Finding {
+    /// A finding with this message.
+    pub fn new(message: impl Into<String>) -> Finding {
+        Finding(message.into())
+    }
+}
+
+impl std::fmt::Display for Finding {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Finding {}
+
+/// The exit code of an error: 1 for a [`Finding`], 2 otherwise (see [`Finding`]).
+pub fn exit_code_of(e: &anyhow::Error) -> u8 {
+    if e.chain().any(|c| c.is::<Finding>()) {
+        1
+    } else {
+        2
+    }
+}
 
 /// Instance and plan inputs shared by `info`, `render` and `validate`.
 #[derive(clap::Args, Debug, Clone, Default)]
@@ -70,12 +104,15 @@ pub fn load_plan(path: &Path, instance: &Instance) -> Result<Plan> {
         plaintext::load_plan(path, instance)?
     } else {
         let named = lmrp::load_plan(path)?;
-        instances::validate::validate(instance, &named, &label)
-            .map_err(|v| instances::validate::validation_error(&label, &v))?
+        instances::validate::validate(instance, &named, &label).map_err(|v| {
+            Finding::new(instances::validate::validation_error(&label, &v).to_string())
+        })?
     };
     let v = instances::validate::validate_plan(instance, &plan);
     if !v.is_empty() {
-        return Err(instances::validate::validation_error(&label, &v).into());
+        return Err(
+            Finding::new(instances::validate::validation_error(&label, &v).to_string()).into(),
+        );
     }
     Ok(plan)
 }
@@ -101,8 +138,11 @@ impl InstanceArgs {
             (Some(ip), None) => {
                 let inst = load_instance(ip, self.scen.as_deref(), self.agents)?;
                 let cfg = instances::planner::PlannerConfig::default();
-                let plan = instances::planner::plan(&inst, &cfg).with_context(|| {
-                    format!("{}: no plan given, and planning failed", ip.display())
+                let plan = instances::planner::plan(&inst, &cfg).map_err(|e| {
+                    Finding::new(format!(
+                        "{}: no plan given, and planning failed: {e}",
+                        ip.display()
+                    ))
                 })?;
                 Ok((
                     inst,

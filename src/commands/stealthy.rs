@@ -7,13 +7,19 @@
 //! iff the verifier answers `Secure` at every decision time `s < min(T, H)` (SEMANTICS §6).
 //!
 //! Output: JSON Lines, one record per scenario, appended per (instance, schedule) job as it
-//! completes. A rerun with the same output file skips the records already there (resume).
+//! completes, through the shared writer [`crate::jsonl`]: a rerun with the same output file
+//! skips the records already there (resume), after truncating a partial last line; a rerun
+//! with other settings (sensor, engine, horizon, SAT refuter, hola version: every record
+//! carries them) is refused; Ctrl-C (SIGINT/SIGTERM) exits 130 with every written record
+//! whole. A job that fails (a missing or invalid plan) is reported and the sweep goes on
+//! (exit 1 at the end; `--fail-fast` stops at once).
 //! `--shard i/n` (0-based `i`) takes every `n`-th job, for job arrays; `hola merge` joins
 //! the parts. Progress goes to standard error. At the end a summary table of secure-scenario
-//! rates by robot count and schedule is printed (from every record of the output file).
+//! rates by robot count and schedule is printed, over this run's scenarios (the records of
+//! the output file for this run's instances, schedules, attackers and forbidden cells) and
+//! naming its settings.
 
 use std::collections::{BTreeMap, HashSet};
-use std::io::{BufRead, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -23,12 +29,18 @@ use std::time::Instant;
 use anyhow::{bail, Context, Result};
 use instances::formats::lmrp::InstanceDoc;
 use instances::{Cell, Schedule, ScheduleSpec, SensorModel};
+
+use crate::jsonl::Settings;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use verifier::EngineKind;
 
 /// Arguments of `hola stealthy`.
 #[derive(clap::Args, Debug)]
+#[command(
+    after_help = "Examples:\n  hola stealthy ../shared/benchmark --limit 2 -o s.jsonl\n  \
+                        hola stealthy ../shared/benchmark --shard 0/4 -o part0.jsonl   (then hola merge)"
+)]
 pub struct Args {
     /// Benchmark folder with `maps/`, `plans/` and optionally `instances.txt`.
     pub folder: PathBuf,
@@ -61,9 +73,17 @@ pub struct Args {
     /// or `paper-reach` (`paper` plus a sound reachability shortcut, unchecked).
     #[arg(long, default_value = "certified")]
     pub engine: EngineKind,
+    /// With the certified engine: ask the exact engine's SAT continuation query when no
+    /// cheap witness refutes a candidate walk (see `hola verify --sat-refuter`).
+    #[arg(long)]
+    pub sat_refuter: bool,
     /// Worker threads [default: all cores].
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Stop at the first job that fails (a missing or invalid plan, ...); without it the
+    /// failure is reported, the sweep goes on, and the run exits 1 after the summary.
+    #[arg(long)]
+    pub fail_fast: bool,
 }
 
 /// One scenario's result, as written to the JSON Lines file.
@@ -85,6 +105,19 @@ pub(crate) struct Record {
     pub sensor: String,
     pub engine: String,
     pub elapsed_ms: f64,
+    /// Every setting that changes a verdict, and the hola version (see [`settings_of`]).
+    #[serde(default)]
+    pub settings: Settings,
+}
+
+/// The settings of a run that change what its records say: a resume with other settings is
+/// refused (see [`crate::jsonl`]).
+pub(crate) fn settings_of(args: &Args) -> Settings {
+    Settings::new()
+        .with("sensor", args.sensor)
+        .with("engine", args.engine)
+        .with("sat-refuter", args.sat_refuter)
+        .with("extra-horizon", args.extra_horizon)
 }
 
 impl Record {
@@ -116,36 +149,9 @@ pub(crate) fn parse_shard(s: &str) -> Result<(usize, usize)> {
     Ok((i, n))
 }
 
-/// Reads the records of a JSON Lines file; a malformed line is an error naming the line
-/// (except a truncated last line, left by an interrupted run, which is skipped).
+/// Reads the records of a `stealthy` JSON Lines file (see [`crate::jsonl::read_records`]).
 pub(crate) fn read_records(path: &Path) -> Result<Vec<Record>> {
-    let f = match std::fs::File::open(path) {
-        Ok(f) => f,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
-        Err(e) => return Err(e).with_context(|| format!("{}: cannot read", path.display())),
-    };
-    let lines: Vec<String> = std::io::BufReader::new(f)
-        .lines()
-        .collect::<std::io::Result<_>>()
-        .with_context(|| format!("{}: cannot read", path.display()))?;
-    let mut out = Vec::new();
-    for (k, line) in lines.iter().enumerate() {
-        if line.trim().is_empty() {
-            continue;
-        }
-        match serde_json::from_str::<Record>(line) {
-            Ok(r) => out.push(r),
-            Err(_) if k + 1 == lines.len() => {
-                eprintln!(
-                    "{}:{}: skipping a truncated last line",
-                    path.display(),
-                    k + 1
-                );
-            }
-            Err(e) => bail!("{}:{}: not a stealthy record: {e}", path.display(), k + 1),
-        }
-    }
-    Ok(out)
+    crate::jsonl::read_records(path, "stealthy")
 }
 
 /// The summary table: secure-scenario rate by robot count (rows) and schedule (columns).
@@ -214,11 +220,15 @@ fn obstacles_in_file_order(path: &Path, n: usize) -> Result<Vec<[u32; 2]>> {
     Ok(doc.map.obstacles.iter().take(n).copied().collect())
 }
 
+/// The key of a record: (instance, schedule, attacker, forbidden cell).
+pub(crate) type Key = (String, String, String, [u32; 2]);
+
 fn run_job(
     folder: &Path,
     job: &Job,
     args: &Args,
-    done: &HashSet<(String, String, String, [u32; 2])>,
+    done: &HashSet<Key>,
+    expected: &Mutex<HashSet<Key>>,
 ) -> Result<Vec<Record>> {
     let map = folder.join("maps").join(format!("{}.yaml", job.name));
     let plan_path = folder.join("plans").join(format!("{}.yaml", job.name));
@@ -239,22 +249,28 @@ fn run_job(
     let sched =
         Schedule::from_spec(&job.schedule, &plan, horizon).map_err(|e| anyhow::anyhow!(e))?;
     let label = sched.label.clone();
-    // Skip the whole job when every record is there.
-    let missing = cells.iter().any(|&c| {
-        attackers.iter().any(|&a| {
-            !done.contains(&(
+    let mut keys: Vec<Key> = Vec::with_capacity(cells.len() * attackers.len());
+    for &c in &cells {
+        for &a in &attackers {
+            keys.push((
                 job.name.clone(),
                 label.clone(),
                 inst.agents[a].name.clone(),
                 super::verify::xy(g, c),
-            ))
-        })
-    });
-    if !missing {
+            ));
+        }
+    }
+    expected
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .extend(keys.iter().cloned());
+    // Skip the whole job when every record is there.
+    if keys.iter().all(|k| done.contains(k)) {
         return Ok(Vec::new());
     }
+    let settings = settings_of(args);
     if args.engine.paper_variant().is_none() {
-        let engine = args.engine.build();
+        let engine = super::verify::engine_of(args.engine, args.sat_refuter);
         let outs = verifier::stealthy::run_scenarios_with(
             engine.as_ref(),
             g,
@@ -292,6 +308,7 @@ fn run_job(
                     sensor: args.sensor.to_string(),
                     engine: args.engine.to_string(),
                     elapsed_ms: (o.engine_ns + o.check_ns) as f64 / 1e6,
+                    settings: settings.clone(),
                 }
             })
             .filter(|r| !done.contains(&r.key()))
@@ -329,6 +346,7 @@ fn run_job(
                 sensor: args.sensor.to_string(),
                 engine: args.engine.to_string(),
                 elapsed_ms: o.elapsed_ns as f64 / 1e6,
+                settings: settings.clone(),
             }
         })
         .filter(|r| !done.contains(&r.key()))
@@ -364,8 +382,15 @@ pub fn run(args: Args) -> Result<ExitCode> {
         .filter(|(k, _)| k % shard_n == shard_i)
         .map(|(_, j)| j)
         .collect();
-    let existing = read_records(&args.output)?;
-    let done: HashSet<_> = existing.iter().map(Record::key).collect();
+    let settings = settings_of(&args);
+    let (existing, writer) = crate::jsonl::open_for_resume(
+        &args.output,
+        "stealthy",
+        |r: &Record| &r.settings,
+        &settings,
+    )?;
+    writer.exit_on_interrupt();
+    let done: HashSet<Key> = existing.iter().map(Record::key).collect();
     eprintln!(
         "stealthy: {} job(s) (instances x schedules{}), {} record(s) already in {}",
         jobs.len(),
@@ -377,44 +402,24 @@ pub fn run(args: Args) -> Result<ExitCode> {
         existing.len(),
         args.output.display()
     );
-    if let Some(dir) = args.output.parent() {
-        if !dir.as_os_str().is_empty() {
-            std::fs::create_dir_all(dir)
-                .with_context(|| format!("{}: cannot create folder", dir.display()))?;
-        }
-    }
-    // A truncated last line (interrupted run) must not glue onto the next record.
-    let needs_newline = std::fs::read(&args.output)
-        .map(|b| b.last().is_some_and(|&c| c != b'\n'))
-        .unwrap_or(false);
-    let mut file = std::fs::OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(&args.output)
-        .with_context(|| format!("{}: cannot write", args.output.display()))?;
-    if needs_newline {
-        writeln!(file)?;
-    }
-    let writer = Mutex::new(file);
+    let expected: Mutex<HashSet<Key>> = Mutex::new(HashSet::new());
+    let failed = AtomicUsize::new(0);
     let finished = AtomicUsize::new(0);
-    let written = AtomicUsize::new(0);
     let last_report = Mutex::new(Instant::now());
     let start = Instant::now();
     let pool = super::verify::pool(args.threads)?;
     let result: Result<()> = pool.install(|| {
         jobs.par_iter().try_for_each(|job| -> Result<()> {
-            let recs = run_job(folder, job, &args, &done)?;
-            if !recs.is_empty() {
-                let mut text = String::new();
-                for r in &recs {
-                    text.push_str(&serde_json::to_string(r)?);
-                    text.push('\n');
+            if crate::jsonl::interrupted() {
+                return Ok(());
+            }
+            match run_job(folder, job, &args, &done, &expected) {
+                Ok(recs) => writer.append(&recs)?,
+                Err(e) if !args.fail_fast => {
+                    failed.fetch_add(1, Ordering::Relaxed);
+                    eprintln!("stealthy: error: {} / {}: {e:#}", job.name, job.schedule);
                 }
-                let mut f = writer.lock().expect("writer lock");
-                f.write_all(text.as_bytes())
-                    .and_then(|_| f.flush())
-                    .with_context(|| format!("{}: cannot write", args.output.display()))?;
-                written.fetch_add(recs.len(), Ordering::Relaxed);
+                Err(e) => return Err(e.context(format!("{} / {}", job.name, job.schedule))),
             }
             let k = finished.fetch_add(1, Ordering::Relaxed) + 1;
             let mut last = last_report.lock().expect("progress lock");
@@ -426,21 +431,43 @@ pub fn run(args: Args) -> Result<ExitCode> {
                     "stealthy: {k}/{} jobs ({:.0}%), {} new record(s), {el:.1} s elapsed, ~{eta:.1} s left",
                     jobs.len(),
                     100.0 * k as f64 / jobs.len().max(1) as f64,
-                    written.load(Ordering::Relaxed)
+                    writer.written()
                 );
             }
             Ok(())
         })
     });
     result?;
+    let failed = failed.into_inner();
     eprintln!(
-        "stealthy: done in {:.2} s, {} new record(s)",
+        "stealthy: done in {:.2} s, {} new record(s){}",
         start.elapsed().as_secs_f64(),
-        written.load(Ordering::Relaxed)
+        writer.written(),
+        if failed > 0 {
+            format!(", {failed} job(s) failed (see above)")
+        } else {
+            String::new()
+        }
     );
-    let all = read_records(&args.output)?;
+    // The summary covers this run's scenarios (its instances, schedules, attackers and
+    // forbidden cells), with this run's settings; other records of the file are left out.
+    let expected = expected.into_inner().unwrap_or_else(|e| e.into_inner());
+    let all: Vec<Record> = read_records(&args.output)?
+        .into_iter()
+        .filter(|r| expected.contains(&r.key()))
+        .collect();
+    println!(
+        "settings: {settings}; {} of this run's {} scenario(s) in {}",
+        all.len(),
+        expected.len(),
+        args.output.display()
+    );
     print!("{}", summary(&all));
-    Ok(ExitCode::SUCCESS)
+    Ok(if failed > 0 {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    })
 }
 
 #[cfg(test)]
@@ -465,6 +492,7 @@ mod tests {
             sensor: "von-neumann".into(),
             engine: "paper".into(),
             elapsed_ms: 0.1,
+            settings: Settings::new(),
         }
     }
 
@@ -475,21 +503,6 @@ mod tests {
         assert!(parse_shard("0/0").is_err());
         assert!(parse_shard("x/2").is_err());
         assert!(parse_shard("2").is_err());
-    }
-
-    #[test]
-    fn records_resume_across_a_truncated_last_line() {
-        let dir = tempfile::tempdir().unwrap();
-        let p = dir.path().join("out.jsonl");
-        let a = serde_json::to_string(&rec("i1", 10, "(1,1)", true)).unwrap();
-        let b = serde_json::to_string(&rec("i2", 20, "(1,1)", false)).unwrap();
-        std::fs::write(&p, format!("{a}\n{}", &b[..b.len() / 2])).unwrap();
-        let got = read_records(&p).unwrap();
-        assert_eq!(got, vec![rec("i1", 10, "(1,1)", true)]);
-        // A malformed line that is not the last one is an error naming the line.
-        std::fs::write(&p, format!("{{oops\n{a}\n")).unwrap();
-        let e = read_records(&p).unwrap_err().to_string();
-        assert!(e.contains(":1:"), "{e}");
     }
 
     #[test]

@@ -9,6 +9,8 @@ use instances::validate::{validate, validate_plan, Violation};
 
 /// Arguments of `hola validate`.
 #[derive(clap::Args, Debug)]
+#[command(after_help = "Examples:\n  hola validate map.yaml plan.yaml\n  \
+                        hola validate --benchmark ../shared/benchmark --quiet")]
 pub struct Args {
     #[command(flatten)]
     input: super::InstanceArgs,
@@ -18,36 +20,19 @@ pub struct Args {
     /// Print nothing for valid plans.
     #[arg(long, short)]
     quiet: bool,
+    /// With `--benchmark`: stop at the first pair that is invalid or cannot be read
+    /// (without it every pair is checked and the summary counts them).
+    #[arg(long)]
+    fail_fast: bool,
 }
 
-/// Whether a violation means the plan file does not describe a plan of this instance at all
-/// (bad input, exit code 2) rather than a plan that breaks a motion rule (exit code 1).
-fn is_malformed(v: &Violation) -> bool {
-    matches!(
-        v,
-        Violation::OutOfBounds { .. }
-            | Violation::UnknownRobot { .. }
-            | Violation::MissingPath { .. }
-            | Violation::EmptyPath { .. }
-            | Violation::BadTimeStep { .. }
-            | Violation::DuplicateRobot { .. }
-    )
-}
-
-fn exit_for(violations: &[Violation]) -> ExitCode {
-    if violations.iter().any(is_malformed) {
-        ExitCode::from(2)
-    } else {
-        ExitCode::from(1)
-    }
-}
-
-/// Validates. Exit code 0 when valid; 1 when a plan breaks a motion rule (conflict, jump,
-/// obstacle, start); 2 on unreadable input or a plan that names unknown robots, leaves the
-/// grid or has malformed time steps.
+/// Validates. Exit code 0 when valid; 1 when a plan breaks any rule of SEMANTICS §2 (every
+/// [`Violation`]: conflicts, jumps, unknown or missing robots, time steps, ...); 2 when an
+/// input cannot be read or understood (syntax, types, an instance that breaks its own
+/// invariants).
 pub fn run(args: Args) -> Result<ExitCode> {
     if let Some(dir) = &args.benchmark {
-        return run_benchmark(dir, args.quiet);
+        return run_benchmark(dir, args.quiet, args.fail_fast);
     }
     let (Some(ip), Some(pp)) = (&args.input.instance, &args.input.plan) else {
         bail!("give INSTANCE PLAN, or --benchmark DIR");
@@ -61,7 +46,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         Ok(ExitCode::SUCCESS)
     } else {
         report(&pp.display().to_string(), &violations);
-        Ok(exit_for(&violations))
+        Ok(ExitCode::from(1))
     }
 }
 
@@ -80,50 +65,73 @@ fn check_pair(inst: &instances::Instance, plan_path: &std::path::Path) -> Result
     })
 }
 
+/// Prints the violations: the first [`instances::error::MAX_LISTED`] and a count of the rest.
 fn report(label: &str, violations: &[Violation]) {
+    let max = instances::error::MAX_LISTED;
     println!("invalid: {label}: {} violation(s)", violations.len());
-    for v in violations {
+    for v in violations.iter().take(max) {
         println!("  {v}");
+    }
+    if violations.len() > max {
+        println!(
+            "  ... and {} more (the first {max} are listed)",
+            violations.len() - max
+        );
     }
 }
 
-fn run_benchmark(dir: &std::path::Path, quiet: bool) -> Result<ExitCode> {
+fn run_benchmark(dir: &std::path::Path, quiet: bool, fail_fast: bool) -> Result<ExitCode> {
     let maps = dir.join("maps");
     let plans = dir.join("plans");
     let names = super::benchmark_map_names(dir)?;
     if names.is_empty() {
         bail!("{}: no .yaml instances found", maps.display());
     }
-    let (mut ok, mut bad) = (0usize, 0usize);
-    let mut malformed = false;
+    let (mut ok, mut bad, mut unreadable) = (0usize, 0usize, 0usize);
     for name in &names {
         let ip = maps.join(format!("{name}.yaml"));
         let pp = plans.join(format!("{name}.yaml"));
-        let inst = lmrp::load_instance(&ip)?;
-        if !pp.exists() {
-            bail!("{}: instance {name} has no plan file", pp.display());
-        }
-        let v = check_pair(&inst, &pp)?;
-        if v.is_empty() {
-            ok += 1;
-            if !quiet {
-                println!("valid: {name}");
+        let checked = lmrp::load_instance(&ip)
+            .map_err(anyhow::Error::from)
+            .and_then(|inst| {
+                if !pp.exists() {
+                    bail!("{}: instance {name} has no plan file", pp.display());
+                }
+                check_pair(&inst, &pp)
+            });
+        match checked {
+            Ok(v) if v.is_empty() => {
+                ok += 1;
+                if !quiet {
+                    println!("valid: {name}");
+                }
             }
-        } else {
-            bad += 1;
-            malformed |= v.iter().any(is_malformed);
-            report(&pp.display().to_string(), &v);
+            Ok(v) => {
+                bad += 1;
+                report(&pp.display().to_string(), &v);
+            }
+            Err(e) => {
+                unreadable += 1;
+                println!("error: {name}: {e:#}");
+            }
+        }
+        if fail_fast && (bad > 0 || unreadable > 0) {
+            break;
         }
     }
+    let skipped = names.len() - ok - bad - unreadable;
     println!(
-        "{ok} valid, {bad} invalid, of {} pairs in {}",
+        "{ok} valid, {bad} invalid, {unreadable} unreadable{}, of {} pairs in {}",
+        if skipped > 0 {
+            format!(", {skipped} not checked (--fail-fast)")
+        } else {
+            String::new()
+        },
         names.len(),
         dir.display()
     );
-    Ok(if bad == 0 {
+    Ok(if bad == 0 && unreadable == 0 {
         ExitCode::SUCCESS
-    } else if malformed {
-        ExitCode::from(2)
     } else {
         ExitCode::from(1)
     })

@@ -17,11 +17,11 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
+use instances::certificate::{Certificate, CertifiedVerdict, FORMAT};
 use instances::scenario::{Detection, Scenario, ScenarioDoc, ScheduleDoc};
 use instances::{Cell, ForbiddenZone, Grid, ScheduleSpec, SensorModel};
-use serde::Serialize;
-use instances::certificate::{Certificate, CertifiedVerdict, FORMAT};
 use instances::{Outcome, ProblemView, UnknownReason};
+use serde::Serialize;
 use verifier::{
     Branch, CertifiedEngine, Decision, EngineKind, Problem, Verdict, Verifier, Witness,
 };
@@ -86,6 +86,11 @@ pub struct Args {
     /// or `paper-reach` (`paper` plus a sound reachability shortcut, unchecked).
     #[arg(long, default_value = "certified")]
     pub engine: EngineKind,
+    /// With the certified engine: when no cheap witness refutes a candidate walk, ask the
+    /// exact engine's continuation query (SAT, `exact::SatRefuter`); it finds the refuting
+    /// continuation or proves the walk an attack (then `Attack`).
+    #[arg(long)]
+    pub sat_refuter: bool,
     /// Write one certificate per Secure (or Attack) decision into this folder
     /// (`cert-a<A>-s<S>.json`, the format `hola check-certificate` reads).
     #[arg(long)]
@@ -562,6 +567,19 @@ pub(crate) fn write_certificate(
     Ok(Some(name))
 }
 
+/// The engine of `kind`; the certified one with the exact engine's SAT refuter when
+/// `sat_refuter` is set.
+pub(crate) fn engine_of(kind: EngineKind, sat_refuter: bool) -> Box<dyn instances::Engine> {
+    if kind == EngineKind::Certified && sat_refuter {
+        Box::new(CertifiedEngine {
+            refuter: Some(std::sync::Arc::new(exact::SatRefuter::default())),
+            ..CertifiedEngine::default()
+        })
+    } else {
+        kind.build()
+    }
+}
+
 /// Runs the command.
 pub fn run(args: Args) -> Result<ExitCode> {
     let (sc, label) = args.input.load()?;
@@ -581,7 +599,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         saved.save(p)?;
     }
     let view = ProblemView::from_scenario(&sc);
-    let engine = args.engine.build();
+    let engine = engine_of(args.engine, args.sat_refuter);
     let times = parse_times(args.times.as_deref(), view.decision_times())?;
     let pool = pool(args.threads)?;
     let start = Instant::now();
@@ -601,7 +619,11 @@ pub fn run(args: Args) -> Result<ExitCode> {
         paper_v.as_ref().and_then(|v| v.decide(a, s).ok())
     };
     if paper.is_some() {
-        eprintln!("hola verify: engine {}: {}", args.engine, verifier::UNCHECKED_NOTE);
+        eprintln!(
+            "hola verify: engine {}: {}",
+            args.engine,
+            verifier::UNCHECKED_NOTE
+        );
     }
     let mut written = 0usize;
     if let Some(dir) = &args.certificate {

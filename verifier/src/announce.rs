@@ -135,20 +135,25 @@ impl CertifiedChecker<'_, '_> {
         let jobs: Vec<(usize, usize)> = (0..self.deciders.len())
             .flat_map(|z| self.attackers.iter().map(move |&a| (z, a)))
             .collect();
-        let results: Vec<Result<bool, instances::EngineError>> = jobs
-            .par_iter()
-            .map(|&(z, a)| self.deciders[z].decide(a, s, row).map(|d| d.is_secure()))
-            .collect();
-        self.computed += results.len();
-        let mut ok = true;
-        for r in results {
-            match r {
-                Ok(b) => ok &= b,
+        let error = std::sync::Mutex::new(None);
+        let computed = std::sync::atomic::AtomicUsize::new(0);
+        // `all` stops at the first answer that is not Secure.
+        let ok = jobs.par_iter().all(|&(z, a)| {
+            computed.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            match self.deciders[z].decide(a, s, row) {
+                Ok(d) => d.is_secure(),
                 Err(e) => {
-                    self.error.get_or_insert(e);
-                    ok = false;
+                    error
+                        .lock()
+                        .expect("no panic while holding the lock")
+                        .get_or_insert(e);
+                    false
                 }
             }
+        });
+        self.computed += computed.into_inner();
+        if let Some(e) = error.into_inner().expect("no panic while holding the lock") {
+            self.error.get_or_insert(e);
         }
         ok
     }

@@ -1,11 +1,12 @@
-//! The fast verifier of hola: the paper's Alg. 1 (*non-deterministic co-observation
+//! The verifiers of hola: the certified verifier ([`certified`], sound by construction, the
+//! default), the paper's Alg. 1 (*non-deterministic co-observation
 //! enumeration*, §3.3 of `hola-paper.tex`) on cell bitsets, in parallel, plus the analyses
 //! built on it: the stealthy-attacker experiment ([`stealthy`], SEMANTICS §7) and the
 //! synthesis of maximum-length horizon-limiting announcements ([`announce`]).
 //!
-//! # What a verdict guarantees (SEMANTICS §6)
+//! # What a verdict of the paper engines guarantees (SEMANTICS §6)
 //!
-//! The engine answers [`Verdict::Secure`] or [`Verdict::Unknown`] per attacker `a` and
+//! The paper engine answers [`Verdict::Secure`] or [`Verdict::Unknown`] per attacker `a` and
 //! decision time `s`, never `Attack`. Its guarantee is **per attacker, over the whole
 //! schedule**: by the paper's Thm. 2, if it answers `Secure` at every decision time
 //! `s < min(T, H)` of attacker `a`, no stealthy attack (SEMANTICS §5) exists at any `(a, s)`
@@ -23,8 +24,16 @@
 //!
 //! # Engines
 //!
+//! | engine | `Secure` at `(a, s)` means | checked by the trusted checker |
+//! |---|---|---|
+//! | [`CertifiedEngine`] (`certified`, the command line's default) | no stealthy attack at `(a, s)` (SEMANTICS §5) | every `Secure`, before it leaves the engine ([`certified`]) |
+//! | [`Engine::Paper`] (`paper`) | the paper's claim: `Secure` at every `s` ⇒ no attack by `a`. **Not sound on some inputs** (`docs/soundness.md`) | no |
+//! | [`Engine::PaperReach`] (`paper-reach`) | as `paper`, plus `forbidden-unreachable` answers (true) | no |
+//!
+//! The rest of this section and the next describe the paper engines.
+//!
 //! - [`Engine::Paper`]: the algorithm below, and nothing else.
-//! - [`Engine::PaperReach`] (the command line's default): `Paper` plus one sound shortcut
+//! - [`Engine::PaperReach`]: `Paper` plus one sound shortcut
 //!   that is not in the paper. When no walk of the attacker on `G_a` from `x_s^a` can stand
 //!   on a cell of `F(t)` at any `t ∈ (s, H]`, condition 1 of SEMANTICS §5 fails for every
 //!   walk, so no attack exists at `(a, s)` at all: `Secure` with

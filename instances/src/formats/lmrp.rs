@@ -52,8 +52,9 @@ pub struct AgentDoc {
 pub struct InstanceDoc {
     /// The map.
     pub map: MapDoc,
-    /// The robots, in file order (robot `i` of a plan is `agents[i]`).
-    #[serde(default)]
+    /// The robots, in file order (robot `i` of a plan is `agents[i]`). The key is
+    /// required (a file without it is a parse error, not an instance without robots);
+    /// `agents: []` is an instance without robots.
     pub agents: Vec<AgentDoc>,
 }
 
@@ -149,8 +150,9 @@ mod schedule_map {
 
         fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Self::Value, A::Error> {
             let mut out: Vec<PathDoc> = Vec::new();
+            let mut names = std::collections::HashSet::new();
             while let Some(name) = map.next_key::<String>()? {
-                if out.iter().any(|p| p.name == name) {
+                if !names.insert(name.clone()) {
                     return Err(serde::de::Error::custom(format!(
                         "robot `{name}` {DUPLICATE}"
                     )));
@@ -347,38 +349,15 @@ fn build_instance(doc: &InstanceDoc, file: &str, lines: &InstanceLines) -> Resul
         return Err(Error::invalid(file, errs));
     }
     let instance = Instance { grid, agents };
-    let msgs = instance.check();
-    if msgs.is_empty() {
+    let problems = instance.problems();
+    if problems.is_empty() {
         return Ok(instance);
     }
-    let msgs = msgs
-        .into_iter()
-        .map(|m| {
-            // Messages of Instance::check start with "robot `NAME`:"; name the line.
-            let name = m
-                .strip_prefix("robot `")
-                .and_then(|r| r.split_once("`:"))
-                .map(|(n, _)| n);
-            let mut idx = name.map(|n| {
-                instance
-                    .agents
-                    .iter()
-                    .enumerate()
-                    .filter(|(_, a)| a.name == n)
-                    .map(|(i, _)| i)
-                    .collect::<Vec<_>>()
-            });
-            let pick = idx.as_mut().and_then(|v| {
-                if m.contains("duplicate robot name") {
-                    v.get(1).copied()
-                } else {
-                    v.first().copied()
-                }
-            });
-            format!(
-                "{}{m}",
-                at(pick.and_then(|i| lines.agents.get(i).copied().flatten()))
-            )
+    let msgs = problems
+        .iter()
+        .map(|p| {
+            let line = lines.agents.get(p.robot()).copied().flatten();
+            format!("{}{}", at(line), p.display(&instance))
         })
         .collect();
     Err(Error::invalid(file, msgs))
@@ -542,11 +521,9 @@ pub fn read_plan(text: &str, file: &str) -> Result<NamedPlan> {
         let mut err = yaml_error(file, text, &e);
         // The mapping's position is all serde gives for a repeated robot; name its line.
         if let Error::Parse { place, message } = &mut err {
-            let dup = lines
-                .iter()
-                .enumerate()
-                .find(|(k, (n, _))| lines.iter().take(*k).any(|(m, _)| m == n));
-            if let (true, Some((_, (_, l)))) = (message.contains(DUPLICATE), dup) {
+            let mut names = std::collections::HashSet::new();
+            let dup = lines.iter().find(|(n, _)| !names.insert(n.as_str()));
+            if let (true, Some((_, l))) = (message.contains(DUPLICATE), dup) {
                 place.line = Some(*l);
                 place.column = None;
             }
@@ -554,8 +531,12 @@ pub fn read_plan(text: &str, file: &str) -> Result<NamedPlan> {
         err
     })?;
     let mut named = plan_doc_to_named(&doc);
+    let mut line_of: std::collections::HashMap<&str, usize> = Default::default();
+    for (n, l) in &lines {
+        line_of.entry(n.as_str()).or_insert(*l);
+    }
     for p in &mut named.paths {
-        p.line = lines.iter().find(|(n, _)| *n == p.name).map(|x| x.1);
+        p.line = line_of.get(p.name.as_str()).copied();
     }
     Ok(named)
 }

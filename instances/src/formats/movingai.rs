@@ -407,20 +407,20 @@ pub fn instance_from_scen(
         grid: grid.clone(),
         agents,
     };
-    let msgs = instance.check();
-    if msgs.is_empty() {
+    let problems = instance.problems();
+    if problems.is_empty() {
         return Ok(instance);
     }
-    let line_of = |m: &str| -> Option<usize> {
-        let name = m.strip_prefix("robot `agent")?.split_once('`')?.0;
-        entries.get(name.parse::<usize>().ok()?).map(|e| e.line)
-    };
     Err(Error::invalid(
         file,
-        msgs.into_iter()
-            .map(|m| match line_of(&m) {
-                Some(l) => format!("line {l}: {m}"),
-                None => m,
+        problems
+            .iter()
+            .map(|p| {
+                let m = p.display(&instance).to_string();
+                match entries.get(p.robot()).map(|e| e.line) {
+                    Some(l) => format!("line {l}: {m}"),
+                    None => m,
+                }
             })
             .collect(),
     ))

@@ -1,0 +1,1024 @@
+//! The continuation query for one candidate walk, encoding only what can matter, and
+//! [`SatRefuter`], the exact engine's continuation query as an [`instances::Refuter`] for
+//! engines that refine a set of continuations (the certified verifier).
+//!
+//! # The question (SEMANTICS §5 (2)–(3))
+//!
+//! For attacker `a`, decision time `s` and a candidate walk `p = p_s..p_e`: is there a
+//! `y ∈ Y(s)` (SEMANTICS §3) that detects `p` at some `t ∈ (s, e]` (§4) or, for `e < H`,
+//! has `y_e^a ≠ p_e`? SAT gives such a `y` ([`Refutation::Refuted`]), UNSAT proves `p` a
+//! stealthy attack ([`Refutation::Unrefutable`]). [`crate::encode`] answers the same
+//! question on the full time-expanded MAPF (every robot on every reachable cell at every
+//! `t ≤ H`); here three reductions, each exact and each switchable off ([`Reductions`]),
+//! shrink the formula first. With `L_i = min(h_i(s), H + 1)` (every `y ∈ Y(s)` has
+//! `y_u^i = x_u^i` for `u < L_i`) and the *plain domains* `P_i(t)`: `{x_t^i}` for `t < L_i`,
+//! then the free cells not in `F(t)` reachable on `G` in one step from `P_i(t - 1)` (a
+//! superset of the cells robot `i` occupies at `t` in any `y ∈ Y(s)`):
+//!
+//! 1. **Truncation** ([`Reductions::truncation`]). Let `E = max(e, max_i (L_i - 1))`. If no
+//!    free cell is forbidden at any time in `(E, H]`, encode only `t = 0..=E`, and complete
+//!    a model by letting every robot wait from `E` to `H`.
+//!    *Why exact.* Detection and the end condition only look at `t ≤ e ≤ E`. Every
+//!    `y ∈ Y(s)` restricted to `0..=E` is a valid partial plan matching every prefix (all
+//!    prefixes end by `E`); conversely every such partial plan extends to a member of `Y(s)`
+//!    by waiting: robots on distinct cells that all wait never conflict (§2), no prefix
+//!    constrains `t > E`, and no robot stands on `F(t)` for `t > E` because no free cell is
+//!    forbidden then (§1). So the projections on `0..=E` are the same set. Otherwise
+//!    `E = H` (nothing truncated).
+//!    *Iterative deepening.* The same argument holds for the question "does some `y`
+//!    detect `p` at a `t ≤ u`" with `E_u = max(u, max_i (L_i - 1))` for any `u ≤ e`. So the
+//!    query is asked for windows `u_1 < u_2 < … < u_k = e` (the span `u - s` doubling,
+//!    starting 2 steps past the last prefix): a model for a window refutes `p`; UNSAT for
+//!    `u < e` only says that no continuation detects `p` by `u`, and the next window is
+//!    asked; the end condition joins at `u = e`. UNSAT at `u = e` is the full answer.
+//!    Refutations usually come early, from a small formula.
+//! 2. **Relevance** ([`Reductions::relevance`]). The *relevant* robots `R` are the least set
+//!    that contains `a`, every robot `j ≠ a` that can take part in a detection event of `p`
+//!    — `p_t ∈ P_j(t)` (collision), `p_{t-1} ∈ P_j(t) ∧ p_t ∈ P_j(t-1)` (swap), or, with
+//!    co-observation, `P_j(t)` within sensing range of `{p_t} ∪ P_a(t)` at a `t` where
+//!    `P_a(t) ≠ {p_t}` (mismatch), for some `t ∈ (s, e]` — and every robot `k` that can meet
+//!    a robot of `R` at some `t ≤ E`: `P_k(t) ∩ P_j(t) ≠ ∅` (vertex) or
+//!    `P_k(t) ∩ P_j(t+1) ≠ ∅ ∧ P_j(t) ∩ P_k(t+1) ≠ ∅` (swap). Robots outside `R` keep their
+//!    planned path `x` and get no variables; their cells and moves become constants.
+//!    *Why exact.* A model with the robots outside `R` on `x` is a `y ∈ Y(s)` (it is one of
+//!    the formula's models only if valid), so SAT answers stay correct. Conversely, let
+//!    `y ∈ Y(s)` refute `p`, and let `y'` be `y` on `R` and `x` elsewhere. `y'` matches every
+//!    prefix and avoids `F` (both `x` and `y` do). Two robots outside `R` are both on `x`
+//!    (valid); two inside are both on `y` (valid); a robot `k ∉ R` and `j ∈ R` never share a
+//!    cell or swap, because `x^k ⊆ P_k`, `y^j ⊆ P_j`, and `k` would otherwise meet `j` and be
+//!    in `R`. So `y' ∈ Y(s)`. Every detection event of `y` on `p` involves `a` and a robot
+//!    whose domain satisfies the direct condition above, i.e. robots of `R`, whose positions
+//!    `y'` keeps; the end condition involves `a ∈ R` only. So `y'` refutes `p` and lies in
+//!    the reduced formula: UNSAT of the reduced formula implies UNSAT of the full one. Any
+//!    superset of `R` is exact by the same argument (used by the cache below).
+//! 3. **Tight domains** ([`Reductions::tight_domains`]). The domain `D_i(t)` of a relevant
+//!    robot `i` at `t ≥ L_i` is the one-step reachable set from `D_i(t - 1)` minus the cells
+//!    that robots with constant positions (outside `R`, or inside their prefix) occupy at
+//!    `t`. *Why exact.* Such a cell is occupied at `t` in every continuation the formula
+//!    describes, so no other robot can stand there (vertex conflict, §2); removing it from
+//!    the domain removes no model, and reachability through removed cells is impossible for
+//!    the same reason. Without it those cells stay in the domain and unit clauses forbid
+//!    them.
+//!
+//! Everything else is the encoding of [`crate::encode`] (exactly one cell per robot and
+//! step, moves, vertex and swap conflicts, the detection events of the walk), with
+//! constants as a literal fixed true. Every `y` found is checked to refute `p` before it is
+//! returned (an encoding bug shows as an error, never as a verdict); certificates built from
+//! it are checked again by the trusted checker.
+//!
+//! # Incrementality
+//!
+//! The reductions depend on the walk, so one formula per `(a, s)` does not fit every
+//! candidate. [`QueryCache`] keeps the last formula of an `(a, s)`: a new walk whose robot
+//! set and end `E` are covered by it (`R ⊆ R_cached`, `E ≤ E_cached`; exact by the superset
+//! argument of reduction 2 and the monotonicity of truncation) is asked under a fresh
+//! activation literal in the same varisat solver, keeping its learnt clauses; otherwise the
+//! formula is rebuilt for the union of both robot sets and the larger `E`.
+//! [`SatRefuter`] keeps one cache per thread (the certified engine decides one `(a, s)` per
+//! thread at a time), keyed by a fingerprint of the problem and `(a, s)`.
+//!
+//! **Budget.** As in [`crate::encode`]: varisat 0.2.2 has no conflict limit, so the solver
+//! writes its native proof into a sink that fails after the per-query deadline; the query
+//! then gives up.
+
+use instances::decision::Continuation;
+use instances::engine::{Refutation, Refuter};
+use instances::problem::ProblemView;
+use instances::{Cell, CellSet, Detection, Grid};
+use std::cell::{Cell as StdCell, RefCell};
+use std::hash::{Hash, Hasher};
+use std::rc::Rc;
+use std::time::{Duration, Instant};
+use varisat::{ExtendFormula, Lit, ProofFormat, Solver};
+
+/// Which reductions of the module docs are on. [`Reductions::default`] turns all on;
+/// [`Reductions::NONE`] gives the full encoding of [`crate::encode`] (for comparisons).
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Reductions {
+    /// Reduction 1: encode only `t ≤ E` when no free cell is forbidden after `E`.
+    pub truncation: bool,
+    /// Reduction 2: robots that cannot matter keep their planned path, without variables.
+    pub relevance: bool,
+    /// Reduction 3: domains exclude cells occupied by robots with constant positions.
+    pub tight_domains: bool,
+}
+
+impl Reductions {
+    /// Every reduction on.
+    pub const ALL: Reductions = Reductions {
+        truncation: true,
+        relevance: true,
+        tight_domains: true,
+    };
+    /// Every reduction off: the full encoding.
+    pub const NONE: Reductions = Reductions {
+        truncation: false,
+        relevance: false,
+        tight_domains: false,
+    };
+}
+
+impl Default for Reductions {
+    fn default() -> Self {
+        Reductions::ALL
+    }
+}
+
+/// The answer of one reduced query.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Answer {
+    /// A continuation `y ∈ Y(s)` over `t = 0..=H` that refutes the walk.
+    Refuted(Continuation),
+    /// No continuation refutes the walk (UNSAT): a stealthy attack.
+    Unrefuted,
+    /// The per-query time limit was hit.
+    OutOfBudget,
+    /// An internal error (the encoding produced a continuation that does not refute the
+    /// walk): never a verdict.
+    Error(String),
+}
+
+/// The size of a reduced formula (diagnostics).
+#[derive(Copy, Clone, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct QueryStats {
+    /// Robots with variables (relevant robots, the attacker included).
+    pub robots: usize,
+    /// Last encoded time `E`.
+    pub end: usize,
+    /// SAT variables.
+    pub vars: usize,
+    /// SAT clauses.
+    pub clauses: usize,
+    /// SAT calls.
+    pub sat_calls: usize,
+    /// Formulas built (a cache miss builds one).
+    pub builds: usize,
+}
+
+/// `L_i = min(h_i(s), H + 1)` and the plain domains `P_i(t)`, `t = 0..=H`.
+fn plain_domains(view: &ProblemView<'_>, s: usize, upto: usize) -> (Vec<usize>, Vec<Vec<CellSet>>) {
+    let g = view.grid;
+    let fixed = view.fixed(s);
+    let mut forb = g.empty_set();
+    let doms = (0..view.robots())
+        .map(|i| {
+            let mut d: Vec<CellSet> = Vec::with_capacity(upto + 1);
+            for t in 0..=upto {
+                if t < fixed[i] {
+                    d.push(CellSet::from_cells(g.num_cells(), [view.plan.at(i, t)]));
+                } else {
+                    let mut nx = g.empty_set();
+                    g.dilate_von_neumann(&d[t - 1], &mut nx);
+                    nx.intersect_with(g.free());
+                    forb.clear();
+                    view.forbidden.cells_at(t, &mut forb);
+                    nx.difference_with(&forb);
+                    d.push(nx);
+                }
+            }
+            d
+        })
+        .collect();
+    (fixed, doms)
+}
+
+/// The last encoded time `E` for a walk ending at `e` (reduction 1), `H` when the
+/// reduction is off or does not apply.
+fn truncation_end(view: &ProblemView<'_>, fixed: &[usize], e: usize, on: bool) -> usize {
+    let h = view.horizon;
+    if !on {
+        return h;
+    }
+    let end = fixed
+        .iter()
+        .map(|&l| l.saturating_sub(1))
+        .max()
+        .unwrap_or(0)
+        .max(e)
+        .min(h);
+    let late_free_forbidden = view
+        .forbidden
+        .zones()
+        .iter()
+        .any(|&(c, from, until)| view.grid.is_free(c) && from.max(end + 1) <= until.min(h));
+    if late_free_forbidden {
+        h
+    } else {
+        end
+    }
+}
+
+/// The relevant robots of reduction 2 (as a membership vector), all robots when off.
+fn relevant_robots(
+    view: &ProblemView<'_>,
+    a: usize,
+    s: usize,
+    walk: &[Cell],
+    plain: &[Vec<CellSet>],
+    end: usize,
+    on: bool,
+) -> Vec<bool> {
+    let n = view.robots();
+    if !on {
+        return vec![true; n];
+    }
+    let g = view.grid;
+    let e = s + walk.len() - 1;
+    let coobs = view.detection == Detection::CoObservation;
+    let mut rel = vec![false; n];
+    rel[a] = true;
+    let mut pair = (g.empty_set(), g.empty_set());
+    let mut near = g.empty_set();
+    let mut src = g.empty_set();
+    for t in s + 1..=e {
+        let (prev, cur) = (walk[t - s - 1], walk[t - s]);
+        let mismatch_possible = coobs && {
+            let pa = &plain[a][t];
+            !(pa.count() == 1 && pa.contains(cur))
+        };
+        if mismatch_possible {
+            src.copy_from(&plain[a][t]);
+            src.insert(cur);
+            view.sensor.dilate(g, &src, &mut near, &mut pair);
+        }
+        for j in 0..n {
+            if rel[j] {
+                continue;
+            }
+            let d = &plain[j];
+            if d[t].contains(cur)
+                || (prev != cur && d[t].contains(prev) && d[t - 1].contains(cur))
+                || (mismatch_possible && d[t].intersects(&near))
+            {
+                rel[j] = true;
+            }
+        }
+    }
+    // Closure: robots that can meet a relevant robot at some t ≤ E.
+    let mut stack: Vec<usize> = (0..n).filter(|&j| rel[j]).collect();
+    while let Some(j) = stack.pop() {
+        for k in 0..n {
+            if rel[k] {
+                continue;
+            }
+            let (dj, dk) = (&plain[j], &plain[k]);
+            let meets = (0..=end).any(|t| {
+                dk[t].intersects(&dj[t])
+                    || (t < end && dk[t].intersects(&dj[t + 1]) && dj[t].intersects(&dk[t + 1]))
+            });
+            if meets {
+                rel[k] = true;
+                stack.push(k);
+            }
+        }
+    }
+    rel
+}
+
+struct DeadlineSink {
+    deadline: Rc<StdCell<Option<Instant>>>,
+}
+
+impl std::io::Write for DeadlineSink {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        match self.deadline.get() {
+            Some(d) if Instant::now() > d => Err(std::io::Error::other("time limit")),
+            _ => Ok(buf.len()),
+        }
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+/// One reduced formula of `(a, s)`: `Y(s)` over `t = 0..=E` for the robots of `rel`, the
+/// others constant on `x` (module docs). Walks are asked under activation literals.
+pub struct ReducedQuery {
+    solver: Solver<'static>,
+    deadline: Rc<StdCell<Option<Instant>>>,
+    time_limit: Option<Duration>,
+    attacker: usize,
+    s: usize,
+    horizon: usize,
+    /// Last encoded time `E`.
+    end: usize,
+    /// Robots with variables.
+    rel: Vec<bool>,
+    /// `x_t^i` of every robot, `t = 0..=H`.
+    plan: Vec<Vec<Cell>>,
+    /// Per relevant robot and `t ≤ E`: `(cell, literal)` sorted by cell (constants: one
+    /// entry with the true literal).
+    dom: Vec<Vec<Vec<(Cell, Lit)>>>,
+    /// Per `t ≤ E` and cell: the relevant robots that may stand there, with their literal.
+    at: Vec<Vec<Vec<(usize, Lit)>>>,
+    truth: Lit,
+    grid: Grid,
+    sensor: instances::SensorModel,
+    detection: Detection,
+    stats: QueryStats,
+    broken: bool,
+}
+
+impl ReducedQuery {
+    /// The formula for attacker `a`, decision time `s`, robots `rel` (a superset of the
+    /// relevant robots of some walk; `rel[a]` must hold) and last time `end`.
+    pub fn new(
+        view: &ProblemView<'_>,
+        a: usize,
+        s: usize,
+        rel: Vec<bool>,
+        end: usize,
+        reductions: Reductions,
+        time_limit: Option<Duration>,
+    ) -> ReducedQuery {
+        let g = view.grid;
+        let n = view.robots();
+        let nc = g.num_cells();
+        let fixed = view.fixed(s);
+        let deadline = Rc::new(StdCell::new(None));
+        let mut solver = Solver::new();
+        if time_limit.is_some() {
+            solver.write_proof(
+                DeadlineSink {
+                    deadline: deadline.clone(),
+                },
+                ProofFormat::Varisat,
+            );
+        }
+        let plan: Vec<Vec<Cell>> = (0..n)
+            .map(|i| (0..=view.horizon).map(|t| view.plan.at(i, t)).collect())
+            .collect();
+        let truth = solver.new_lit();
+        solver.add_clause(&[truth]);
+        let mut q = ReducedQuery {
+            solver,
+            deadline,
+            time_limit,
+            attacker: a,
+            s,
+            horizon: view.horizon,
+            end,
+            rel,
+            plan,
+            dom: vec![Vec::new(); n],
+            at: vec![vec![Vec::new(); nc]; end + 1],
+            truth,
+            grid: g.clone(),
+            sensor: view.sensor,
+            detection: view.detection,
+            stats: QueryStats {
+                end,
+                vars: 1,
+                clauses: 1,
+                builds: 1,
+                ..QueryStats::default()
+            },
+            broken: false,
+        };
+        q.stats.robots = q.rel.iter().filter(|&&r| r).count();
+        // Cells occupied by constants at t: robots outside R on x, robots inside their
+        // prefix. Used by reduction 3 (or as unit clauses without it).
+        let occ: Vec<CellSet> = (0..=end)
+            .map(|t| {
+                CellSet::from_cells(
+                    nc,
+                    (0..n)
+                        .filter(|&i| !q.rel[i] || t < fixed[i])
+                        .map(|i| q.plan[i][t]),
+                )
+            })
+            .collect();
+        let mut forb = g.empty_set();
+        // Domains and variables.
+        for i in 0..n {
+            if !q.rel[i] {
+                continue;
+            }
+            let mut d: Vec<CellSet> = Vec::with_capacity(end + 1);
+            for t in 0..=end {
+                if t < fixed[i] {
+                    d.push(CellSet::from_cells(nc, [q.plan[i][t]]));
+                    q.dom[i].push(vec![(q.plan[i][t], truth)]);
+                    continue;
+                }
+                let mut nx = g.empty_set();
+                g.dilate_von_neumann(&d[t - 1], &mut nx);
+                nx.intersect_with(g.free());
+                forb.clear();
+                view.forbidden.cells_at(t, &mut forb);
+                nx.difference_with(&forb);
+                if reductions.tight_domains {
+                    nx.difference_with(&occ[t]);
+                }
+                let cells: Vec<(Cell, Lit)> =
+                    nx.iter().map(|c| (c, q.new_lit())).collect::<Vec<_>>();
+                q.dom[i].push(cells);
+                d.push(nx);
+            }
+        }
+        for i in 0..n {
+            if !q.rel[i] {
+                continue;
+            }
+            for t in 0..=end {
+                for k in 0..q.dom[i][t].len() {
+                    let (c, l) = q.dom[i][t][k];
+                    q.at[t][c.index()].push((i, l));
+                }
+            }
+        }
+        // Exactly one cell per variable (i, t); moves; constants' cells without reduction 3.
+        for i in 0..n {
+            if !q.rel[i] {
+                continue;
+            }
+            for t in fixed[i].min(end + 1)..=end {
+                let ls: Vec<Lit> = q.dom[i][t].iter().map(|&(_, l)| l).collect();
+                q.add(&ls);
+                q.at_most_one(&ls);
+                for k in 0..q.dom[i][t].len() {
+                    let (c, l) = q.dom[i][t][k];
+                    if !reductions.tight_domains && occ[t].contains(c) {
+                        q.add(&[!l]);
+                        continue;
+                    }
+                    let mut cl = vec![!l];
+                    let mut trivial = false;
+                    for &(d, ld) in &q.dom[i][t - 1] {
+                        if g.adjacent_or_same(c, d) {
+                            if ld == truth {
+                                trivial = true;
+                                break;
+                            }
+                            cl.push(ld);
+                        }
+                    }
+                    if !trivial {
+                        q.add(&cl);
+                    }
+                }
+            }
+        }
+        // Vertex conflicts among relevant robots.
+        for t in 0..=end {
+            for c in 0..nc {
+                if q.at[t][c].len() >= 2 {
+                    let ls: Vec<Lit> = q.at[t][c].iter().map(|&(_, l)| l).collect();
+                    if ls.iter().filter(|&&l| l == truth).count() <= 1 {
+                        q.at_most_one(&ls);
+                    }
+                }
+            }
+        }
+        // Swap conflicts: among relevant robots, and with the constant robots outside R.
+        let mut swaps: Vec<Vec<Lit>> = Vec::new();
+        let negate =
+            |ls: &[Lit]| -> Vec<Lit> { ls.iter().filter(|&&l| l != truth).map(|&l| !l).collect() };
+        for t in 0..end {
+            for c in 0..nc {
+                let cc = Cell(c as u32);
+                for &(i, a1) in &q.at[t][c] {
+                    for d in g.neighbours4(cc) {
+                        let Some(a2) = q.lit_at(t + 1, d, i) else {
+                            continue;
+                        };
+                        for &(j, b1) in &q.at[t][d.index()] {
+                            if j <= i {
+                                continue;
+                            }
+                            let Some(b2) = q.lit_at(t + 1, cc, j) else {
+                                continue;
+                            };
+                            let cl = negate(&[a1, a2, b1, b2]);
+                            if !cl.is_empty() {
+                                swaps.push(cl);
+                            }
+                        }
+                    }
+                }
+            }
+            for k in 0..n {
+                if q.rel[k] {
+                    continue;
+                }
+                let (u, v) = (q.plan[k][t], q.plan[k][t + 1]);
+                if u == v {
+                    continue;
+                }
+                // A relevant robot may not step v -> u while k steps u -> v.
+                for &(i, l1) in &q.at[t][v.index()] {
+                    if let Some(l2) = q.lit_at(t + 1, u, i) {
+                        let cl = negate(&[l1, l2]);
+                        if !cl.is_empty() {
+                            swaps.push(cl);
+                        }
+                    }
+                }
+            }
+        }
+        for cl in swaps {
+            q.add(&cl);
+        }
+        q
+    }
+
+    fn new_lit(&mut self) -> Lit {
+        self.stats.vars += 1;
+        self.solver.new_lit()
+    }
+
+    fn add(&mut self, clause: &[Lit]) {
+        self.stats.clauses += 1;
+        self.solver.add_clause(clause);
+    }
+
+    fn at_most_one(&mut self, ls: &[Lit]) {
+        let n = ls.len();
+        if n <= 1 {
+            return;
+        }
+        if n <= crate::encode::PAIRWISE_MAX {
+            for p in 0..n {
+                for q in p + 1..n {
+                    self.add(&[!ls[p], !ls[q]]);
+                }
+            }
+            return;
+        }
+        let r: Vec<Lit> = (0..n - 1).map(|_| self.new_lit()).collect();
+        self.add(&[!ls[0], r[0]]);
+        for k in 1..n - 1 {
+            self.add(&[!ls[k], r[k]]);
+            self.add(&[!r[k - 1], r[k]]);
+            self.add(&[!ls[k], !r[k - 1]]);
+        }
+        self.add(&[!ls[n - 1], !r[n - 2]]);
+    }
+
+    /// The literal `X(i, t, c)` of a relevant robot, if `c ∈ D_i(t)`.
+    fn lit_at(&self, t: usize, c: Cell, i: usize) -> Option<Lit> {
+        self.at[t][c.index()]
+            .iter()
+            .find(|&&(j, _)| j == i)
+            .map(|&(_, l)| l)
+    }
+
+    /// Whether this formula answers exactly for a walk with relevant robots `rel` and end
+    /// `end` (module docs, incrementality).
+    pub fn covers(&self, rel: &[bool], end: usize) -> bool {
+        end <= self.end
+            && rel
+                .iter()
+                .zip(&self.rel)
+                .all(|(&need, &have)| !need || have)
+    }
+
+    /// The size of the formula so far.
+    pub fn stats(&self) -> QueryStats {
+        self.stats
+    }
+
+    /// Is there a `y ∈ Y(s)` that detects `walk = p_s..p_e` at some `t ∈ (s, u]` or, when
+    /// `u = e < H`, has `y_e^a ≠ p_e`? `u ≤ e` must be at most the formula's `E`.
+    pub fn query(&mut self, walk: &[Cell], u: usize) -> Answer {
+        if self.broken {
+            return Answer::OutOfBudget;
+        }
+        let (a, s) = (self.attacker, self.s);
+        let e = s + walk.len() - 1;
+        assert!(
+            u <= e && u <= self.end,
+            "window beyond the walk or the encoded horizon"
+        );
+        let truth = self.truth;
+        let n = self.rel.len();
+        let mut events: Vec<Lit> = Vec::new();
+        let mut trivially = false;
+        let mut obs = self.grid.empty_set();
+        let mut one = self.grid.empty_set();
+        let mut pair = (self.grid.empty_set(), self.grid.empty_set());
+        for t in s + 1..=u {
+            let (prev, cur) = (walk[t - s - 1], walk[t - s]);
+            for &(j, l) in &self.at[t][cur.index()] {
+                if j != a {
+                    events.push(l);
+                }
+            }
+            if prev != cur {
+                for (j, v1) in self.at[t][prev.index()].clone() {
+                    if j == a {
+                        continue;
+                    }
+                    if let Some(v2) = self.lit_at(t - 1, cur, j) {
+                        let z = self.new_lit();
+                        self.add(&[!z, v1]);
+                        self.add(&[!z, v2]);
+                        events.push(z);
+                    }
+                }
+            }
+            if self.detection != Detection::CoObservation {
+                continue;
+            }
+            let own = self.lit_at(t, cur, a);
+            if own.is_some() && self.dom[a][t].len() == 1 {
+                continue; // y_t^a = p_t in every y: no mismatch possible.
+            }
+            let mut why: Vec<Lit> = Vec::new();
+            // Robots that would see a on p_t.
+            one.clear();
+            one.insert(cur);
+            self.sensor.dilate(&self.grid, &one, &mut obs, &mut pair);
+            for d in obs.iter() {
+                for &(j, l) in &self.at[t][d.index()] {
+                    if j != a {
+                        why.push(l);
+                    }
+                }
+            }
+            // Robots that would miss a where it is expected.
+            for k in 0..self.dom[a][t].len() {
+                let (c, ya) = self.dom[a][t][k];
+                if c == cur {
+                    continue;
+                }
+                one.clear();
+                one.insert(c);
+                self.sensor.dilate(&self.grid, &one, &mut obs, &mut pair);
+                let mut seers: Vec<Lit> = Vec::new();
+                for d in obs.iter() {
+                    for &(j, l) in &self.at[t][d.index()] {
+                        if j != a {
+                            seers.push(l);
+                        }
+                    }
+                }
+                if seers.is_empty() {
+                    continue;
+                }
+                let r = self.new_lit();
+                self.add(&[!r, ya]);
+                let mut cl = vec![!r];
+                cl.extend(seers);
+                self.add(&cl);
+                why.push(r);
+            }
+            if why.is_empty() {
+                continue;
+            }
+            let m = self.new_lit();
+            if let Some(v) = own {
+                self.add(&[!m, !v]);
+            }
+            let mut cl = vec![!m];
+            cl.extend(why);
+            self.add(&cl);
+            events.push(m);
+        }
+        if u == e && e < self.horizon {
+            match self.lit_at(e, walk[e - s], a) {
+                Some(v) => events.push(!v),
+                None => trivially = true,
+            }
+        }
+        if events.contains(&truth) {
+            trivially = true;
+        }
+        if !trivially && events.is_empty() {
+            return Answer::Unrefuted;
+        }
+        let act = self.new_lit();
+        if !trivially {
+            let mut cl = vec![!act];
+            cl.extend(events);
+            self.add(&cl);
+        }
+        self.solver.assume(&[act]);
+        self.deadline
+            .set(self.time_limit.map(|d| Instant::now() + d));
+        self.stats.sat_calls += 1;
+        let res = self.solver.solve();
+        self.deadline.set(None);
+        let answer = match res {
+            Ok(true) => {
+                let model = self.solver.model().expect("model after SAT");
+                let mut truth_of = vec![false; model.len() + 1];
+                for l in model {
+                    if l.is_positive() && l.var().index() < truth_of.len() {
+                        truth_of[l.var().index()] = true;
+                    }
+                }
+                let h = self.horizon;
+                let y: Continuation = (0..n)
+                    .map(|i| {
+                        let mut p: Vec<Cell> = if self.rel[i] {
+                            self.dom[i]
+                                .iter()
+                                .map(|d| {
+                                    d.iter()
+                                        .find(|(_, l)| truth_of[l.var().index()] == l.is_positive())
+                                        .expect("exactly one cell per robot and step")
+                                        .0
+                                })
+                                .collect()
+                        } else {
+                            self.plan[i][..=self.end].to_vec()
+                        };
+                        let last = *p.last().expect("t = 0 is encoded");
+                        p.resize(h + 1, last);
+                        p
+                    })
+                    .collect();
+                Answer::Refuted(y)
+            }
+            Ok(false) => Answer::Unrefuted,
+            Err(_) => {
+                self.broken = true;
+                return Answer::OutOfBudget;
+            }
+        };
+        self.solver.assume(&[]);
+        self.add(&[!act]);
+        answer
+    }
+}
+
+/// Whether `y` detects `walk = p_s..p_e` of attacker `a` at some `t ∈ (s, e]` or, for
+/// `e < H`, has `y_e^a ≠ p_e` (SEMANTICS §4, §5 (3)); `y` must span `t = 0..=H`.
+pub fn refutes(view: &ProblemView<'_>, a: usize, s: usize, y: &[Vec<Cell>], walk: &[Cell]) -> bool {
+    let g = view.grid;
+    let e = s + walk.len() - 1;
+    if e < view.horizon && y[a][e] != walk[e - s] {
+        return true;
+    }
+    (s + 1..=e).any(|t| {
+        let (prev, cur) = (walk[t - s - 1], walk[t - s]);
+        let others = || (0..y.len()).filter(|&j| j != a);
+        let collision = others().any(|j| y[j][t] == cur || (y[j][t] == prev && y[j][t - 1] == cur));
+        let mismatch = view.detection == Detection::CoObservation
+            && cur != y[a][t]
+            && others().any(|j| {
+                view.sensor.observes(g, y[j][t], y[a][t]) || view.sensor.observes(g, y[j][t], cur)
+            });
+        collision || mismatch
+    })
+}
+
+/// A fingerprint of everything a formula of `(a, s)` depends on.
+fn fingerprint(view: &ProblemView<'_>, a: usize, s: usize, red: Reductions) -> u64 {
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    (a, s, view.horizon, red).hash(&mut h);
+    view.grid.width().hash(&mut h);
+    view.grid.free().words().hash(&mut h);
+    view.plan.paths.hash(&mut h);
+    view.horizons(s).hash(&mut h);
+    view.forbidden.zones().hash(&mut h);
+    view.sensor.to_string().hash(&mut h);
+    (view.detection == Detection::CoObservation).hash(&mut h);
+    h.finish()
+}
+
+/// The last reduced formula of one `(a, s)`, reused for later walks it covers (module
+/// docs, incrementality).
+#[derive(Default)]
+pub struct QueryCache {
+    key: Option<u64>,
+    query: Option<ReducedQuery>,
+    /// Statistics summed over the formulas this cache dropped since the last
+    /// [`QueryCache::take_stats`].
+    totals: QueryStats,
+    /// The live formula's statistics already reported by [`QueryCache::take_stats`].
+    reported: QueryStats,
+}
+
+impl QueryCache {
+    /// Answers the continuation query of `walk` at `(a, s)` with the reductions `red`,
+    /// reusing the cached formula when it covers the walk.
+    pub fn ask(
+        &mut self,
+        view: &ProblemView<'_>,
+        a: usize,
+        s: usize,
+        walk: &[Cell],
+        red: Reductions,
+        time_limit: Option<Duration>,
+    ) -> Answer {
+        let key = fingerprint(view, a, s, red);
+        if self.key != Some(key) {
+            self.flush();
+            self.key = Some(key);
+        }
+        let e = s + walk.len() - 1;
+        let (fixed, plain) = plain_domains(view, s, view.horizon);
+        // Windows `u` of the detection time (reduction 1, iterative deepening).
+        let mut windows = Vec::new();
+        if red.truncation {
+            let base = fixed
+                .iter()
+                .map(|&l| l.saturating_sub(1))
+                .max()
+                .unwrap_or(0);
+            let mut u = (base.max(s + 1) + 2).min(e);
+            loop {
+                windows.push(u);
+                if u == e {
+                    break;
+                }
+                u = (s + 2 * (u - s)).min(e);
+            }
+        } else {
+            windows.push(e);
+        }
+        for &u in &windows {
+            let end = truncation_end(view, &fixed, u, red.truncation);
+            if u < e && end == view.horizon {
+                continue; // nothing truncated: ask the whole walk at once
+            }
+            let rel = relevant_robots(view, a, s, &walk[..=u - s], &plain, end, red.relevance);
+            let ans = self.ask_window(view, a, s, walk, u, rel, end, red, time_limit);
+            match ans {
+                Answer::Unrefuted if u < e => continue,
+                Answer::Refuted(y) => {
+                    if !refutes(view, a, s, &y, walk) {
+                        return Answer::Error(format!(
+                            "internal: the reduced query's continuation at (a = {a}, s = {s}) does not refute the candidate walk"
+                        ));
+                    }
+                    return Answer::Refuted(y);
+                }
+                other => return other,
+            }
+        }
+        unreachable!("the last window is the whole walk")
+    }
+
+    /// One window: detection at `t ≤ u` (and the end condition when `u = e`), in a cached
+    /// formula that covers `rel` and `end`, or a new one.
+    #[allow(clippy::too_many_arguments)]
+    fn ask_window(
+        &mut self,
+        view: &ProblemView<'_>,
+        a: usize,
+        s: usize,
+        walk: &[Cell],
+        u: usize,
+        rel: Vec<bool>,
+        end: usize,
+        red: Reductions,
+        time_limit: Option<Duration>,
+    ) -> Answer {
+        let reuse = self
+            .query
+            .as_ref()
+            .is_some_and(|q| q.covers(&rel, end) && !q.broken);
+        if !reuse {
+            let (rel, end) = match self.query.take() {
+                Some(old) if !old.broken => {
+                    let u: Vec<bool> = rel.iter().zip(&old.rel).map(|(&x, &y)| x || y).collect();
+                    let end = end.max(old.end);
+                    self.absorb(&old);
+                    (u, end)
+                }
+                Some(old) => {
+                    self.absorb(&old);
+                    (rel, end)
+                }
+                None => (rel, end),
+            };
+            self.query = Some(ReducedQuery::new(view, a, s, rel, end, red, time_limit));
+        }
+        let q = self.query.as_mut().expect("built above");
+        q.query(walk, u)
+    }
+
+    fn absorb(&mut self, q: &ReducedQuery) {
+        let st = minus(q.stats(), self.reported);
+        self.reported = QueryStats::default();
+        self.totals.robots = self.totals.robots.max(st.robots);
+        self.totals.end = self.totals.end.max(st.end);
+        self.totals.vars += st.vars;
+        self.totals.clauses += st.clauses;
+        self.totals.sat_calls += st.sat_calls;
+        self.totals.builds += st.builds;
+    }
+
+    fn flush(&mut self) {
+        if let Some(q) = self.query.take() {
+            self.absorb(&q);
+        }
+        self.key = None;
+    }
+
+    /// The statistics of every formula since the last call (the current one included), and
+    /// resets them.
+    pub fn take_stats(&mut self) -> QueryStats {
+        let mut t = self.totals;
+        if let Some(q) = &self.query {
+            let st = minus(q.stats(), self.reported);
+            t.robots = t.robots.max(st.robots);
+            t.end = t.end.max(st.end);
+            t.vars += st.vars;
+            t.clauses += st.clauses;
+            t.sat_calls += st.sat_calls;
+            t.builds += st.builds;
+            self.reported = q.stats();
+        }
+        self.totals = QueryStats::default();
+        t
+    }
+}
+
+/// `st - base` on the counters (sizes kept).
+fn minus(st: QueryStats, base: QueryStats) -> QueryStats {
+    QueryStats {
+        robots: st.robots,
+        end: st.end,
+        vars: st.vars - base.vars,
+        clauses: st.clauses - base.clauses,
+        sat_calls: st.sat_calls - base.sat_calls,
+        builds: st.builds - base.builds,
+    }
+}
+
+thread_local! {
+    static CACHE: RefCell<QueryCache> = RefCell::new(QueryCache::default());
+    static ELAPSED: StdCell<u64> = const { StdCell::new(0) };
+}
+
+/// The exact engine's continuation query as an [`instances::Refuter`] (module docs): the
+/// reduced formula of one candidate walk, with a per-thread [`QueryCache`]. `Unrefutable`
+/// is an UNSAT answer (the walk is a stealthy attack, SEMANTICS §5); `GaveUp` a per-query
+/// time limit.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SatRefuter {
+    /// Which reductions are on.
+    pub reductions: Reductions,
+    /// Time limit of one SAT call.
+    pub query_time: Option<Duration>,
+}
+
+impl Default for SatRefuter {
+    /// Every reduction, 30 s per SAT call.
+    fn default() -> Self {
+        SatRefuter {
+            reductions: Reductions::ALL,
+            query_time: Some(Duration::from_secs(30)),
+        }
+    }
+}
+
+impl SatRefuter {
+    /// The statistics of this thread's queries since the last call, and the wall-clock
+    /// nanoseconds spent in [`Refuter::refute`]; resets both. Engines that decide one
+    /// `(a, s)` per thread call it after each decision to attribute the SAT stage.
+    pub fn take_thread_stats() -> (QueryStats, u64) {
+        let st = CACHE.with(|c| c.borrow_mut().take_stats());
+        let ns = ELAPSED.with(|e| e.replace(0));
+        (st, ns)
+    }
+}
+
+impl Refuter for SatRefuter {
+    fn refute(
+        &self,
+        problem: &ProblemView<'_>,
+        attacker: usize,
+        s: usize,
+        walk: &[Cell],
+    ) -> Refutation {
+        let start = Instant::now();
+        let ans = CACHE.with(|c| {
+            c.borrow_mut()
+                .ask(problem, attacker, s, walk, self.reductions, self.query_time)
+        });
+        let ns = u64::try_from(start.elapsed().as_nanos()).unwrap_or(u64::MAX);
+        ELAPSED.with(|e| e.set(e.get().saturating_add(ns)));
+        match ans {
+            Answer::Refuted(y) => Refutation::Refuted(y),
+            Answer::Unrefuted => Refutation::Unrefutable,
+            Answer::OutOfBudget => Refutation::GaveUp(format!(
+                "SAT time limit {:.1} s per query reached",
+                self.query_time.unwrap_or_default().as_secs_f64()
+            )),
+            Answer::Error(e) => Refutation::GaveUp(e),
+        }
+    }
+}
+
+/// The relevant robots and the last encoded time of `walk` at `(a, s)` under `red`
+/// (reductions 1 and 2 of the module docs), for tests and diagnostics.
+pub fn reduction_of(
+    view: &ProblemView<'_>,
+    a: usize,
+    s: usize,
+    walk: &[Cell],
+    red: Reductions,
+) -> (Vec<bool>, usize) {
+    let e = s + walk.len() - 1;
+    let (fixed, plain) = plain_domains(view, s, view.horizon);
+    let end = truncation_end(view, &fixed, e, red.truncation);
+    (
+        relevant_robots(view, a, s, walk, &plain, end, red.relevance),
+        end,
+    )
+}

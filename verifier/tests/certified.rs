@@ -1,0 +1,174 @@
+//! The certified engine's contract (SEMANTICS §6): no `Secure` leaves it unless the trusted
+//! checker accepted its certificate.
+//!
+//! - `regression::corrupted_witness_is_never_secure` and
+//!   `regression::dropped_witnesses_are_never_secure`: a test-only fault corrupts (or
+//!   drops) the witness continuations between the engine and the checker; every decision
+//!   that needed a witness must then come out as an internal error (never `Secure`).
+//! - `secure_certificates_pass_the_file_checker`: every `Secure` of the engine, written as a
+//!   certificate file's statement and continuations, is accepted by
+//!   `instances::certificate::check` (the checker of `hola check-certificate`).
+
+use instances::certificate::{check, Certificate, CertifiedVerdict, FORMAT};
+use instances::families::{generate, Family};
+use instances::{Engine, EngineError, Outcome, ProblemView};
+use std::path::Path;
+use verifier::{CertifiedEngine, Fault};
+
+/// Generated scenarios (seeded) of the families where witnesses are needed most.
+fn scenarios(count: u64) -> Vec<instances::scenario::Scenario> {
+    let mut out = Vec::new();
+    for seed in 0..count {
+        for fam in [Family::Forced, Family::PerRobot, Family::Random, Family::Scope] {
+            if let Ok(case) = generate(fam, seed) {
+                if let Ok(sc) = case.scenario() {
+                    out.push(sc);
+                }
+            }
+        }
+    }
+    out
+}
+
+fn xy(g: &instances::Grid, c: instances::Cell) -> [u32; 2] {
+    let (x, y) = g.xy(c);
+    [x, y]
+}
+
+/// Runs `fault` on every (a, s) of `count` seeds per family; returns (decisions that
+/// needed a witness, of those rejected as internal errors).
+fn run_fault(fault: Fault, count: u64) -> (usize, usize) {
+    let good = CertifiedEngine::default();
+    let bad = CertifiedEngine {
+        fault: Some(fault),
+        ..CertifiedEngine::default()
+    };
+    let (mut needed, mut rejected) = (0, 0);
+    for sc in scenarios(count) {
+        let view = ProblemView::from_scenario(&sc);
+        let (Ok(g), Ok(b)) = (good.prepare(view), bad.prepare(view)) else {
+            continue;
+        };
+        for a in 0..view.robots() {
+            for s in view.decision_times() {
+                let d = g.decide(a, s).expect("the unfaulted engine never errs");
+                let witnesses = match &d.outcome {
+                    Outcome::Secure {
+                        certificate: Some(c),
+                    } => c.witnesses.len(),
+                    _ => 0,
+                };
+                match b.decide(a, s) {
+                    Ok(fd) => {
+                        assert!(
+                            !(fd.is_secure() && witnesses > 0),
+                            "{fault:?}: Secure at (a = {a}, s = {s}) although its witnesses were tampered with"
+                        );
+                    }
+                    Err(EngineError::CertificateRejected { .. }) => rejected += 1,
+                    Err(e) => panic!("unexpected error {e}"),
+                }
+                if witnesses > 0 {
+                    needed += 1;
+                }
+            }
+        }
+    }
+    (needed, rejected)
+}
+
+mod regression {
+    use super::*;
+
+    #[test]
+    fn corrupted_witness_is_never_secure() {
+        let (needed, rejected) = run_fault(Fault::CorruptWitness, 40);
+        println!("corrupted witnesses: {needed} decisions needed a witness, {rejected} rejected");
+        assert!(needed >= 20, "too few decisions needed a witness ({needed})");
+        assert_eq!(needed, rejected);
+    }
+
+    #[test]
+    fn dropped_witnesses_are_never_secure() {
+        let (needed, rejected) = run_fault(Fault::DropWitnesses, 40);
+        println!("dropped witnesses: {needed} decisions needed a witness, {rejected} rejected");
+        assert!(needed >= 20, "too few decisions needed a witness ({needed})");
+        assert_eq!(needed, rejected);
+    }
+}
+
+#[test]
+fn secure_certificates_pass_the_file_checker() {
+    let engine = CertifiedEngine::default();
+    let mut checked = 0;
+    for sc in scenarios(15) {
+        let view = ProblemView::from_scenario(&sc);
+        let Ok(session) = engine.prepare(view) else {
+            continue;
+        };
+        let attackers: Vec<usize> = (0..view.robots()).collect();
+        for d in session
+            .decide_all(&attackers, view.decision_times())
+            .unwrap()
+        {
+            let Outcome::Secure {
+                certificate: Some(c),
+            } = &d.outcome
+            else {
+                continue;
+            };
+            let g = view.grid;
+            let cert = Certificate {
+                format: FORMAT.into(),
+                engine: "certified".into(),
+                statement: view.statement(d.attacker, d.s),
+                verdict: CertifiedVerdict::Secure {
+                    continuations: c
+                        .continuations(view.plan, view.horizon)
+                        .iter()
+                        .map(|y| {
+                            y.iter()
+                                .map(|p| p.iter().map(|&c| xy(g, c)).collect())
+                                .collect()
+                        })
+                        .collect(),
+                },
+            };
+            if let Err(e) = check(&cert, Path::new("."), None) {
+                panic!("(a = {}, s = {}): {e}", d.attacker, d.s);
+            }
+            checked += 1;
+        }
+    }
+    println!("{checked} certified Secure certificates accepted by the file checker");
+    assert!(checked > 100);
+}
+
+/// The checker's reuse of `{x}`-alone proofs across decision times (the lemma in
+/// `SecureChecker::check`) accepts exactly what a fresh checker accepts.
+#[test]
+fn plan_alone_reuse_agrees_with_fresh_checks() {
+    use instances::certificate::SecureChecker;
+    let mut compared = 0;
+    let mut accepted = 0;
+    for sc in scenarios(20) {
+        let v = ProblemView::from_scenario(&sc);
+        let new = || {
+            SecureChecker::new(v.grid, v.plan, v.sensor, v.forbidden, v.detection, v.horizon)
+                .unwrap()
+        };
+        let shared = new();
+        for a in 0..v.robots() {
+            for s in v.decision_times() {
+                let h = v.horizons(s);
+                let fresh = new().check_with_plan(a, s, &h, true, &[]).is_ok();
+                let reused = shared.check_with_plan(a, s, &h, true, &[]).is_ok();
+                assert_eq!(fresh, reused, "(a = {a}, s = {s})");
+                compared += 1;
+                accepted += usize::from(fresh);
+            }
+        }
+    }
+    println!("plan-alone reuse: {compared} claims compared, {accepted} accepted");
+    assert!(compared > 200 && accepted > 20 && accepted < compared);
+}
