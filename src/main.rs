@@ -21,6 +21,8 @@ struct Cli {
 }
 
 #[derive(Subcommand, Debug)]
+// Parsed once per run: the size of the largest argument struct does not matter.
+#[allow(clippy::large_enum_variant)]
 enum Command {
     /// Plan an instance file with the built-in planner (prioritized, then complete LaCAM).
     Plan(commands::plan::Args),

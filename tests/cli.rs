@@ -10,6 +10,7 @@ use std::process::{Command, Output};
 use instances::formats::lmrp;
 use instances::Plan;
 
+#[path = "cli/regression.rs"]
 mod regression;
 
 pub(crate) fn hola() -> Command {
@@ -240,7 +241,10 @@ fn bad_input_exits_2_naming_the_file() {
             ),
             None,
         ),
-        (write(d, "noagents.yaml", "map:\n  dimensions: [3, 2]\n"), None),
+        (
+            write(d, "noagents.yaml", "map:\n  dimensions: [3, 2]\n"),
+            None,
+        ),
     ];
     let scen = write(
         d,
@@ -394,8 +398,14 @@ fn verify_saved_scenario_replays_and_renders_a_trace() {
     ]);
     assert!(o.status.success(), "{}", text(&o));
     let body = std::fs::read_to_string(&svg).unwrap();
-    assert!(body.contains("X^a"), "no attacker set in the legend");
-    assert!(body.contains("agent1 at s = 0"), "no decision in the title");
+    assert!(
+        body.contains("attacker's possible cells"),
+        "no attacker set in the legend"
+    );
+    assert!(
+        body.contains("attacker agent1 at s = 0"),
+        "no decision in the title"
+    );
     let o = run(&[
         "render",
         "--scenario",
@@ -464,8 +474,7 @@ fn verify_defaults_to_the_certified_engine_and_writes_checkable_certificates() {
     assert!(text(&o).contains("NOT checked"), "{}", text(&o));
     let o = run(&["verify", "--attackers", "agent2", "--format", "jsonl"]);
     let first: serde_json::Value =
-        serde_json::from_str(String::from_utf8_lossy(&o.stdout).lines().next().unwrap())
-            .unwrap();
+        serde_json::from_str(String::from_utf8_lossy(&o.stdout).lines().next().unwrap()).unwrap();
     for key in ["checked", "continuations", "rounds", "engine"] {
         assert!(first.get(key).is_some(), "no `{key}` in {first}");
     }

@@ -64,6 +64,9 @@ pub struct Config {
     pub neighbours: usize,
     /// Show progress on stderr.
     pub progress: bool,
+    /// Run only this generated case (family and case seed, as printed in records and
+    /// shrunk files), instead of `cases` cases.
+    pub only: Option<(Family, u64)>,
 }
 
 impl Default for Config {
@@ -79,6 +82,7 @@ impl Default for Config {
             shrink_evals: 600,
             neighbours: 12,
             progress: false,
+            only: None,
         }
     }
 }
@@ -226,7 +230,11 @@ pub fn run(cfg: &Config, engines: &[Box<dyn Engine>]) -> Result<Report, RunError
     if sn == 0 || si >= sn {
         return Err(RunError::Config(format!("bad shard {si}/{sn}")));
     }
-    let indices: Vec<u64> = (0..cfg.cases).filter(|i| i % sn == si).collect();
+    let indices: Vec<u64> = if cfg.only.is_some() {
+        vec![0]
+    } else {
+        (0..cfg.cases).filter(|i| i % sn == si).collect()
+    };
     let file = match &cfg.jsonl {
         Some(p) => Some(std::io::BufWriter::new(
             std::fs::File::create(p).map_err(|e| io_err(p, e))?,
@@ -243,8 +251,9 @@ pub fn run(cfg: &Config, engines: &[Box<dyn Engine>]) -> Result<Report, RunError
         .par_iter()
         .enumerate()
         .map(|(pos, &i)| {
-            let family = mix_family(&cfg.families, i);
-            let seed = case_seed(cfg.seed, i);
+            let (family, seed) = cfg
+                .only
+                .unwrap_or_else(|| (mix_family(&cfg.families, i), case_seed(cfg.seed, i)));
             let r = generate(family, seed)
                 .map_err(|e| e.to_string())
                 .and_then(|case| announced(case, seed))

@@ -123,9 +123,10 @@ fn shards_partition_the_run() {
 }
 
 mod regression {
-    //! Replays of the shrunk soundness violations of `paper` committed under
-    //! `tests/regressions/`: the paper engine still shows each one (the engine is faithful;
-    //! the paper's algorithm is not sound), and no engine that claims soundness does.
+    //! Replays of the shrunk soundness violations committed under `tests/regressions/`
+    //! (found and shrunk by the cross-check): of `paper` (the engine is faithful, the
+    //! paper's algorithm is not sound) and of the test-only mutants. The unsound engine
+    //! still shows each one; no engine that claims soundness does.
 
     use cross_check::run::shows_violation;
     use instances::families::Case;
@@ -167,6 +168,29 @@ mod regression {
                 );
             }
         }
+    }
+
+    /// Rule 5 (`X^{R∖a}_{u+1} ∖= X^a_{u+1}`) takes the only cell that r0 can be forced into
+    /// (r1, announced further, enters r0's cell) away from r0 and leaves it to the
+    /// attacker's planned set, so `Q` holds a cell where r2 is never expected: `paper`
+    /// certifies r2, exact finds the attack `(0,2) (1,2) (0,2)` (docs/soundness.md, M1).
+    #[test]
+    fn paper_rule5_gives_a_forced_robots_only_cell_to_the_attacker() {
+        let paper = verifier::PaperEngine::new(verifier::Engine::Paper);
+        replay("paper-rule5-forced-move-per-robot.yaml", &paper);
+        let reach = verifier::PaperEngine::new(verifier::Engine::PaperReach);
+        replay("paper-rule5-forced-move-per-robot.yaml", &reach);
+    }
+
+    /// A window that begins on (0,2) at t = 2 closes the last escape of r0, which r2's
+    /// announced move pushes off (0,1); rule 5 again hands r0's only cell (1,1) to the
+    /// attacker r1 (docs/soundness.md, M2).
+    #[test]
+    fn paper_window_forces_a_parked_robot_into_the_attackers_cell() {
+        let paper = verifier::PaperEngine::new(verifier::Engine::Paper);
+        replay("paper-window-forces-parked-robot.yaml", &paper);
+        let reach = verifier::PaperEngine::new(verifier::Engine::PaperReach);
+        replay("paper-window-forces-parked-robot.yaml", &reach);
     }
 
     fn mutant(m: Mutant) -> MutantEngine {
@@ -216,10 +240,10 @@ mod regression {
         }
     }
 
-    /// The files replayed by the tests above. No shrunk violation of `paper` has been found
-    /// by the cross-check so far (see `docs/soundness.md`); one would be added here with a
-    /// test that replays it with `verifier::PaperEngine`.
+    /// The files replayed by the tests above.
     const REPLAYED: &[&str] = &[
+        "paper-rule5-forced-move-per-robot.yaml",
+        "paper-window-forces-parked-robot.yaml",
         "mutant-skip-attack-exists.yaml",
         "mutant-ignore-obstacle-forbidden.yaml",
         "mutant-q-without-planned-set.yaml",

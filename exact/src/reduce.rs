@@ -77,6 +77,11 @@
 //! [`SatRefuter`] keeps one cache per thread (the certified engine decides one `(a, s)` per
 //! thread at a time), keyed by a fingerprint of the problem and `(a, s)`.
 //!
+//! Across decision times nothing is reused: the prefixes (unit literals), the domains and the
+//! relevant robots all change with `s`, and on the benchmark the SAT stage is reached by
+//! under 2% of the `(a, s)` and costs milliseconds (`docs/exact-at-scale.md`), so sharing a
+//! solver between decision times (prefixes under assumptions) was not worth its complexity.
+//!
 //! **Budget.** As in [`crate::encode`]: varisat 0.2.2 has no conflict limit, so the solver
 //! writes its native proof into a sink that fails after the per-query deadline; the query
 //! then gives up.

@@ -375,11 +375,16 @@ pub enum Family {
     /// run the verifier: the case carries a placeholder per-robot schedule labelled
     /// `announce?`, which the cross-check replaces (`cross_check::driver`).
     Announce,
+    /// Squeezes: 2x2..4x3 grids, 2–3 robots on random walks with many waits, `T ≤ 3`,
+    /// `H = T`, `(1,1)`/`(1,2)` or per-robot schedules, windows that begin when a parked
+    /// robot leaves its cell (so that it is forced into what little room there is).
+    Squeeze,
 }
 
 impl Family {
     /// Every family.
-    pub const ALL: [Family; 11] = [
+    pub const ALL: [Family; 12] = [
+        Family::Squeeze,
         Family::Announce,
         Family::Scope,
         Family::Forced,
@@ -394,7 +399,8 @@ impl Family {
     ];
 
     /// The families of the default mix (the gap-table families are run on request).
-    pub const DEFAULT_MIX: [Family; 9] = [
+    pub const DEFAULT_MIX: [Family; 10] = [
+        Family::Squeeze,
         Family::Announce,
         Family::Scope,
         Family::Forced,
@@ -420,6 +426,7 @@ impl Family {
             Family::Forced => "forced",
             Family::Scope => "scope",
             Family::Announce => "announce",
+            Family::Squeeze => "squeeze",
         }
     }
 
@@ -900,6 +907,17 @@ pub fn generate(family: Family, seed: u64) -> Result<Case, Skip> {
                 .ok_or_else(|| skip("random walks blocked".into()))?;
             (g, paths)
         }
+        Family::Squeeze => {
+            let w = 2 + rng.index(3) as u32;
+            let h = 2 + rng.index(2) as u32;
+            let obstacles = rng.index(2);
+            let g = random_grid(w, h, obstacles, &mut rng).map_err(|e| skip(e.to_string()))?;
+            let robots = (2 + rng.index(2)).min(g.free().count().saturating_sub(1));
+            let t = 2 + rng.index(2);
+            let paths = random_walk_plan(&mut rng, &g, robots, t, 50)
+                .ok_or_else(|| skip("random walks blocked".into()))?;
+            (g, paths)
+        }
         Family::Corridor => corridor(&mut rng).ok_or_else(|| skip("corridor not drawn".into()))?,
         Family::Bench8x8 => {
             let n = 2 + rng.index(7);
@@ -916,13 +934,18 @@ pub fn generate(family: Family, seed: u64) -> Result<Case, Skip> {
         return Err(skip("makespan 0".into()));
     }
     let horizon = match family {
-        Family::Gap6x6 | Family::GapBench => t,
+        Family::Gap6x6 | Family::GapBench | Family::Squeeze => t,
         Family::Scope | Family::Announce => t + rng.index(5),
         _ => pick_horizon(&mut rng, t),
     };
     let sched = match family {
         Family::PerRobot | Family::Forced => per_robot_sched(&mut rng, paths.len(), horizon),
         Family::Scope if rng.chance(2, 3) => per_robot_sched(&mut rng, paths.len(), horizon),
+        Family::Squeeze => match rng.index(3) {
+            0 => Sched::Pk { p: 1, k: 1 },
+            1 => Sched::Pk { p: 1, k: 2 },
+            _ => per_robot_sched(&mut rng, paths.len(), horizon),
+        },
         Family::Announce => Sched::Custom {
             label: "announce?".into(),
             horizons: extend_rows(&vec![Vec::new(); paths.len()], horizon.max(1)),
@@ -942,6 +965,16 @@ pub fn generate(family: Family, seed: u64) -> Result<Case, Skip> {
     };
     let zones = match family {
         Family::Parked | Family::Forced => parked_zones(&mut rng, &grid, &paths, horizon),
+        Family::Squeeze => {
+            // A window that forces a parked robot, and a target elsewhere.
+            let mut z = parked_zones(&mut rng, &grid, &paths, horizon);
+            for t in random_zones(&mut rng, &grid, &paths, horizon, 1) {
+                if !z.iter().any(|o| o.cell == t.cell) {
+                    z.push(t);
+                }
+            }
+            z
+        }
         Family::Scope | Family::Announce if rng.chance(1, 2) => {
             let z = parked_zones(&mut rng, &grid, &paths, horizon);
             if z.is_empty() {

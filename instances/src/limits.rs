@@ -10,9 +10,9 @@
 use std::fmt;
 use std::str::FromStr;
 
-/// The largest horizon any command accepts, whatever the memory limit (time steps are
-/// `u32` inside the engines).
-pub const MAX_HORIZON: usize = 1 << 24;
+/// The largest horizon any command accepts, whatever the memory limit (schedules and
+/// per-step tables are built before the memory estimate can be made).
+pub const MAX_HORIZON: usize = 1 << 20;
 
 /// A memory limit in bytes. Parses `1048576`, `512K`, `300M`, `2G` (powers of 1024).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -155,9 +155,11 @@ mod tests {
 
     #[test]
     fn huge_horizons_are_refused_with_the_flag() {
-        let e = check_horizon("x", 20, 1024, 100_000_000, MemoryLimit(1 << 30)).unwrap_err();
+        let e = check_horizon("x", 20, 1024, 1_000_000, MemoryLimit(1 << 30)).unwrap_err();
         assert!(e.to_string().contains("--max-memory"), "{e}");
         let e = check_horizon("x", 20, 1024, 4_294_967_296, MemoryLimit(u64::MAX)).unwrap_err();
+        assert!(matches!(e, LimitError::Horizon { .. }));
+        let e = check_horizon("x", 20, 1024, 100_000_000, MemoryLimit(u64::MAX)).unwrap_err();
         assert!(matches!(e, LimitError::Horizon { .. }));
         check_horizon("x", 20, 1024, 1000, MemoryLimit(1 << 30)).unwrap();
     }

@@ -324,11 +324,46 @@ pub enum Detection {
     LocalizationOnly,
 }
 
+impl std::str::FromStr for Detection {
+    type Err = String;
+
+    /// `co-observation` (or `coobs`) and `localization-only` (or `localization`), as in
+    /// scenario files.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.trim() {
+            "co-observation" | "coobs" => Ok(Detection::CoObservation),
+            "localization-only" | "localization" => Ok(Detection::LocalizationOnly),
+            other => Err(format!(
+                "`{other}`: expected co-observation (coobs) or localization-only (localization)"
+            )),
+        }
+    }
+}
+
+impl Detection {
+    /// Every detection mode, for listings (`--help`, value parsers).
+    pub const ALL: [Detection; 2] = [Detection::CoObservation, Detection::LocalizationOnly];
+}
+
 impl fmt::Display for Detection {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(match self {
             Detection::CoObservation => "co-observation",
             Detection::LocalizationOnly => "localization-only",
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn detection_parses_what_it_prints() {
+        for d in Detection::ALL {
+            assert_eq!(d.to_string().parse::<Detection>(), Ok(d));
+        }
+        assert_eq!("coobs".parse::<Detection>(), Ok(Detection::CoObservation));
+        assert!("sonar".parse::<Detection>().is_err());
     }
 }

@@ -49,14 +49,59 @@ fn esc(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
-/// Renders the instance (and whatever `opts` asks for) as a standalone SVG document.
+/// A legend symbol.
+enum Key {
+    Start,
+    Goal,
+    Path,
+    Obstacle,
+    Forbidden,
+    Overlay(String),
+}
+
+/// The legend: every kind of mark the drawing has, with its meaning.
+fn legend_entries(opts: &RenderOptions<'_>) -> Vec<(Key, String)> {
+    let mut v = vec![
+        (
+            Key::Start,
+            "start (circle, in the robot's colour)".to_string(),
+        ),
+        (
+            Key::Goal,
+            "goal (square, in the robot's colour)".to_string(),
+        ),
+    ];
+    if opts.plan.is_some() {
+        v.push((Key::Path, "planned path (one colour per robot)".to_string()));
+    }
+    v.push((Key::Obstacle, "obstacle".to_string()));
+    if opts.forbidden.is_some() {
+        v.push((Key::Forbidden, "forbidden cell".to_string()));
+    }
+    for ov in &opts.overlays {
+        v.push((Key::Overlay(ov.color.clone()), ov.label.clone()));
+    }
+    v
+}
+
+/// Renders the instance (and whatever `opts` asks for) as a standalone SVG document: the
+/// map, paths, start circles and goal squares, forbidden cells and overlays, a title when
+/// given, and a legend of every kind of mark drawn; the canvas is wide enough for the text.
 pub fn render_svg(instance: &Instance, opts: &RenderOptions<'_>) -> String {
     let g = &instance.grid;
     let c = opts.cell_px.unwrap_or(20).max(2) as f64;
     let top = if opts.title.is_some() { 28.0 } else { 4.0 };
-    let legend_rows = opts.overlays.len() + usize::from(opts.forbidden.is_some());
-    let w = g.width() as f64 * c + 8.0;
-    let h = g.height() as f64 * c + top + 6.0 + legend_rows as f64 * 18.0;
+    let legend = legend_entries(opts);
+    // The canvas fits the map and every line of text (an estimate of the text's width:
+    // 0.6 em per character), so that nothing is cut off at the right edge.
+    let text_w = |t: &str, px: f64| t.chars().count() as f64 * px * 0.6;
+    let title_w = opts.title.as_deref().map_or(0.0, |t| text_w(t, 15.0));
+    let legend_w = legend
+        .iter()
+        .map(|(_, t)| 18.0 + text_w(t, 12.0))
+        .fold(0.0, f64::max);
+    let w = (g.width() as f64 * c).max(title_w).max(legend_w) + 8.0;
+    let h = g.height() as f64 * c + top + 6.0 + legend.len() as f64 * 18.0;
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -195,23 +240,41 @@ pub fn render_svg(instance: &Instance, opts: &RenderOptions<'_>) -> String {
     }
     let _ = writeln!(s, "</g>");
     let mut ly = oy + g.height() as f64 * c + 16.0;
-    if opts.forbidden.is_some() {
+    for (key, label) in &legend {
+        let y0 = ly - 11.0;
+        let sym = match key {
+            Key::Start => format!(
+                r##"<circle cx="{:.1}" cy="{:.1}" r="5" fill="#555"/>"##,
+                ox + 6.0,
+                y0 + 6.0
+            ),
+            Key::Goal => format!(
+                r##"<rect x="{:.1}" y="{:.1}" width="10" height="10" fill="none" stroke="#555" stroke-width="2"/>"##,
+                ox + 1.0,
+                y0 + 1.0
+            ),
+            Key::Path => format!(
+                r##"<line x1="{ox}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="#555" stroke-width="3"/>"##,
+                y0 + 6.0,
+                ox + 12.0,
+                y0 + 6.0
+            ),
+            Key::Obstacle => {
+                format!(r##"<rect x="{ox}" y="{y0:.1}" width="12" height="12" fill="#444"/>"##)
+            }
+            Key::Forbidden => format!(
+                r##"<rect x="{ox}" y="{y0:.1}" width="12" height="12" fill="url(#hatch)"/>"##
+            ),
+            Key::Overlay(col) => format!(
+                r#"<rect x="{ox}" y="{y0:.1}" width="12" height="12" fill="{}" fill-opacity="0.35"/>"#,
+                esc(col)
+            ),
+        };
         let _ = writeln!(
             s,
-            r#"<rect x="{ox}" y="{:.1}" width="12" height="12" fill="url(#hatch)"/><text x="{:.1}" y="{ly:.1}" font-size="12">forbidden cell</text>"#,
-            ly - 11.0,
-            ox + 18.0
-        );
-        ly += 18.0;
-    }
-    for ov in &opts.overlays {
-        let _ = writeln!(
-            s,
-            r#"<rect x="{ox}" y="{:.1}" width="12" height="12" fill="{}" fill-opacity="0.35"/><text x="{:.1}" y="{ly:.1}" font-size="12">{}</text>"#,
-            ly - 11.0,
-            esc(&ov.color),
+            r#"<g class="legend">{sym}<text x="{:.1}" y="{ly:.1}" font-size="12">{}</text></g>"#,
             ox + 18.0,
-            esc(&ov.label)
+            esc(label)
         );
         ly += 18.0;
     }
@@ -249,9 +312,19 @@ mod tests {
         );
         assert!(svg.starts_with("<svg"));
         assert!(svg.trim_end().ends_with("</svg>"));
-        assert_eq!(svg.matches(r##"fill="#444""##).count(), 2);
+        // Two obstacles and the legend's obstacle key; one start and the legend's start key.
+        assert_eq!(svg.matches(r##"fill="#444""##).count(), 3);
         assert_eq!(svg.matches("<polyline").count(), 1);
-        assert_eq!(svg.matches("<circle").count(), 1);
+        assert_eq!(svg.matches("<circle").count(), 2);
+        for key in [
+            "start (circle",
+            "goal (square",
+            "planned path",
+            "obstacle",
+            "forbidden cell",
+        ] {
+            assert!(svg.contains(key), "legend lacks {key}");
+        }
         assert!(svg.contains("a&lt;0&gt;"), "names are escaped");
         assert!(svg.contains("forbidden (1,1)"));
     }

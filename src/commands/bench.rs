@@ -123,7 +123,10 @@ pub fn run(args: Args) -> Result<ExitCode> {
         let g = &inst.grid;
         let h = Scenario::default_horizon(&plan);
         // the first obstacle of the map file ((29,1)), the first scenario of SEMANTICS §7
-        let first = g.cell(29, 1).filter(|&c| !g.is_free(c)).context("no obstacle (29,1)")?;
+        let first = g
+            .cell(29, 1)
+            .filter(|&c| !g.is_free(c))
+            .context("no obstacle (29,1)")?;
         let (fx, fy) = g.xy(first);
         let sched = Schedule::pk(1, 5, plan.num_robots(), h);
         let forbidden = Forbidden::single(g, first);

@@ -43,6 +43,9 @@ pub struct Args {
     /// disagreement or a rejected certificate.
     #[arg(long)]
     pub fail_on_unsound: bool,
+    /// Run one generated case only, as `FAMILY:SEED` (the case seed of a record).
+    #[arg(long)]
+    pub only: Option<String>,
     /// Plans for the announcement-loss histogram (0: none).
     #[arg(long, default_value_t = 0)]
     pub loss_plans: usize,
@@ -96,6 +99,16 @@ pub fn run(args: Args) -> Result<ExitCode> {
         out: args.out.clone(),
         shrink_per_engine: args.shrink,
         progress: true,
+        only: match &args.only {
+            None => None,
+            Some(spec) => {
+                let (f, seed) = spec
+                    .split_once(':')
+                    .ok_or_else(|| anyhow::anyhow!("--only `{spec}`: expected FAMILY:SEED"))?;
+                let f = Family::parse(f).ok_or_else(|| anyhow::anyhow!("unknown family `{f}`"))?;
+                Some((f, seed.parse()?))
+            }
+        },
         ..Config::default()
     };
     println!(

@@ -737,7 +737,10 @@ pub fn render_report(records: &[Record], runs: &[Run], output: &Path) -> String 
              (on `G_a`, through the forbidden cell, undetected under the plan); the claim that no \
              continuation detects it is the UNSAT answer of the reduced query, without a DRAT proof at \
              this scale (`--proof` rebuilds the trusted, unreduced CNF of SEMANTICS §6, which ran out \
-             of memory on a 60-robot instance).\n",
+             of memory on a 60-robot instance). To check them again one file at a time with the \
+             command itself: `for f in target/exact-at-scale/certificates/*.json; do hola \
+             check-certificate \"$f\" > /dev/null || echo \"FAIL $f\"; done` (no output: all \
+             accepted); `tests/exact_at_scale.rs` does the same on a small sweep.\n",
             cw - ca
         );
     }
@@ -750,14 +753,16 @@ pub fn render_report(records: &[Record], runs: &[Run], output: &Path) -> String 
             "| robots | scenarios | exact (decided) | exact unknown | paper | paper-reach | certified |"
         );
         let _ = writeln!(out, "|---:|---:|---:|---:|---:|---:|---:|");
-        for &c in &counts {
+        let rows: Vec<Option<usize>> = counts.iter().map(|&c| Some(c)).chain([None]).collect();
+        for row in rows {
             let rs: Vec<&Record> = records
                 .iter()
-                .filter(|r| r.robots == c && &r.schedule == sched)
+                .filter(|r| row.is_none_or(|c| r.robots == c) && &r.schedule == sched)
                 .collect();
             if rs.is_empty() {
                 continue;
             }
+            let c = row.map_or("all".to_string(), |c| c.to_string());
             let n = rs.len();
             let secure = |e: &str| {
                 rs.iter()

@@ -13,6 +13,7 @@ pub mod info;
 pub mod merge;
 pub mod plan;
 pub mod render;
+pub mod scenario_args;
 pub mod stealthy;
 pub mod validate;
 pub mod verify;

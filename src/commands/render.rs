@@ -6,26 +6,31 @@ use std::process::ExitCode;
 use anyhow::{bail, Result};
 use instances::render::{render_svg, Overlay, RenderOptions};
 use instances::scenario::Scenario;
-use instances::{CellSet, Forbidden, ForbiddenZone};
+use instances::{CellSet, Forbidden};
 use verifier::{Engine, Problem, Verifier};
 
 /// Arguments of `hola render`.
 #[derive(clap::Args, Debug)]
+#[command(after_help = "Examples:\n  hola render -o default.svg\n  \
+                        hola render map.yaml plan.yaml --forbidden 3,4 --title \"Instance A\" -o a.svg\n  \
+                        hola render --scenario s.yaml --trace agent0@0 --no-title -o trace.svg")]
 pub struct Args {
     #[command(flatten)]
     input: super::InstanceArgs,
     /// Output SVG file.
     #[arg(long, short, default_value = "hola.svg")]
     out: PathBuf,
-    /// Forbidden cells to mark, as `x,y` (repeatable).
+    /// Forbidden cells to mark, as `X,Y` or `X,Y@FROM-UNTIL` (repeatable; the same syntax
+    /// as `hola verify --forbidden`).
     #[arg(long = "forbidden", value_name = "X,Y")]
     forbidden: Vec<String>,
     /// Only these robots (by name; repeatable). Default: all.
     #[arg(long = "robot", value_name = "NAME")]
     robots: Vec<String>,
-    /// Pixel size of a cell.
-    #[arg(long, default_value_t = 20)]
-    cell_px: u32,
+    /// Pixel size of a cell [default: 20, larger on small maps so that the map is at least
+    /// 360 pixels wide or high].
+    #[arg(long)]
+    cell_px: Option<u32>,
     /// Draw the map and markers only, without paths.
     #[arg(long)]
     no_paths: bool,
@@ -34,13 +39,20 @@ pub struct Args {
     scenario: Option<PathBuf>,
     /// With `--scenario`: draw the verifier's reachable sets for attacker `A` (name or
     /// index) at decision time `S`, at the first possible observation `u*` (or the last step
-    /// computed): `X^a`, the others' possible cells, `Q` and the cells `AttackExists` reaches
-    /// after a forbidden cell.
+    /// computed): the attacker's possible cells, the others' possible cells, where the
+    /// attacker may be seen, and the cells reached unobserved after a forbidden cell.
     #[arg(long, value_name = "A@S", requires = "scenario")]
     trace: Option<String>,
     /// Verification engine for `--trace`.
     #[arg(long, default_value = "paper-reach")]
     engine: Engine,
+    /// The title drawn above the map [default: the input's file name, robots and makespan,
+    /// or the traced decision].
+    #[arg(long, conflicts_with = "no_title")]
+    title: Option<String>,
+    /// Draw no title.
+    #[arg(long)]
+    no_title: bool,
 }
 
 /// The overlays of `--trace A@S` and a title line describing the decision.
@@ -52,7 +64,7 @@ fn trace_overlays(
     let Some((a, s)) = spec.split_once('@') else {
         bail!("--trace `{spec}`: expected ATTACKER@S, e.g. agent3@0");
     };
-    let a = super::verify::resolve_attackers(sc, &[a.to_string()])
+    let a = super::scenario_args::resolve_attackers(sc, &[a.to_string()])
         .map_err(|e| anyhow::anyhow!("--trace `{spec}`: {e}"))?[0];
     let s: usize = s
         .parse()
@@ -80,7 +92,7 @@ fn trace_overlays(
     }
     if let Some(x) = tr.attacker.get(last) {
         push(
-            format!("X^a: attacker's possible cells at u = {at}"),
+            format!("attacker's possible cells at u = {at}"),
             x.clone(),
             "#1f77b4",
         );
@@ -95,36 +107,39 @@ fn trace_overlays(
     let q = CellSet::from_cells(sc.instance.grid.num_cells(), d.q_set.iter().copied());
     if !q.is_empty() {
         push(
-            "Q: where the attacker may be seen at u*".into(),
+            format!("where the attacker may be seen at u* = {at}"),
             q,
             "#2ca02c",
         );
     }
+    let verdict = match d.verdict {
+        verifier::Verdict::Secure => "secure",
+        _ => "unknown",
+    };
     let title = format!(
-        "{} at s = {s}: {:?} ({:?}), u* = {}",
+        "attacker {} at s = {s}: {verdict} ({}), first possible observation u* = {}",
         sc.instance.agents[a].name,
-        d.verdict,
-        d.branch,
+        super::verify::branch_name(d.branch).replace('-', " "),
         d.u_star.map_or("none".to_string(), |u| u.to_string())
     );
     Ok((overlays, title, a))
 }
 
-fn parse_xy(s: &str) -> Result<ForbiddenZone> {
-    let Some((x, y)) = s.split_once(',') else {
-        bail!("--forbidden `{s}`: expected X,Y");
-    };
-    let p = |v: &str| -> Result<i64> {
-        v.trim()
-            .parse()
-            .map_err(|_| anyhow::anyhow!("--forbidden `{s}`: `{v}` is not an integer"))
-    };
-    Ok(ForbiddenZone {
-        x: p(x)?,
-        y: p(y)?,
-        from: None,
-        until: None,
-    })
+/// A source label with file names instead of full paths (`a/b/map.yaml + c/plan.yaml` →
+/// `map.yaml + plan.yaml`); the built-in default's label is kept short.
+fn short_source(source: &str) -> String {
+    if source.starts_with("built-in default") {
+        return "built-in default (32x32 warehouse, seed 7)".to_string();
+    }
+    source
+        .split(" + ")
+        .map(|part| {
+            std::path::Path::new(part)
+                .file_name()
+                .map_or(part.to_string(), |f| f.to_string_lossy().into_owned())
+        })
+        .collect::<Vec<_>>()
+        .join(" + ")
 }
 
 /// Writes the SVG.
@@ -147,7 +162,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let zones = args
         .forbidden
         .iter()
-        .map(|s| parse_xy(s))
+        .map(|s| super::scenario_args::parse_zone(s))
         .collect::<Result<Vec<_>>>()?;
     let mut forbidden = Forbidden::new(&inst.grid, &zones)
         .map_err(|e| anyhow::anyhow!("--forbidden: {}", e.join("; ")))?;
@@ -178,14 +193,22 @@ pub fn run(args: Args) -> Result<ExitCode> {
         plan: (!args.no_paths).then_some(&plan),
         forbidden: (!forbidden.ever().is_empty()).then_some(&forbidden),
         overlays,
-        title: Some(trace_title.unwrap_or_else(|| {
-            format!(
-                "{source}: {} robots, makespan {}",
-                inst.agents.len(),
-                plan.makespan()
-            )
+        title: if args.no_title {
+            None
+        } else {
+            Some(args.title.clone().or(trace_title).unwrap_or_else(|| {
+                format!(
+                    "{}: {} robots, makespan {}",
+                    short_source(&source),
+                    inst.agents.len(),
+                    plan.makespan()
+                )
+            }))
+        },
+        cell_px: Some(args.cell_px.unwrap_or_else(|| {
+            let side = inst.grid.width().max(inst.grid.height()).max(1);
+            20u32.max(360 / side).min(80)
         })),
-        cell_px: Some(args.cell_px),
         robots,
     };
     super::write_file(&args.out, &render_svg(&inst, &opts))?;

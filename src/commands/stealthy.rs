@@ -73,10 +73,10 @@ pub struct Args {
     /// or `paper-reach` (`paper` plus a sound reachability shortcut, unchecked).
     #[arg(long, default_value = "certified")]
     pub engine: EngineKind,
-    /// With the certified engine: ask the exact engine's SAT continuation query when no
-    /// cheap witness refutes a candidate walk (see `hola verify --sat-refuter`).
-    #[arg(long)]
-    pub sat_refuter: bool,
+    /// With the certified engine: when the exact engine's SAT continuation query is asked
+    /// for candidate walks that no cheap witness refutes (see `hola verify --sat-refuter`).
+    #[arg(long, value_enum, default_value = "auto")]
+    pub sat_refuter: super::verify::SatRefuterMode,
     /// Worker threads [default: all cores].
     #[arg(long)]
     pub threads: Option<usize>,
@@ -256,7 +256,7 @@ fn run_job(
                 job.name.clone(),
                 label.clone(),
                 inst.agents[a].name.clone(),
-                super::verify::xy(g, c),
+                super::scenario_args::xy(g, c),
             ));
         }
     }
@@ -270,7 +270,12 @@ fn run_job(
     }
     let settings = settings_of(args);
     if args.engine.paper_variant().is_none() {
-        let engine = super::verify::engine_of(args.engine, args.sat_refuter);
+        let engine = super::verify::engine_of(
+            args.engine,
+            args.sat_refuter,
+            plan.num_robots(),
+            g.num_cells(),
+        );
         let outs = verifier::stealthy::run_scenarios_with(
             engine.as_ref(),
             g,
@@ -292,7 +297,7 @@ fn run_job(
                     schedule: label.clone(),
                     attacker: inst.agents[o.attacker].name.clone(),
                     attacker_index: o.attacker,
-                    forbidden: super::verify::xy(g, o.forbidden),
+                    forbidden: super::scenario_args::xy(g, o.forbidden),
                     secure: o.secure,
                     decisions: o.decisions,
                     first_unknown_s: fu.map(|d| d.s),
@@ -335,7 +340,7 @@ fn run_job(
                 schedule: label.clone(),
                 attacker: inst.agents[o.attacker].name.clone(),
                 attacker_index: o.attacker,
-                forbidden: super::verify::xy(g, o.forbidden),
+                forbidden: super::scenario_args::xy(g, o.forbidden),
                 secure: o.secure,
                 decisions: o.decisions,
                 first_unknown_s: fu.map(|d| d.s),
@@ -407,7 +412,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let finished = AtomicUsize::new(0);
     let last_report = Mutex::new(Instant::now());
     let start = Instant::now();
-    let pool = super::verify::pool(args.threads)?;
+    let pool = super::scenario_args::pool(args.threads)?;
     let result: Result<()> = pool.install(|| {
         jobs.par_iter().try_for_each(|job| -> Result<()> {
             if crate::jsonl::interrupted() {

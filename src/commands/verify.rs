@@ -18,12 +18,19 @@ use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
 use instances::certificate::{Certificate, CertifiedVerdict, FORMAT};
-use instances::scenario::{Detection, Scenario, ScenarioDoc, ScheduleDoc};
-use instances::{Cell, ForbiddenZone, Grid, ScheduleSpec, SensorModel};
+use instances::scenario::{Detection, Scenario};
+use instances::{Cell, Grid};
 use instances::{Outcome, ProblemView, UnknownReason};
 use serde::Serialize;
 use verifier::{
     Branch, CertifiedEngine, Decision, EngineKind, Problem, Verdict, Verifier, Witness,
+};
+
+// The scenario inputs and their helpers live in `scenario_args` (one loader for every
+// command); re-exported here for the commands that name them through `verify`.
+pub use super::scenario_args::ScenarioArgs;
+pub(crate) use super::scenario_args::{
+    default_forbidden_cell, parse_times, parse_zone, pool, resolve_attackers, xy,
 };
 
 /// Output formats.
@@ -33,34 +40,6 @@ pub enum Format {
     Table,
     /// One JSON object per `(attacker, s)`, with timing.
     Jsonl,
-}
-
-/// The scenario inputs shared by `verify` and `announce`.
-#[derive(clap::Args, Debug, Clone, Default)]
-pub struct ScenarioArgs {
-    /// Scenario file (YAML or JSON; see `instances::scenario`).
-    #[arg(long, conflicts_with_all = ["instance", "plan"])]
-    pub scenario: Option<PathBuf>,
-    /// Instance file (libMultiRobotPlanning YAML).
-    #[arg(long, requires = "plan")]
-    pub instance: Option<PathBuf>,
-    /// Plan file (libMultiRobotPlanning YAML) for `--instance`.
-    #[arg(long, requires = "instance")]
-    pub plan: Option<PathBuf>,
-    /// Announcement schedule: (p,k), kahead:K, kgrouped:K, robust or custom:FILE
-    /// [default: (1,5)].
-    #[arg(long)]
-    pub schedule: Option<ScheduleSpec>,
-    /// Forbidden cell `X,Y`, optionally with a window `X,Y@FROM-UNTIL` (either bound may be
-    /// empty); repeatable.
-    #[arg(long = "forbidden")]
-    pub forbidden: Vec<String>,
-    /// Sensor model: von-neumann, moore, manhattan:R, chebyshev:R [default: von-neumann].
-    #[arg(long)]
-    pub sensor: Option<SensorModel>,
-    /// Horizon H (SEMANTICS §5) [default: the plan's makespan].
-    #[arg(long)]
-    pub horizon: Option<usize>,
 }
 
 /// Arguments of `hola verify`.
@@ -87,10 +66,12 @@ pub struct Args {
     #[arg(long, default_value = "certified")]
     pub engine: EngineKind,
     /// With the certified engine: when no cheap witness refutes a candidate walk, ask the
-    /// exact engine's continuation query (SAT, `exact::SatRefuter`); it finds the refuting
-    /// continuation or proves the walk an attack (then `Attack`).
-    #[arg(long)]
-    pub sat_refuter: bool,
+    /// exact engine's continuation query (SAT, `exact::SatRefuter`), which finds the
+    /// refuting continuation or proves the walk an attack (then `Attack`). `auto`: on for
+    /// problems of at most 200 robots and 4 096 cells (the benchmark's size, where it makes
+    /// the engine both faster and as complete as the exact engine), off above.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub sat_refuter: SatRefuterMode,
     /// Write one certificate per Secure (or Attack) decision into this folder
     /// (`cert-a<A>-s<S>.json`, the format `hola check-certificate` reads).
     #[arg(long)]
@@ -104,220 +85,6 @@ pub struct Args {
     /// Write the output here instead of standard output.
     #[arg(long, short)]
     pub output: Option<PathBuf>,
-}
-
-/// Parses `X,Y` or `X,Y@FROM-UNTIL`.
-pub(crate) fn parse_zone(s: &str) -> Result<ForbiddenZone> {
-    let (xy, window) = match s.split_once('@') {
-        Some((a, b)) => (a, Some(b)),
-        None => (s, None),
-    };
-    let Some((x, y)) = xy.split_once(',') else {
-        bail!("--forbidden `{s}`: expected X,Y or X,Y@FROM-UNTIL");
-    };
-    let num = |v: &str, what: &str| -> Result<i64> {
-        v.trim()
-            .parse::<i64>()
-            .with_context(|| format!("--forbidden `{s}`: {what} `{v}` is not an integer"))
-    };
-    let (mut from, mut until) = (None, None);
-    if let Some(w) = window {
-        let Some((f, u)) = w.split_once('-') else {
-            bail!("--forbidden `{s}`: window must be FROM-UNTIL");
-        };
-        let opt = |v: &str, what: &str| -> Result<Option<usize>> {
-            if v.trim().is_empty() {
-                Ok(None)
-            } else {
-                v.trim().parse::<usize>().map(Some).with_context(|| {
-                    format!("--forbidden `{s}`: {what} `{v}` is not a non-negative integer")
-                })
-            }
-        };
-        from = opt(f, "FROM")?;
-        until = opt(u, "UNTIL")?;
-    }
-    Ok(ForbiddenZone {
-        x: num(x, "X")?,
-        y: num(y, "Y")?,
-        from,
-        until,
-    })
-}
-
-/// The default forbidden cell of the built-in scenario: the first obstacle (in cell order)
-/// with a free 4-neighbour, opened to the attacker (as in SEMANTICS §7).
-pub(crate) fn default_forbidden_cell(grid: &Grid) -> Option<Cell> {
-    grid.blocked()
-        .iter()
-        .find(|&c| grid.neighbours4(c).any(|d| grid.is_free(d)))
-}
-
-fn absolute(p: &Path) -> Result<String> {
-    let abs = if p.is_absolute() {
-        p.to_path_buf()
-    } else {
-        std::env::current_dir()
-            .context("cannot read the current folder")?
-            .join(p)
-    };
-    Ok(abs.display().to_string())
-}
-
-impl ScenarioArgs {
-    /// Resolves the scenario (see the module docs) and a label of its source.
-    pub fn load(&self) -> Result<(Scenario, String)> {
-        let zones: Vec<ForbiddenZone> = self
-            .forbidden
-            .iter()
-            .map(|z| parse_zone(z))
-            .collect::<Result<_>>()?;
-        let cwd = std::env::current_dir().context("cannot read the current folder")?;
-        let (mut doc, file, base, label) = if let Some(path) = &self.scenario {
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("{}: cannot read", path.display()))?;
-            let file = path.display().to_string();
-            let doc = Scenario::parse_doc(&text, &file)?;
-            let base = path
-                .parent()
-                .map(Path::to_path_buf)
-                .unwrap_or_else(|| cwd.clone());
-            (doc, file.clone(), base, file)
-        } else if let (Some(ip), Some(pp)) = (&self.instance, &self.plan) {
-            let doc = ScenarioDoc {
-                description: None,
-                seed: None,
-                instance: None,
-                instance_file: Some(absolute(ip)?),
-                plan: None,
-                plan_file: Some(absolute(pp)?),
-                schedule: ScheduleDoc::Spec(ScheduleSpec::PK { p: 1, k: 5 }),
-                forbidden: Vec::new(),
-                sensor: SensorModel::VonNeumann,
-                horizon: None,
-                detection: Detection::CoObservation,
-                attackers: None,
-            };
-            let label = format!("{} + {}", ip.display(), pp.display());
-            (doc, "<command line>".to_string(), cwd.clone(), label)
-        } else {
-            let (inst, plan) = instances::generate::default_instance_with_plan();
-            let cell = default_forbidden_cell(&inst.grid)
-                .context("the built-in instance has no obstacle next to a free cell")?;
-            let (x, y) = inst.grid.xy(cell);
-            let horizon = Scenario::default_horizon(&plan);
-            let sched = instances::Schedule::pk(1, 5, plan.num_robots(), horizon);
-            let forbidden = instances::Forbidden::single(&inst.grid, cell);
-            let mut sc = Scenario::new(
-                inst,
-                plan,
-                sched,
-                forbidden,
-                SensorModel::VonNeumann,
-                horizon,
-            )?;
-            sc.description = Some(format!(
-                "built-in default: 32x32 warehouse, 20 robots (seed {}), forbidden cell ({x},{y})",
-                instances::generate::DEFAULT_SEED
-            ));
-            let mut doc = sc.to_doc();
-            doc.schedule = ScheduleDoc::Spec(ScheduleSpec::PK { p: 1, k: 5 });
-            let label = sc.description.clone().unwrap_or_default();
-            (doc, "<built-in default>".to_string(), cwd.clone(), label)
-        };
-        if let Some(s) = &self.schedule {
-            doc.schedule = ScheduleDoc::Spec(s.clone());
-        }
-        if !zones.is_empty() {
-            doc.forbidden = zones;
-        }
-        if let Some(s) = self.sensor {
-            doc.sensor = s;
-        }
-        if let Some(h) = self.horizon {
-            doc.horizon = Some(h);
-            // A table materialized from a named schedule (a saved scenario) is rebuilt from
-            // its name, so that a longer horizon gets its decision times.
-            if self.schedule.is_none() {
-                if let ScheduleDoc::Table(t) = &doc.schedule {
-                    let spec = t
-                        .description
-                        .as_deref()
-                        .and_then(|d| d.parse::<ScheduleSpec>().ok());
-                    if let Some(spec) = spec.filter(|s| !matches!(s, ScheduleSpec::Custom(_))) {
-                        doc.schedule = ScheduleDoc::Spec(spec);
-                    }
-                }
-            }
-        }
-        let sc = Scenario::from_doc(&doc, &file, &base)?;
-        Ok((sc, label))
-    }
-}
-
-/// Resolves attacker names / indices.
-pub(crate) fn resolve_attackers(sc: &Scenario, given: &[String]) -> Result<Vec<usize>> {
-    if given.is_empty() {
-        return Ok(sc.attackers.clone());
-    }
-    let mut out = Vec::new();
-    for g in given {
-        let g = g.trim();
-        let i = match sc.instance.agent_index(g) {
-            Some(i) => i,
-            None => match g.parse::<usize>() {
-                Ok(i) if i < sc.instance.agents.len() => i,
-                _ => bail!(
-                    "--attackers: `{g}` is neither a robot name nor a robot index (0..{})",
-                    sc.instance.agents.len()
-                ),
-            },
-        };
-        if !out.contains(&i) {
-            out.push(i);
-        }
-    }
-    Ok(out)
-}
-
-/// Parses `--times`: `S` or `S..E` (E exclusive) within `all`; every time in `all` when absent.
-pub(crate) fn parse_times(spec: Option<&str>, all: std::ops::Range<usize>) -> Result<Vec<usize>> {
-    let Some(t) = spec else {
-        return Ok(all.collect());
-    };
-    let num = |v: &str| -> Result<usize> {
-        v.trim()
-            .parse::<usize>()
-            .with_context(|| format!("--times `{t}`: `{v}` is not a non-negative integer"))
-    };
-    let (a, b) = match t.split_once("..") {
-        Some((a, b)) => (num(a)?, num(b)?),
-        None => {
-            let a = num(t)?;
-            (a, a + 1)
-        }
-    };
-    if a >= b || b > all.end {
-        bail!(
-            "--times `{t}`: decision times must lie in 0..{} (min(T, H))",
-            all.end
-        );
-    }
-    Ok((a..b).collect())
-}
-
-/// Builds a thread pool with `threads` workers (all cores by default).
-pub(crate) fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
-    let mut b = rayon::ThreadPoolBuilder::new();
-    if let Some(n) = threads {
-        b = b.num_threads(n.max(1));
-    }
-    b.build().context("cannot start worker threads")
-}
-
-pub(crate) fn xy(grid: &Grid, c: Cell) -> [u32; 2] {
-    let (x, y) = grid.xy(c);
-    [x, y]
 }
 
 pub(crate) fn branch_name(b: Branch) -> &'static str {
@@ -567,10 +334,47 @@ pub(crate) fn write_certificate(
     Ok(Some(name))
 }
 
-/// The engine of `kind`; the certified one with the exact engine's SAT refuter when
-/// `sat_refuter` is set.
-pub(crate) fn engine_of(kind: EngineKind, sat_refuter: bool) -> Box<dyn instances::Engine> {
-    if kind == EngineKind::Certified && sat_refuter {
+/// When the certified engine asks the exact engine's SAT continuation query.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum SatRefuterMode {
+    /// On for at most 200 robots and 4 096 cells (`AUTO_MAX_ROBOTS`, `AUTO_MAX_CELLS`), off above.
+    #[default]
+    Auto,
+    /// Always.
+    On,
+    /// Never: cheap witnesses only.
+    Off,
+}
+
+impl std::fmt::Display for SatRefuterMode {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            SatRefuterMode::Auto => "auto",
+            SatRefuterMode::On => "on",
+            SatRefuterMode::Off => "off",
+        })
+    }
+}
+
+/// Largest robot count for which `--sat-refuter auto` asks SAT.
+pub(crate) const AUTO_MAX_ROBOTS: usize = 200;
+/// Largest grid (cells) for which `--sat-refuter auto` asks SAT.
+pub(crate) const AUTO_MAX_CELLS: usize = 4096;
+
+/// The engine of `kind`; the certified one with the exact engine's SAT refuter when `mode`
+/// asks for it on a problem of `robots` robots and `cells` cells.
+pub(crate) fn engine_of(
+    kind: EngineKind,
+    mode: SatRefuterMode,
+    robots: usize,
+    cells: usize,
+) -> Box<dyn instances::Engine> {
+    let sat = match mode {
+        SatRefuterMode::On => true,
+        SatRefuterMode::Off => false,
+        SatRefuterMode::Auto => robots <= AUTO_MAX_ROBOTS && cells <= AUTO_MAX_CELLS,
+    };
+    if kind == EngineKind::Certified && sat {
         Box::new(CertifiedEngine {
             refuter: Some(std::sync::Arc::new(exact::SatRefuter::default())),
             ..CertifiedEngine::default()
@@ -599,7 +403,12 @@ pub fn run(args: Args) -> Result<ExitCode> {
         saved.save(p)?;
     }
     let view = ProblemView::from_scenario(&sc);
-    let engine = engine_of(args.engine, args.sat_refuter);
+    let engine = engine_of(
+        args.engine,
+        args.sat_refuter,
+        view.robots(),
+        view.grid.num_cells(),
+    );
     let times = parse_times(args.times.as_deref(), view.decision_times())?;
     let pool = pool(args.threads)?;
     let start = Instant::now();

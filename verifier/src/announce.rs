@@ -161,7 +161,7 @@ impl CertifiedChecker<'_, '_> {
 
 /// The two ways of checking rows.
 enum Oracle<'v, 'a> {
-    Paper(Checker<'v, 'a>),
+    Paper(Box<Checker<'v, 'a>>),
     Certified(CertifiedChecker<'v, 'a>),
 }
 
@@ -298,14 +298,21 @@ pub fn synthesize(
         }
     }
     let times = verifiers[0].decision_times();
-    let mut oracle = Oracle::Paper(Checker {
+    let mut oracle = Oracle::Paper(Box::new(Checker {
         verifiers: &verifiers,
         attackers,
         ws: verifiers[0].workspace(),
         cache: vec![None; zones.len() * attackers.len()],
         computed: 0,
-    });
-    Ok(synthesize_in(&mut oracle, times, robots, horizon, mode, false))
+    }));
+    Ok(synthesize_in(
+        &mut oracle,
+        times,
+        robots,
+        horizon,
+        mode,
+        false,
+    ))
 }
 
 /// The two passes of the module docs over the rows that `oracle` proves. `downward`: the

@@ -41,6 +41,9 @@
 //! Every cell set, table and search here is the engine's own; the checker shares none of
 //! it (SEMANTICS §6).
 
+// Index loops over robots and times follow the definitions of SEMANTICS §3–§5.
+#![allow(clippy::needless_range_loop)]
+
 use instances::certificate::SecureChecker;
 use instances::decision::{
     Continuation, Decision, Effort, Guarantee, Outcome, SecureCertificate, UnknownReason,
@@ -146,7 +149,10 @@ impl CertifiedEngine {
 
     /// Prepares the engine for `problem` with access to row-level decisions (announcement
     /// synthesis).
-    pub fn prepare_rows<'p>(&self, problem: ProblemView<'p>) -> Result<RowDecider<'p>, EngineError> {
+    pub fn prepare_rows<'p>(
+        &self,
+        problem: ProblemView<'p>,
+    ) -> Result<RowDecider<'p>, EngineError> {
         Ok(RowDecider {
             prepared: Prepared::new(self.clone(), problem)?,
         })
@@ -909,9 +915,11 @@ impl<'p> Prepared<'p> {
         }
         let start = Instant::now();
         if announced.len() != self.n || announced.iter().any(|&h| h < s + 2) {
-            return Err(EngineError::Problem(instances::ProblemError::InvalidSchedule(
-                vec![format!("a row of horizons at s = {s} needs one entry ≥ s + 2 per robot")],
-            )));
+            return Err(EngineError::Problem(
+                instances::ProblemError::InvalidSchedule(vec![format!(
+                    "a row of horizons at s = {s} needs one entry ≥ s + 2 per robot"
+                )]),
+            ));
         }
         let fixed: Vec<usize> = announced.iter().map(|&h| h.min(self.h + 1)).collect();
         let mut effort = Effort::default();

@@ -152,7 +152,7 @@ pub mod engines;
 pub mod mutants;
 pub mod stealthy;
 
-pub use certified::{CertifiedEngine, Fault, RowDecider, Round, Witness};
+pub use certified::{CertifiedEngine, Fault, Round, RowDecider, Witness};
 pub use engine::{
     secure_per_attacker, Branch, Decision, Engine, Error, Problem, Slab, Trace, Verdict, Verifier,
     Workspace,
@@ -167,7 +167,9 @@ pub use engines::PaperEngine;
 /// | `certified` (default) | no stealthy attack at `(a, s)` | yes, every `Secure` |
 /// | `paper` | the paper's claim: with `Secure` at every `s`, no attack by `a` — **false on some inputs** (`docs/soundness.md`) | no |
 /// | `paper-reach` | as `paper`, plus `forbidden-unreachable` answers that are true | no |
-#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Copy, Clone, Debug, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum EngineKind {
     /// [`CertifiedEngine`]: sound by construction.

@@ -19,7 +19,12 @@ use verifier::{CertifiedEngine, Fault};
 fn scenarios(count: u64) -> Vec<instances::scenario::Scenario> {
     let mut out = Vec::new();
     for seed in 0..count {
-        for fam in [Family::Forced, Family::PerRobot, Family::Random, Family::Scope] {
+        for fam in [
+            Family::Forced,
+            Family::PerRobot,
+            Family::Random,
+            Family::Scope,
+        ] {
             if let Ok(case) = generate(fam, seed) {
                 if let Ok(sc) = case.scenario() {
                     out.push(sc);
@@ -84,7 +89,10 @@ mod regression {
     fn corrupted_witness_is_never_secure() {
         let (needed, rejected) = run_fault(Fault::CorruptWitness, 40);
         println!("corrupted witnesses: {needed} decisions needed a witness, {rejected} rejected");
-        assert!(needed >= 20, "too few decisions needed a witness ({needed})");
+        assert!(
+            needed >= 20,
+            "too few decisions needed a witness ({needed})"
+        );
         assert_eq!(needed, rejected);
     }
 
@@ -92,7 +100,10 @@ mod regression {
     fn dropped_witnesses_are_never_secure() {
         let (needed, rejected) = run_fault(Fault::DropWitnesses, 40);
         println!("dropped witnesses: {needed} decisions needed a witness, {rejected} rejected");
-        assert!(needed >= 20, "too few decisions needed a witness ({needed})");
+        assert!(
+            needed >= 20,
+            "too few decisions needed a witness ({needed})"
+        );
         assert_eq!(needed, rejected);
     }
 }
@@ -154,8 +165,15 @@ fn plan_alone_reuse_agrees_with_fresh_checks() {
     for sc in scenarios(20) {
         let v = ProblemView::from_scenario(&sc);
         let new = || {
-            SecureChecker::new(v.grid, v.plan, v.sensor, v.forbidden, v.detection, v.horizon)
-                .unwrap()
+            SecureChecker::new(
+                v.grid,
+                v.plan,
+                v.sensor,
+                v.forbidden,
+                v.detection,
+                v.horizon,
+            )
+            .unwrap()
         };
         let shared = new();
         for a in 0..v.robots() {

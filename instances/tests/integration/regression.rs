@@ -17,4 +17,3 @@ fn planner_failed_on_dense_8x8_instances() {
     let p = plan(&inst, &PlannerConfig::default()).unwrap();
     assert!(validate_plan(&inst, &p).is_empty());
 }
-
