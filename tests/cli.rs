@@ -480,3 +480,40 @@ fn verify_defaults_to_the_certified_engine_and_writes_checkable_certificates() {
     }
     assert_eq!(first["engine"], "certified");
 }
+
+/// Issue 10, item 5: `exact --horizon` and a certificate with an enormous horizon are
+/// refused up front (before any work), naming the limit.
+#[test]
+fn exact_and_check_certificate_refuse_unbounded_horizons() {
+    for h in ["100000000", "4294967296"] {
+        let o = run(&["exact", "--horizon", h]);
+        assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+        assert!(text(&o).contains("horizon"), "{}", text(&o));
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("certs");
+    let o = run(&[
+        "verify",
+        "--attackers",
+        "agent2",
+        "--times",
+        "0",
+        "--certificate",
+        s(&dir),
+    ]);
+    assert!(matches!(o.status.code(), Some(0 | 1)), "{}", text(&o));
+    let f = std::fs::read_dir(&dir)
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap()
+        .path();
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&f).unwrap()).unwrap();
+    v["statement"]["horizon"] = serde_json::json!(1_000_000_000u64);
+    let big = tmp.path().join("big.json");
+    std::fs::write(&big, serde_json::to_string(&v).unwrap()).unwrap();
+    let o = run(&["check-certificate", s(&big)]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(text(&o).contains("exceeds"), "{}", text(&o));
+}

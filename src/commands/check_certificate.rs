@@ -33,6 +33,17 @@ pub fn run(args: Args) -> Result<ExitCode> {
         .map(|p| p.to_path_buf())
         .unwrap_or_else(|| PathBuf::from("."));
     let rate = args.rate.clone().or_else(find_rate);
+    // A statement's horizon bounds the checker's work (one search layer per step): refuse
+    // what no machine could check before starting (issue 10, item 5).
+    if cert.statement.horizon > instances::limits::MAX_HORIZON {
+        return Err(super::Finding::new(format!(
+            "{}: rejected: the statement's horizon H = {} exceeds the largest horizon hola checks ({})",
+            args.file.display(),
+            cert.statement.horizon,
+            instances::limits::MAX_HORIZON
+        ))
+        .into());
+    }
     match check(&cert, &base, rate.as_deref()) {
         Ok(acc) => {
             let st = &cert.statement;

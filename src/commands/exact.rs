@@ -178,14 +178,27 @@ fn load(args: &Args) -> Result<(Scenario, String)> {
             doc.sensor = s;
         }
         if let Some(h) = i.horizon {
+            // refused before the schedule is materialized for H decision times
+            instances::limits::check_horizon(
+                "the exact encoding",
+                sc.instance.agents.len(),
+                sc.instance.grid.num_cells(),
+                h,
+                i.max_memory.unwrap_or_default(),
+            )?;
             doc.horizon = Some(h);
         }
         let label = sc.description.clone().unwrap_or_default();
         let cwd = std::env::current_dir().context("cannot read the current folder")?;
-        (
-            Scenario::from_doc(&doc, "<built-in exact default>", &cwd)?,
-            label,
-        )
+        let sc = Scenario::from_doc(&doc, "<built-in exact default>", &cwd)?;
+        instances::limits::check_horizon(
+            "the exact encoding",
+            sc.instance.agents.len(),
+            sc.instance.grid.num_cells(),
+            sc.horizon,
+            i.max_memory.unwrap_or_default(),
+        )?;
+        (sc, label)
     };
     if let Some(d) = &args.detection {
         sc.0.detection = match d.as_str() {
