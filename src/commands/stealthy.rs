@@ -269,15 +269,61 @@ fn run_job(
         return Ok(Vec::new());
     }
     let settings = settings_of(args);
-    if args.engine.paper_variant().is_none() {
-        let engine = super::verify::engine_of(
-            args.engine,
-            args.sat_refuter,
-            plan.num_robots(),
-            g.num_cells(),
-        );
-        let outs = verifier::stealthy::run_scenarios_with(
-            engine.as_ref(),
+    // One record per scenario: (attacker, forbidden cell, secure, decisions, first time not
+    // secure, why, u*, elapsed ns), whichever engine decided it.
+    type Outcome = (
+        usize,
+        instances::Cell,
+        bool,
+        usize,
+        Option<usize>,
+        Option<String>,
+        Option<usize>,
+        u64,
+    );
+    let outs: Vec<Outcome> = match args.engine.paper_variant() {
+        None => {
+            let engine = super::verify::engine_of(
+                args.engine,
+                args.sat_refuter,
+                plan.num_robots(),
+                g.num_cells(),
+            );
+            verifier::stealthy::run_scenarios_with(
+                engine.as_ref(),
+                g,
+                &plan,
+                &sched,
+                &cells,
+                &attackers,
+                args.sensor,
+                horizon,
+            )
+            .with_context(|| format!("{}: cannot verify", job.name))?
+            .into_iter()
+            .map(|o| {
+                let fu = o.first_not_secure.as_ref();
+                let why = fu.map(|d| match &d.outcome {
+                    instances::Outcome::Unknown { reason } => {
+                        super::verify::reason_name(reason).to_string()
+                    }
+                    _ => "attack".to_string(),
+                });
+                let ns = o.engine_ns + o.check_ns;
+                (
+                    o.attacker,
+                    o.forbidden,
+                    o.secure,
+                    o.decisions,
+                    fu.map(|d| d.s),
+                    why,
+                    None,
+                    ns,
+                )
+            })
+            .collect()
+        }
+        Some(variant) => verifier::stealthy::run_scenarios(
             g,
             &plan,
             &sched,
@@ -285,74 +331,47 @@ fn run_job(
             &attackers,
             args.sensor,
             horizon,
+            variant,
         )
-        .with_context(|| format!("{}: cannot verify", job.name))?;
-        return Ok(outs
-            .into_iter()
-            .map(|o| {
-                let fu = o.first_not_secure.as_ref();
-                Record {
-                    instance: job.name.clone(),
-                    robots: plan.num_robots(),
-                    schedule: label.clone(),
-                    attacker: inst.agents[o.attacker].name.clone(),
-                    attacker_index: o.attacker,
-                    forbidden: super::scenario_args::xy(g, o.forbidden),
-                    secure: o.secure,
-                    decisions: o.decisions,
-                    first_unknown_s: fu.map(|d| d.s),
-                    branch: fu.map(|d| match &d.outcome {
-                        instances::Outcome::Unknown { reason } => {
-                            super::verify::reason_name(reason).to_string()
-                        }
-                        _ => "attack".to_string(),
-                    }),
-                    u_star: None,
-                    horizon,
-                    makespan: t,
-                    sensor: args.sensor.to_string(),
-                    engine: args.engine.to_string(),
-                    elapsed_ms: (o.engine_ns + o.check_ns) as f64 / 1e6,
-                    settings: settings.clone(),
-                }
-            })
-            .filter(|r| !done.contains(&r.key()))
-            .collect());
-    }
-    let outs = verifier::stealthy::run_scenarios(
-        g,
-        &plan,
-        &sched,
-        &cells,
-        &attackers,
-        args.sensor,
-        horizon,
-        args.engine.paper_variant().expect("a paper engine"),
-    )
-    .with_context(|| format!("{}: cannot verify", job.name))?;
-    Ok(outs
+        .with_context(|| format!("{}: cannot verify", job.name))?
         .into_iter()
         .map(|o| {
             let fu = o.first_unknown.as_ref();
-            Record {
-                instance: job.name.clone(),
-                robots: plan.num_robots(),
-                schedule: label.clone(),
-                attacker: inst.agents[o.attacker].name.clone(),
-                attacker_index: o.attacker,
-                forbidden: super::scenario_args::xy(g, o.forbidden),
-                secure: o.secure,
-                decisions: o.decisions,
-                first_unknown_s: fu.map(|d| d.s),
-                branch: fu.map(|d| super::verify::branch_name(d.branch).to_string()),
-                u_star: fu.and_then(|d| d.u_star),
-                horizon,
-                makespan: t,
-                sensor: args.sensor.to_string(),
-                engine: args.engine.to_string(),
-                elapsed_ms: o.elapsed_ns as f64 / 1e6,
-                settings: settings.clone(),
-            }
+            let why = fu.map(|d| super::verify::branch_name(d.branch).to_string());
+            let u = fu.and_then(|d| d.u_star);
+            (
+                o.attacker,
+                o.forbidden,
+                o.secure,
+                o.decisions,
+                fu.map(|d| d.s),
+                why,
+                u,
+                o.elapsed_ns,
+            )
+        })
+        .collect(),
+    };
+    Ok(outs
+        .into_iter()
+        .map(|(a, c, secure, decisions, first, why, u_star, ns)| Record {
+            instance: job.name.clone(),
+            robots: plan.num_robots(),
+            schedule: label.clone(),
+            attacker: inst.agents[a].name.clone(),
+            attacker_index: a,
+            forbidden: super::scenario_args::xy(g, c),
+            secure,
+            decisions,
+            first_unknown_s: first,
+            branch: why,
+            u_star,
+            horizon,
+            makespan: t,
+            sensor: args.sensor.to_string(),
+            engine: args.engine.to_string(),
+            elapsed_ms: ns as f64 / 1e6,
+            settings: settings.clone(),
         })
         .filter(|r| !done.contains(&r.key()))
         .collect())
