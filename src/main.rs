@@ -32,14 +32,20 @@ enum Command {
     Generate(commands::generate::Args),
     /// Print statistics of an instance and plan (the built-in default when no file is given).
     Info(commands::info::Args),
-    /// Draw a map with paths, forbidden cells and start/goal markers as SVG.
+    /// Draw a map with paths, forbidden cells and start/goal markers (SVG or PNG), the verifier's sets at one decision, or one attack step by step.
     Render(commands::render::Args),
     /// Verify announcements (certified engine by default; the built-in default scenario without arguments).
     Verify(commands::verify::Args),
     /// The paper's secure-stealthy-scenario experiment over a benchmark folder (JSON Lines, resumable, shardable).
     Stealthy(commands::stealthy::Args),
-    /// Join the JSON Lines outputs of sharded `hola stealthy` runs.
+    /// The paper's bold-attacker scenarios on one benchmark instance, detected by the CE's monitor.
+    Bold(commands::bold::Args),
+    /// Join the JSON Lines outputs of sharded `hola stealthy` or `hola experiments` runs.
     Merge(commands::merge::Args),
+    /// The paper's experiments RQ1–RQ6 over a benchmark folder (JSON Lines, resumable, shardable).
+    Experiments(commands::experiments::Args),
+    /// Tables (markdown, CSV) and figures (SVG, PNG) of a `hola experiments` run.
+    Report(commands::report::Args),
     /// Synthesize a maximum-length horizon-limiting announcement schedule for a plan.
     Announce(commands::announce::Args),
     /// Decide stealthy attacks exactly (SAT refinement, SEMANTICS §5) with certificates.
@@ -62,7 +68,10 @@ fn run() -> anyhow::Result<ExitCode> {
         Command::Render(a) => commands::render::run(a),
         Command::Verify(a) => commands::verify::run(a),
         Command::Stealthy(a) => commands::stealthy::run(a),
+        Command::Bold(a) => commands::bold::run(a),
         Command::Merge(a) => commands::merge::run(a),
+        Command::Experiments(a) => commands::experiments::run(a),
+        Command::Report(a) => commands::report::run(a),
         Command::Announce(a) => commands::announce::run(a),
         Command::Exact(a) => commands::exact::run(a),
         Command::CheckCertificate(a) => commands::check_certificate::run(a),

@@ -1,5 +1,6 @@
-//! Integration tests of the `hola` binary (one test binary, ripgrep-style); [`regression`]
-//! holds one test per fixed bug, named after it.
+//! Integration tests of the `hola` binary: the crate's one test binary (ripgrep-style),
+//! with its modules under `tests/cli/`; [`regression`] holds one test per fixed bug, named
+//! after it, and [`exact_at_scale`] runs `hola exact` on the public benchmark (issue 9).
 //!
 //! Tests that need the public benchmark (`../shared/benchmark`) skip with a printed reason
 //! when it is absent; the others use instances that hola generates.
@@ -12,6 +13,18 @@ use instances::Plan;
 
 #[path = "cli/regression.rs"]
 mod regression;
+
+#[path = "cli/bold.rs"]
+mod bold;
+
+#[path = "cli/experiments.rs"]
+mod experiments;
+
+#[path = "cli/exact_at_scale.rs"]
+mod exact_at_scale;
+
+#[path = "cli/cross_check.rs"]
+mod cross_check;
 
 pub(crate) fn hola() -> Command {
     Command::new(env!("CARGO_BIN_EXE_hola"))
@@ -185,6 +198,47 @@ fn render_writes_an_svg_with_every_path() {
     assert!(svg.starts_with("<svg"));
     assert_eq!(svg.matches("<polyline").count(), 20);
     assert!(svg.contains("forbidden (0,0)"));
+}
+
+/// Issue 10, item 12 and acceptance 4: `render --attack` draws a committed counterexample
+/// frame by frame with the exact engine's walk, refuses an attacker without an attack, and
+/// `-o FILE.png` writes a PNG (skipped without `rsvg-convert`).
+#[test]
+fn render_attack_draws_a_counterexample_frame_by_frame() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sc = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("cross-check/tests/regressions/paper-rule5-forced-move-per-robot.yaml");
+    let out = tmp.path().join("m1.svg");
+    let attack = |who: &str, out: &Path| {
+        let mut cmd = hola();
+        cmd.args(["render", "--scenario", s(&sc), "--attack", who]);
+        cmd.args(["-o", s(out)]).output().expect("hola runs")
+    };
+    let o = attack("r2", &out);
+    assert!(o.status.success(), "{}", text(&o));
+    let svg = std::fs::read_to_string(&out).unwrap();
+    assert_eq!(svg.matches(r#"class="frame""#).count(), 3, "t = 0, 1, 2");
+    assert!(svg.contains("stealthy attack of r2 from s = 0"), "{svg}");
+    assert!(svg.contains("forbidden cell: (1,2) always"), "{svg}");
+    assert!(svg.contains("r1: h(0) = 3;"), "{svg}");
+    // r0 has no attack in this scenario (the exact engine proves both decision times).
+    let o = attack("r0", &out);
+    let why = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{why}");
+    assert!(why.contains("no stealthy attack of r0"), "{why}");
+    let have_rsvg = Command::new("rsvg-convert")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !have_rsvg {
+        eprintln!("skipped the PNG part: rsvg-convert is not installed");
+        return;
+    }
+    let png = tmp.path().join("m1.png");
+    let o = attack("r2@0", &png);
+    assert!(o.status.success(), "{}", text(&o));
+    let bytes = std::fs::read(&png).unwrap();
+    assert!(bytes.starts_with(b"\x89PNG"), "not a PNG");
 }
 
 pub(crate) fn write(dir: &Path, name: &str, body: &str) -> PathBuf {
@@ -387,15 +441,12 @@ fn verify_saved_scenario_replays_and_renders_a_trace() {
     assert!(!a.is_empty());
     assert_eq!(a, b);
     let svg = tmp.path().join("trace.svg");
-    let o = run(&[
-        "render",
-        "--scenario",
-        s(&sc),
-        "--trace",
-        "agent1@0",
-        "-o",
-        s(&svg),
-    ]);
+    let trace = |spec: &str| {
+        let mut cmd = hola();
+        cmd.args(["render", "--scenario", s(&sc), "--trace", spec]);
+        cmd.args(["-o", s(&svg)]).output().expect("hola runs")
+    };
+    let o = trace("agent1@0");
     assert!(o.status.success(), "{}", text(&o));
     let body = std::fs::read_to_string(&svg).unwrap();
     assert!(
@@ -406,16 +457,31 @@ fn verify_saved_scenario_replays_and_renders_a_trace() {
         body.contains("attacker agent1 at s = 0"),
         "no decision in the title"
     );
-    let o = run(&[
-        "render",
-        "--scenario",
-        s(&sc),
-        "--trace",
-        "nobody@0",
-        "-o",
-        s(&svg),
-    ]);
+    let o = trace("nobody@0");
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+}
+
+/// `hola verify --attackers agent2 --times TIMES --certificate DIR` on the built-in
+/// default: its output, and the certificate files it wrote (sorted, at least one).
+pub(crate) fn agent2_certificates(dir: &Path, times: &str) -> (String, Vec<PathBuf>) {
+    let o = run(&[
+        "verify",
+        "--attackers",
+        "agent2",
+        "--times",
+        times,
+        "--certificate",
+        s(dir),
+    ]);
+    let out = text(&o);
+    assert!(matches!(o.status.code(), Some(0 | 1)), "{out}");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    files.sort();
+    assert!(!files.is_empty(), "no certificate written: {out}");
+    (out, files)
 }
 
 /// Issue 8, acceptance 1–2: `verify` uses the certified engine by default and says so; its
@@ -424,25 +490,8 @@ fn verify_saved_scenario_replays_and_renders_a_trace() {
 #[test]
 fn verify_defaults_to_the_certified_engine_and_writes_checkable_certificates() {
     let tmp = tempfile::tempdir().unwrap();
-    let dir = tmp.path().join("certs");
-    let o = run(&[
-        "verify",
-        "--attackers",
-        "agent2",
-        "--times",
-        "0..6",
-        "--certificate",
-        s(&dir),
-    ]);
-    let out = text(&o);
-    assert!(matches!(o.status.code(), Some(0 | 1)), "{out}");
+    let (out, files) = agent2_certificates(&tmp.path().join("certs"), "0..6");
     assert!(out.contains("engine certified (certified)"), "{out}");
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .collect();
-    files.sort();
-    assert!(!files.is_empty(), "no certificate written: {out}");
     for f in &files {
         let c = run(&["check-certificate", s(f)]);
         assert_eq!(c.status.code(), Some(0), "{}", text(&c));
@@ -479,41 +528,4 @@ fn verify_defaults_to_the_certified_engine_and_writes_checkable_certificates() {
         assert!(first.get(key).is_some(), "no `{key}` in {first}");
     }
     assert_eq!(first["engine"], "certified");
-}
-
-/// Issue 10, item 5: `exact --horizon` and a certificate with an enormous horizon are
-/// refused up front (before any work), naming the limit.
-#[test]
-fn exact_and_check_certificate_refuse_unbounded_horizons() {
-    for h in ["100000000", "4294967296"] {
-        let o = run(&["exact", "--horizon", h]);
-        assert_eq!(o.status.code(), Some(2), "{}", text(&o));
-        assert!(text(&o).contains("horizon"), "{}", text(&o));
-    }
-    let tmp = tempfile::tempdir().unwrap();
-    let dir = tmp.path().join("certs");
-    let o = run(&[
-        "verify",
-        "--attackers",
-        "agent2",
-        "--times",
-        "0",
-        "--certificate",
-        s(&dir),
-    ]);
-    assert!(matches!(o.status.code(), Some(0 | 1)), "{}", text(&o));
-    let f = std::fs::read_dir(&dir)
-        .unwrap()
-        .next()
-        .unwrap()
-        .unwrap()
-        .path();
-    let mut v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&f).unwrap()).unwrap();
-    v["statement"]["horizon"] = serde_json::json!(1_000_000_000u64);
-    let big = tmp.path().join("big.json");
-    std::fs::write(&big, serde_json::to_string(&v).unwrap()).unwrap();
-    let o = run(&["check-certificate", s(&big)]);
-    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
-    assert!(text(&o).contains("exceeds"), "{}", text(&o));
 }

@@ -3,7 +3,7 @@
 
 use crate::engines::default_engines;
 use crate::run::{run_case, shows_exact_brute, shows_violation, CaseResult, Class, FindingKind};
-use crate::shrink::{mechanism, neighbours, shrink, size};
+use crate::shrink::{mechanism, neighbours, shrink, size, window_needed};
 use crate::stats::rate;
 use instances::decision::{Guarantee, Verdict};
 use instances::families::{generate, mix_family, Case, Family};
@@ -72,9 +72,9 @@ pub struct Config {
 impl Default for Config {
     fn default() -> Self {
         Config {
-            cases: 600,
+            cases: 6000,
             seed: 1,
-            families: Family::DEFAULT_MIX.to_vec(),
+            families: Family::default_mix(),
             shard: (0, 1),
             jsonl: None,
             out: None,
@@ -100,6 +100,12 @@ pub fn case_seed(seed: u64, i: u64) -> u64 {
 /// One JSON Lines record: one `(a, s)` of one case.
 #[derive(Serialize)]
 struct PairRecord<'a> {
+    /// The run's seed (case `case` of a run has seed `case_seed(run_seed, case)`).
+    run_seed: u64,
+    /// The engines compared, comma-separated.
+    engines: &'a str,
+    /// The hola version.
+    hola: &'a str,
     case: u64,
     family: &'a str,
     seed: u64,
@@ -118,13 +124,16 @@ struct PairRecord<'a> {
     exact_brute_disagree: Option<bool>,
 }
 
-fn records(r: &CaseResult) -> Vec<String> {
+fn records(r: &CaseResult, run_seed: u64, engines: &str) -> Vec<String> {
     let c = &r.case;
     let mut out = Vec::new();
     for a in 0..r.robots() {
         for s in 0..r.times {
             let i = a * r.times + s;
             let rec = PairRecord {
+                run_seed,
+                engines,
+                hola: env!("CARGO_PKG_VERSION"),
                 case: r.index,
                 family: &c.family,
                 seed: c.seed,
@@ -247,6 +256,11 @@ pub fn run(cfg: &Config, engines: &[Box<dyn Engine>]) -> Result<Report, RunError
         pending: BTreeMap::new(),
     });
     let progress = crate::progress::Progress::new(indices.len() as u64, cfg.progress);
+    let engine_list = engines
+        .iter()
+        .map(|e| e.name())
+        .collect::<Vec<_>>()
+        .join(",");
     let outcomes: Vec<Result<CaseResult, String>> = indices
         .par_iter()
         .enumerate()
@@ -258,7 +272,10 @@ pub fn run(cfg: &Config, engines: &[Box<dyn Engine>]) -> Result<Report, RunError
                 .map_err(|e| e.to_string())
                 .and_then(|case| announced(case, seed))
                 .and_then(|case| run_case(i, &case, engines));
-            let lines = r.as_ref().map(records).unwrap_or_default();
+            let lines = r
+                .as_ref()
+                .map(|r| records(r, cfg.seed, &engine_list))
+                .unwrap_or_default();
             emitter.lock().expect("emitter").push(pos, lines);
             progress.tick(r.as_ref().map(|r| r.findings.len()).unwrap_or(0));
             r
@@ -330,8 +347,43 @@ fn find<'e>(engines: &'e [Box<dyn Engine>], name: &str) -> Option<&'e dyn Engine
         .map(|e| e.as_ref())
 }
 
+/// What makes two findings likely to be different mechanisms before they are shrunk: the
+/// family, whether the finding needs its window ([`window_needed`]), whether a forbidden
+/// cell is an obstacle, the sensor.
+fn diversity_key(c: &Case, needs_window: bool) -> (String, bool, bool, String) {
+    (
+        c.family.clone(),
+        needs_window,
+        c.zones.iter().any(|z| !c.grid.is_free(z.cell)),
+        c.sensor.to_string(),
+    )
+}
+
+/// The predicate that a shrunk case of a finding of `kind` by `engine` must keep showing.
+fn predicate<'e>(
+    kind: FindingKind,
+    engine: &str,
+    engines: &'e [Box<dyn Engine>],
+    exact: &'e dyn Engine,
+    brute: Option<&'e dyn Engine>,
+) -> Option<Box<Pred<'e>>> {
+    Some(match kind {
+        FindingKind::Violation => {
+            let e = find(engines, engine)?;
+            Box::new(move |c: &Case, a: usize| shows_violation(c, e, exact, a))
+        }
+        _ => {
+            let b = brute?;
+            Box::new(move |c: &Case, a: usize| shows_exact_brute(c, exact, b, a))
+        }
+    })
+}
+
 /// Shrinks up to `cfg.shrink_per_engine` findings per (engine, kind), preferring distinct
-/// families; then searches their neighbourhoods.
+/// families and shapes ([`diversity_key`]: one finding per key first, in case order, then
+/// the next ones); then searches their neighbourhoods. A finding that needs its window is
+/// shrunk within that class (it keeps needing a window), so that delta debugging does not
+/// trade the window for a wall and report the other mechanism twice.
 pub fn shrink_findings(
     cfg: &Config,
     engines: &[Box<dyn Engine>],
@@ -341,67 +393,63 @@ pub fn shrink_findings(
         return Vec::new();
     };
     let brute = find(engines, "brute");
-    // Pick findings: per (kind, engine), distinct families first.
-    let mut picked: BTreeMap<(FindingKind, String), Vec<(&CaseResult, usize)>> = BTreeMap::new();
+    // Every finding to shrink, per (kind, engine), in case order.
+    let mut found: BTreeMap<(FindingKind, String), Vec<(&CaseResult, usize)>> = BTreeMap::new();
     for r in results {
         for f in &r.findings {
-            if !matches!(f.kind, FindingKind::Violation | FindingKind::ExactBrute) {
-                continue;
-            }
-            let v = picked.entry((f.kind, f.engine.clone())).or_default();
-            let fam_seen = v.iter().any(|(o, _)| o.case.family == r.case.family);
-            if v.len() < cfg.shrink_per_engine * 4
-                && !(fam_seen && v.len() >= cfg.shrink_per_engine)
-            {
-                v.push((r, f.attacker));
+            if matches!(f.kind, FindingKind::Violation | FindingKind::ExactBrute) {
+                found
+                    .entry((f.kind, f.engine.clone()))
+                    .or_default()
+                    .push((r, f.attacker));
             }
         }
     }
-    let jobs: Vec<(FindingKind, String, &CaseResult, usize)> = picked
-        .into_iter()
-        .flat_map(|((k, e), v)| {
-            // Distinct families first.
-            let mut seen = Vec::new();
-            let mut first: Vec<(&CaseResult, usize)> = Vec::new();
-            let mut rest = Vec::new();
-            for x in v {
-                if seen.contains(&x.0.case.family) {
-                    rest.push(x);
-                } else {
-                    seen.push(x.0.case.family.clone());
-                    first.push(x);
-                }
+    let mut jobs: Vec<(FindingKind, String, Case, usize, bool)> = Vec::new();
+    for ((kind, engine), v) in found {
+        let Some(shows) = predicate(kind, &engine, engines, exact, brute) else {
+            continue;
+        };
+        let mut seen = Vec::new();
+        let mut first = Vec::new();
+        let mut rest = Vec::new();
+        // At most 64 candidates are examined (each costs a few engine runs).
+        for (r, a) in v.into_iter().take(64) {
+            if first.len() >= cfg.shrink_per_engine {
+                break;
             }
-            first.extend(rest);
-            first.truncate(cfg.shrink_per_engine);
-            first.into_iter().map(move |(r, a)| (k, e.clone(), r, a))
-        })
-        .collect();
-    jobs.par_iter()
-        .filter_map(|(kind, engine, r, a)| {
-            let shows: Box<Pred> = match kind {
-                FindingKind::Violation => {
-                    let e = find(engines, engine)?;
-                    Box::new(move |c: &Case, a: usize| shows_violation(c, e, exact, a))
-                }
-                _ => {
-                    let b = brute?;
-                    Box::new(move |c: &Case, a: usize| shows_exact_brute(c, exact, b, a))
-                }
-            };
             let start = r.case.to_custom();
-            if !shows(&start, *a) {
-                return None;
+            if !shows(&start, a) {
+                continue;
             }
-            let (case, attacker, steps) = shrink(&start, *a, &*shows, cfg.shrink_evals);
+            let needs_window = window_needed(&start, a, &*shows);
+            let key = diversity_key(&start, needs_window);
+            let job = (kind, engine.clone(), start, a, needs_window);
+            if seen.contains(&key) {
+                rest.push(job);
+            } else {
+                seen.push(key);
+                first.push(job);
+            }
+        }
+        let missing = cfg.shrink_per_engine.saturating_sub(first.len());
+        first.extend(rest.into_iter().take(missing));
+        jobs.extend(first);
+    }
+    jobs.into_par_iter()
+        .filter_map(|(kind, engine, start, a, keep_window)| {
+            let shows = predicate(kind, &engine, engines, exact, brute)?;
+            let within =
+                |c: &Case, a: usize| shows(c, a) && (!keep_window || window_needed(c, a, &*shows));
+            let (case, attacker, steps) = shrink(&start, a, &within, cfg.shrink_evals);
             let mech = mechanism(&case, attacker, &*shows);
             let mut rng = Rng::new(case.seed ^ 0x5eed);
             let nb = neighbours(&case, &mut rng, cfg.neighbours);
             let showing = nb.iter().filter(|d| shows(d, attacker)).count();
             Some(Shrunk {
-                kind: *kind,
-                engine: engine.clone(),
-                from: r.case.clone(),
+                kind,
+                engine,
+                from: start,
                 case,
                 attacker,
                 steps,

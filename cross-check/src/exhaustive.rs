@@ -41,53 +41,39 @@ pub struct Bound {
     pub sensors: Vec<SensorModel>,
 }
 
+impl Bound {
+    /// A bound with lookaheads `k_i ∈ {1, 2}` and every window start `0..=max_t` of the
+    /// forbidden cell (what every named bound uses).
+    fn new(
+        name: &'static str,
+        (w, h): (u32, u32),
+        max_obstacles: usize,
+        robots: usize,
+        max_t: usize,
+        sensors: Vec<SensorModel>,
+    ) -> Bound {
+        Bound {
+            name,
+            w,
+            h,
+            max_obstacles,
+            robots: vec![robots],
+            max_t,
+            lookaheads: vec![1, 2],
+            window_starts: (0..=max_t).collect(),
+            sensors,
+        }
+    }
+}
+
 /// The named bounds, smallest first.
 pub fn bounds() -> Vec<Bound> {
+    use SensorModel::{Moore, VonNeumann};
     vec![
-        Bound {
-            name: "tiny",
-            w: 3,
-            h: 2,
-            max_obstacles: 0,
-            robots: vec![2],
-            max_t: 2,
-            lookaheads: vec![1, 2],
-            window_starts: vec![0, 1, 2],
-            sensors: vec![SensorModel::VonNeumann],
-        },
-        Bound {
-            name: "small",
-            w: 3,
-            h: 3,
-            max_obstacles: 1,
-            robots: vec![2],
-            max_t: 2,
-            lookaheads: vec![1, 2],
-            window_starts: vec![0, 1, 2],
-            sensors: vec![SensorModel::VonNeumann, SensorModel::Moore],
-        },
-        Bound {
-            name: "three",
-            w: 3,
-            h: 3,
-            max_obstacles: 0,
-            robots: vec![3],
-            max_t: 2,
-            lookaheads: vec![1, 2],
-            window_starts: vec![0, 1, 2],
-            sensors: vec![SensorModel::VonNeumann],
-        },
-        Bound {
-            name: "medium",
-            w: 3,
-            h: 3,
-            max_obstacles: 1,
-            robots: vec![2],
-            max_t: 3,
-            lookaheads: vec![1, 2],
-            window_starts: vec![0, 1, 2, 3],
-            sensors: vec![SensorModel::VonNeumann, SensorModel::Moore],
-        },
+        Bound::new("tiny", (3, 2), 0, 2, 2, vec![VonNeumann]),
+        Bound::new("small", (3, 3), 1, 2, 2, vec![VonNeumann, Moore]),
+        Bound::new("three", (3, 3), 0, 3, 2, vec![VonNeumann]),
+        Bound::new("medium", (3, 3), 1, 2, 3, vec![VonNeumann, Moore]),
     ]
 }
 

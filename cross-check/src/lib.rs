@@ -17,6 +17,7 @@
 //! - [`plots`]: gap vs `k`, gap vs density, announcement-loss histogram (plotters), and
 //!   the announcement loss per plan.
 #![deny(missing_docs)]
+#![forbid(unsafe_code)]
 
 pub mod draw;
 pub mod driver;

@@ -215,25 +215,38 @@ pub fn write_plots(
             "gap-vs-density" => "incompleteness gap vs density".to_string(),
             _ => format!("announcement loss per plan ({plans} plans, paper-reach)"),
         };
+        // One drawing, on either backend.
+        fn draw<DB: DrawingBackend>(
+            root: DrawingArea<DB, plotters::coord::Shift>,
+            stem: &str,
+            (title, xlabel): (&str, &str),
+            (sk, sd, loss): (&Series, &Series, &BTreeMap<i64, usize>),
+        ) -> Result<(), String>
+        where
+            DB::ErrorType: 'static,
         {
-            let root = SVGBackend::new(&svg, (640, 420)).into_drawing_area();
             match stem {
-                "gap-vs-k" => line_chart(root, &title, xlabel, &sk)?,
-                "gap-vs-density" => line_chart(root, &title, xlabel, &sd)?,
-                _ => histogram(root, &title, &loss)?,
+                "gap-vs-k" => line_chart(root, title, xlabel, sk),
+                "gap-vs-density" => line_chart(root, title, xlabel, sd),
+                _ => histogram(root, title, loss),
             }
         }
+        let data = (&sk, &sd, &loss);
+        draw(
+            SVGBackend::new(&svg, (640, 420)).into_drawing_area(),
+            stem,
+            (&title, xlabel),
+            data,
+        )?;
         out.push(svg);
         if png {
             let p = dir.join(format!("{stem}.png"));
-            {
-                let root = BitMapBackend::new(&p, (640, 420)).into_drawing_area();
-                match stem {
-                    "gap-vs-k" => line_chart(root, &title, xlabel, &sk)?,
-                    "gap-vs-density" => line_chart(root, &title, xlabel, &sd)?,
-                    _ => histogram(root, &title, &loss)?,
-                }
-            }
+            draw(
+                BitMapBackend::new(&p, (640, 420)).into_drawing_area(),
+                stem,
+                (&title, xlabel),
+                data,
+            )?;
             out.push(p);
         }
     }

@@ -400,13 +400,33 @@ fn classify(
 /// `Secure` somewhere) and the exact engine finds a final attack at a decision time where
 /// the engine answered `Secure` (for `Unchecked` engines: at any decision time).
 pub fn shows_violation(case: &Case, engine: &dyn Engine, exact: &dyn Engine, a: usize) -> bool {
+    with_attacker(case, a, |sc, view| violation_in(sc, view, engine, exact, a))
+}
+
+/// Runs `check` on the scenario of `case` and its view when the case builds and has a robot
+/// `a`; `false` otherwise (the shrinker's predicates reject such candidates).
+fn with_attacker(
+    case: &Case,
+    a: usize,
+    check: impl FnOnce(&Scenario, ProblemView<'_>) -> bool,
+) -> bool {
     let Ok(sc) = case.scenario() else {
         return false;
     };
-    let view = ProblemView::from_scenario(&sc);
     if a >= case.robots() {
         return false;
     }
+    check(&sc, ProblemView::from_scenario(&sc))
+}
+
+/// [`shows_violation`] on a built scenario with a robot `a`.
+fn violation_in(
+    sc: &Scenario,
+    view: ProblemView<'_>,
+    engine: &dyn Engine,
+    exact: &dyn Engine,
+    a: usize,
+) -> bool {
     if engine.guarantee() == Guarantee::Unchecked && sc.detection == Detection::LocalizationOnly {
         return false;
     }
@@ -443,25 +463,20 @@ pub fn shows_violation(case: &Case, engine: &dyn Engine, exact: &dyn Engine, a: 
 
 /// Whether exact and brute still disagree at some `(a, s)` of `case` for attacker `a`.
 pub fn shows_exact_brute(case: &Case, exact: &dyn Engine, brute: &dyn Engine, a: usize) -> bool {
-    let Ok(sc) = case.scenario() else {
-        return false;
-    };
-    let view = ProblemView::from_scenario(&sc);
-    if a >= case.robots() {
-        return false;
-    }
-    let (Ok(e), Ok(b)) = (exact.prepare(view), brute.prepare(view)) else {
-        return false;
-    };
-    view.decision_times()
-        .any(|s| match (e.decide(a, s), b.decide(a, s)) {
-            (Ok(x), Ok(y)) => {
-                x.verdict() != Verdict::Unknown
-                    && y.verdict() != Verdict::Unknown
-                    && x.verdict() != y.verdict()
-            }
-            _ => false,
-        })
+    with_attacker(case, a, |_, view| {
+        let (Ok(e), Ok(b)) = (exact.prepare(view), brute.prepare(view)) else {
+            return false;
+        };
+        view.decision_times()
+            .any(|s| match (e.decide(a, s), b.decide(a, s)) {
+                (Ok(x), Ok(y)) => {
+                    x.verdict() != Verdict::Unknown
+                        && y.verdict() != Verdict::Unknown
+                        && x.verdict() != y.verdict()
+                }
+                _ => false,
+            })
+    })
 }
 
 /// The exact engine's attack walk at the first decision time where it finds one for `a`.

@@ -29,6 +29,18 @@ pub fn size(c: &Case) -> (usize, usize, usize, usize, usize, usize) {
     )
 }
 
+/// The named schedules a shrink tries, simplest first: `(1,1)`, `(1,2)`, `(2,2)`, `(1,3)`
+/// and the whole plan announced (SEMANTICS §3).
+fn named_schedules() -> [Sched; 5] {
+    [
+        Sched::Pk { p: 1, k: 1 },
+        Sched::Pk { p: 1, k: 2 },
+        Sched::Pk { p: 2, k: 2 },
+        Sched::Pk { p: 1, k: 3 },
+        Sched::Full,
+    ]
+}
+
 fn rows(c: &Case) -> Vec<Vec<usize>> {
     c.schedule().horizons
 }
@@ -221,13 +233,7 @@ pub fn reductions(c: &Case, a: usize) -> Vec<(String, Case, usize)> {
         d.sensor = SensorModel::VonNeumann;
         out.push(("sensor von-neumann".into(), d, a));
     }
-    for sched in [
-        Sched::Pk { p: 1, k: 1 },
-        Sched::Pk { p: 1, k: 2 },
-        Sched::Pk { p: 2, k: 2 },
-        Sched::Pk { p: 1, k: 3 },
-        Sched::Full,
-    ] {
+    for sched in named_schedules() {
         if c.sched != sched
             && rows(c)
                 != (Case {
@@ -340,13 +346,7 @@ pub fn shrink(
     }
     // Give the schedule a plain label when it equals a named one.
     let r = cur.schedule().horizons;
-    for sched in [
-        Sched::Pk { p: 1, k: 1 },
-        Sched::Pk { p: 1, k: 2 },
-        Sched::Pk { p: 2, k: 2 },
-        Sched::Pk { p: 1, k: 3 },
-        Sched::Full,
-    ] {
+    for sched in named_schedules() {
         let d = Case {
             sched: sched.clone(),
             ..cur.clone()
@@ -425,6 +425,26 @@ pub fn neighbours(c: &Case, rng: &mut Rng, count: usize) -> Vec<Case> {
     out
 }
 
+/// Whether the finding `shows` for `a` needs a window: some zone of `c` is windowed,
+/// dropping the windowed zones removes the finding (they matter), and forbidding every
+/// zone's cell at all times removes it too, or makes the case invalid because the plan
+/// stands on a cell outside its window (their time bounds matter).
+pub fn window_needed(c: &Case, a: usize, shows: &dyn Fn(&Case, usize) -> bool) -> bool {
+    if !c.zones.iter().any(Zone::windowed) {
+        return false;
+    }
+    let mut dropped = c.clone();
+    dropped.zones.retain(|z| !z.windowed());
+    if !dropped.zones.is_empty() && dropped.valid() && shows(&dropped, a) {
+        return false;
+    }
+    let mut always = c.clone();
+    for z in &mut always.zones {
+        *z = Zone::always(z.cell);
+    }
+    !(always.valid() && shows(&always, a))
+}
+
 /// Which features a shrunk finding needs (its *mechanism* signature): `per-robot` (no
 /// uniform `(1,k)`, `(k,k)` or full schedule shows it), `window` (unbounding every window
 /// removes it), `obstacle-zone` (a forbidden cell is an obstacle), `parked` (a window begins
@@ -455,11 +475,7 @@ pub fn mechanism(c: &Case, a: usize, shows: &dyn Fn(&Case, usize) -> bool) -> Ve
         }
     }
     if c.zones.iter().any(Zone::windowed) {
-        let mut d = c.clone();
-        for z in &mut d.zones {
-            *z = Zone::always(z.cell);
-        }
-        if !(d.valid() && shows(&d, a)) {
+        if window_needed(c, a, shows) {
             f.push("window".into());
         }
         let parked = c.zones.iter().any(|z| {

@@ -18,8 +18,9 @@
 //!
 //! Every `Secure` is checked by the trusted checker (the certified engine's contract) before
 //! it leaves the engine, so the engine's guarantee is [`Guarantee::Exact`]: `Secure` and
-//! `Attack` are both final. `Unknown` remains only when the round budget runs out or a SAT
-//! call hits its time limit ([`UnknownReason::CandidateSurvives`] then names the walk).
+//! `Attack` are both final. `Unknown` remains only when a budget runs out: the rounds, the
+//! decision's time limit, or a SAT query's time or memory limit (the reason says which;
+//! a query whose formula would exceed the memory limit is refused before it is built).
 //!
 //! [`StagedSession::decide_staged`] also returns the stage and the SAT time of the decision
 //! ([`StageStats`]), for `hola exact` and the benchmark sweep.
@@ -82,17 +83,23 @@ pub struct StagedEngine {
     pub max_rounds: usize,
     /// Most robots tried as cheap witnesses per round.
     pub robots_per_round: usize,
-    /// The SAT stage.
+    /// The SAT stage (its query time and memory limits bound every SAT query, the
+    /// building of its formula included).
     pub refuter: SatRefuter,
+    /// Time limit of one `(a, s)` decision, checked before every round
+    /// ([`verifier::CertifiedEngine::time_limit`]); `None`: rounds only.
+    pub time_limit: Option<Duration>,
 }
 
 impl Default for StagedEngine {
-    /// 10 000 rounds, 8 robots per round, every reduction, 30 s per SAT call.
+    /// 10 000 rounds, 8 robots per round, every reduction, 30 s per SAT query, the default
+    /// memory limit per SAT query, no time limit per decision.
     fn default() -> Self {
         StagedEngine {
             max_rounds: 10_000,
             robots_per_round: 8,
             refuter: SatRefuter::default(),
+            time_limit: None,
         }
     }
 }
@@ -104,6 +111,7 @@ impl StagedEngine {
             refuter: SatRefuter {
                 reductions,
                 query_time,
+                ..SatRefuter::default()
             },
             ..StagedEngine::default()
         }
@@ -116,6 +124,7 @@ impl StagedEngine {
             robots_per_round: self.robots_per_round,
             refuter: Some(Arc::new(self.refuter.clone())),
             fault: None,
+            time_limit: self.time_limit,
         }
     }
 

@@ -30,6 +30,17 @@ pub enum Status {
     Unknown,
 }
 
+impl std::fmt::Display for Status {
+    /// `secure`, `unknown`, or `attack (a = A, s = S)`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Status::Secure => f.write_str("secure"),
+            Status::Unknown => f.write_str("unknown"),
+            Status::Attack { attacker, s } => write!(f, "attack (a = {attacker}, s = {s})"),
+        }
+    }
+}
+
 /// The decision times that horizon-limiting quantifies over: `s < min(T, H)`, the
 /// workspace's definition ([`instances::ProblemView::decision_times`], SEMANTICS §5).
 pub fn decision_times(problem: &Problem) -> std::ops::Range<usize> {

@@ -1,12 +1,19 @@
 //! The counterexample-guided refinement loop that decides `(a, s)` (SEMANTICS §5).
 //!
-//! Round: ask the candidate search ([`crate::search`]) for a walk that survives the
+//! Round: ask the candidate search (the internal `search` module) for a walk that survives the
 //! continuations found so far; none → `Secure` (the continuations are the certificate);
 //! otherwise ask the continuation query ([`crate::encode`]) whether some `y ∈ Y(s)`
 //! refutes it; UNSAT → `Attack` (the walk is the certificate); SAT → add `y` and repeat.
 //! Each round removes the current candidate, and there are finitely many walks, so the
-//! loop ends; budgets (time per query, total time, rounds) turn into `Unknown` with the
-//! reason.
+//! loop ends; budgets (time per query, total time, rounds, memory) turn into `Unknown` with
+//! the reason.
+//!
+//! **Budgets cover building.** The total time limit is a deadline for the whole decision:
+//! building the encoding and every SAT call stop at it (not only the checks between rounds).
+//! The memory limit ([`Budget::max_memory`]) is checked against the encoding's size
+//! *before* it is built ([`crate::size`]): an encoding estimated above it is refused up
+//! front as `Unknown` ([`UnknownReason::MemoryLimit`]), and one that queries grow past it
+//! stops the same way.
 //!
 //! The answer is the workspace's shared [`Decision`] (SEMANTICS §6);
 //! [`crate::engines::SatEngine`] puts this loop behind the engine trait.
@@ -14,8 +21,10 @@
 use crate::encode::{ContinuationQuery, QueryAnswer};
 use crate::problem::{ExactError, Problem};
 use crate::search::Survivors;
-use instances::certificate::{Certificate, CertifiedVerdict, ProofFiles, FORMAT};
+use crate::size::{BuildLimits, Stop};
+use instances::certificate::{Certificate, ProofFiles};
 use instances::decision::{Decision, Effort, Outcome, UnknownReason};
+use instances::limits::MemoryLimit;
 use instances::Cell;
 use serde::Serialize;
 use std::path::Path;
@@ -29,20 +38,64 @@ pub const ENGINE_LABEL: &str = "exact (cegar, varisat 0.2.2)";
 pub struct Budget {
     /// Time limit of one SAT call.
     pub query_time: Option<Duration>,
-    /// Time limit of the whole `(a, s)` decision (checked between rounds).
+    /// Time limit of the whole `(a, s)` decision: a deadline for building the encoding, for
+    /// every SAT call and for the rounds.
     pub total_time: Option<Duration>,
     /// Largest number of refinement rounds.
     pub max_rounds: usize,
+    /// Memory limit of the decision's SAT encoding (estimated before it is built, see
+    /// [`crate::size`]); `None`: unlimited.
+    pub max_memory: Option<MemoryLimit>,
 }
 
 impl Default for Budget {
-    /// 30 s per SAT call, 120 s per `(a, s)`, 100 000 rounds.
+    /// 30 s per SAT call, 120 s per `(a, s)`, 100 000 rounds, and the memory limit
+    /// [`MemoryLimit::default`] (a quarter of the machine's memory, at most 4 GiB).
     fn default() -> Self {
         Budget {
             query_time: Some(Duration::from_secs(30)),
             total_time: Some(Duration::from_secs(120)),
             max_rounds: 100_000,
+            max_memory: Some(MemoryLimit::default()),
         }
+    }
+}
+
+impl Budget {
+    /// The build limits of a decision that started at `start`.
+    pub fn limits(&self, start: Instant) -> BuildLimits {
+        BuildLimits {
+            deadline: self.total_time.map(|d| start + d),
+            max_memory: self.max_memory,
+        }
+    }
+
+    /// The `Unknown` reason of a query that gave up: `stop` from the build limits (the
+    /// total time or the memory limit), or `None` for the SAT time limit of one call.
+    pub fn reason(&self, stop: Option<Stop>, a: usize, s: usize) -> UnknownReason {
+        let secs = |d: Option<Duration>| d.unwrap_or_default().as_secs_f64();
+        match stop {
+            None => UnknownReason::TimeLimit {
+                seconds: secs(self.query_time),
+            },
+            Some(stop) => stop.reason(
+                || format!("the SAT encoding of (a = {a}, s = {s})"),
+                secs(self.total_time),
+            ),
+        }
+    }
+}
+
+/// An `Unknown` decision that did no SAT call (a refused or interrupted build).
+fn gave_up(a: usize, s: usize, reason: UnknownReason, start: Instant) -> Decision {
+    Decision {
+        attacker: a,
+        s,
+        outcome: Outcome::Unknown { reason },
+        effort: Effort {
+            engine_ns: u64::try_from(start.elapsed().as_nanos()).unwrap_or(u64::MAX),
+            ..Effort::default()
+        },
     }
 }
 
@@ -80,7 +133,14 @@ pub fn decide_with_stats(
 ) -> Result<(Decision, SatStats), ExactError> {
     problem.check_query(a, s)?;
     let start = Instant::now();
-    let mut query = ContinuationQuery::new(problem, a, s, budget.query_time);
+    let mut query =
+        match ContinuationQuery::build(problem, a, s, budget.query_time, budget.limits(start)) {
+            Ok(q) => q,
+            Err(stop) => {
+                let reason = budget.reason(Some(stop), a, s);
+                return Ok((gave_up(a, s, reason, start), SatStats::default()));
+            }
+        };
     let mut survivors = Survivors::new(problem, a, s);
     let mut continuations: Vec<Vec<Vec<Cell>>> = Vec::new();
     let mut rounds = 0;
@@ -98,8 +158,8 @@ pub fn decide_with_stats(
             },
         };
         let stats = SatStats {
-            vars: q.vars,
-            clauses: q.clauses,
+            vars: q.size().vars as usize,
+            clauses: q.size().clauses as usize,
         };
         (decision, stats)
     };
@@ -142,9 +202,7 @@ pub fn decide_with_stats(
                 continuations.push(y);
             }
             QueryAnswer::OutOfBudget => {
-                let reason = UnknownReason::TimeLimit {
-                    seconds: budget.query_time.unwrap_or_default().as_secs_f64(),
-                };
+                let reason = budget.reason(query.stopped(), a, s);
                 return Ok(finish(unknown(reason), continuations.len(), rounds, &query));
             }
         }
@@ -169,6 +227,7 @@ pub fn decide_reduced(
     let view = problem.view();
     let start = Instant::now();
     let mut cache = QueryCache::default();
+    cache.set_limits(budget.limits(start));
     let mut survivors = Survivors::new(problem, a, s);
     let mut continuations: Vec<Vec<Vec<Cell>>> = Vec::new();
     let mut rounds = 0;
@@ -231,10 +290,8 @@ pub fn decide_reduced(
                 survivors.add(&y);
                 continuations.push(y);
             }
-            Answer::OutOfBudget => {
-                let reason = UnknownReason::TimeLimit {
-                    seconds: budget.query_time.unwrap_or_default().as_secs_f64(),
-                };
+            Answer::OutOfBudget(stop) => {
+                let reason = budget.reason(stop, a, s);
                 return Ok(finish(
                     unknown(reason),
                     continuations.len(),
@@ -270,11 +327,6 @@ fn refutes(problem: &Problem, a: usize, s: usize, y: &[Vec<Cell>], walk: &[Cell]
     })
 }
 
-fn xy(problem: &Problem, c: Cell) -> [u32; 2] {
-    let (x, y) = problem.grid.xy(c);
-    [x, y]
-}
-
 /// The certificate of a final decision of [`decide`] (`None` for `Unknown`, and for a
 /// `Secure` without continuations); `proof` names the CNF and DRAT files of an attack, as
 /// written by [`write_proof`].
@@ -296,32 +348,7 @@ pub fn certificate_from(
     decision: &Decision,
     proof: Option<ProofFiles>,
 ) -> Option<Certificate> {
-    let verdict = match &decision.outcome {
-        Outcome::Unknown { .. } => return None,
-        Outcome::Attack { walk } => CertifiedVerdict::Attack {
-            walk: walk.iter().map(|&c| xy(problem, c)).collect(),
-            end: decision.s + walk.len() - 1,
-            proof,
-        },
-        Outcome::Secure { certificate } => CertifiedVerdict::Secure {
-            continuations: certificate
-                .as_ref()?
-                .continuations(&problem.plan, problem.horizon)
-                .iter()
-                .map(|y| {
-                    y.iter()
-                        .map(|p| p.iter().map(|&c| xy(problem, c)).collect())
-                        .collect()
-                })
-                .collect(),
-        },
-    };
-    Some(Certificate {
-        format: FORMAT.into(),
-        engine: engine.into(),
-        statement: problem.statement(decision.attacker, decision.s),
-        verdict,
-    })
+    problem.view().certificate(engine, decision, proof)
 }
 
 /// Writes the DRAT proof that no continuation refutes `walk` at `(a, s)`.
@@ -339,32 +366,81 @@ pub fn write_proof(
     cnf: &Path,
     drat: &Path,
 ) -> Result<(), ExactError> {
-    let world = problem
-        .statement(a, s)
-        .resolve()
-        .map_err(ExactError::Invalid)?;
-    let formula = instances::certificate::continuation_cnf(&world, walk);
-    let io = |p: &Path, e: std::io::Error| ExactError::Io {
-        path: p.display().to_string(),
-        message: e.to_string(),
+    let out = ProofOutput {
+        cnf,
+        drat,
+        max_memory: None,
     };
-    std::fs::write(cnf, formula.to_dimacs()).map_err(|e| io(cnf, e))?;
-    let file = std::fs::File::create(drat).map_err(|e| io(drat, e))?;
-    let mut solver = varisat::Solver::new();
-    solver.write_proof(std::io::BufWriter::new(file), varisat::ProofFormat::Drat);
-    solver
-        .add_dimacs_cnf(formula.to_dimacs().as_bytes())
-        .map_err(|e| ExactError::Solver(e.to_string()))?;
-    let sat = solver
-        .solve()
-        .map_err(|e| ExactError::Solver(e.to_string()))?;
-    solver
-        .close_proof()
-        .map_err(|e| ExactError::Solver(e.to_string()))?;
-    if sat {
-        return Err(ExactError::Solver(format!(
+    out.write(problem, a, s, walk)
+}
+
+/// Where [`ProofOutput::write`] writes the trusted CNF and the DRAT proof of an attack, and
+/// the memory limit it writes them under.
+#[derive(Clone, Copy, Debug)]
+pub struct ProofOutput<'a> {
+    /// The CNF (DIMACS).
+    pub cnf: &'a Path,
+    /// The DRAT proof.
+    pub drat: &'a Path,
+    /// Refuse, before building anything, a proof estimated above this
+    /// ([`crate::size::trusted_cnf_size`]); `None`: unlimited.
+    pub max_memory: Option<MemoryLimit>,
+}
+
+impl ProofOutput<'_> {
+    /// [`write_proof`] of `walk` at `(a, s)` into these files: the trusted CNF's size is
+    /// bounded first, and a proof that would need more than the memory limit is refused
+    /// ([`ExactError::MemoryLimit`]) before anything is built or written.
+    pub fn write(
+        &self,
+        problem: &Problem,
+        a: usize,
+        s: usize,
+        walk: &[Cell],
+    ) -> Result<(), ExactError> {
+        let (cnf, drat, max_memory) = (self.cnf, self.drat, self.max_memory);
+        let size = crate::size::trusted_cnf_size(
+            problem.robots(),
+            problem.horizon,
+            problem.grid.free().count(),
+            problem.forbidden.zones().len(),
+            walk.len(),
+        );
+        let estimate = crate::size::trusted_cnf_bytes(size);
+        if let Some(limit) = max_memory.filter(|l| estimate > l.0) {
+            return Err(ExactError::MemoryLimit {
+                what: format!("the DRAT proof of the attack at (a = {a}, s = {s})"),
+                estimate,
+                limit,
+            });
+        }
+        let world = problem
+            .statement(a, s)
+            .resolve()
+            .map_err(ExactError::Invalid)?;
+        let formula = instances::certificate::continuation_cnf(&world, walk);
+        let io = |p: &Path, e: std::io::Error| ExactError::Io {
+            path: p.display().to_string(),
+            message: e.to_string(),
+        };
+        std::fs::write(cnf, formula.to_dimacs()).map_err(|e| io(cnf, e))?;
+        let file = std::fs::File::create(drat).map_err(|e| io(drat, e))?;
+        let mut solver = varisat::Solver::new();
+        solver.write_proof(std::io::BufWriter::new(file), varisat::ProofFormat::Drat);
+        solver
+            .add_dimacs_cnf(formula.to_dimacs().as_bytes())
+            .map_err(|e| ExactError::Solver(e.to_string()))?;
+        let sat = solver
+            .solve()
+            .map_err(|e| ExactError::Solver(e.to_string()))?;
+        solver
+            .close_proof()
+            .map_err(|e| ExactError::Solver(e.to_string()))?;
+        if sat {
+            return Err(ExactError::Solver(format!(
             "the trusted continuation CNF of (a = {a}, s = {s}) is satisfiable although the engine found no refuting continuation"
         )));
+        }
+        Ok(())
     }
-    Ok(())
 }

@@ -33,10 +33,19 @@
 //! (incremental) proof into a sink that fails once the per-query deadline has passed, which
 //! makes `solve` return with an error. The query then reports [`QueryAnswer::OutOfBudget`]
 //! and the solver is unusable (the engine answers `Unknown`).
+//!
+//! **Building under limits** ([`ContinuationQuery::build`], [`crate::size`]). The domains
+//! are computed first, as bitsets; the size of the base formula follows from them
+//! ([`ContinuationQuery::estimate`], exact in variables, clauses and literals), and a
+//! formula whose estimated memory is above [`BuildLimits::max_memory`] is refused before
+//! anything else is allocated. Building checks [`BuildLimits::deadline`]; queries keep a
+//! tally of what they add and stop when it passes the memory limit. Either stop is
+//! [`QueryAnswer::OutOfBudget`] with [`ContinuationQuery::stopped`] saying which.
 
 use crate::problem::Problem;
-use instances::Cell;
+use crate::size::{BuildLimits, FormulaSize, Guard, Stop};
 use instances::Detection;
+use instances::{Cell, CellSet};
 use std::cell::Cell as StdCell;
 use std::rc::Rc;
 use std::time::{Duration, Instant};
@@ -88,27 +97,94 @@ pub struct ContinuationQuery {
     detection: Detection,
     sensor: instances::SensorModel,
     grid: instances::Grid,
-    /// Variables created so far.
-    pub vars: usize,
-    /// Clauses added so far.
-    pub clauses: usize,
     /// Calls of the SAT solver so far.
     pub sat_calls: usize,
     empty_domain: bool,
     broken: bool,
+    /// The formula's size and limits (the tables: literals per robot, step and cell, and
+    /// the domains).
+    guard: Guard,
+}
+
+/// Bytes of the tables of a [`ContinuationQuery`] for `n` robots over `t = 0..=h` on `nc`
+/// cells with `cells` domain entries in all.
+fn table_bytes(n: usize, h: usize, nc: usize, cells: u64) -> u64 {
+    let slots = (n as u64)
+        .saturating_mul(h as u64 + 1)
+        .saturating_mul(nc as u64);
+    slots
+        .saturating_mul(std::mem::size_of::<Option<Lit>>() as u64)
+        .saturating_add(cells.saturating_mul(std::mem::size_of::<Cell>() as u64))
+}
+
+/// The domains `D_i(t)` of the module docs, as bitsets (the same sets as
+/// [`crate::size::domains`]).
+fn domain_sets(problem: &Problem, s: usize) -> Vec<Vec<CellSet>> {
+    crate::size::domains(&problem.view(), s, problem.horizon)
 }
 
 impl ContinuationQuery {
-    /// The base formula of `Y(s)` for attacker `a` (see the module docs).
+    /// The size of the base formula of `(a, s)` that [`ContinuationQuery::build`] would
+    /// build, and the bytes it is estimated to need (formula and tables), computed from the
+    /// domains alone (nothing of the formula is allocated).
+    pub fn estimate(problem: &Problem, s: usize) -> (FormulaSize, u64) {
+        let sets = domain_sets(problem, s);
+        Self::estimate_of(problem, s, &sets)
+    }
+
+    fn estimate_of(problem: &Problem, s: usize, sets: &[Vec<CellSet>]) -> (FormulaSize, u64) {
+        let mut size = crate::size::mapf_size(&problem.grid, sets);
+        // The announced prefixes' unit clauses.
+        for i in 0..problem.robots() {
+            let l = problem.schedule.horizon(i, s).min(problem.horizon + 1) as u64;
+            size.clauses += l;
+            size.literals += l;
+        }
+        let cells: u64 = sets.iter().flatten().map(|d| d.count() as u64).sum();
+        let tables = table_bytes(
+            problem.robots(),
+            problem.horizon,
+            problem.grid.num_cells(),
+            cells,
+        );
+        (size, size.bytes().saturating_add(tables))
+    }
+
+    /// The base formula of `Y(s)` for attacker `a` (see the module docs), without limits.
     /// `time_limit` bounds each later [`ContinuationQuery::query`].
     pub fn new(problem: &Problem, a: usize, s: usize, time_limit: Option<Duration>) -> Self {
+        match Self::build(problem, a, s, time_limit, BuildLimits::NONE) {
+            Ok(q) => q,
+            Err(_) => unreachable!("nothing stops a build without limits"),
+        }
+    }
+
+    /// [`ContinuationQuery::new`] under `limits` (module docs): `Err(Stop::Memory)` before
+    /// anything is allocated when the estimate is above the memory limit,
+    /// `Err(Stop::Deadline)` when the deadline passes while building. The limits stay with
+    /// the query: later queries stop at the deadline or when the formula grows past the
+    /// memory limit.
+    pub fn build(
+        problem: &Problem,
+        a: usize,
+        s: usize,
+        time_limit: Option<Duration>,
+        limits: BuildLimits,
+    ) -> Result<Self, Stop> {
         let g = &problem.grid;
         let n = problem.robots();
         let h = problem.horizon;
         let nc = g.num_cells();
+        let sets = domain_sets(problem, s);
+        let (_, estimate) = Self::estimate_of(problem, s, &sets);
+        limits.check_memory(estimate)?;
+        if limits.expired() {
+            return Err(Stop::Deadline);
+        }
+        let cells: u64 = sets.iter().flatten().map(|d| d.count() as u64).sum();
         let deadline = Rc::new(StdCell::new(None));
         let mut solver = Solver::new();
-        if time_limit.is_some() {
+        if time_limit.is_some() || limits.deadline.is_some() {
             solver.write_proof(
                 DeadlineSink {
                     deadline: deadline.clone(),
@@ -128,33 +204,18 @@ impl ContinuationQuery {
             detection: problem.detection,
             sensor: problem.sensor,
             grid: g.clone(),
-            vars: 0,
-            clauses: 0,
             sat_calls: 0,
             empty_domain: false,
             broken: false,
+            guard: Guard::new(limits, table_bytes(n, h, nc, cells)),
         };
         let fixed: Vec<usize> = (0..n)
             .map(|i| problem.schedule.horizon(i, s).min(h + 1))
             .collect();
         // Domains.
-        for i in 0..n {
-            for t in 0..=h {
-                let d: Vec<Cell> = if t < fixed[i] {
-                    vec![problem.plan.at(i, t)]
-                } else {
-                    let mut mark = vec![false; nc];
-                    for &c in &q.dom[i][t - 1] {
-                        for m in g.moves(c) {
-                            mark[m.index()] = true;
-                        }
-                    }
-                    (0..nc)
-                        .filter(|&k| mark[k])
-                        .map(|k| Cell(k as u32))
-                        .filter(|&c| g.is_free(c) && !problem.forbidden.contains(c, t))
-                        .collect()
-                };
+        for (i, per_t) in sets.iter().enumerate() {
+            for (t, set) in per_t.iter().enumerate() {
+                let d: Vec<Cell> = set.iter().collect();
                 if d.is_empty() {
                     q.empty_domain = true;
                 }
@@ -165,8 +226,12 @@ impl ContinuationQuery {
                 q.dom[i][t] = d;
             }
         }
+        drop(sets);
         // Exactly one per (i, t), prefixes, moves.
         for i in 0..n {
+            if limits.expired() {
+                return Err(Stop::Deadline);
+            }
             for t in 0..=h {
                 let ls: Vec<Lit> = q.dom[i][t]
                     .iter()
@@ -193,6 +258,9 @@ impl ContinuationQuery {
         }
         // Vertex and swap conflicts.
         for t in 0..=h {
+            if limits.expired() {
+                return Err(Stop::Deadline);
+            }
             for c in 0..nc {
                 let ls: Vec<Lit> = (0..n).filter_map(|i| q.lits[i][t][c]).collect();
                 if ls.len() >= 2 {
@@ -203,6 +271,9 @@ impl ContinuationQuery {
                 continue;
             }
             for i in 0..n {
+                if limits.expired() {
+                    return Err(Stop::Deadline);
+                }
                 for j in i + 1..n {
                     for ci in 0..q.dom[i][t].len() {
                         let c = q.dom[i][t][ci];
@@ -221,16 +292,40 @@ impl ContinuationQuery {
                 }
             }
         }
-        q
+        Ok(q)
+    }
+
+    /// Why the last query gave up ([`QueryAnswer::OutOfBudget`]): `None` for the SAT time
+    /// limit of one call, [`Stop::Deadline`] for the build limits' deadline,
+    /// [`Stop::Memory`] for a formula grown past the memory limit.
+    pub fn stopped(&self) -> Option<Stop> {
+        self.guard.stopped
+    }
+
+    /// The variables, clauses and literals added so far.
+    pub fn size(&self) -> FormulaSize {
+        self.guard.size
+    }
+
+    /// The estimated memory of the formula and tables so far.
+    pub fn bytes(&self) -> u64 {
+        self.guard.bytes()
+    }
+
+    /// Stops the query (it answers `OutOfBudget` from now on) if a build limit is reached.
+    fn over_limits(&mut self) -> bool {
+        let over = self.guard.over();
+        self.broken |= over;
+        over
     }
 
     fn new_lit(&mut self) -> Lit {
-        self.vars += 1;
+        self.guard.size.vars += 1;
         self.solver.new_lit()
     }
 
     fn add(&mut self, clause: &[Lit]) {
-        self.clauses += 1;
+        self.guard.size.clause(clause.len() as u64);
         self.solver.add_clause(clause);
     }
 
@@ -271,7 +366,7 @@ impl ContinuationQuery {
     /// Is there a `y ∈ Y(s)` that detects `walk = p_s..p_e` at some `t ∈ (s, e]` or, for
     /// `e < H`, has `y_e^a ≠ p_e`? With `walk = None`: is `Y(s)` non-empty (any `y`)?
     pub fn query(&mut self, walk: Option<&[Cell]>) -> QueryAnswer {
-        if self.broken {
+        if self.broken || self.over_limits() {
             return QueryAnswer::OutOfBudget;
         }
         if self.empty_domain {
@@ -284,6 +379,9 @@ impl ContinuationQuery {
             let e = s + walk.len() - 1;
             let n = self.lits.len();
             for t in s + 1..=e {
+                if self.over_limits() {
+                    return QueryAnswer::OutOfBudget;
+                }
                 let cur = walk[t - s];
                 let prev = walk[t - s - 1];
                 for j in (0..n).filter(|&j| j != a) {
@@ -368,16 +466,19 @@ impl ContinuationQuery {
             cl.extend(events);
             self.add(&cl);
         }
+        if self.over_limits() {
+            return QueryAnswer::OutOfBudget;
+        }
         self.solver.assume(&[act]);
-        self.deadline
-            .set(self.time_limit.map(|d| Instant::now() + d));
+        let call = self.time_limit.map(|d| Instant::now() + d);
+        self.deadline.set(self.guard.solve_by(call));
         self.sat_calls += 1;
         let res = self.solver.solve();
         self.deadline.set(None);
         let answer = match res {
             Ok(true) => {
                 let model = self.solver.model().expect("model after SAT");
-                let mut truth = vec![false; self.vars + 1];
+                let mut truth = vec![false; self.guard.size.vars as usize + 1];
                 for l in model {
                     if l.is_positive() {
                         let k = l.var().index();
@@ -409,6 +510,7 @@ impl ContinuationQuery {
             Ok(false) => QueryAnswer::Unrefuted,
             Err(_) => {
                 self.broken = true;
+                self.guard.interrupted();
                 return QueryAnswer::OutOfBudget;
             }
         };

@@ -11,7 +11,9 @@
 //! - [`reduce`]: the continuation query of one candidate walk encoding only what can matter
 //!   (three exact, switchable reductions), and [`SatRefuter`], that query as an
 //!   [`instances::Refuter`] for the certified engine's staged pipeline;
-//! - [`search`]: the candidate search over the time-expanded `G_a`;
+//! - [`size`]: formula sizes known before building, and the limits (deadline, memory)
+//!   every builder honours;
+//! - `search` (internal): the candidate search over the time-expanded `G_a`;
 //! - [`cegar`]: the refinement loop ([`decide`]), verdicts, certificates and DRAT proofs;
 //! - [`brute`]: the brute-force oracle for tiny inputs (shares no code with the SAT path);
 //! - [`announce`]: the exact maximum announcement;
@@ -22,6 +24,7 @@
 //!
 //! Certificates and their checker live in [`instances::certificate`], the trusted base.
 #![deny(missing_docs)]
+#![forbid(unsafe_code)]
 // Index loops over robots, times and cells follow the encodings' formulas one to one.
 #![allow(clippy::needless_range_loop)]
 
@@ -32,10 +35,12 @@ pub mod encode;
 pub mod engines;
 pub mod problem;
 pub mod reduce;
-pub mod search;
+pub(crate) mod search;
+pub mod size;
 
 pub use cegar::{
-    certificate, decide, decide_reduced, decide_with_stats, write_proof, Budget, SatStats,
+    certificate, decide, decide_reduced, decide_with_stats, write_proof, Budget, ProofOutput,
+    SatStats,
 };
 pub use engines::{BruteEngine, ReducedSatEngine, SatEngine};
 pub use instances::Detection;

@@ -50,6 +50,21 @@ pub enum ExactError {
         /// The bound.
         limit: usize,
     },
+    /// What would be built is estimated, before building, to need more memory than the
+    /// limit.
+    #[error(
+        "{what} would need about {} (estimate), more than the memory limit {limit}: raise \
+         the limit with --max-memory",
+        instances::limits::bytes(*estimate)
+    )]
+    MemoryLimit {
+        /// What would need the memory.
+        what: String,
+        /// The estimate in bytes.
+        estimate: u64,
+        /// The limit.
+        limit: instances::limits::MemoryLimit,
+    },
     /// A file could not be written or read.
     #[error("{path}: {message}")]
     Io {

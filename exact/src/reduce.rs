@@ -84,11 +84,19 @@
 //!
 //! **Budget.** As in [`crate::encode`]: varisat 0.2.2 has no conflict limit, so the solver
 //! writes its native proof into a sink that fails after the per-query deadline; the query
-//! then gives up.
+//! then gives up. [`QueryCache::set_limits`] adds [`BuildLimits`]: a formula is
+//! refused before it is built when its estimated size ([`crate::size::mapf_size`] over the
+//! relevant robots' domains) is above the memory limit, and building and solving stop at
+//! the deadline ([`Answer::OutOfBudget`] says which limit). [`SatRefuter`] asks with a
+//! deadline of one query time from the call (the formula's building included) and its
+//! memory limit.
 
+use crate::size::{BuildLimits, FormulaSize, Guard, Stop};
 use instances::decision::Continuation;
 use instances::engine::{Refutation, Refuter};
+use instances::limits::MemoryLimit;
 use instances::problem::ProblemView;
+use instances::UnknownReason;
 use instances::{Cell, CellSet, Detection, Grid};
 use std::cell::{Cell as StdCell, RefCell};
 use std::hash::{Hash, Hasher};
@@ -136,8 +144,9 @@ pub enum Answer {
     Refuted(Continuation),
     /// No continuation refutes the walk (UNSAT): a stealthy attack.
     Unrefuted,
-    /// The per-query time limit was hit.
-    OutOfBudget,
+    /// A limit was hit: `None` the per-query SAT time limit, `Some` a build limit (the
+    /// deadline, or the memory limit before or while building).
+    OutOfBudget(Option<Stop>),
     /// An internal error (the encoding produced a continuation that does not refute the
     /// walk): never a verdict.
     Error(String),
@@ -162,29 +171,7 @@ pub struct QueryStats {
 
 /// `L_i = min(h_i(s), H + 1)` and the plain domains `P_i(t)`, `t = 0..=H`.
 fn plain_domains(view: &ProblemView<'_>, s: usize, upto: usize) -> (Vec<usize>, Vec<Vec<CellSet>>) {
-    let g = view.grid;
-    let fixed = view.fixed(s);
-    let mut forb = g.empty_set();
-    let doms = (0..view.robots())
-        .map(|i| {
-            let mut d: Vec<CellSet> = Vec::with_capacity(upto + 1);
-            for t in 0..=upto {
-                if t < fixed[i] {
-                    d.push(CellSet::from_cells(g.num_cells(), [view.plan.at(i, t)]));
-                } else {
-                    let mut nx = g.empty_set();
-                    g.dilate_von_neumann(&d[t - 1], &mut nx);
-                    nx.intersect_with(g.free());
-                    forb.clear();
-                    view.forbidden.cells_at(t, &mut forb);
-                    nx.difference_with(&forb);
-                    d.push(nx);
-                }
-            }
-            d
-        })
-        .collect();
-    (fixed, doms)
+    (view.fixed(s), crate::size::domains(view, s, upto))
 }
 
 /// The last encoded time `E` for a walk ending at `e` (reduction 1), `H` when the
@@ -298,7 +285,7 @@ impl std::io::Write for DeadlineSink {
 
 /// One reduced formula of `(a, s)`: `Y(s)` over `t = 0..=E` for the robots of `rel`, the
 /// others constant on `x` (module docs). Walks are asked under activation literals.
-pub struct ReducedQuery {
+pub(crate) struct ReducedQuery {
     solver: Solver<'static>,
     deadline: Rc<StdCell<Option<Instant>>>,
     time_limit: Option<Duration>,
@@ -320,14 +307,86 @@ pub struct ReducedQuery {
     grid: Grid,
     sensor: instances::SensorModel,
     detection: Detection,
+    /// Robots, end, SAT calls and builds (the sizes are the guard's).
     stats: QueryStats,
     broken: bool,
+    /// The formula's size and limits (the tables: plan, domains, per-cell lists).
+    guard: Guard,
+}
+
+/// The domains of the relevant robots (`None` for the others) over `t = 0..=end`
+/// (module docs, reduction 3 when `tight`), and the cells occupied by constants per `t`.
+fn reduced_domains(
+    view: &ProblemView<'_>,
+    s: usize,
+    rel: &[bool],
+    end: usize,
+    tight: bool,
+) -> (Vec<Option<Vec<CellSet>>>, Vec<CellSet>) {
+    let g = view.grid;
+    let n = view.robots();
+    let nc = g.num_cells();
+    let fixed = view.fixed(s);
+    // Cells occupied by constants at t: robots outside R on x, robots inside their prefix.
+    // Used by reduction 3 (or as unit clauses without it).
+    let occ: Vec<CellSet> = (0..=end)
+        .map(|t| {
+            CellSet::from_cells(
+                nc,
+                (0..n)
+                    .filter(|&i| !rel[i] || t < fixed[i])
+                    .map(|i| view.plan.at(i, t)),
+            )
+        })
+        .collect();
+    let exclude = tight.then_some(occ.as_slice());
+    let doms = (0..n)
+        .map(|i| rel[i].then(|| crate::size::robot_domains(view, &fixed, i, end, exclude)))
+        .collect();
+    (doms, occ)
+}
+
+/// Bytes of the tables of a reduced formula: the plan (`n` robots over `t = 0..=h`), the
+/// per-`(t, cell)` lists over `t = 0..=end` and `cells` domain entries (each in a domain
+/// and a list).
+fn reduced_table_bytes(n: usize, h: usize, end: usize, nc: usize, cells: u64) -> u64 {
+    let plan = (n as u64).saturating_mul(h as u64 + 1).saturating_mul(4);
+    let lists = (end as u64 + 1)
+        .saturating_mul(nc as u64)
+        .saturating_mul(std::mem::size_of::<Vec<(usize, Lit)>>() as u64);
+    let entries = cells.saturating_mul(
+        (std::mem::size_of::<(Cell, Lit)>() + std::mem::size_of::<(usize, Lit)>()) as u64,
+    );
+    plan.saturating_add(lists).saturating_add(entries)
+}
+
+/// The estimated memory of the reduced formula over `domains` (an upper bound of what
+/// [`ReducedQuery::build`] adds: prefix steps are counted as variables).
+fn reduced_estimate(
+    view: &ProblemView<'_>,
+    end: usize,
+    domains: &[Option<Vec<CellSet>>],
+) -> (FormulaSize, u64) {
+    let vars: Vec<Vec<CellSet>> = domains.iter().flatten().cloned().collect();
+    let size = crate::size::mapf_size(view.grid, &vars);
+    let cells: u64 = vars.iter().flatten().map(|d| d.count() as u64).sum();
+    let tables = reduced_table_bytes(
+        view.robots(),
+        view.horizon,
+        end,
+        view.grid.num_cells(),
+        cells,
+    );
+    (size, size.bytes().saturating_add(tables))
 }
 
 impl ReducedQuery {
     /// The formula for attacker `a`, decision time `s`, robots `rel` (a superset of the
-    /// relevant robots of some walk; `rel[a]` must hold) and last time `end`.
-    pub fn new(
+    /// relevant robots of some walk; `rel[a]` must hold) and last time `end`, built under
+    /// `limits`: refused before anything is built when the estimate is above the memory
+    /// limit, interrupted at the deadline.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn build(
         view: &ProblemView<'_>,
         a: usize,
         s: usize,
@@ -335,14 +394,27 @@ impl ReducedQuery {
         end: usize,
         reductions: Reductions,
         time_limit: Option<Duration>,
-    ) -> ReducedQuery {
+        limits: BuildLimits,
+    ) -> Result<ReducedQuery, Stop> {
         let g = view.grid;
         let n = view.robots();
         let nc = g.num_cells();
         let fixed = view.fixed(s);
+        let (sets, occ) = reduced_domains(view, s, &rel, end, reductions.tight_domains);
+        let (_, estimate) = reduced_estimate(view, end, &sets);
+        limits.check_memory(estimate)?;
+        if limits.expired() {
+            return Err(Stop::Deadline);
+        }
+        let cells: u64 = sets
+            .iter()
+            .flatten()
+            .flatten()
+            .map(|d| d.count() as u64)
+            .sum();
         let deadline = Rc::new(StdCell::new(None));
         let mut solver = Solver::new();
-        if time_limit.is_some() {
+        if time_limit.is_some() || limits.deadline.is_some() {
             solver.write_proof(
                 DeadlineSink {
                     deadline: deadline.clone(),
@@ -373,54 +445,32 @@ impl ReducedQuery {
             detection: view.detection,
             stats: QueryStats {
                 end,
-                vars: 1,
-                clauses: 1,
                 builds: 1,
                 ..QueryStats::default()
             },
             broken: false,
+            guard: Guard::new(limits, reduced_table_bytes(n, view.horizon, end, nc, cells)),
+        };
+        // The constant `truth` and its unit clause.
+        q.guard.size = FormulaSize {
+            vars: 1,
+            clauses: 1,
+            literals: 1,
         };
         q.stats.robots = q.rel.iter().filter(|&&r| r).count();
-        // Cells occupied by constants at t: robots outside R on x, robots inside their
-        // prefix. Used by reduction 3 (or as unit clauses without it).
-        let occ: Vec<CellSet> = (0..=end)
-            .map(|t| {
-                CellSet::from_cells(
-                    nc,
-                    (0..n)
-                        .filter(|&i| !q.rel[i] || t < fixed[i])
-                        .map(|i| q.plan[i][t]),
-                )
-            })
-            .collect();
-        let mut forb = g.empty_set();
-        // Domains and variables.
-        for i in 0..n {
-            if !q.rel[i] {
-                continue;
-            }
-            let mut d: Vec<CellSet> = Vec::with_capacity(end + 1);
-            for t in 0..=end {
-                if t < fixed[i] {
-                    d.push(CellSet::from_cells(nc, [q.plan[i][t]]));
-                    q.dom[i].push(vec![(q.plan[i][t], truth)]);
-                    continue;
-                }
-                let mut nx = g.empty_set();
-                g.dilate_von_neumann(&d[t - 1], &mut nx);
-                nx.intersect_with(g.free());
-                forb.clear();
-                view.forbidden.cells_at(t, &mut forb);
-                nx.difference_with(&forb);
-                if reductions.tight_domains {
-                    nx.difference_with(&occ[t]);
-                }
-                let cells: Vec<(Cell, Lit)> =
-                    nx.iter().map(|c| (c, q.new_lit())).collect::<Vec<_>>();
+        // Variables (prefix steps are the constant `truth`).
+        for (i, d) in sets.iter().enumerate() {
+            let Some(d) = d else { continue };
+            for (t, nx) in d.iter().enumerate() {
+                let cells: Vec<(Cell, Lit)> = if t < fixed[i] {
+                    vec![(q.plan[i][t], truth)]
+                } else {
+                    nx.iter().map(|c| (c, q.new_lit())).collect()
+                };
                 q.dom[i].push(cells);
-                d.push(nx);
             }
         }
+        drop(sets);
         for i in 0..n {
             if !q.rel[i] {
                 continue;
@@ -436,6 +486,9 @@ impl ReducedQuery {
         for i in 0..n {
             if !q.rel[i] {
                 continue;
+            }
+            if limits.expired() {
+                return Err(Stop::Deadline);
             }
             for t in fixed[i].min(end + 1)..=end {
                 let ls: Vec<Lit> = q.dom[i][t].iter().map(|&(_, l)| l).collect();
@@ -466,6 +519,9 @@ impl ReducedQuery {
         }
         // Vertex conflicts among relevant robots.
         for t in 0..=end {
+            if limits.expired() {
+                return Err(Stop::Deadline);
+            }
             for c in 0..nc {
                 if q.at[t][c].len() >= 2 {
                     let ls: Vec<Lit> = q.at[t][c].iter().map(|&(_, l)| l).collect();
@@ -480,6 +536,9 @@ impl ReducedQuery {
         let negate =
             |ls: &[Lit]| -> Vec<Lit> { ls.iter().filter(|&&l| l != truth).map(|&l| !l).collect() };
         for t in 0..end {
+            if limits.expired() {
+                return Err(Stop::Deadline);
+            }
             for c in 0..nc {
                 let cc = Cell(c as u32);
                 for &(i, a1) in &q.at[t][c] {
@@ -524,16 +583,24 @@ impl ReducedQuery {
         for cl in swaps {
             q.add(&cl);
         }
-        q
+        Ok(q)
+    }
+
+    /// Stops the formula (it answers `OutOfBudget` from now on) if a build limit is
+    /// reached.
+    fn over_limits(&mut self) -> bool {
+        let over = self.guard.over();
+        self.broken |= over;
+        over
     }
 
     fn new_lit(&mut self) -> Lit {
-        self.stats.vars += 1;
+        self.guard.size.vars += 1;
         self.solver.new_lit()
     }
 
     fn add(&mut self, clause: &[Lit]) {
-        self.stats.clauses += 1;
+        self.guard.size.clause(clause.len() as u64);
         self.solver.add_clause(clause);
     }
 
@@ -580,14 +647,18 @@ impl ReducedQuery {
 
     /// The size of the formula so far.
     pub fn stats(&self) -> QueryStats {
-        self.stats
+        QueryStats {
+            vars: self.guard.size.vars as usize,
+            clauses: self.guard.size.clauses as usize,
+            ..self.stats
+        }
     }
 
     /// Is there a `y ∈ Y(s)` that detects `walk = p_s..p_e` at some `t ∈ (s, u]` or, when
     /// `u = e < H`, has `y_e^a ≠ p_e`? `u ≤ e` must be at most the formula's `E`.
-    pub fn query(&mut self, walk: &[Cell], u: usize) -> Answer {
-        if self.broken {
-            return Answer::OutOfBudget;
+    pub(crate) fn query(&mut self, walk: &[Cell], u: usize) -> Answer {
+        if self.broken || self.over_limits() {
+            return Answer::OutOfBudget(self.guard.stopped);
         }
         let (a, s) = (self.attacker, self.s);
         let e = s + walk.len() - 1;
@@ -603,6 +674,9 @@ impl ReducedQuery {
         let mut one = self.grid.empty_set();
         let mut pair = (self.grid.empty_set(), self.grid.empty_set());
         for t in s + 1..=u {
+            if self.over_limits() {
+                return Answer::OutOfBudget(self.guard.stopped);
+            }
             let (prev, cur) = (walk[t - s - 1], walk[t - s]);
             for &(j, l) in &self.at[t][cur.index()] {
                 if j != a {
@@ -698,9 +772,12 @@ impl ReducedQuery {
             cl.extend(events);
             self.add(&cl);
         }
+        if self.over_limits() {
+            return Answer::OutOfBudget(self.guard.stopped);
+        }
         self.solver.assume(&[act]);
-        self.deadline
-            .set(self.time_limit.map(|d| Instant::now() + d));
+        let call = self.time_limit.map(|d| Instant::now() + d);
+        self.deadline.set(self.guard.solve_by(call));
         self.stats.sat_calls += 1;
         let res = self.solver.solve();
         self.deadline.set(None);
@@ -739,7 +816,8 @@ impl ReducedQuery {
             Ok(false) => Answer::Unrefuted,
             Err(_) => {
                 self.broken = true;
-                return Answer::OutOfBudget;
+                self.guard.interrupted();
+                return Answer::OutOfBudget(self.guard.stopped);
             }
         };
         self.solver.assume(&[]);
@@ -750,7 +828,13 @@ impl ReducedQuery {
 
 /// Whether `y` detects `walk = p_s..p_e` of attacker `a` at some `t ∈ (s, e]` or, for
 /// `e < H`, has `y_e^a ≠ p_e` (SEMANTICS §4, §5 (3)); `y` must span `t = 0..=H`.
-pub fn refutes(view: &ProblemView<'_>, a: usize, s: usize, y: &[Vec<Cell>], walk: &[Cell]) -> bool {
+pub(crate) fn refutes(
+    view: &ProblemView<'_>,
+    a: usize,
+    s: usize,
+    y: &[Vec<Cell>],
+    walk: &[Cell],
+) -> bool {
     let g = view.grid;
     let e = s + walk.len() - 1;
     if e < view.horizon && y[a][e] != walk[e - s] {
@@ -794,11 +878,21 @@ pub struct QueryCache {
     totals: QueryStats,
     /// The live formula's statistics already reported by [`QueryCache::take_stats`].
     reported: QueryStats,
+    /// The limits of the next asks ([`QueryCache::set_limits`]).
+    limits: BuildLimits,
 }
 
 impl QueryCache {
+    /// The build limits of the next [`QueryCache::ask`]s (module docs, budget): a formula
+    /// above the memory limit is refused before it is built, and building and solving stop
+    /// at the deadline (both [`Answer::OutOfBudget`] with the [`Stop`]). None by default.
+    pub fn set_limits(&mut self, limits: BuildLimits) {
+        self.limits = limits;
+    }
+
     /// Answers the continuation query of `walk` at `(a, s)` with the reductions `red`,
-    /// reusing the cached formula when it covers the walk.
+    /// reusing the cached formula when it covers the walk, under the limits set by
+    /// [`QueryCache::set_limits`].
     pub fn ask(
         &mut self,
         view: &ProblemView<'_>,
@@ -808,6 +902,7 @@ impl QueryCache {
         red: Reductions,
         time_limit: Option<Duration>,
     ) -> Answer {
+        let limits = self.limits;
         let key = fingerprint(view, a, s, red);
         if self.key != Some(key) {
             self.flush();
@@ -840,7 +935,7 @@ impl QueryCache {
                 continue; // nothing truncated: ask the whole walk at once
             }
             let rel = relevant_robots(view, a, s, &walk[..=u - s], &plain, end, red.relevance);
-            let ans = self.ask_window(view, a, s, walk, u, rel, end, red, time_limit);
+            let ans = self.ask_window(view, a, s, walk, u, rel, end, red, time_limit, limits);
             match ans {
                 Answer::Unrefuted if u < e => continue,
                 Answer::Refuted(y) => {
@@ -871,13 +966,14 @@ impl QueryCache {
         end: usize,
         red: Reductions,
         time_limit: Option<Duration>,
+        limits: BuildLimits,
     ) -> Answer {
         let reuse = self
             .query
             .as_ref()
             .is_some_and(|q| q.covers(&rel, end) && !q.broken);
         if !reuse {
-            let (rel, end) = match self.query.take() {
+            let (union, union_end) = match self.query.take() {
                 Some(old) if !old.broken => {
                     let u: Vec<bool> = rel.iter().zip(&old.rel).map(|(&x, &y)| x || y).collect();
                     let end = end.max(old.end);
@@ -886,13 +982,26 @@ impl QueryCache {
                 }
                 Some(old) => {
                     self.absorb(&old);
-                    (rel, end)
+                    (rel.clone(), end)
                 }
-                None => (rel, end),
+                None => (rel.clone(), end),
             };
-            self.query = Some(ReducedQuery::new(view, a, s, rel, end, red, time_limit));
+            let widened = union != rel || union_end != end;
+            let build = |rel: Vec<bool>, end: usize| {
+                ReducedQuery::build(view, a, s, rel, end, red, time_limit, limits)
+            };
+            let built = match build(union, union_end) {
+                // The union of both robot sets is too large: the walk's own set may fit.
+                Err(Stop::Memory { .. }) if widened => build(rel, end),
+                other => other,
+            };
+            match built {
+                Ok(q) => self.query = Some(q),
+                Err(stop) => return Answer::OutOfBudget(Some(stop)),
+            }
         }
         let q = self.query.as_mut().expect("built above");
+        q.guard.limits = limits;
         q.query(walk, u)
     }
 
@@ -952,22 +1061,27 @@ thread_local! {
 
 /// The exact engine's continuation query as an [`instances::Refuter`] (module docs): the
 /// reduced formula of one candidate walk, with a per-thread [`QueryCache`]. `Unrefutable`
-/// is an UNSAT answer (the walk is a stealthy attack, SEMANTICS §5); `GaveUp` a per-query
-/// time limit.
+/// is an UNSAT answer (the walk is a stealthy attack, SEMANTICS §5); `GaveUp` a limit:
+/// [`UnknownReason::TimeLimit`] when one query (building its formula included) took longer
+/// than `query_time`, [`UnknownReason::MemoryLimit`] when its formula would need more than
+/// `max_memory` (refused before it is built).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct SatRefuter {
     /// Which reductions are on.
     pub reductions: Reductions,
-    /// Time limit of one SAT call.
+    /// Time limit of one query: building its formula and the SAT call.
     pub query_time: Option<Duration>,
+    /// Memory limit of one query's formula; `None`: unlimited.
+    pub max_memory: Option<MemoryLimit>,
 }
 
 impl Default for SatRefuter {
-    /// Every reduction, 30 s per SAT call.
+    /// Every reduction, 30 s per query, the memory limit [`MemoryLimit::default`].
     fn default() -> Self {
         SatRefuter {
             reductions: Reductions::ALL,
             query_time: Some(Duration::from_secs(30)),
+            max_memory: Some(MemoryLimit::default()),
         }
     }
 }
@@ -992,20 +1106,25 @@ impl Refuter for SatRefuter {
         walk: &[Cell],
     ) -> Refutation {
         let start = Instant::now();
+        // One deadline for the query: building its formula and the SAT call.
+        let limits = BuildLimits::new(self.query_time, self.max_memory);
         let ans = CACHE.with(|c| {
-            c.borrow_mut()
-                .ask(problem, attacker, s, walk, self.reductions, self.query_time)
+            let mut cache = c.borrow_mut();
+            cache.set_limits(limits);
+            cache.ask(problem, attacker, s, walk, self.reductions, self.query_time)
         });
         let ns = u64::try_from(start.elapsed().as_nanos()).unwrap_or(u64::MAX);
         ELAPSED.with(|e| e.set(e.get().saturating_add(ns)));
+        let seconds = self.query_time.unwrap_or_default().as_secs_f64();
         match ans {
             Answer::Refuted(y) => Refutation::Refuted(y),
             Answer::Unrefuted => Refutation::Unrefutable,
-            Answer::OutOfBudget => Refutation::GaveUp(format!(
-                "SAT time limit {:.1} s per query reached",
-                self.query_time.unwrap_or_default().as_secs_f64()
+            Answer::OutOfBudget(None) => Refutation::GaveUp(UnknownReason::TimeLimit { seconds }),
+            Answer::OutOfBudget(Some(stop)) => Refutation::GaveUp(stop.reason(
+                || format!("the SAT query of a candidate walk at (a = {attacker}, s = {s})"),
+                seconds,
             )),
-            Answer::Error(e) => Refutation::GaveUp(e),
+            Answer::Error(e) => Refutation::Failed(e),
         }
     }
 }

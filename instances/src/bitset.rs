@@ -217,20 +217,22 @@ impl CellSet {
         })
     }
 
+    /// Word `i` of `self`, and of `mask` when given.
+    #[inline]
+    fn masked_word(&self, mask: Option<&CellSet>, i: usize) -> u64 {
+        match mask {
+            Some(m) => self.words[i] & m.words[i],
+            None => self.words[i],
+        }
+    }
+
     /// `self |= (src & mask) << k`: every cell `c` of `src` (and of `mask`, when given) adds
     /// cell `c + k`; cells past the capacity are dropped. No allocation.
     pub fn or_shifted_up(&mut self, src: &CellSet, k: usize, mask: Option<&CellSet>) {
         debug_assert_eq!(self.capacity, src.capacity);
         let n = self.words.len();
-        let ws = k / 64;
-        let bs = (k % 64) as u32;
-        let get = |i: usize| -> u64 {
-            let w = src.words[i];
-            match mask {
-                Some(m) => w & m.words[i],
-                None => w,
-            }
-        };
+        let (ws, bs) = (k / 64, (k % 64) as u32);
+        let get = |i: usize| src.masked_word(mask, i);
         for i in (ws..n).rev() {
             let j = i - ws;
             let mut v = get(j) << bs;
@@ -247,15 +249,8 @@ impl CellSet {
     pub fn or_shifted_down(&mut self, src: &CellSet, k: usize, mask: Option<&CellSet>) {
         debug_assert_eq!(self.capacity, src.capacity);
         let n = self.words.len();
-        let ws = k / 64;
-        let bs = (k % 64) as u32;
-        let get = |i: usize| -> u64 {
-            let w = src.words[i];
-            match mask {
-                Some(m) => w & m.words[i],
-                None => w,
-            }
-        };
+        let (ws, bs) = (k / 64, (k % 64) as u32);
+        let get = |i: usize| src.masked_word(mask, i);
         for i in 0..n.saturating_sub(ws) {
             let j = i + ws;
             let mut v = get(j) >> bs;

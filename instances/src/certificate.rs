@@ -29,7 +29,6 @@
 // one; that readability is the point of this module.
 #![allow(clippy::needless_range_loop)]
 
-use crate::model::Agent;
 use crate::validate::{check_forbidden, validate_plan};
 use crate::{Cell, Forbidden, ForbiddenZone, Grid, Instance, Plan, SensorModel};
 use serde::{Deserialize, Serialize};
@@ -160,20 +159,7 @@ impl World {
     /// An instance whose robot `i` starts on `x_0^i` (goals are irrelevant, §3), for the
     /// plan validator.
     fn instance(&self) -> Instance {
-        Instance {
-            grid: self.grid.clone(),
-            agents: self
-                .plan
-                .paths
-                .iter()
-                .enumerate()
-                .map(|(i, p)| Agent {
-                    name: format!("robot{i}"),
-                    start: p[0],
-                    goal: *p.last().expect("non-empty"),
-                })
-                .collect(),
-        }
+        Instance::of_plan(&self.grid, &self.plan)
     }
 
     /// Whether the deviation is detected at `t` (SEMANTICS §4) when the attacker moved
@@ -694,16 +680,10 @@ pub fn check(cert: &Certificate, base: &Path, rate: Option<&Path>) -> Result<Acc
             }
             notes.push(format!("{} continuations in Y(s)", ys.len()));
             if let Some(w) = surviving_walk(&world, &ys) {
-                let shown: Vec<String> = w
-                    .iter()
-                    .map(|&c| {
-                        let (x, y) = g.xy(c);
-                        format!("({x},{y})")
-                    })
-                    .collect();
+                let shown = g.walk_text(&w);
                 return reject(format!(
                     "a walk survives every continuation: {} (t = {}..{})",
-                    shown.join(" "),
+                    shown,
                     world.s,
                     world.s + w.len() - 1
                 ));
@@ -1146,16 +1126,10 @@ impl SecureChecker {
                 Ok(())
             }
             Some(walk) => {
-                let shown: Vec<String> = walk
-                    .iter()
-                    .map(|&c| {
-                        let (x, y) = w.grid.xy(c);
-                        format!("({x},{y})")
-                    })
-                    .collect();
+                let shown = w.grid.walk_text(&walk);
                 Err(format!(
                     "a walk survives every continuation: {} (t = {}..{})",
-                    shown.join(" "),
+                    shown,
                     s,
                     s + walk.len() - 1
                 ))
@@ -1317,6 +1291,48 @@ fn ga_distances(world: &World, g: &Grid, from: Cell) -> Vec<u32> {
 mod tests {
     use super::*;
 
+    /// The trusted base stays small (issue 10, item 16): this module uses only the model,
+    /// the grid (and its bitsets), the forbidden zones, the sensor models and the plan
+    /// validation of this crate — not the scenario loader, the file formats or any engine.
+    #[test]
+    fn the_checker_depends_only_on_the_model_grid_zones_sensor_and_validation() {
+        let source = include_str!("certificate.rs");
+        let code = source.split("#[cfg(test)]").next().expect("source");
+        let allowed_modules = ["model", "grid", "bitset", "zones", "sensor", "validate"];
+        // Names re-exported at the crate root, by the module that defines them.
+        let allowed_roots = [
+            "Cell",
+            "CellSet",
+            "Grid",
+            "Forbidden",
+            "ForbiddenZone",
+            "Instance",
+            "Plan",
+            "Agent",
+            "Detection",
+            "SensorModel",
+        ];
+        let mut rest = code;
+        while let Some(k) = rest.find("crate::") {
+            rest = &rest[k + "crate::".len()..];
+            let used: Vec<&str> = if let Some(list) = rest.strip_prefix('{') {
+                let end = list.find('}').expect("a closed use list");
+                list[..end].split(',').map(str::trim).collect()
+            } else {
+                let end = rest
+                    .find(|c: char| !(c.is_alphanumeric() || c == '_'))
+                    .unwrap_or(rest.len());
+                vec![&rest[..end]]
+            };
+            for name in used.into_iter().filter(|n| !n.is_empty()) {
+                assert!(
+                    allowed_modules.contains(&name) || allowed_roots.contains(&name),
+                    "the trusted checker uses `crate::{name}`"
+                );
+            }
+        }
+    }
+
     /// A 3x1 corridor `0 1 2`: robot 0 (attacker) on 0, robot 1 parked on 2; the forbidden
     /// cell is an obstacle above cell 0 opened to the attacker (a 3x2 grid).
     fn world_statement(detection: Detection) -> Statement {
@@ -1349,44 +1365,42 @@ mod tests {
         }
     }
 
+    /// The attack certificate of the walk `p_0..p_e` at `s = 0` of [`world_statement`],
+    /// without a proof.
+    fn attack_without_proof(walk: Vec<Xy>) -> Certificate {
+        let end = walk.len() - 1;
+        let verdict = CertifiedVerdict::Attack {
+            walk,
+            end,
+            proof: None,
+        };
+        cert(world_statement(Detection::CoObservation), verdict)
+    }
+
+    /// Why the checker rejects the secure certificate of `st` with these continuations.
+    fn secure_rejection(st: Statement, continuations: Vec<Vec<Vec<Xy>>>) -> String {
+        let c = cert(st, CertifiedVerdict::Secure { continuations });
+        check(&c, Path::new("."), None).unwrap_err().to_string()
+    }
+
     #[test]
     fn unobserved_attack_walk_is_accepted_without_proof_as_incomplete() {
         // Robot 1 on (2,0) does not observe (0,0) or (0,1) under von Neumann sensing.
-        let c = cert(
-            world_statement(Detection::CoObservation),
-            CertifiedVerdict::Attack {
-                walk: vec![[0, 0], [0, 1], [0, 1]],
-                end: 2,
-                proof: None,
-            },
-        );
+        let c = attack_without_proof(vec![[0, 0], [0, 1], [0, 1]]);
         let ok = check(&c, Path::new("."), None).unwrap();
         assert!(!ok.complete);
     }
 
     #[test]
     fn walk_with_a_jump_is_rejected() {
-        let c = cert(
-            world_statement(Detection::CoObservation),
-            CertifiedVerdict::Attack {
-                walk: vec![[0, 0], [2, 0], [0, 1]],
-                end: 2,
-                proof: None,
-            },
-        );
+        let c = attack_without_proof(vec![[0, 0], [2, 0], [0, 1]]);
         let e = check(&c, Path::new("."), None).unwrap_err().to_string();
         assert!(e.contains("jump"), "{e}");
     }
 
     #[test]
     fn secure_claim_with_no_continuations_is_rejected_when_a_walk_survives() {
-        let c = cert(
-            world_statement(Detection::CoObservation),
-            CertifiedVerdict::Secure {
-                continuations: vec![],
-            },
-        );
-        let e = check(&c, Path::new("."), None).unwrap_err().to_string();
+        let e = secure_rejection(world_statement(Detection::CoObservation), vec![]);
         assert!(e.contains("survives"), "{e}");
     }
 
@@ -1395,33 +1409,11 @@ mod tests {
         let st = world_statement(Detection::CoObservation);
         // robot 1 moves at t = 1, but h_1(0) = 2 announces x_1^1 = (2,0).
         let broken = vec![vec![[0, 0], [0, 0], [0, 0]], vec![[2, 0], [1, 0], [1, 0]]];
-        let e = check(
-            &cert(
-                st.clone(),
-                CertifiedVerdict::Secure {
-                    continuations: vec![broken],
-                },
-            ),
-            Path::new("."),
-            None,
-        )
-        .unwrap_err()
-        .to_string();
+        let e = secure_rejection(st.clone(), vec![broken]);
         assert!(e.contains("prefix"), "{e}");
         // robot 0 moves to (1,0) at t = 2 where robot 1 arrives too: a vertex conflict.
         let conflict = vec![vec![[0, 0], [0, 0], [1, 0]], vec![[2, 0], [2, 0], [1, 0]]];
-        let e = check(
-            &cert(
-                st,
-                CertifiedVerdict::Secure {
-                    continuations: vec![conflict],
-                },
-            ),
-            Path::new("."),
-            None,
-        )
-        .unwrap_err()
-        .to_string();
+        let e = secure_rejection(st, vec![conflict]);
         assert!(e.contains("not in Y(s)"), "{e}");
     }
 

@@ -104,6 +104,34 @@ pub enum UnknownReason {
         /// The bound.
         limit: usize,
     },
+    /// What the engine would build (a SAT encoding) is estimated, before anything is
+    /// allocated, to need more memory than the budget (`--max-memory`,
+    /// [`crate::limits::MemoryLimit`]); nothing was built.
+    MemoryLimit {
+        /// What would need the memory, e.g. `the SAT encoding of (a = 0, s = 0)`.
+        what: String,
+        /// The estimate, in bytes.
+        estimate: u64,
+        /// The budget, in bytes.
+        limit: u64,
+    },
+}
+
+impl UnknownReason {
+    /// The reason's short kebab-case name, as in records and tables (the `reason` tag of
+    /// its serde form), e.g. `time-limit`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            UnknownReason::AttackNotExcluded { .. } => "attack-not-excluded",
+            UnknownReason::NoObservationByHorizon => "no-observation-by-horizon",
+            UnknownReason::PlanConflict => "plan-conflict",
+            UnknownReason::CandidateSurvives { .. } => "candidate-survives",
+            UnknownReason::RoundLimit { .. } => "round-limit",
+            UnknownReason::TimeLimit { .. } => "time-limit",
+            UnknownReason::TooLarge { .. } => "too-large",
+            UnknownReason::MemoryLimit { .. } => "memory-limit",
+        }
+    }
 }
 
 impl fmt::Display for UnknownReason {
@@ -130,6 +158,17 @@ impl fmt::Display for UnknownReason {
             UnknownReason::TooLarge { what, value, limit } => {
                 write!(f, "{what} is {value}, above the bound {limit}")
             }
+            UnknownReason::MemoryLimit {
+                what,
+                estimate,
+                limit,
+            } => write!(
+                f,
+                "{what} would need about {} (estimate), more than the memory limit {}: \
+                 refused before building; raise the limit with --max-memory",
+                crate::limits::bytes(*estimate),
+                crate::limits::bytes(*limit)
+            ),
         }
     }
 }
@@ -266,4 +305,52 @@ pub fn certified_attackers(robots: usize, decisions: &[Decision]) -> Vec<bool> {
         ok[d.attacker] &= d.is_secure();
     }
     (0..robots).map(|a| seen[a] && ok[a]).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reason_kinds_are_their_serde_tags_and_messages_are_readable() {
+        let reasons = [
+            UnknownReason::AttackNotExcluded { u_star: 3 },
+            UnknownReason::NoObservationByHorizon,
+            UnknownReason::PlanConflict,
+            UnknownReason::CandidateSurvives {
+                walk: vec![Cell(0), Cell(1)],
+                continuations: 2,
+            },
+            UnknownReason::RoundLimit { rounds: 5 },
+            UnknownReason::TimeLimit { seconds: 1.5 },
+            UnknownReason::TooLarge {
+                what: "cells".into(),
+                value: 30,
+                limit: 25,
+            },
+            UnknownReason::MemoryLimit {
+                what: "the SAT encoding of (a = 0, s = 0)".into(),
+                estimate: 3 << 30,
+                limit: 1 << 30,
+            },
+        ];
+        for r in &reasons {
+            let v = serde_json::to_value(r).unwrap();
+            assert_eq!(v["reason"], r.kind(), "{v}");
+            let text = r.to_string();
+            // No Debug names of variants in user output.
+            let debug = format!("{r:?}");
+            let variant = debug.split([' ', '{', '(']).next().unwrap();
+            assert!(!text.contains(variant), "{text}");
+            assert!(
+                text.chars().next().is_some_and(|c| c.is_lowercase()),
+                "{text}"
+            );
+        }
+        let m = reasons[7].to_string();
+        assert!(
+            m.contains("3.0 GiB") && m.contains("1.0 GiB") && m.contains("--max-memory"),
+            "{m}"
+        );
+    }
 }

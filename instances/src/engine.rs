@@ -95,8 +95,12 @@ pub enum Refutation {
     Refuted(crate::decision::Continuation),
     /// Proven: no continuation refutes the walk, so it is a stealthy attack (SEMANTICS §5).
     Unrefutable,
-    /// The refuter gave up (a budget, a size bound); the reason says which.
-    GaveUp(String),
+    /// The refuter gave up (a time limit, a memory limit); the reason says which, and the
+    /// engine answers `Unknown` with it.
+    GaveUp(crate::decision::UnknownReason),
+    /// The refuter broke its own contract (e.g. a continuation that does not refute the
+    /// walk): an internal error of the engine, never a verdict.
+    Failed(String),
 }
 
 /// A source of continuations that refute candidate walks, for engines that refine a set of

@@ -197,21 +197,22 @@ impl Case {
         c
     }
 
+    /// `f` of each zone with its cell's `(x, y)`, in zone order.
+    fn map_zones<T>(&self, f: impl Fn((u32, u32), &Zone) -> T) -> Vec<T> {
+        self.zones
+            .iter()
+            .map(|z| f(self.grid.xy(z.cell), z))
+            .collect()
+    }
+
     /// The forbidden cells.
     pub fn forbidden(&self) -> Forbidden {
-        let zones: Vec<ForbiddenZone> = self
-            .zones
-            .iter()
-            .map(|z| {
-                let (x, y) = self.grid.xy(z.cell);
-                ForbiddenZone {
-                    x: x as i64,
-                    y: y as i64,
-                    from: (z.from != 0).then_some(z.from),
-                    until: (z.until != UNBOUNDED).then_some(z.until),
-                }
-            })
-            .collect();
+        let zones = self.map_zones(|(x, y), z| ForbiddenZone {
+            x: x as i64,
+            y: y as i64,
+            from: (z.from != 0).then_some(z.from),
+            until: (z.until != UNBOUNDED).then_some(z.until),
+        });
         Forbidden::new(&self.grid, &zones).unwrap_or_else(|_| Forbidden::none(&self.grid))
     }
 
@@ -311,23 +312,18 @@ impl Case {
 
     /// One line describing the case.
     pub fn summary(&self) -> String {
-        let zones: Vec<String> = self
-            .zones
-            .iter()
-            .map(|z| {
-                let (x, y) = self.grid.xy(z.cell);
-                let kind = if self.grid.is_free(z.cell) {
-                    ""
-                } else {
-                    " (obstacle)"
-                };
-                match (z.from, z.until) {
-                    (0, UNBOUNDED) => format!("({x},{y}){kind}"),
-                    (f, UNBOUNDED) => format!("({x},{y}) from {f}{kind}"),
-                    (f, u) => format!("({x},{y}) in [{f},{u}]{kind}"),
-                }
-            })
-            .collect();
+        let zones = self.map_zones(|(x, y), z| {
+            let kind = if self.grid.is_free(z.cell) {
+                ""
+            } else {
+                " (obstacle)"
+            };
+            match (z.from, z.until) {
+                (0, UNBOUNDED) => format!("({x},{y}){kind}"),
+                (f, UNBOUNDED) => format!("({x},{y}) from {f}{kind}"),
+                (f, u) => format!("({x},{y}) in [{f},{u}]{kind}"),
+            }
+        });
         format!(
             "{}x{} grid, {} obstacles, {} robots, T = {}, H = {}, schedule {}, sensor {}, {}, forbidden {}",
             self.grid.width(),
@@ -379,11 +375,17 @@ pub enum Family {
     /// `H = T`, `(1,1)`/`(1,2)` or per-robot schedules, windows that begin when a parked
     /// robot leaves its cell (so that it is forced into what little room there is).
     Squeeze,
+    /// Pushes: 2x2..4x4 grids, 3–4 robots on random walks, `T ≤ 3`; a robot `q` announced
+    /// further ahead than a robot `p` enters the cell `p` stands on when `p`'s announcement
+    /// ends, next to an attacker, with a forbidden cell beside the attacker and sometimes a
+    /// window beginning at the push on one of `p`'s other escapes (see [`pushed`]).
+    Pushed,
 }
 
 impl Family {
     /// Every family.
-    pub const ALL: [Family; 12] = [
+    pub const ALL: [Family; 13] = [
+        Family::Pushed,
         Family::Squeeze,
         Family::Announce,
         Family::Scope,
@@ -398,19 +400,42 @@ impl Family {
         Family::GapBench,
     ];
 
-    /// The families of the default mix (the gap-table families are run on request).
-    pub const DEFAULT_MIX: [Family; 10] = [
-        Family::Squeeze,
-        Family::Announce,
-        Family::Scope,
-        Family::Forced,
-        Family::Random,
-        Family::PerRobot,
-        Family::Parked,
-        Family::Corridor,
-        Family::Bench8x8,
-        Family::Localization,
+    /// The default mix and each family's weight (its share of the cases; the gap-table
+    /// families are run on request). [`Family::Pushed`] is cheap (3–4 robots, `T ≤ 3`) and
+    /// reaches the shape in which the paper's engine is not sound about once in 55
+    /// cases (`hola cross-check --families pushed --cases 4000 --seed 7`: 64 violating cases
+    /// of 3 518), against about once in 7 000 for `announce`: it gets the largest share.
+    pub const DEFAULT_WEIGHTS: [(Family, usize); 11] = [
+        (Family::Pushed, 8),
+        (Family::Squeeze, 2),
+        (Family::Announce, 2),
+        (Family::Scope, 2),
+        (Family::Forced, 2),
+        (Family::Random, 1),
+        (Family::PerRobot, 1),
+        (Family::Parked, 1),
+        (Family::Corridor, 1),
+        (Family::Bench8x8, 1),
+        (Family::Localization, 1),
     ];
+
+    /// The default mix as a rotation for [`mix_family`]: every family of
+    /// [`Family::DEFAULT_WEIGHTS`] as often as its weight, interleaved.
+    pub fn default_mix() -> Vec<Family> {
+        let rounds = Family::DEFAULT_WEIGHTS
+            .iter()
+            .map(|&(_, w)| w)
+            .max()
+            .unwrap_or(0);
+        (0..rounds)
+            .flat_map(|r| {
+                Family::DEFAULT_WEIGHTS
+                    .iter()
+                    .filter(move |&&(_, w)| r < w)
+                    .map(|&(f, _)| f)
+            })
+            .collect()
+    }
 
     /// The name used on the command line and in records.
     pub fn name(self) -> &'static str {
@@ -427,6 +452,7 @@ impl Family {
             Family::Scope => "scope",
             Family::Announce => "announce",
             Family::Squeeze => "squeeze",
+            Family::Pushed => "pushed",
         }
     }
 
@@ -862,6 +888,202 @@ fn corridor(rng: &mut Rng) -> Option<(Grid, Vec<Vec<Cell>>)> {
     Some((g, fixed))
 }
 
+/// A push: robot `q` enters at `u` the cell that robot `p` stands on at `u - 1`, so that `p`
+/// must move at `u` (SEMANTICS §2: no vertex conflict), with `u ≥ 2`; `attacker` is another robot within
+/// Manhattan distance 2 of `p` at `u - 1` or `u`.
+#[derive(Clone, Copy, Debug)]
+struct Push {
+    q: usize,
+    p: usize,
+    u: usize,
+    attacker: usize,
+}
+
+fn pushes(g: &Grid, paths: &[Vec<Cell>]) -> Vec<Push> {
+    let at = |i: usize, u: usize| paths[i][u.min(paths[i].len() - 1)];
+    let t = paths.iter().map(|p| p.len() - 1).max().unwrap_or(0);
+    let n = paths.len();
+    let mut out = Vec::new();
+    // `u ≥ 2`: some decision time `s ≤ u - 2` sees the push announced and `p`'s move not.
+    for u in 2..=t {
+        for q in 0..n {
+            for p in 0..n {
+                if p == q || at(q, u) != at(p, u - 1) || at(q, u - 1) == at(q, u) {
+                    continue;
+                }
+                for attacker in (0..n).filter(|&a| a != p && a != q) {
+                    let near = |v: usize| g.manhattan(at(attacker, v), at(p, v)) <= 2;
+                    if near(u - 1) || near(u) {
+                        out.push(Push { q, p, u, attacker });
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The [`Family::Pushed`] scenario: the shape in which an announced move forces a robot whose
+/// own announcement has ended (SEMANTICS §3 with per-robot horizons), next to an attacker.
+///
+/// Random-walk plans are drawn until one has a [`Push`]; then
+/// - the schedule announces `q` through the push (`h_q(s) ≥ u + 1`), `p` and the others
+///   minimally (`h(s) = s + 2`, sometimes one more), so that at decision times `s ≤ u - 2`
+///   the push is announced and `p`'s move is not;
+/// - the forbidden cell is beside the attacker at `u - 1` or `u` (free or an obstacle,
+///   always forbidden), as long as the plan respects it;
+/// - with probability 1/2, on a 3x3..4x4 grid, windows beginning at `u` close `p`'s other
+///   escapes (the free cells beside `p` other than its planned cell, the swap with `q` and
+///   the target, where the plan allows), so that `p` is forced into one cell; otherwise the
+///   grid is 2x2..4x4, mostly 2x2..3x3, and has no window.
+///
+/// Everything is drawn from `rng`; nothing is hand-placed beyond this shape.
+fn pushed(seed: u64, rng: &mut Rng) -> Result<Case, String> {
+    for _ in 0..40 {
+        // Small rooms force most (measured: 2x3..3x3 show the most violations of the paper's
+        // engine), 4 columns or rows now and then; a window is drawn on larger rooms, where
+        // the pushed robot has escapes left for the window to close.
+        let windowed = rng.chance(1, 2);
+        let (w, h) = if windowed {
+            (3 + rng.index(2) as u32, 3 + rng.index(2) as u32)
+        } else {
+            (
+                2 + rng.index(2) as u32 + u32::from(rng.chance(1, 4)),
+                2 + rng.index(2) as u32 + u32::from(rng.chance(1, 4)),
+            )
+        };
+        let obstacles = rng.index(3).min((w * h) as usize / 4);
+        let Ok(g) = random_grid(w, h, obstacles, rng) else {
+            continue;
+        };
+        let free = g.free().count();
+        if free < 4 {
+            continue;
+        }
+        let robots = (3 + usize::from(rng.chance(1, 4))).min(free - 1);
+        let steps = 2 + rng.index(2);
+        let Some(paths) = random_walk_plan(rng, &g, robots, steps, 40) else {
+            continue;
+        };
+        let found = pushes(&g, &paths);
+        let Some(&push) = rng.choose(&found) else {
+            continue;
+        };
+        let at = |i: usize, u: usize| paths[i][u.min(paths[i].len() - 1)];
+        let t = paths.iter().map(|p| p.len() - 1).max().unwrap_or(0);
+        let horizon = if rng.chance(1, 4) { t + 1 } else { t };
+        let rows: Vec<Vec<usize>> = (0..robots)
+            .map(|i| {
+                (0..horizon)
+                    .map(|s| {
+                        if i == push.q {
+                            (s + 2).max(push.u + 1 + rng.index(2))
+                        } else if i == push.p {
+                            s + 2
+                        } else {
+                            s + 2 + usize::from(rng.chance(1, 4))
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut beside: Vec<Cell> = [push.u - 1, push.u]
+            .into_iter()
+            .flat_map(|v| g.neighbours4(at(push.attacker, v)).collect::<Vec<_>>())
+            .collect();
+        beside.sort_unstable();
+        beside.dedup();
+        rng.shuffle(&mut beside);
+        let Some(target) = beside
+            .into_iter()
+            .map(Zone::always)
+            .find(|z| respects(&paths, z, horizon))
+        else {
+            continue;
+        };
+        let mut zones = vec![target];
+        if windowed {
+            // Close every other escape of `p` at `u` (its free neighbours except the cell it
+            // moves to, the cell `q` leaves, which would be a swap, and the target) with a
+            // window that begins at the push, so that `p` has one cell left.
+            let from = push.u;
+            let until = if rng.chance(1, 2) {
+                UNBOUNDED
+            } else {
+                from + rng.index(2)
+            };
+            let (here, to, swap) = (
+                at(push.p, push.u - 1),
+                at(push.p, push.u),
+                at(push.q, push.u - 1),
+            );
+            for cell in g.neighbours4(here).filter(|&c| g.is_free(c)) {
+                let z = Zone { cell, from, until };
+                if cell != to
+                    && cell != swap
+                    && cell != target.cell
+                    && respects(&paths, &z, horizon)
+                {
+                    zones.push(z);
+                }
+            }
+        }
+        let sensor = if rng.chance(7, 8) {
+            SensorModel::VonNeumann
+        } else {
+            pick_sensor(rng)
+        };
+        let case = Case {
+            family: Family::Pushed.name().to_string(),
+            seed,
+            grid: g,
+            paths,
+            zones,
+            sched: Sched::Custom {
+                label: "per-robot".into(),
+                horizons: rows,
+            },
+            horizon,
+            sensor,
+            detection: Detection::CoObservation,
+        };
+        case.scenario().map_err(|e| format!("invalid: {e}"))?;
+        return Ok(case);
+    }
+    Err("no push next to an attacker in 40 draws".into())
+}
+
+/// How a random-walk family draws its case: sides `base + index(range)` (width, then
+/// height), then the obstacle count from the number of cells, then robots
+/// `(base + index(range)).min(free − spare)` for `robots = (base, range, spare)`, then
+/// `t = 2 + index(t_range)`, then the wait percent. The draws come in this order (then the
+/// grid's and the walks' own), which the families' seeds depend on.
+struct WalkDraw {
+    sides: [(u32, usize); 2],
+    obstacles: fn(&mut Rng, usize) -> usize,
+    robots: (usize, usize, usize),
+    t_range: usize,
+    wait: fn(&mut Rng) -> u64,
+}
+
+impl WalkDraw {
+    /// A random grid and a random-walk plan on it, drawn as the type docs say.
+    fn draw(&self, rng: &mut Rng) -> Result<(Grid, Vec<Vec<Cell>>), String> {
+        let [(bw, rw), (bh, rh)] = self.sides;
+        let w = bw + rng.index(rw) as u32;
+        let h = bh + rng.index(rh) as u32;
+        let obstacles = (self.obstacles)(rng, (w * h) as usize);
+        let g = random_grid(w, h, obstacles, rng).map_err(|e| e.to_string())?;
+        let (base, range, spare) = self.robots;
+        let robots = (base + rng.index(range)).min(g.free().count().saturating_sub(spare));
+        let t = 2 + rng.index(self.t_range);
+        let wait = (self.wait)(rng);
+        let paths = random_walk_plan(rng, &g, robots, t, wait)
+            .ok_or_else(|| "random walks blocked".to_string())?;
+        Ok((g, paths))
+    }
+}
+
 /// Draws the case of `family` and `seed` (deterministic).
 pub fn generate(family: Family, seed: u64) -> Result<Case, Skip> {
     let skip = |reason: String| Skip {
@@ -871,6 +1093,7 @@ pub fn generate(family: Family, seed: u64) -> Result<Case, Skip> {
     };
     let mut rng = Rng::new(seed ^ 0xc0ff_ee00_0000_0000 ^ ((family as u64) << 48));
     let (grid, paths) = match family {
+        Family::Pushed => return pushed(seed, &mut rng).map_err(skip),
         Family::Random | Family::Localization | Family::PerRobot => {
             let w = 3 + rng.index(6) as u32;
             let h = 3 + rng.index(6) as u32;
@@ -883,41 +1106,33 @@ pub fn generate(family: Family, seed: u64) -> Result<Case, Skip> {
             let obstacles = rng.index(7);
             planned(6, 6, obstacles, 4, seed).map_err(skip)?
         }
-        Family::Parked | Family::Forced => {
-            let w = 3 + rng.index(4) as u32;
-            let h = 3 + rng.index(4) as u32;
-            let n = (w * h) as usize;
-            let obstacles = rng.index(n / 6 + 1);
-            let g = random_grid(w, h, obstacles, &mut rng).map_err(|e| skip(e.to_string()))?;
-            let robots = (2 + rng.index(3)).min(g.free().count().saturating_sub(1));
-            let t = 2 + rng.index(4);
-            let paths = random_walk_plan(&mut rng, &g, robots, t, 45)
-                .ok_or_else(|| skip("random walks blocked".into()))?;
-            (g, paths)
+        Family::Parked | Family::Forced => WalkDraw {
+            sides: [(3, 4), (3, 4)],
+            obstacles: |rng, n| rng.index(n / 6 + 1),
+            robots: (2, 3, 1),
+            t_range: 4,
+            wait: |_| 45,
         }
-        Family::Scope | Family::Announce => {
-            let w = 3 + rng.index(2) as u32;
-            let h = 3 + rng.index(2) as u32;
-            let obstacles = rng.index(3);
-            let g = random_grid(w, h, obstacles, &mut rng).map_err(|e| skip(e.to_string()))?;
-            let robots = (3 + rng.index(2)).min(g.free().count().saturating_sub(2));
-            let t = 2 + rng.index(3);
-            let wait = [20, 40, 60][rng.index(3)];
-            let paths = random_walk_plan(&mut rng, &g, robots, t, wait)
-                .ok_or_else(|| skip("random walks blocked".into()))?;
-            (g, paths)
+        .draw(&mut rng)
+        .map_err(skip)?,
+        Family::Scope | Family::Announce => WalkDraw {
+            sides: [(3, 2), (3, 2)],
+            obstacles: |rng, _| rng.index(3),
+            robots: (3, 2, 2),
+            t_range: 3,
+            wait: |rng| [20, 40, 60][rng.index(3)],
         }
-        Family::Squeeze => {
-            let w = 2 + rng.index(3) as u32;
-            let h = 2 + rng.index(2) as u32;
-            let obstacles = rng.index(2);
-            let g = random_grid(w, h, obstacles, &mut rng).map_err(|e| skip(e.to_string()))?;
-            let robots = (2 + rng.index(2)).min(g.free().count().saturating_sub(1));
-            let t = 2 + rng.index(2);
-            let paths = random_walk_plan(&mut rng, &g, robots, t, 50)
-                .ok_or_else(|| skip("random walks blocked".into()))?;
-            (g, paths)
+        .draw(&mut rng)
+        .map_err(skip)?,
+        Family::Squeeze => WalkDraw {
+            sides: [(2, 3), (2, 2)],
+            obstacles: |rng, _| rng.index(2),
+            robots: (2, 2, 1),
+            t_range: 2,
+            wait: |_| 50,
         }
+        .draw(&mut rng)
+        .map_err(skip)?,
         Family::Corridor => corridor(&mut rng).ok_or_else(|| skip("corridor not drawn".into()))?,
         Family::Bench8x8 => {
             let n = 2 + rng.index(7);
@@ -1025,7 +1240,8 @@ pub fn generate(family: Family, seed: u64) -> Result<Case, Skip> {
     Ok(case)
 }
 
-/// The family of the `i`-th case of a mix: families in turn.
+/// The family of the `i`-th case of a mix: its entries in turn (an entry repeated `w` times
+/// gets `w` shares, see [`Family::default_mix`]).
 pub fn mix_family(mix: &[Family], i: u64) -> Family {
     mix[(i % mix.len() as u64) as usize]
 }
@@ -1096,6 +1312,40 @@ mod tests {
             hits += 1;
         }
         assert!(hits >= 10);
+    }
+
+    #[test]
+    fn pushed_cases_announce_a_push_that_the_pushed_robot_does_not_know() {
+        let mut made = 0;
+        for seed in 0..60 {
+            let Ok(c) = generate(Family::Pushed, seed) else {
+                continue;
+            };
+            made += 1;
+            let rows = c.schedule().horizons;
+            // Some push (q enters p's cell at u) is announced at s = u - 2 for q (h > u)
+            // and not for p (h ≤ u), next to another robot.
+            let found = pushes(&c.grid, &c.paths).iter().any(|p| {
+                let s = p.u - 2;
+                s < rows[0].len() && rows[p.q][s] > p.u && rows[p.p][s] <= p.u
+            });
+            assert!(found, "seed {seed}: {}", c.summary());
+            assert!(c.robots() <= 4 && c.grid.width() <= 4 && c.grid.height() <= 4);
+            assert!(c.zones.iter().all(|z| respects(&c.paths, z, c.horizon)));
+        }
+        assert!(made >= 30, "only {made} of 60 seeds gave a pushed case");
+    }
+
+    #[test]
+    fn default_mix_gives_every_family_its_weight() {
+        let mix = Family::default_mix();
+        for (f, w) in Family::DEFAULT_WEIGHTS {
+            assert_eq!(mix.iter().filter(|&&g| g == f).count(), w, "{f}");
+        }
+        assert_eq!(
+            mix.len(),
+            Family::DEFAULT_WEIGHTS.iter().map(|p| p.1).sum::<usize>()
+        );
     }
 
     #[test]

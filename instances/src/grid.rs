@@ -140,6 +140,18 @@ impl Grid {
         (cell.0 % self.width, cell.0 / self.width)
     }
 
+    /// A cell as text, `(x,y)` (the form of every message and drawing).
+    pub fn cell_text(&self, cell: Cell) -> String {
+        let (x, y) = self.xy(cell);
+        format!("({x},{y})")
+    }
+
+    /// A walk as text: its cells' [`Grid::cell_text`], separated by spaces.
+    pub fn walk_text(&self, walk: &[Cell]) -> String {
+        let cells: Vec<String> = walk.iter().map(|&c| self.cell_text(c)).collect();
+        cells.join(" ")
+    }
+
     /// Whether `cell` is inside the grid.
     #[inline]
     pub fn contains(&self, cell: Cell) -> bool {

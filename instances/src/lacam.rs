@@ -343,6 +343,14 @@ mod tests {
         }
     }
 
+    /// Robots `a` and `b` on `g`, each as `[start, goal]`.
+    fn pair(g: &Grid, a: [(i64, i64); 2], b: [(i64, i64); 2]) -> Instance {
+        Instance {
+            agents: vec![agent("a", g, a[0], a[1]), agent("b", g, b[0], b[1])],
+            grid: g.clone(),
+        }
+    }
+
     fn agent(name: &str, g: &Grid, s: (i64, i64), t: (i64, i64)) -> Agent {
         Agent {
             name: name.into(),
@@ -354,39 +362,21 @@ mod tests {
     #[test]
     fn corridor_swap_needs_the_bay() {
         let g = Grid::with_obstacles(7, 2, &[(0, 1), (1, 1), (2, 1), (3, 1), (4, 1), (6, 1)]);
-        let inst = Instance {
-            agents: vec![
-                agent("a", &g, (0, 0), (6, 0)),
-                agent("b", &g, (6, 0), (0, 0)),
-            ],
-            grid: g.clone(),
-        };
+        let inst = pair(&g, [(0, 0), (6, 0)], [(6, 0), (0, 0)]);
         check(&inst, &plan_lacam(&inst, &LacamConfig::default()).unwrap());
     }
 
     #[test]
     fn parked_robot_must_dodge() {
         let g = Grid::with_obstacles(4, 2, &[(0, 1), (1, 1), (3, 1)]);
-        let inst = Instance {
-            agents: vec![
-                agent("a", &g, (2, 0), (2, 0)),
-                agent("b", &g, (0, 0), (3, 0)),
-            ],
-            grid: g.clone(),
-        };
+        let inst = pair(&g, [(2, 0), (2, 0)], [(0, 0), (3, 0)]);
         check(&inst, &plan_lacam(&inst, &LacamConfig::default()).unwrap());
     }
 
     #[test]
     fn impossible_instance_is_proved_impossible() {
         let g = Grid::new(4, 1);
-        let inst = Instance {
-            agents: vec![
-                agent("a", &g, (1, 0), (1, 0)),
-                agent("b", &g, (0, 0), (3, 0)),
-            ],
-            grid: g.clone(),
-        };
+        let inst = pair(&g, [(1, 0), (1, 0)], [(0, 0), (3, 0)]);
         let e = plan_lacam(&inst, &LacamConfig::default()).unwrap_err();
         assert!(e.to_string().contains("exhausted"), "{e}");
     }

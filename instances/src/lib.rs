@@ -8,6 +8,8 @@
 //!   [`decision`]: the one decision type per `(a, s)` (§6); [`engine`]: the engine trait;
 //! - [`scenario`]: everything one verification run needs, in one replayable file;
 //! - [`coobs`]: co-observation schedules and inter-observation times (§4, §7);
+//! - [`monitor`]: the central entity's detection monitor over robot reports (§4);
+//! - [`bold`]: the simulated bold attacker of the paper's §4.1, driven through the monitor (§7);
 //! - [`render`]: SVG drawings of maps, plans and cell sets;
 //! - [`generate`]: seeded generators of maps and instances, and [`planner`], a prioritized
 //!   space-time A* with the complete [`lacam`] search as its fallback, so that generated and
@@ -15,8 +17,10 @@
 //!
 //! This crate depends on no other crate of the workspace.
 #![deny(missing_docs)]
+#![forbid(unsafe_code)]
 
 pub mod bitset;
+pub mod bold;
 pub mod certificate;
 pub mod coobs;
 pub mod decision;
@@ -29,6 +33,7 @@ pub mod grid;
 pub mod lacam;
 pub mod limits;
 pub mod model;
+pub mod monitor;
 pub mod planner;
 pub mod problem;
 pub mod render;
@@ -36,6 +41,7 @@ pub mod rng;
 pub mod scenario;
 pub mod schedule;
 pub mod sensor;
+pub mod stats;
 #[cfg(feature = "proptest-strategies")]
 pub mod strategies;
 pub mod validate;
@@ -48,6 +54,6 @@ pub use error::{Error, Place, Result};
 pub use grid::{Cell, Grid};
 pub use model::{Agent, Detection, Instance, Plan};
 pub use problem::{ProblemError, ProblemView};
-pub use schedule::{Schedule, ScheduleSpec};
+pub use schedule::{Schedule, ScheduleSpec, ScheduleViolation};
 pub use sensor::SensorModel;
-pub use zones::{Forbidden, ForbiddenZone};
+pub use zones::{CellXy, Forbidden, ForbiddenZone};

@@ -29,6 +29,25 @@ pub struct Instance {
 }
 
 impl Instance {
+    /// The instance of a bare plan: robot `i` is named `robot{i}`, starts on the plan's
+    /// first cell `x_0^i` and has its last cell as goal (SEMANTICS §3 assumes no goals; this
+    /// is what the plan validator needs). An empty path starts and ends on cell 0.
+    pub fn of_plan(grid: &Grid, plan: &Plan) -> Instance {
+        Instance {
+            grid: grid.clone(),
+            agents: plan
+                .paths
+                .iter()
+                .enumerate()
+                .map(|(i, p)| Agent {
+                    name: format!("robot{i}"),
+                    start: p.first().copied().unwrap_or(Cell(0)),
+                    goal: p.last().copied().unwrap_or(Cell(0)),
+                })
+                .collect(),
+        }
+    }
+
     /// Index of the robot called `name`.
     pub fn agent_index(&self, name: &str) -> Option<usize> {
         self.agents.iter().position(|a| a.name == name)

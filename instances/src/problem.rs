@@ -7,11 +7,12 @@
 //! from the same view ([`ProblemView::statement`]). What "decision time" means is defined
 //! here once ([`ProblemView::decision_times`]).
 
-use crate::certificate::Statement;
+use crate::certificate::{Certificate, CertifiedVerdict, ProofFiles, Statement, Xy, FORMAT};
+use crate::decision::{Decision, Outcome};
 use crate::model::Detection;
 use crate::scenario::Scenario;
 use crate::validate::{check_forbidden, validate_plan};
-use crate::{Agent, Cell, Forbidden, Grid, Instance, Plan, Schedule, SensorModel};
+use crate::{Cell, Forbidden, Grid, Instance, Plan, Schedule, SensorModel};
 use std::ops::Range;
 
 /// Why a [`ProblemView`] is not a problem of SEMANTICS §5.
@@ -96,6 +97,26 @@ impl<'a> ProblemView<'a> {
         }
     }
 
+    /// The problem in the setting of the paper's experiments (SEMANTICS §7): von Neumann
+    /// sensor, co-observation detection.
+    pub fn paper_setting(
+        grid: &'a Grid,
+        plan: &'a Plan,
+        schedule: &'a Schedule,
+        forbidden: &'a Forbidden,
+        horizon: usize,
+    ) -> ProblemView<'a> {
+        ProblemView {
+            grid,
+            plan,
+            schedule,
+            forbidden,
+            sensor: SensorModel::VonNeumann,
+            horizon,
+            detection: Detection::CoObservation,
+        }
+    }
+
     /// Number of robots.
     pub fn robots(&self) -> usize {
         self.plan.num_robots()
@@ -154,20 +175,49 @@ impl<'a> ProblemView<'a> {
     /// An instance whose robots start on the plan's first cells and end on its last cells
     /// (for the plan validator; goals are not assumed by SEMANTICS §3).
     pub fn instance(&self) -> Instance {
-        Instance {
-            grid: self.grid.clone(),
-            agents: self
-                .plan
-                .paths
-                .iter()
-                .enumerate()
-                .map(|(i, p)| Agent {
-                    name: format!("robot{i}"),
-                    start: p.first().copied().unwrap_or(Cell(0)),
-                    goal: p.last().copied().unwrap_or(Cell(0)),
-                })
-                .collect(),
-        }
+        Instance::of_plan(self.grid, self.plan)
+    }
+
+    /// The certificate file (SEMANTICS §6) of a decision on this view, labelled `engine`:
+    /// the [`ProblemView::statement`] of `(d.attacker, d.s)` with the attack walk (and its
+    /// `proof` files, if any) or the secure continuations over `t = 0..=H`. `None` for
+    /// `Unknown` and for a `Secure` without continuations: there is nothing to check.
+    pub fn certificate(
+        &self,
+        engine: &str,
+        d: &Decision,
+        proof: Option<ProofFiles>,
+    ) -> Option<Certificate> {
+        let xy = |c: Cell| -> Xy {
+            let (x, y) = self.grid.xy(c);
+            [x, y]
+        };
+        let verdict = match &d.outcome {
+            Outcome::Unknown { .. } => return None,
+            Outcome::Attack { walk } => CertifiedVerdict::Attack {
+                walk: walk.iter().map(|&c| xy(c)).collect(),
+                end: d.s + walk.len() - 1,
+                proof,
+            },
+            Outcome::Secure { certificate } => CertifiedVerdict::Secure {
+                continuations: certificate
+                    .as_ref()?
+                    .continuations(self.plan, self.horizon)
+                    .iter()
+                    .map(|y| {
+                        y.iter()
+                            .map(|p| p.iter().map(|&c| xy(c)).collect())
+                            .collect()
+                    })
+                    .collect(),
+            },
+        };
+        Some(Certificate {
+            format: FORMAT.into(),
+            engine: engine.into(),
+            statement: self.statement(d.attacker, d.s),
+            verdict,
+        })
     }
 
     /// Checks the invariants (see [`ProblemView`]).

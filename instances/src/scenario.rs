@@ -34,15 +34,17 @@
 //! ([`instance_from_doc`]); the plan ([`crate::validate::validate`], all violations); the
 //! forbidden zones (inside the grid, non-empty windows) and that the plan never stands on a
 //! forbidden cell at a forbidden time in `0..=H` (SEMANTICS §1); the schedule (every robot,
-//! at least `H` decision times, [`Schedule::check`]); `H ≥ 1`; attackers known and distinct.
+//! at least `H` decision times, [`Schedule::violations`]); `H ≥ 1`; attackers known and
+//! distinct. The scenario-level rules are typed ([`ScenarioViolation`], robots by index and
+//! name); an [`Error::Invalid`] lists their messages under the scenario's file.
 
 use crate::formats::lmrp::{
     instance_from_doc, instance_to_doc, load_instance, load_plan, plan_doc_to_named, plan_to_doc,
     InstanceDoc, PlanDoc,
 };
 use crate::formats::{read_text, yaml_error, yaml_name};
-use crate::schedule::CustomSchedule;
-use crate::validate::{check_forbidden, validate, validate_plan, validation_error};
+use crate::schedule::{CustomSchedule, ScheduleViolation};
+use crate::validate::{check_forbidden, validate, validate_plan, validation_error, Violation};
 use crate::{Error, Forbidden, ForbiddenZone, Instance, Place, Plan, Result, Schedule};
 use crate::{ScheduleSpec, SensorModel};
 use serde::de::{self, MapAccess, Visitor};
@@ -180,19 +182,187 @@ pub struct Scenario {
     pub description: Option<String>,
 }
 
-/// Replaces `robot #i:` prefixes of [`Schedule::check`] messages by robot names.
-fn name_robots(msgs: Vec<String>, instance: &Instance) -> Vec<String> {
-    msgs.into_iter()
-        .map(|m| {
-            for (i, a) in instance.agents.iter().enumerate() {
-                let tag = format!("robot #{i}:");
-                if let Some(rest) = m.strip_prefix(&tag) {
-                    return format!("robot `{}`:{rest}", a.name);
-                }
+/// One broken rule of a scenario (the loading checks of the [module docs](self)). Robots
+/// are named by index (`robot`) and by name (`name`, for messages); [`fmt::Display`] writes
+/// the part of the scenario, the robot, the rule and where it applies.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum ScenarioViolation {
+    /// The instance breaks its own invariants ([`Instance::check`]).
+    Instance(String),
+    /// The plan breaks SEMANTICS §2.
+    Plan(Violation),
+    /// A forbidden zone is outside the grid or has an empty window ([`Forbidden::new`]).
+    Zone(String),
+    /// Planned motion on a forbidden cell at a forbidden time (SEMANTICS §1).
+    Forbidden(Violation),
+    /// The schedule table does not have one row per robot.
+    ScheduleRows {
+        /// The schedule's label.
+        label: String,
+        /// Rows in the table.
+        rows: usize,
+        /// Robots of the instance.
+        robots: usize,
+    },
+    /// A schedule row covers fewer than `H` decision times.
+    ScheduleTooShort {
+        /// The schedule's label.
+        label: String,
+        /// The robot (index).
+        robot: usize,
+        /// Its name.
+        name: String,
+        /// Decision times in its row.
+        given: usize,
+        /// The horizon `H` (decision times needed).
+        horizon: usize,
+    },
+    /// A requirement of SEMANTICS §3 broken by robot `violation.robot()`.
+    Schedule {
+        /// The schedule's label.
+        label: String,
+        /// The robot's name.
+        name: String,
+        /// The rule broken.
+        violation: ScheduleViolation,
+    },
+    /// A schedule entry that cannot be built (an inline table naming unknown robots or
+    /// missing some, a spec that needs its file).
+    ScheduleEntry {
+        /// The schedule's label or spec.
+        label: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// `H = 0`.
+    ZeroHorizon,
+    /// An attacker named in the file is not a robot of the instance.
+    UnknownAttacker {
+        /// The name given.
+        name: String,
+    },
+    /// An attacker index that is not a robot.
+    AttackerOutOfRange {
+        /// The index given.
+        robot: usize,
+        /// Robots of the instance.
+        robots: usize,
+    },
+    /// An attacker listed twice.
+    DuplicateAttacker {
+        /// The robot (index).
+        robot: usize,
+        /// Its name.
+        name: String,
+    },
+}
+
+impl fmt::Display for ScenarioViolation {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ScenarioViolation::Instance(m) => write!(f, "instance: {m}"),
+            ScenarioViolation::Plan(v) => write!(f, "plan: {}", v.message()),
+            ScenarioViolation::Zone(m) => f.write_str(m),
+            ScenarioViolation::Forbidden(v) => write!(f, "forbidden: {}", v.message()),
+            ScenarioViolation::ScheduleRows {
+                label,
+                rows,
+                robots,
+            } => write!(
+                f,
+                "schedule `{label}`: {rows} robot rows for {robots} robots"
+            ),
+            ScenarioViolation::ScheduleTooShort {
+                label,
+                name,
+                given,
+                horizon,
+                ..
+            } => write!(
+                f,
+                "schedule `{label}`: robot `{name}`: {given} horizons given, {horizon} decision \
+                 times needed (H = {horizon})"
+            ),
+            ScenarioViolation::Schedule {
+                label,
+                name,
+                violation,
+            } => write!(f, "schedule `{label}`: {}", violation.named(name)),
+            ScenarioViolation::ScheduleEntry { label, message } => {
+                write!(f, "schedule `{label}`: {message}")
             }
-            m
-        })
-        .collect()
+            ScenarioViolation::ZeroHorizon => f.write_str("horizon: H = 0, it must be at least 1"),
+            ScenarioViolation::UnknownAttacker { name } => write!(
+                f,
+                "attackers: robot `{name}` is not a robot of the instance"
+            ),
+            ScenarioViolation::AttackerOutOfRange { robot, robots } => write!(
+                f,
+                "attackers: robot #{robot} does not exist ({robots} robots)"
+            ),
+            ScenarioViolation::DuplicateAttacker { name, .. } => {
+                write!(f, "attackers: robot `{name}` listed twice")
+            }
+        }
+    }
+}
+
+/// The label of [`Error::Invalid`] for a scenario built in code ([`Scenario::new`]), which
+/// has no file.
+pub const BUILT_IN_CODE: &str = "scenario built in code";
+
+/// The typed violations of a schedule table for `instance` over `horizon` decision times.
+fn schedule_violations(
+    schedule: &Schedule,
+    instance: &Instance,
+    horizon: usize,
+) -> Vec<ScenarioViolation> {
+    let n = instance.agents.len();
+    let label = &schedule.label;
+    let rows = schedule.horizons.len();
+    if rows != n {
+        return vec![ScenarioViolation::ScheduleRows {
+            label: label.clone(),
+            rows,
+            robots: n,
+        }];
+    }
+    let mut errs = Vec::new();
+    for (robot, row) in schedule.horizons.iter().enumerate() {
+        if row.len() < horizon {
+            errs.push(ScenarioViolation::ScheduleTooShort {
+                label: label.clone(),
+                robot,
+                name: instance.agents[robot].name.clone(),
+                given: row.len(),
+                horizon,
+            });
+        }
+    }
+    errs.extend(
+        schedule
+            .violations()
+            .into_iter()
+            .map(|violation| ScenarioViolation::Schedule {
+                label: label.clone(),
+                name: instance.agents[violation.robot()].name.clone(),
+                violation,
+            }),
+    );
+    errs
+}
+
+/// Why [`Scenario::build_schedule`] failed: typed violations of the scenario's own entry
+/// (listed under the scenario's file), or an error of another file (`custom:FILE`).
+enum ScheduleError {
+    Entry(Vec<ScenarioViolation>),
+    Other(Error),
+}
+
+impl From<Error> for ScheduleError {
+    fn from(e: Error) -> Self {
+        ScheduleError::Other(e)
+    }
 }
 
 impl Scenario {
@@ -203,7 +373,7 @@ impl Scenario {
 
     /// A scenario built in code, with co-observation detection, every robot an attacker,
     /// no seed and no description. Checks every invariant (see [`Scenario`]); violations
-    /// are one [`Error::Invalid`] labelled `<scenario>`.
+    /// are one [`Error::Invalid`] labelled [`BUILT_IN_CODE`].
     pub fn new(
         instance: Instance,
         plan: Plan,
@@ -229,73 +399,56 @@ impl Scenario {
         if errs.is_empty() {
             Ok(s)
         } else {
-            Err(Error::invalid("<scenario>", errs))
+            Err(Error::invalid(
+                BUILT_IN_CODE,
+                errs.iter().map(ToString::to_string).collect(),
+            ))
         }
     }
 
-    /// Checks the invariants of [`Scenario`]; one message per violation (empty = fine).
-    pub fn check(&self) -> Vec<String> {
-        let mut errs: Vec<String> = self
+    /// Checks the invariants of [`Scenario`]: every violation (empty = fine).
+    pub fn check(&self) -> Vec<ScenarioViolation> {
+        let mut errs: Vec<ScenarioViolation> = self
             .instance
             .check()
             .into_iter()
-            .map(|m| format!("instance: {m}"))
+            .map(ScenarioViolation::Instance)
             .collect();
         errs.extend(
             validate_plan(&self.instance, &self.plan)
-                .iter()
-                .map(|v| format!("plan: {v}")),
+                .into_iter()
+                .map(ScenarioViolation::Plan),
         );
         if errs.is_empty() {
             errs.extend(
                 check_forbidden(&self.instance, &self.plan, &self.forbidden, self.horizon)
-                    .iter()
-                    .map(|v| format!("forbidden: {v}")),
+                    .into_iter()
+                    .map(ScenarioViolation::Forbidden),
             );
         }
-        errs.extend(self.schedule_errors());
+        errs.extend(schedule_violations(
+            &self.schedule,
+            &self.instance,
+            self.horizon,
+        ));
         if self.horizon == 0 {
-            errs.push("horizon: H = 0, it must be at least 1".into());
+            errs.push(ScenarioViolation::ZeroHorizon);
         }
         let n = self.instance.agents.len();
         for (k, &a) in self.attackers.iter().enumerate() {
             if a >= n {
-                errs.push(format!("attackers: robot #{a} does not exist ({n} robots)"));
+                errs.push(ScenarioViolation::AttackerOutOfRange {
+                    robot: a,
+                    robots: n,
+                });
             } else if self.attackers[..k].contains(&a) {
-                errs.push(format!(
-                    "attackers: robot `{}` listed twice",
-                    self.instance.agents[a].name
-                ));
+                errs.push(ScenarioViolation::DuplicateAttacker {
+                    robot: a,
+                    name: self.instance.agents[a].name.clone(),
+                });
             }
         }
         errs
-    }
-
-    fn schedule_errors(&self) -> Vec<String> {
-        let n = self.instance.agents.len();
-        let rows = self.schedule.horizons.len();
-        if rows != n {
-            return vec![format!(
-                "schedule `{}`: {rows} robot rows for {n} robots",
-                self.schedule.label
-            )];
-        }
-        let mut errs = Vec::new();
-        for (i, row) in self.schedule.horizons.iter().enumerate() {
-            if row.len() < self.horizon {
-                errs.push(format!(
-                    "robot `{}`: {} horizons given, {} decision times needed (H = {})",
-                    self.instance.agents[i].name,
-                    row.len(),
-                    self.horizon,
-                    self.horizon
-                ));
-            }
-        }
-        errs.extend(name_robots(self.schedule.check(), &self.instance));
-        errs.into_iter()
-            .map(|m| format!("schedule `{}`: {m}", self.schedule.label))
-            .collect()
     }
 
     /// The decision times to verify: `0..min(T, H)` with `T` the plan's makespan
@@ -363,26 +516,26 @@ impl Scenario {
         };
         let plan = validate(&instance, &named, &plan_label)
             .map_err(|v| validation_error(&plan_label, &v))?;
-        let mut errs = Vec::new();
+        let mut errs: Vec<ScenarioViolation> = Vec::new();
         // horizon
         let horizon = doc
             .horizon
             .unwrap_or_else(|| Scenario::default_horizon(&plan));
         if horizon == 0 {
-            errs.push("horizon: H = 0, it must be at least 1".to_string());
+            errs.push(ScenarioViolation::ZeroHorizon);
         }
         // forbidden zones
         let forbidden = match Forbidden::new(&instance.grid, &doc.forbidden) {
             Ok(f) => {
                 errs.extend(
                     check_forbidden(&instance, &plan, &f, horizon)
-                        .iter()
-                        .map(|v| format!("forbidden: {}", strip_label(v))),
+                        .into_iter()
+                        .map(ScenarioViolation::Forbidden),
                 );
                 Some(f)
             }
             Err(e) => {
-                errs.extend(e);
+                errs.extend(e.into_iter().map(ScenarioViolation::Zone));
                 None
             }
         };
@@ -393,11 +546,12 @@ impl Scenario {
                 let mut out = Vec::new();
                 for n in names {
                     match instance.agent_index(n) {
-                        None => errs.push(format!(
-                            "attackers: robot `{n}` is not a robot of the instance"
-                        )),
+                        None => errs.push(ScenarioViolation::UnknownAttacker { name: n.clone() }),
                         Some(i) if out.contains(&i) => {
-                            errs.push(format!("attackers: robot `{n}` listed twice"))
+                            errs.push(ScenarioViolation::DuplicateAttacker {
+                                robot: i,
+                                name: n.clone(),
+                            })
                         }
                         Some(i) => out.push(i),
                     }
@@ -409,14 +563,17 @@ impl Scenario {
         let schedule =
             match Scenario::build_schedule(&doc.schedule, &instance, &plan, horizon, base_dir) {
                 Ok(s) => Some(s),
-                Err(Error::Invalid { file: f, messages }) if f == INLINE => {
-                    errs.extend(messages);
+                Err(ScheduleError::Entry(v)) => {
+                    errs.extend(v);
                     None
                 }
-                Err(e) => return Err(e),
+                Err(ScheduleError::Other(e)) => return Err(e),
             };
         if !errs.is_empty() {
-            return Err(Error::invalid(file, errs));
+            return Err(Error::invalid(
+                file,
+                errs.iter().map(ToString::to_string).collect(),
+            ));
         }
         let (Some(forbidden), Some(schedule)) = (forbidden, schedule) else {
             unreachable!("errors were reported above");
@@ -435,8 +592,8 @@ impl Scenario {
         })
     }
 
-    /// Materializes a schedule entry for decision times `0..horizon`. Errors about an inline
-    /// entry are [`Error::Invalid`] for `<scenario>` and get relabelled by the caller; a
+    /// Materializes a schedule entry for decision times `0..horizon`. Problems of an inline
+    /// entry are typed violations for the caller to list under the scenario's file; a
     /// `custom:FILE` table's errors name that file.
     fn build_schedule(
         doc: &ScheduleDoc,
@@ -444,21 +601,21 @@ impl Scenario {
         plan: &Plan,
         horizon: usize,
         base_dir: &Path,
-    ) -> Result<Schedule> {
+    ) -> std::result::Result<Schedule, ScheduleError> {
         let names: Vec<&str> = instance.agents.iter().map(|a| a.name.as_str()).collect();
-        let tag = |label: &str, msgs: Vec<String>| -> Vec<String> {
+        let entry = |label: &str, msgs: Vec<String>| -> Vec<ScenarioViolation> {
             msgs.into_iter()
-                .map(|m| format!("schedule `{label}`: {m}"))
+                .map(|message| ScenarioViolation::ScheduleEntry {
+                    label: label.to_string(),
+                    message,
+                })
                 .collect()
-        };
-        let table = |t: &CustomSchedule, label: &str, file: &str| -> Result<Schedule> {
-            Schedule::from_custom(t, &names, horizon, label)
-                .map_err(|e| Error::invalid(file, tag(label, e)))
         };
         match doc {
             ScheduleDoc::Table(t) => {
                 let label = t.description.clone().unwrap_or_else(|| "custom".into());
-                table(t, &label, INLINE)
+                Schedule::from_custom(t, &names, horizon, &label)
+                    .map_err(|e| ScheduleError::Entry(entry(&label, e)))
             }
             ScheduleDoc::Spec(ScheduleSpec::Custom(p)) => {
                 let path = if Path::new(p).is_absolute() {
@@ -473,16 +630,19 @@ impl Scenario {
                     .description
                     .clone()
                     .unwrap_or_else(|| format!("custom:{p}"));
-                table(&t, &label, &file)
+                Schedule::from_custom(&t, &names, horizon, &label).map_err(|e| {
+                    let msgs = entry(&label, e).iter().map(ToString::to_string).collect();
+                    ScheduleError::Other(Error::invalid(file, msgs))
+                })
             }
             ScheduleDoc::Spec(spec) => {
                 let s = Schedule::from_spec(spec, plan, horizon)
-                    .map_err(|m| Error::invalid(INLINE, vec![format!("schedule `{spec}`: {m}")]))?;
-                let bad = name_robots(s.check(), instance);
+                    .map_err(|m| ScheduleError::Entry(entry(&spec.to_string(), vec![m])))?;
+                let bad: Vec<ScenarioViolation> = schedule_violations(&s, instance, 0);
                 if bad.is_empty() {
                     Ok(s)
                 } else {
-                    Err(Error::invalid(INLINE, tag(&s.label, bad)))
+                    Err(ScheduleError::Entry(bad))
                 }
             }
         }
@@ -626,17 +786,6 @@ pub fn doc_to_yaml(doc: &ScenarioDoc) -> String {
     out
 }
 
-/// File label of errors in inline entries before relabelling.
-const INLINE: &str = "<scenario>";
-
-/// A violation's message without its `<plan>: ` label (the scenario's file names it).
-fn strip_label(v: &crate::validate::Violation) -> String {
-    let s = v.to_string();
-    s.strip_prefix(&format!("{}: ", v.file()))
-        .map(str::to_string)
-        .unwrap_or(s)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -672,6 +821,13 @@ attackers: [a]
     fn parse(text: &str, file: &str) -> Result<Scenario> {
         let doc = Scenario::parse_doc(text, file)?;
         Scenario::from_doc(&doc, file, Path::new("."))
+    }
+
+    /// The messages of `Error::Invalid` for `text` read as `file`, which the error names.
+    fn rejected(text: &str, file: &str) -> Vec<String> {
+        let (named, msgs) = invalid_messages(parse(text, file).unwrap_err());
+        assert_eq!(named, file);
+        msgs
     }
 
     fn invalid_messages(e: Error) -> (String, Vec<String>) {
@@ -908,8 +1064,7 @@ description: 'sample: two robots, \"quoted\" text'
     fn bad_schedules() {
         // decreasing, and h < s + 2 at s = 1
         let t = DOC_EXAMPLE.replace("schedule: (1,1)", "schedule: {horizons: {a: [4, 2]}}");
-        let (file, msgs) = invalid_messages(parse(&t, "bad.yaml").unwrap_err());
-        assert_eq!(file, "bad.yaml");
+        let msgs = rejected(&t, "bad.yaml");
         assert_eq!(msgs.len(), 2, "{msgs:?}");
         assert!(
             msgs.iter()
@@ -932,16 +1087,51 @@ description: 'sample: two robots, \"quoted\" text'
         let s = sample();
         let mut sched = s.schedule.clone();
         sched.horizons[1][3] = 1;
-        let e =
-            Scenario::new(s.instance, s.plan, sched, s.forbidden, s.sensor, s.horizon).unwrap_err();
+        let e = Scenario::new(
+            s.instance.clone(),
+            s.plan.clone(),
+            sched.clone(),
+            s.forbidden.clone(),
+            s.sensor,
+            s.horizon,
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("robot `b`: h(3) = 1"), "{e}");
+        assert!(e.to_string().starts_with(BUILT_IN_CODE), "{e}");
+        // ... as typed violations carrying the robot's index.
+        let mut bad = s.clone();
+        bad.schedule = sched;
+        bad.attackers = vec![1, 1, 7];
+        let v = bad.check();
+        assert!(
+            v.iter().any(|v| matches!(
+                v,
+                ScenarioViolation::Schedule { violation, name, .. }
+                    if violation.robot() == 1 && name == "b"
+            )),
+            "{v:?}"
+        );
+        assert!(v.contains(&ScenarioViolation::DuplicateAttacker {
+            robot: 1,
+            name: "b".into()
+        }));
+        assert!(v.contains(&ScenarioViolation::AttackerOutOfRange {
+            robot: 7,
+            robots: 2
+        }));
+        // Plan violations name the rule and robots, without the aligned plan's label.
+        let mut swapped = s.clone();
+        swapped.plan.paths[1][1] = s.plan.paths[1][3];
+        let v = swapped.check();
+        assert!(matches!(&v[0], ScenarioViolation::Plan(_)), "{v:?}");
+        let m = v[0].to_string();
+        assert!(m.starts_with("plan: robot `b`: jump"), "{m}");
     }
 
     #[test]
     fn forbidden_zone_out_of_grid() {
         let t = DOC_EXAMPLE.replace("{x: 1, y: 0, from: 5}", "{x: 3, y: 0}");
-        let (file, msgs) = invalid_messages(parse(&t, "fz.yaml").unwrap_err());
-        assert_eq!(file, "fz.yaml");
+        let msgs = rejected(&t, "fz.yaml");
         assert!(
             msgs[0].contains("(3,0)") && msgs[0].contains("outside"),
             "{msgs:?}"
@@ -951,8 +1141,7 @@ description: 'sample: two robots, \"quoted\" text'
     #[test]
     fn plan_on_a_forbidden_cell() {
         let t = DOC_EXAMPLE.replace("{x: 1, y: 0, from: 5}", "{x: 1, y: 0, from: 1, until: 1}");
-        let (file, msgs) = invalid_messages(parse(&t, "fz.yaml").unwrap_err());
-        assert_eq!(file, "fz.yaml");
+        let msgs = rejected(&t, "fz.yaml");
         assert!(
             msgs[0].contains("robot `a`") && msgs[0].contains("(1,0) at t = 1"),
             "{msgs:?}"
@@ -1015,8 +1204,7 @@ schedule: (1,1)
         ];
         for (from, to, want) in cases {
             let t = DOC_EXAMPLE.replace(from, to);
-            let (file, msgs) = invalid_messages(parse(&t, "o.yaml").unwrap_err());
-            assert_eq!(file, "o.yaml");
+            let msgs = rejected(&t, "o.yaml");
             assert!(msgs.iter().any(|m| m.contains(want)), "{to}: {msgs:?}");
         }
         // unknown keys and bad enums are parse errors at their line

@@ -118,6 +118,68 @@ pub struct CustomSchedule {
     pub horizons: std::collections::BTreeMap<String, Vec<usize>>,
 }
 
+/// One broken requirement of SEMANTICS §3 in a [`Schedule`] table, for robot `robot` (an
+/// index into the table's rows) at decision time `s`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ScheduleViolation {
+    /// `h_i(s) < s + 2`: the next step is not announced.
+    NextStepUnannounced {
+        /// The robot (row).
+        robot: usize,
+        /// The decision time.
+        s: usize,
+        /// `h_i(s)`.
+        h: usize,
+    },
+    /// `h_i(s) < h_i(s - 1)`: horizons must be non-decreasing.
+    Decreasing {
+        /// The robot (row).
+        robot: usize,
+        /// The decision time (`≥ 1`).
+        s: usize,
+        /// `h_i(s)`.
+        h: usize,
+        /// `h_i(s - 1)`.
+        before: usize,
+    },
+}
+
+impl ScheduleViolation {
+    /// The robot (row index).
+    pub fn robot(&self) -> usize {
+        match *self {
+            ScheduleViolation::NextStepUnannounced { robot, .. }
+            | ScheduleViolation::Decreasing { robot, .. } => robot,
+        }
+    }
+
+    /// The rule broken, without the robot: `h(1) = 2 < s + 2 = 3 (…)`.
+    pub fn rule(&self) -> String {
+        match *self {
+            ScheduleViolation::NextStepUnannounced { s, h, .. } => format!(
+                "h({s}) = {h} < s + 2 = {} (the next step must always be announced)",
+                s + 2
+            ),
+            ScheduleViolation::Decreasing { s, h, before, .. } => format!(
+                "h({s}) = {h} < h({}) = {before} (horizons must be non-decreasing)",
+                s - 1
+            ),
+        }
+    }
+
+    /// The message with the robot's name: `robot `NAME`: …`.
+    pub fn named(&self, name: &str) -> String {
+        format!("robot `{name}`: {}", self.rule())
+    }
+}
+
+impl fmt::Display for ScheduleViolation {
+    /// `robot #i: …` (the table has no names; [`ScheduleViolation::named`] has them).
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "robot #{}: {}", self.robot(), self.rule())
+    }
+}
+
 /// A materialized announcement schedule: `h_i(s)` for every robot and `s < num_times`.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Schedule {
@@ -198,17 +260,9 @@ impl Schedule {
             label: label.to_string(),
             horizons,
         };
-        let mut bad = s.check();
+        let bad = s.violations();
         if !bad.is_empty() {
-            for e in bad.iter_mut() {
-                for (ri, n) in names.iter().enumerate() {
-                    let tag = format!("robot #{ri}:");
-                    if e.starts_with(&tag) {
-                        *e = e.replacen(&tag, &format!("robot `{n}`:"), 1);
-                    }
-                }
-            }
-            return Err(bad);
+            return Err(bad.iter().map(|v| v.named(names[v.robot()])).collect());
         }
         Ok(s)
     }
@@ -239,28 +293,31 @@ impl Schedule {
         self.horizons.iter().map(Vec::len).min().unwrap_or(0)
     }
 
-    /// Checks SEMANTICS §3's requirements; one message per violation, naming the robot (by
-    /// index, `robot #i:`), the decision time and the rule.
-    pub fn check(&self) -> Vec<String> {
+    /// Checks SEMANTICS §3's requirements: every violation, in robot and time order.
+    pub fn violations(&self) -> Vec<ScheduleViolation> {
         let mut errs = Vec::new();
-        for (i, row) in self.horizons.iter().enumerate() {
+        for (robot, row) in self.horizons.iter().enumerate() {
             for (s, &h) in row.iter().enumerate() {
                 if h < s + 2 {
-                    errs.push(format!(
-                        "robot #{i}: h({s}) = {h} < s + 2 = {} (the next step must always be announced)",
-                        s + 2
-                    ));
+                    errs.push(ScheduleViolation::NextStepUnannounced { robot, s, h });
                 }
                 if s > 0 && h < row[s - 1] {
-                    errs.push(format!(
-                        "robot #{i}: h({s}) = {h} < h({}) = {} (horizons must be non-decreasing)",
-                        s - 1,
-                        row[s - 1]
-                    ));
+                    errs.push(ScheduleViolation::Decreasing {
+                        robot,
+                        s,
+                        h,
+                        before: row[s - 1],
+                    });
                 }
             }
         }
         errs
+    }
+
+    /// [`Schedule::violations`] as messages, naming the robot by index (`robot #i:`), the
+    /// decision time and the rule.
+    pub fn check(&self) -> Vec<String> {
+        self.violations().iter().map(ToString::to_string).collect()
     }
 
     /// Average lookahead over robots and decision times: mean of `h_i(s) - s - 1` (the number
@@ -358,6 +415,29 @@ mod tests {
         };
         let errs = bad.check();
         assert_eq!(errs.len(), 2, "{errs:?}");
+        assert_eq!(
+            bad.violations(),
+            vec![
+                ScheduleViolation::NextStepUnannounced {
+                    robot: 0,
+                    s: 1,
+                    h: 2
+                },
+                ScheduleViolation::Decreasing {
+                    robot: 0,
+                    s: 1,
+                    h: 2,
+                    before: 3
+                },
+            ]
+        );
+        assert!(
+            errs[0].starts_with("robot #0: h(1) = 2 < s + 2 = 3"),
+            "{errs:?}"
+        );
+        assert!(bad.violations()[1]
+            .named("r")
+            .starts_with("robot `r`: h(1) = 2 < h(0) = 3"));
     }
 
     #[test]

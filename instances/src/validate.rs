@@ -247,10 +247,27 @@ impl fmt::Display for P {
     }
 }
 
+impl Violation {
+    /// The message without the file label (for callers that name the file themselves, e.g.
+    /// a scenario whose plan is inline): the robot(s), the rule, the time and the cell.
+    pub fn message(&self) -> String {
+        Message(self).to_string()
+    }
+}
+
 impl fmt::Display for Violation {
+    /// `FILE: ` and [`Violation::message`].
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}: ", self.file())?;
-        match self {
+        write!(f, "{}: {}", self.file(), Message(self))
+    }
+}
+
+/// A violation's message without its file label.
+struct Message<'a>(&'a Violation);
+
+impl fmt::Display for Message<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.0 {
             Violation::VertexConflict { robots, t, cell, .. } => write!(
                 f,
                 "vertex conflict: robots `{}` and `{}` both on cell {} at t = {t}",

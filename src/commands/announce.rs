@@ -17,26 +17,22 @@ use instances::{Forbidden, Schedule, ScheduleSpec};
 use verifier::announce::{synthesize, synthesize_certified, Mode};
 use verifier::{CertifiedEngine, EngineKind};
 
-/// Synthesis modes.
-#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ModeArg {
-    /// The largest uniform lookahead k per decision time.
-    Uniform,
-    /// The uniform row, then per-robot horizons grown greedily.
-    PerRobot,
-}
-
 /// Arguments of `hola announce`.
 #[derive(clap::Args, Debug)]
+#[command(
+    after_help = "Examples:\n  hola announce --instance map.yaml --plan plan.yaml --forbidden 0,0 -o announce.yaml\n  \
+                        hola announce --mode per-robot --forbidden 3,4 -o per-robot.yaml"
+)]
 pub struct Args {
     #[command(flatten)]
     pub input: super::verify::ScenarioArgs,
     /// Attackers by robot name or index, comma separated [default: the scenario's, or all].
     #[arg(long, value_delimiter = ',')]
     pub attackers: Vec<String>,
-    /// How horizons are chosen.
-    #[arg(long, value_enum, default_value = "per-robot")]
-    pub mode: ModeArg,
+    /// How horizons are chosen: `uniform` (the largest uniform lookahead k per decision
+    /// time) or `per-robot` (the uniform row, then per-robot horizons grown greedily).
+    #[arg(long, default_value = "per-robot")]
+    pub mode: Mode,
     /// The custom schedule file to write.
     #[arg(long, short, default_value = "announce.yaml")]
     pub output: PathBuf,
@@ -109,10 +105,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     if zones.is_empty() {
         bail!("no forbidden zone given: an announcement is horizon-limiting with respect to forbidden cells (--forbidden X,Y)");
     }
-    let mode = match args.mode {
-        ModeArg::Uniform => Mode::Uniform,
-        ModeArg::PerRobot => Mode::PerRobot,
-    };
+    let mode = args.mode;
     let start = Instant::now();
     let ann = match args.engine.paper_variant() {
         Some(e) => {
@@ -177,7 +170,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         .collect();
     let names = sc.names();
     let desc = format!(
-        "synthesized by hola announce ({:?}, engine {}, sensor {}, H = {}) for {label}; unverified decision times: {:?}",
+        "synthesized by hola announce ({}, engine {}, sensor {}, H = {}) for {label}; unverified decision times: {:?}",
         args.mode, args.engine, sc.sensor, sc.horizon, unverified
     );
     let custom = ann.schedule.to_custom(&names, Some(desc));
@@ -187,7 +180,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let t = sc.plan.makespan();
     println!("scenario: {label}");
     println!(
-        "synthesized ({:?}) in {:.2} s ({} decisions): {}/{} decision times verified{}",
+        "synthesized ({}) in {:.2} s ({} decisions): {}/{} decision times verified{}",
         args.mode,
         took.as_secs_f64(),
         ann.decisions_computed,
@@ -240,7 +233,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         pool.install(|| verify_schedule(&sc, &zones, &ann.schedule, &attackers, args.engine))?;
     println!(
         "{:<28}  {:>14.2}  {:>22}",
-        format!("synthesized ({:?})", args.mode),
+        format!("synthesized ({})", args.mode),
         average_lookahead(&ann.schedule, times, t),
         format!("{ok}/{n}")
     );

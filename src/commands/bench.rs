@@ -25,6 +25,8 @@ use verifier::{CertifiedEngine, EngineKind};
 
 /// Arguments of `hola bench`.
 #[derive(clap::Args, Debug)]
+#[command(after_help = "Examples:\n  hola bench\n  \
+                        hola bench --bench ../shared/benchmark --scale --no-announce")]
 pub struct Args {
     /// The benchmark folder (maps/ and plans/).
     #[arg(long, default_value = "../shared/benchmark")]
@@ -130,15 +132,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         let (fx, fy) = g.xy(first);
         let sched = Schedule::pk(1, 5, plan.num_robots(), h);
         let forbidden = Forbidden::single(g, first);
-        let view = ProblemView {
-            grid: g,
-            plan: &plan,
-            schedule: &sched,
-            forbidden: &forbidden,
-            sensor: SensorModel::VonNeumann,
-            horizon: h,
-            detection: instances::Detection::CoObservation,
-        };
+        let view = ProblemView::paper_setting(g, &plan, &sched, &forbidden, h);
         println!("1. {name}: 100 robots, (1,5), forbidden ({fx},{fy}), H = T = {h}, one thread");
         let rows = run_engines(
             view,
@@ -248,15 +242,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
             let forbidden = Forbidden::single(g, cell);
             for &k in ks {
                 let sched = Schedule::pk(1, k, plan.num_robots(), h);
-                let view = ProblemView {
-                    grid: g,
-                    plan: &plan,
-                    schedule: &sched,
-                    forbidden: &forbidden,
-                    sensor: SensorModel::VonNeumann,
-                    horizon: h,
-                    detection: instances::Detection::CoObservation,
-                };
+                let view = ProblemView::paper_setting(g, &plan, &sched, &forbidden, h);
                 let rows = run_engines(view, &[EngineKind::PaperReach, EngineKind::Certified])?;
                 println!(
                     "  {:>9} {:>6} {:>3} {:>5} {:>12.2} {:>12.2} {:>12.2} {:>12.2} {:>10.0}",

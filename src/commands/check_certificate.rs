@@ -12,6 +12,9 @@ use instances::certificate::{check, find_rate, Certificate, CheckError};
 
 /// Arguments of `hola check-certificate`.
 #[derive(clap::Args, Debug)]
+#[command(
+    after_help = "Example:\n  hola exact --certificate certs/ && hola check-certificate certs/cert-a0-s0.json"
+)]
 pub struct Args {
     /// The certificate file (JSON, as written by `hola exact --certificate DIR`).
     pub file: PathBuf,

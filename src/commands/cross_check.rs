@@ -10,15 +10,24 @@ use instances::families::Family;
 
 /// Arguments of `hola cross-check`.
 #[derive(clap::Args, Debug)]
+#[command(
+    after_help = "Examples:\n  hola cross-check --cases 400 --seed 1 --fail-on-unsound\n  \
+                        hola cross-check --exhaustive tiny --engines certified,paper --out xc/\n  \
+                        hola cross-check --only forced:12 --out xc/"
+)]
 pub struct Args {
-    /// Number of generated cases (families in turn).
-    #[arg(long, default_value_t = 600)]
+    /// Number of generated cases (families in turn, by their shares). The default, 6000,
+    /// takes about 2–3 minutes on a 2-core machine and finds violations of the paper's
+    /// engine of two mechanisms (docs/soundness.md).
+    #[arg(long, default_value_t = 6000)]
     pub cases: u64,
     /// The run's seed (same seed, same output).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Families, comma-separated (default: random, per-robot, parked, corridor, bench8x8,
-    /// localization; also gap-6x6, gap-bench).
+    /// Families, comma-separated, in turn (a family named twice gets two shares). Default:
+    /// the weighted mix `Family::DEFAULT_WEIGHTS` (pushed×8, squeeze, announce, scope and
+    /// forced ×2, random, per-robot, parked, corridor, bench8x8, localization); also
+    /// gap-6x6, gap-bench.
     #[arg(long)]
     pub families: Option<String>,
     /// Engines compared against exact, comma-separated (default: all).
@@ -62,6 +71,27 @@ fn parse_shard(s: &str) -> Result<(u64, u64)> {
     Ok((i, n))
 }
 
+/// `a,b×2,…`: the families of a mix with their shares.
+fn mix_label(mix: &[Family]) -> String {
+    let mut seen: Vec<(Family, usize)> = Vec::new();
+    for &f in mix {
+        match seen.iter_mut().find(|(g, _)| *g == f) {
+            Some((_, n)) => *n += 1,
+            None => seen.push((f, 1)),
+        }
+    }
+    seen.iter()
+        .map(|&(f, n)| {
+            if n == 1 {
+                f.to_string()
+            } else {
+                format!("{f}×{n}")
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(",")
+}
+
 /// Runs the command.
 pub fn run(args: Args) -> Result<ExitCode> {
     let engines = match &args.engines {
@@ -83,7 +113,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
             .split(',')
             .map(|f| Family::parse(f.trim()).ok_or_else(|| anyhow::anyhow!("unknown family `{f}`")))
             .collect::<Result<Vec<_>>>()?,
-        None => Family::DEFAULT_MIX.to_vec(),
+        None => Family::default_mix(),
     };
     let cfg = Config {
         cases: args.cases,
@@ -115,11 +145,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         "cross-check: {} cases, seed {}, families {}, engines {}",
         cfg.cases,
         cfg.seed,
-        cfg.families
-            .iter()
-            .map(|f| f.name())
-            .collect::<Vec<_>>()
-            .join(","),
+        mix_label(&cfg.families),
         engines
             .iter()
             .map(|e| e.name())

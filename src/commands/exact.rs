@@ -16,11 +16,18 @@
 //!   depend on each other. `Secure` carries the continuations that the trusted checker
 //!   accepted; `Attack` the walk (UNSAT of the continuation query), with a DRAT proof of the
 //!   trusted CNF on `--proof` (that CNF is the unreduced one of SEMANTICS §6: on 32x32
-//!   benchmark instances it needs gigabytes). `--time-limit` does not apply (rounds are
-//!   bounded instead);
-//!   `--query-time` bounds each SAT call.
+//!   benchmark instances it needs gigabytes, and is refused up front above the memory
+//!   limit). `--time-limit` bounds each `(a, s)`, checked before every round;
+//!   `--query-time` bounds each SAT query, the building of its formula included.
 //! - `sat`: the SAT-only refinement loop on the full encoding (`exact::decide`), as before.
 //! - `sat-reduced`: the SAT-only loop on the reduced query (`exact::decide_reduced`).
+//!
+//! **Budgets** (issue 10, item 6). `--time-limit` is a deadline for each `(a, s)`,
+//! building the encoding included; `--query-time` bounds each SAT call. `--max-memory`
+//! (default: a quarter of the machine's memory, at most 4 GiB) bounds the whole run: every
+//! worker thread's SAT encoding gets `1/threads` of it, and an encoding estimated above
+//! that share is refused before it is built, as `Unknown` with the reason
+//! (`exact::size`; `UnknownReason::MemoryLimit`, which names the flag).
 //!
 //! `--no-truncation`, `--no-relevance`, `--no-tight-domains` switch the reductions of
 //! `exact::reduce` off (each is exact; they are there for comparisons).
@@ -39,31 +46,33 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Duration;
 
-use anyhow::{bail, Context, Result};
-use exact::{Budget, Problem, SatStats};
+use anyhow::{Context, Result};
+use exact::{Budget, Problem};
 use instances::certificate::ProofFiles;
-use instances::scenario::{Detection, Scenario, ScheduleDoc};
+use instances::limits::MemoryLimit;
+use instances::scenario::{Detection, Scenario};
 use instances::{Decision, Outcome, UnknownReason, Verdict};
-use instances::{ScheduleSpec, SensorModel};
 use rayon::prelude::*;
 use serde::Serialize;
 
+use super::scenario_args::{BuiltIn, Selection};
 use super::verify::{Format, ScenarioArgs};
 
 /// Arguments of `hola exact`.
 #[derive(clap::Args, Debug)]
+#[command(after_help = "Examples:\n  hola exact\n  \
+                        hola exact --instance map.yaml --plan plan.yaml --schedule '(1,1)' --forbidden 3,4 --attackers agent0\n  \
+                        hola exact --format jsonl --certificate certs/ --proof\n  \
+                        hola exact --benchmark ../shared/benchmark --robots 10 --sweep-schedule '(5,5)' -o sweep.jsonl --report sweep.md")]
 pub struct Args {
     #[command(flatten)]
     pub input: ScenarioArgs,
-    /// Detection mode: co-observation or localization-only [default: the scenario's].
+    /// Detection mode: co-observation (coobs) or localization-only (localization)
+    /// [default: the scenario's].
     #[arg(long)]
-    pub detection: Option<String>,
-    /// Attackers by robot name or index, comma separated [default: the scenario's, or all].
-    #[arg(long, value_delimiter = ',')]
-    pub attackers: Vec<String>,
-    /// Decision times: `S` or `S..E` (E exclusive) [default: all, 0..min(T, H)].
-    #[arg(long)]
-    pub times: Option<String>,
+    pub detection: Option<Detection>,
+    #[command(flatten)]
+    pub select: Selection,
     /// Output format.
     #[arg(long, value_enum, default_value = "table")]
     pub format: Format,
@@ -122,6 +131,26 @@ pub enum ExactEngine {
     SatReduced,
 }
 
+impl ExactEngine {
+    /// The engine's name in records.
+    pub fn name(self) -> &'static str {
+        match self {
+            ExactEngine::Staged => "exact-staged",
+            ExactEngine::Sat => "exact",
+            ExactEngine::SatReduced => "exact-reduced",
+        }
+    }
+
+    /// The label written into certificates.
+    pub fn label(self) -> &'static str {
+        match self {
+            ExactEngine::Staged => STAGED_LABEL,
+            ExactEngine::Sat => exact::cegar::ENGINE_LABEL,
+            ExactEngine::SatReduced => "exact-reduced (cegar, reduced query, varisat 0.2.2)",
+        }
+    }
+}
+
 impl Args {
     /// The reductions selected by the `--no-*` flags.
     pub fn reductions(&self) -> exact::Reductions {
@@ -133,81 +162,23 @@ impl Args {
     }
 }
 
-/// The built-in small scenario (see the module docs).
-pub fn default_scenario() -> Result<Scenario> {
+/// The built-in small scenario (see the module docs), with the `(1,2)` schedule it is
+/// built with.
+pub fn default_builtin() -> Result<BuiltIn> {
     let (inst, plan) = instances::generate::random_instance_with_plan(5, 5, 3, 4, 7)?;
-    let cell = super::verify::default_forbidden_cell(&inst.grid)
-        .context("the built-in 5x5 map has no obstacle next to a free cell")?;
-    let horizon = Scenario::default_horizon(&plan);
-    let sched = instances::Schedule::pk(1, 2, plan.num_robots(), horizon);
-    let forbidden = instances::Forbidden::single(&inst.grid, cell);
-    let mut sc = Scenario::new(
-        inst,
-        plan,
-        sched,
-        forbidden,
-        SensorModel::VonNeumann,
-        horizon,
-    )?;
-    let (x, y) = sc.instance.grid.xy(cell);
-    sc.description = Some(format!(
-        "built-in exact default: generated 5x5, 3 obstacles, 4 robots (seed 7), (1,2), forbidden cell ({x},{y})"
-    ));
-    Ok(sc)
+    BuiltIn::of(inst, plan, 2, "<built-in exact default>", |x, y| {
+        format!(
+            "built-in exact default: generated 5x5, 3 obstacles, 4 robots (seed 7), (1,2), forbidden cell ({x},{y})"
+        )
+    })
 }
 
 fn load(args: &Args) -> Result<(Scenario, String)> {
-    let i = &args.input;
-    let mut sc = if i.scenario.is_some() || i.instance.is_some() {
-        i.load()?
-    } else {
-        let sc = default_scenario()?;
-        let mut doc = sc.to_doc();
-        doc.schedule = ScheduleDoc::Spec(ScheduleSpec::PK { p: 1, k: 2 });
-        if let Some(s) = &i.schedule {
-            doc.schedule = ScheduleDoc::Spec(s.clone());
-        }
-        if !i.forbidden.is_empty() {
-            doc.forbidden = i
-                .forbidden
-                .iter()
-                .map(|z| super::verify::parse_zone(z))
-                .collect::<Result<_>>()?;
-        }
-        if let Some(s) = i.sensor {
-            doc.sensor = s;
-        }
-        if let Some(h) = i.horizon {
-            // refused before the schedule is materialized for H decision times
-            instances::limits::check_horizon(
-                "the exact encoding",
-                sc.instance.agents.len(),
-                sc.instance.grid.num_cells(),
-                h,
-                i.max_memory.unwrap_or_default(),
-            )?;
-            doc.horizon = Some(h);
-        }
-        let label = sc.description.clone().unwrap_or_default();
-        let cwd = std::env::current_dir().context("cannot read the current folder")?;
-        let sc = Scenario::from_doc(&doc, "<built-in exact default>", &cwd)?;
-        instances::limits::check_horizon(
-            "the exact encoding",
-            sc.instance.agents.len(),
-            sc.instance.grid.num_cells(),
-            sc.horizon,
-            i.max_memory.unwrap_or_default(),
-        )?;
-        (sc, label)
-    };
-    if let Some(d) = &args.detection {
-        sc.0.detection = match d.as_str() {
-            "co-observation" | "coobs" => Detection::CoObservation,
-            "localization-only" | "localization" => Detection::LocalizationOnly,
-            _ => bail!("--detection `{d}`: expected co-observation or localization-only"),
-        };
+    let (mut sc, label) = args.input.load_or(default_builtin)?;
+    if let Some(d) = args.detection {
+        sc.detection = d;
     }
-    Ok(sc)
+    Ok((sc, label))
 }
 
 #[derive(Serialize)]
@@ -215,7 +186,7 @@ struct Record<'a> {
     attacker: &'a str,
     attacker_index: usize,
     s: usize,
-    verdict: &'static str,
+    verdict: Verdict,
     reason: Option<String>,
     walk: Option<Vec<[u32; 2]>>,
     end: Option<usize>,
@@ -233,14 +204,6 @@ struct Record<'a> {
     sensor: String,
     detection: String,
     horizon: usize,
-}
-
-fn verdict_name(v: Verdict) -> &'static str {
-    match v {
-        Verdict::Secure => "secure",
-        Verdict::Attack => "attack",
-        Verdict::Unknown => "unknown",
-    }
 }
 
 /// The reason of an `Unknown`, naming which time limit of `budget` ran out when the
@@ -284,18 +247,21 @@ pub fn run(args: Args) -> Result<ExitCode> {
     }
     let (sc, label) = load(&args)?;
     let problem = Problem::from_view(&instances::ProblemView::from_scenario(&sc))?;
-    let attackers = super::verify::resolve_attackers(&sc, &args.attackers)?;
-    let times = super::verify::parse_times(args.times.as_deref(), sc.decision_times())?;
+    let attackers = args.select.attackers(&sc)?;
+    let times = args.select.times(sc.decision_times())?;
     let secs = |v: f64, what: &str| -> Result<Duration> {
         Duration::try_from_secs_f64(v)
             .with_context(|| format!("{what} `{v}` is not a duration in seconds"))
     };
-    let budget = Budget {
+    let memory = args.input.max_memory.unwrap_or_default();
+    let mut budget = Budget {
         query_time: Some(secs(args.query_time, "--query-time")?),
         total_time: Some(secs(args.time_limit, "--time-limit")?),
+        max_memory: Some(memory),
         ..Budget::default()
     };
     if args.max_announcement {
+        // One decision at a time: the whole memory limit is its.
         return max_announcement(&problem, &label, &budget);
     }
     let pairs: Vec<(usize, usize)> = attackers
@@ -303,15 +269,16 @@ pub fn run(args: Args) -> Result<ExitCode> {
         .flat_map(|&a| times.iter().map(move |&s| (a, s)))
         .collect();
     let pool = super::verify::pool(args.threads)?;
+    // Every worker may hold one encoding: each gets its share of the limit.
+    let workers = pool.current_num_threads().clamp(1, pairs.len().max(1)) as u64;
+    budget.max_memory = Some(MemoryLimit(memory.0 / workers));
     let reductions = args.reductions();
-    let engine_label = match args.engine {
-        ExactEngine::Staged => STAGED_LABEL,
-        ExactEngine::Sat => exact::cegar::ENGINE_LABEL,
-        ExactEngine::SatReduced => "exact-reduced (cegar, reduced query, varisat 0.2.2)",
-    };
+    let engine_label = args.engine.label();
     let outcomes: Vec<(Decision, Row)> = match args.engine {
         ExactEngine::Staged => {
-            let engine = cross_check::staged::StagedEngine::with(budget.query_time, reductions);
+            let mut engine = cross_check::staged::StagedEngine::with(budget.query_time, reductions);
+            engine.refuter.max_memory = budget.max_memory;
+            engine.time_limit = budget.total_time;
             let session = engine.session(problem.view())?;
             pool.install(|| {
                 pairs
@@ -331,40 +298,25 @@ pub fn run(args: Args) -> Result<ExitCode> {
                     .collect::<Result<Vec<_>, instances::EngineError>>()
             })?
         }
-        ExactEngine::Sat => pool.install(|| {
+        ExactEngine::Sat | ExactEngine::SatReduced => pool.install(|| {
             pairs
                 .par_iter()
                 .map(|&(a, s)| {
-                    let (d, st): (Decision, SatStats) =
-                        exact::decide_with_stats(&problem, a, s, &budget)?;
+                    let (d, vars, clauses) = if args.engine == ExactEngine::Sat {
+                        let (d, st) = exact::decide_with_stats(&problem, a, s, &budget)?;
+                        (d, st.vars, st.clauses)
+                    } else {
+                        let (d, st) = exact::decide_reduced(&problem, a, s, &budget, reductions)?;
+                        (d, st.vars, st.clauses)
+                    };
                     let sat_ns = d.effort.engine_ns;
-                    Ok((
-                        d,
-                        Row {
-                            vars: st.vars,
-                            clauses: st.clauses,
-                            stage: "sat",
-                            sat_ns,
-                        },
-                    ))
-                })
-                .collect::<Result<Vec<_>, exact::ExactError>>()
-        })?,
-        ExactEngine::SatReduced => pool.install(|| {
-            pairs
-                .par_iter()
-                .map(|&(a, s)| {
-                    let (d, st) = exact::decide_reduced(&problem, a, s, &budget, reductions)?;
-                    let sat_ns = d.effort.engine_ns;
-                    Ok((
-                        d,
-                        Row {
-                            vars: st.vars,
-                            clauses: st.clauses,
-                            stage: "sat",
-                            sat_ns,
-                        },
-                    ))
+                    let row = Row {
+                        vars,
+                        clauses,
+                        stage: "sat",
+                        sat_ns,
+                    };
+                    Ok((d, row))
                 })
                 .collect::<Result<Vec<_>, exact::ExactError>>()
         })?,
@@ -378,14 +330,13 @@ pub fn run(args: Args) -> Result<ExitCode> {
             let mut proof = None;
             if let (true, Some(walk)) = (args.proof, walk_of(out)) {
                 let (cnf, drat) = (format!("{stem}.cnf"), format!("{stem}.drat"));
-                exact::write_proof(
-                    &problem,
-                    out.attacker,
-                    out.s,
-                    walk,
-                    &dir.join(&cnf),
-                    &dir.join(&drat),
-                )?;
+                let (cnf_path, drat_path) = (dir.join(&cnf), dir.join(&drat));
+                let files = exact::ProofOutput {
+                    cnf: &cnf_path,
+                    drat: &drat_path,
+                    max_memory: Some(memory),
+                };
+                files.write(&problem, out.attacker, out.s, walk)?;
                 proof = Some(ProofFiles { cnf, drat });
             }
             if let Some(c) = exact::cegar::certificate_from(&problem, engine_label, out, proof) {
@@ -440,7 +391,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
                     attacker: names[out.attacker],
                     attacker_index: out.attacker,
                     s: out.s,
-                    verdict: verdict_name(out.verdict()),
+                    verdict: out.verdict(),
                     reason,
                     end: walk_of(out).map(|p| out.s + p.len() - 1),
                     walk,
@@ -449,11 +400,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
                     vars: sat.vars,
                     clauses: sat.clauses,
                     seconds,
-                    engine: match args.engine {
-                        ExactEngine::Staged => "exact-staged",
-                        ExactEngine::Sat => "exact",
-                        ExactEngine::SatReduced => "exact-reduced",
-                    },
+                    engine: args.engine.name(),
                     stage: sat.stage,
                     sat_seconds: sat.sat_ns as f64 / 1e9,
                     check_seconds: out.effort.check_ns as f64 / 1e9,
@@ -485,7 +432,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
                     "{:<10} {:>3}  {:<8} {:<9} {:>6} {:>5} {:>7} {:>8} {:>9.2}  {detail}",
                     names[out.attacker],
                     out.s,
-                    verdict_name(out.verdict()),
+                    out.verdict().to_string(),
                     sat.stage,
                     out.effort.rounds,
                     out.effort.sat_calls,
@@ -504,22 +451,13 @@ pub fn run(args: Args) -> Result<ExitCode> {
     })
 }
 
-fn status_name(st: &exact::announce::Status) -> String {
-    use exact::announce::Status;
-    match st {
-        Status::Secure => "secure".into(),
-        Status::Unknown => "unknown".into(),
-        Status::Attack { attacker, s } => format!("attack (a = {attacker}, s = {s})"),
-    }
-}
-
 fn max_announcement(problem: &Problem, label: &str, budget: &Budget) -> Result<ExitCode> {
     let (table, best) = exact::announce::uniform_k(problem, problem.horizon, budget)?;
     println!("# {label}");
     println!("# H = {}, T = {}", problem.horizon, problem.plan.makespan());
     println!("uniform (1,k):");
     for (k, st) in &table {
-        println!("  k = {k:>2}: {}", status_name(st));
+        println!("  k = {k:>2}: {st}");
     }
     match best {
         Some(k) => println!("largest horizon-limiting uniform k: {k}"),

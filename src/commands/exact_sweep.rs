@@ -625,6 +625,34 @@ const ENGINES: [&str; 3] = ["paper", "paper-reach", "certified"];
 /// The command of the full experiment, quoted in the report.
 pub const FULL_COMMAND: &str = "hola exact --benchmark ../shared/benchmark -o target/exact-at-scale/records.jsonl \\\n    --certificate target/exact-at-scale/certificates --sample-certificates 700 \\\n    --report docs/exact-at-scale.md --threads 2";
 
+/// A markdown table's header row and alignment row.
+fn table_head(out: &mut String, header: &str, align: &str) {
+    let _ = writeln!(out, "{header}\n{align}");
+}
+
+/// The records grouped by (schedule, robot count), in the order of `schedules` and
+/// `counts`; groups without records are kept only with `keep_empty`.
+fn groups<'r>(
+    records: &'r [Record],
+    schedules: &'r [String],
+    counts: &[usize],
+    keep_empty: bool,
+) -> Vec<(&'r String, usize, Vec<&'r Record>)> {
+    let mut out = Vec::new();
+    for sched in schedules {
+        for &c in counts {
+            let rs: Vec<&Record> = records
+                .iter()
+                .filter(|r| r.robots == c && &r.schedule == sched)
+                .collect();
+            if keep_empty || !rs.is_empty() {
+                out.push((sched, c, rs));
+            }
+        }
+    }
+    out
+}
+
 fn pct(k: usize, n: usize) -> String {
     if n == 0 {
         "-".into()
@@ -669,8 +697,11 @@ pub fn render_report(records: &[Record], runs: &[Run], output: &Path) -> String 
         "The sweep invocations that wrote these records (`{}`; a resumed or sharded run has several):\n",
         runs_path(output).display()
     );
-    let _ = writeln!(out, "| command | wall s | CPU s | jobs | new records |");
-    let _ = writeln!(out, "|---|---:|---:|---:|---:|");
+    table_head(
+        &mut out,
+        "| command | wall s | CPU s | jobs | new records |",
+        "|---|---:|---:|---:|---:|",
+    );
     for r in runs {
         let _ = writeln!(
             out,
@@ -695,26 +726,20 @@ pub fn render_report(records: &[Record], runs: &[Run], output: &Path) -> String 
          `certified` the certified verifier without a SAT stage.\n"
     );
     let _ = writeln!(out, "## Coverage\n");
-    let _ = writeln!(
-        out,
-        "| schedule | robots | instances | scenarios | decisions (a, s) |"
+    table_head(
+        &mut out,
+        "| schedule | robots | instances | scenarios | decisions (a, s) |",
+        "|---|---:|---:|---:|---:|",
     );
-    let _ = writeln!(out, "|---|---:|---:|---:|---:|");
-    for sched in &schedules {
-        for &c in &counts {
-            let rs: Vec<&Record> = records
-                .iter()
-                .filter(|r| r.robots == c && &r.schedule == sched)
-                .collect();
-            let inst: HashSet<&str> = rs.iter().map(|r| r.instance.as_str()).collect();
-            let dec: usize = rs.iter().map(|r| r.stages.len()).sum();
-            let _ = writeln!(
-                out,
-                "| {sched} | {c} | {} | {} | {dec} |",
-                inst.len(),
-                rs.len()
-            );
-        }
+    for (sched, c, rs) in groups(records, &schedules, &counts, true) {
+        let inst: HashSet<&str> = rs.iter().map(|r| r.instance.as_str()).collect();
+        let dec: usize = rs.iter().map(|r| r.stages.len()).sum();
+        let _ = writeln!(
+            out,
+            "| {sched} | {c} | {} | {} | {dec} |",
+            inst.len(),
+            rs.len()
+        );
     }
     let full = 100 * 100 * 2;
     let _ = writeln!(
@@ -740,7 +765,7 @@ pub fn render_report(records: &[Record], runs: &[Run], output: &Path) -> String 
              of memory on a 60-robot instance). To check them again one file at a time with the \
              command itself: `for f in target/exact-at-scale/certificates/*.json; do hola \
              check-certificate \"$f\" > /dev/null || echo \"FAIL $f\"; done` (no output: all \
-             accepted); `tests/exact_at_scale.rs` does the same on a small sweep.\n",
+             accepted); `tests/cli/exact_at_scale.rs` does the same on a small sweep.\n",
             cw - ca
         );
     }
@@ -748,11 +773,9 @@ pub fn render_report(records: &[Record], runs: &[Run], output: &Path) -> String 
     let _ = writeln!(out, "## Secure stealthy scenario rate per robot count\n");
     for sched in &schedules {
         let _ = writeln!(out, "### Schedule {sched}\n");
-        let _ = writeln!(
-            out,
-            "| robots | scenarios | exact (decided) | exact unknown | paper | paper-reach | certified |"
-        );
-        let _ = writeln!(out, "|---:|---:|---:|---:|---:|---:|---:|");
+        let header =
+            "| robots | scenarios | exact (decided) | exact unknown | paper | paper-reach | certified |";
+        table_head(&mut out, header, "|---:|---:|---:|---:|---:|---:|---:|");
         let rows: Vec<Option<usize>> = counts.iter().map(|&c| Some(c)).chain([None]).collect();
         for row in rows {
             let rs: Vec<&Record> = records
@@ -795,43 +818,34 @@ pub fn render_report(records: &[Record], runs: &[Run], output: &Path) -> String 
         "Per `(a, s)`: among the decisions that exact proves `Secure`, the share where the engine does not answer \
          `Secure`. Per scenario: among the scenarios exact proves secure stealthy, the share the engine does not.\n"
     );
-    let _ = writeln!(
-        out,
-        "| schedule | robots | engine | gap per (a, s) | gap per scenario |"
+    table_head(
+        &mut out,
+        "| schedule | robots | engine | gap per (a, s) | gap per scenario |",
+        "|---|---:|---|---|---|",
     );
-    let _ = writeln!(out, "|---|---:|---|---|---|");
-    for sched in &schedules {
-        for &c in &counts {
-            let rs: Vec<&Record> = records
-                .iter()
-                .filter(|r| r.robots == c && &r.schedule == sched)
-                .collect();
-            if rs.is_empty() {
-                continue;
-            }
-            for e in ENGINES {
-                let (mut k1, mut n1, mut k2, mut n2) = (0, 0, 0, 0);
-                for r in &rs {
-                    let ex: Vec<char> = r.verdicts["exact"].chars().collect();
-                    let en: Vec<char> = r.verdicts[e].chars().collect();
-                    for (x, y) in ex.iter().zip(&en) {
-                        if *x == 'S' {
-                            n1 += 1;
-                            k1 += usize::from(*y != 'S');
-                        }
-                    }
-                    if ex.iter().all(|&x| x == 'S') {
-                        n2 += 1;
-                        k2 += usize::from(!en.iter().all(|&y| y == 'S'));
+    for (sched, c, rs) in groups(records, &schedules, &counts, false) {
+        for e in ENGINES {
+            let (mut k1, mut n1, mut k2, mut n2) = (0, 0, 0, 0);
+            for r in &rs {
+                let ex: Vec<char> = r.verdicts["exact"].chars().collect();
+                let en: Vec<char> = r.verdicts[e].chars().collect();
+                for (x, y) in ex.iter().zip(&en) {
+                    if *x == 'S' {
+                        n1 += 1;
+                        k1 += usize::from(*y != 'S');
                     }
                 }
-                let _ = writeln!(
-                    out,
-                    "| {sched} | {c} | {e} | {} | {} |",
-                    rate(k1, n1),
-                    rate(k2, n2)
-                );
+                if ex.iter().all(|&x| x == 'S') {
+                    n2 += 1;
+                    k2 += usize::from(!en.iter().all(|&y| y == 'S'));
+                }
             }
+            let _ = writeln!(
+                out,
+                "| {sched} | {c} | {e} | {} | {} |",
+                rate(k1, n1),
+                rate(k2, n2)
+            );
         }
     }
     let _ = writeln!(out);
@@ -846,11 +860,11 @@ pub fn render_report(records: &[Record], runs: &[Run], output: &Path) -> String 
          exact proves an attack at some `(a, s)`. Per-`(a, s)` disagreements (engine `Secure`, exact `Attack` at that `s`) \
          inside a scenario the engine does not certify as a whole are counted separately, as data.\n"
     );
-    let _ = writeln!(
-        out,
-        "| engine | soundness violations (scenarios) | per-(a, s) Secure vs exact Attack |"
+    table_head(
+        &mut out,
+        "| engine | soundness violations (scenarios) | per-(a, s) Secure vs exact Attack |",
+        "|---|---:|---:|",
     );
-    let _ = writeln!(out, "|---|---:|---:|");
     let mut listed: Vec<String> = Vec::new();
     for e in ENGINES {
         let (mut viol, mut per) = (0, 0);
@@ -905,45 +919,36 @@ pub fn render_report(records: &[Record], runs: &[Run], output: &Path) -> String 
          walk under `x`), `witnesses` (cheap single-robot witnesses refute every candidate), `sat` (the reduced SAT query \
          was asked). Wall-clock per decision (engine + trusted checker), on the sweep's threads.\n"
     );
-    let _ = writeln!(
-        out,
-        "| schedule | robots | stage | decisions | share | mean ms | max ms | SAT ms total |"
+    table_head(
+        &mut out,
+        "| schedule | robots | stage | decisions | share | mean ms | max ms | SAT ms total |",
+        "|---|---:|---|---:|---:|---:|---:|---:|",
     );
-    let _ = writeln!(out, "|---|---:|---|---:|---:|---:|---:|---:|");
-    for sched in &schedules {
-        for &c in &counts {
-            let rs: Vec<&Record> = records
-                .iter()
-                .filter(|r| r.robots == c && &r.schedule == sched)
-                .collect();
-            if rs.is_empty() {
+    for (sched, c, rs) in groups(records, &schedules, &counts, false) {
+        let total: usize = rs.iter().map(|r| r.stages.len()).sum();
+        for st in Stage::ALL {
+            let mut agg = StageTimes::default();
+            for r in &rs {
+                if let Some(x) = r.stage_times.get(st.name()) {
+                    agg.count += x.count;
+                    agg.ms += x.ms;
+                    agg.max_ms = agg.max_ms.max(x.max_ms);
+                    agg.sat_ms += x.sat_ms;
+                }
+            }
+            if agg.count == 0 {
                 continue;
             }
-            let total: usize = rs.iter().map(|r| r.stages.len()).sum();
-            for st in Stage::ALL {
-                let mut agg = StageTimes::default();
-                for r in &rs {
-                    if let Some(x) = r.stage_times.get(st.name()) {
-                        agg.count += x.count;
-                        agg.ms += x.ms;
-                        agg.max_ms = agg.max_ms.max(x.max_ms);
-                        agg.sat_ms += x.sat_ms;
-                    }
-                }
-                if agg.count == 0 {
-                    continue;
-                }
-                let _ = writeln!(
-                    out,
-                    "| {sched} | {c} | {} | {} | {:.1}% | {:.3} | {:.1} | {:.1} |",
-                    st.name(),
-                    agg.count,
-                    100.0 * agg.count as f64 / total.max(1) as f64,
-                    agg.ms / agg.count as f64,
-                    agg.max_ms,
-                    agg.sat_ms
-                );
-            }
+            let _ = writeln!(
+                out,
+                "| {sched} | {c} | {} | {} | {:.1}% | {:.3} | {:.1} | {:.1} |",
+                st.name(),
+                agg.count,
+                100.0 * agg.count as f64 / total.max(1) as f64,
+                agg.ms / agg.count as f64,
+                agg.max_ms,
+                agg.sat_ms
+            );
         }
     }
     let _ = writeln!(out);
@@ -951,35 +956,26 @@ pub fn render_report(records: &[Record], runs: &[Run], output: &Path) -> String 
         out,
         "Engine time per scenario (ms, summed over its decisions), mean:\n"
     );
-    let _ = writeln!(
-        out,
-        "| schedule | robots | paper | paper-reach | certified | exact |"
+    table_head(
+        &mut out,
+        "| schedule | robots | paper | paper-reach | certified | exact |",
+        "|---|---:|---:|---:|---:|---:|",
     );
-    let _ = writeln!(out, "|---|---:|---:|---:|---:|---:|");
-    for sched in &schedules {
-        for &c in &counts {
-            let rs: Vec<&Record> = records
-                .iter()
-                .filter(|r| r.robots == c && &r.schedule == sched)
-                .collect();
-            if rs.is_empty() {
-                continue;
-            }
-            let mean = |e: &str| {
-                rs.iter()
-                    .map(|r| r.engine_ms.get(e).copied().unwrap_or(0.0))
-                    .sum::<f64>()
-                    / rs.len() as f64
-            };
-            let _ = writeln!(
-                out,
-                "| {sched} | {c} | {:.2} | {:.2} | {:.2} | {:.2} |",
-                mean("paper"),
-                mean("paper-reach"),
-                mean("certified"),
-                mean("exact")
-            );
-        }
+    for (sched, c, rs) in groups(records, &schedules, &counts, false) {
+        let mean = |e: &str| {
+            rs.iter()
+                .map(|r| r.engine_ms.get(e).copied().unwrap_or(0.0))
+                .sum::<f64>()
+                / rs.len() as f64
+        };
+        let _ = writeln!(
+            out,
+            "| {sched} | {c} | {:.2} | {:.2} | {:.2} | {:.2} |",
+            mean("paper"),
+            mean("paper-reach"),
+            mean("certified"),
+            mean("exact")
+        );
     }
     let _ = writeln!(out);
     // Unknowns.

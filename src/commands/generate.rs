@@ -24,6 +24,10 @@ pub enum Format {
 
 /// Arguments of `hola generate`.
 #[derive(clap::Args, Debug)]
+#[command(
+    after_help = "Examples:\n  hola generate --width 32 --height 32 --obstacles 204 --agents 20 --seed 7 -o gen/a20\n  \
+                        hola generate --warehouse --width 64 --height 64 --agents 100 --seed 1 -o gen/wh100"
+)]
 pub struct Args {
     /// Map width.
     #[arg(long, default_value_t = 32)]

@@ -5,14 +5,17 @@
 
 pub mod announce;
 pub mod bench;
+pub mod bold;
 pub mod check_certificate;
 pub mod cross_check;
 pub mod exact;
+pub mod experiments;
 pub mod generate;
 pub mod info;
 pub mod merge;
 pub mod plan;
 pub mod render;
+pub mod report;
 pub mod scenario_args;
 pub mod stealthy;
 pub mod validate;

@@ -1,29 +1,37 @@
-//! `hola render`: an SVG of a map with paths, forbidden cells and start/goal markers.
+//! `hola render`: an SVG (or PNG) of a map with paths, forbidden cells and start/goal
+//! markers, of the verifier's reachable sets at one decision (`--trace`), or of one
+//! stealthy attack step by step (`--attack`, the exact engine's walk).
 
-use std::path::PathBuf;
-use std::process::ExitCode;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{ExitCode, Stdio};
 
 use anyhow::{bail, Result};
-use instances::render::{render_svg, Overlay, RenderOptions};
+use instances::render::{
+    render_attack_frames_svg, render_svg, AttackFrames, Overlay, RenderOptions,
+};
 use instances::scenario::Scenario;
-use instances::{CellSet, Forbidden};
+use instances::{CellSet, Forbidden, ForbiddenZone};
 use verifier::{Engine, Problem, Verifier};
 
 /// Arguments of `hola render`.
 #[derive(clap::Args, Debug)]
 #[command(after_help = "Examples:\n  hola render -o default.svg\n  \
                         hola render map.yaml plan.yaml --forbidden 3,4 --title \"Instance A\" -o a.svg\n  \
-                        hola render --scenario s.yaml --trace agent0@0 --no-title -o trace.svg")]
+                        hola render --scenario s.yaml --trace agent0@0 --no-title -o trace.svg\n  \
+                        hola render --scenario cross-check/tests/regressions/paper-rule5-forced-move-per-robot.yaml \
+                        --attack r2@0 -o attack.png")]
 pub struct Args {
     #[command(flatten)]
     input: super::InstanceArgs,
-    /// Output SVG file.
+    /// Output file: SVG, or PNG when it ends in `.png` (converted by `rsvg-convert`, which
+    /// must be installed: Debian package `librsvg2-bin`).
     #[arg(long, short, default_value = "hola.svg")]
     out: PathBuf,
     /// Forbidden cells to mark, as `X,Y` or `X,Y@FROM-UNTIL` (repeatable; the same syntax
     /// as `hola verify --forbidden`).
-    #[arg(long = "forbidden", value_name = "X,Y")]
-    forbidden: Vec<String>,
+    #[arg(long = "forbidden", value_name = "X,Y[@FROM-UNTIL]")]
+    forbidden: Vec<ForbiddenZone>,
     /// Only these robots (by name; repeatable). Default: all.
     #[arg(long = "robot", value_name = "NAME")]
     robots: Vec<String>,
@@ -43,6 +51,18 @@ pub struct Args {
     /// attacker may be seen, and the cells reached unobserved after a forbidden cell.
     #[arg(long, value_name = "A@S", requires = "scenario")]
     trace: Option<String>,
+    /// With `--scenario`: draw one stealthy attack of attacker `A` (name or index) step by
+    /// step, a frame per time step from `S` to the walk's end: who observes which cells, who
+    /// is announced, where `A` is expected and where it walks. The walk is the exact
+    /// engine's (SEMANTICS §5) at decision time `S`, or at the first decision time with an
+    /// attack without `@S`; that no attack exists is an error.
+    #[arg(
+        long,
+        value_name = "A[@S]",
+        requires = "scenario",
+        conflicts_with = "trace"
+    )]
+    attack: Option<String>,
     /// Verification engine for `--trace`.
     #[arg(long, default_value = "paper-reach")]
     engine: Engine,
@@ -112,17 +132,109 @@ fn trace_overlays(
             "#2ca02c",
         );
     }
-    let verdict = match d.verdict {
-        verifier::Verdict::Secure => "secure",
-        _ => "unknown",
-    };
     let title = format!(
-        "attacker {} at s = {s}: {verdict} ({}), first possible observation u* = {}",
+        "attacker {} at s = {s}: {} ({}), first possible observation u* = {}",
         sc.instance.agents[a].name,
-        super::verify::branch_name(d.branch).replace('-', " "),
+        d.verdict,
+        d.branch,
         d.u_star.map_or("none".to_string(), |u| u.to_string())
     );
     Ok((overlays, title, a))
+}
+
+/// The frames of `--attack A[@S]` (see [`Args`]), titled `title` or by default by the
+/// attack itself.
+fn attack_frames(sc: &Scenario, spec: &str, title: Option<String>) -> Result<String> {
+    let (a, s) =
+        match spec.split_once('@') {
+            Some((a, s)) => (
+                a,
+                Some(s.parse::<usize>().map_err(|_| {
+                    anyhow::anyhow!("--attack `{spec}`: `{s}` is not a decision time")
+                })?),
+            ),
+            None => (spec, None),
+        };
+    let a = super::scenario_args::resolve_attackers(sc, &[a.to_string()])
+        .map_err(|e| anyhow::anyhow!("--attack `{spec}`: {e}"))?[0];
+    let view = instances::ProblemView::from_scenario(sc);
+    let session = instances::Engine::prepare(&exact::SatEngine::default(), view)?;
+    let times = match s {
+        Some(s) => s..s + 1,
+        None => view.decision_times(),
+    };
+    let name = &sc.instance.agents[a].name;
+    let mut verdicts = Vec::new();
+    for s in times {
+        let d = session.decide(a, s)?;
+        if let instances::Outcome::Attack { walk } = &d.outcome {
+            let title = title.unwrap_or_else(|| {
+                format!(
+                    "stealthy attack of {name} from s = {s} (exact engine): {}; {} sensor, {}, H = {}",
+                    sc.instance.grid.walk_text(walk),
+                    sc.sensor,
+                    sc.detection,
+                    sc.horizon
+                )
+            });
+            return Ok(render_attack_frames_svg(
+                &sc.instance,
+                &AttackFrames {
+                    plan: &sc.plan,
+                    forbidden: &sc.forbidden,
+                    sensor: sc.sensor,
+                    attacker: a,
+                    s,
+                    horizons: &view.fixed(s),
+                    walk,
+                    horizon: sc.horizon,
+                    continuation: None,
+                    title,
+                },
+            ));
+        }
+        verdicts.push(format!("s = {s}: {}", d.verdict()));
+    }
+    bail!(
+        "--attack `{spec}`: the exact engine finds no stealthy attack of {name} ({})",
+        verdicts.join(", ")
+    )
+}
+
+/// Writes the drawing to `out`: the SVG itself, or a PNG converted by `rsvg-convert` when
+/// `out` ends in `.png`.
+fn write_drawing(out: &Path, svg: &str) -> Result<()> {
+    let png = out
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    if !png {
+        return super::write_file(out, svg);
+    }
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)?;
+    }
+    let mut child = std::process::Command::new("rsvg-convert")
+        .args(["--format", "png", "--background-color", "white", "--output"])
+        .arg(out)
+        .stdin(Stdio::piped())
+        .spawn()
+        .map_err(|e| {
+            anyhow::anyhow!(
+                "{}: writing PNG needs `rsvg-convert` (Debian package librsvg2-bin): {e}; \
+                 or write an .svg",
+                out.display()
+            )
+        })?;
+    child
+        .stdin
+        .take()
+        .expect("piped")
+        .write_all(svg.as_bytes())?;
+    let status = child.wait()?;
+    if !status.success() {
+        bail!("{}: rsvg-convert failed ({status})", out.display());
+    }
+    Ok(())
 }
 
 /// A source label with file names instead of full paths (`a/b/map.yaml + c/plan.yaml` →
@@ -142,7 +254,7 @@ fn short_source(source: &str) -> String {
         .join(" + ")
 }
 
-/// Writes the SVG.
+/// Writes the drawing.
 pub fn run(args: Args) -> Result<ExitCode> {
     let scenario = match &args.scenario {
         Some(p) => Some(Scenario::load(p)?),
@@ -159,17 +271,23 @@ pub fn run(args: Args) -> Result<ExitCode> {
         ),
         None => args.input.load_or_default()?,
     };
-    let zones = args
-        .forbidden
-        .iter()
-        .map(|s| super::scenario_args::parse_zone(s))
-        .collect::<Result<Vec<_>>>()?;
-    let mut forbidden = Forbidden::new(&inst.grid, &zones)
+    let zones = &args.forbidden;
+    let mut forbidden = Forbidden::new(&inst.grid, zones)
         .map_err(|e| anyhow::anyhow!("--forbidden: {}", e.join("; ")))?;
     if let Some(sc) = &scenario {
         if zones.is_empty() {
             forbidden = sc.forbidden.clone();
         }
+    }
+    if let (Some(sc), Some(spec)) = (&scenario, &args.attack) {
+        let title = if args.no_title {
+            Some(String::new())
+        } else {
+            args.title.clone()
+        };
+        write_drawing(&args.out, &attack_frames(sc, spec, title)?)?;
+        println!("wrote {}", args.out.display());
+        return Ok(ExitCode::SUCCESS);
     }
     let (overlays, trace_title, trace_robot) = match (&scenario, &args.trace) {
         (Some(sc), Some(spec)) => {
@@ -211,7 +329,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         })),
         robots,
     };
-    super::write_file(&args.out, &render_svg(&inst, &opts))?;
+    write_drawing(&args.out, &render_svg(&inst, &opts))?;
     println!("wrote {}", args.out.display());
     Ok(ExitCode::SUCCESS)
 }

@@ -4,9 +4,10 @@
 //!
 //! Inputs: a scenario file (`--scenario`), or an instance (with or without a plan: without
 //! one the built-in planner plans it, and the label says so), or nothing: the built-in
-//! default scenario. Flags given with `--scenario` override the file's entries. The horizon
-//! is bounded ([`instances::limits`]): a run whose state would exceed `--max-memory` is
-//! refused up front.
+//! default scenario (or the command's own built-in scenario, [`ScenarioArgs::load_or`]).
+//! Flags given with `--scenario` override the file's entries, and the built-in scenario's
+//! too. The horizon is bounded ([`instances::limits`]): a run whose state would exceed
+//! `--max-memory` is refused up front.
 
 use std::path::{Path, PathBuf};
 
@@ -14,6 +15,16 @@ use anyhow::{bail, Context, Result};
 use instances::limits::{check_horizon, MemoryLimit, MAX_HORIZON};
 use instances::scenario::{Detection, Scenario, ScenarioDoc, ScheduleDoc};
 use instances::{Cell, ForbiddenZone, Grid, ScheduleSpec, SensorModel};
+
+/// A command's built-in scenario, used when no input file is given.
+pub struct BuiltIn {
+    /// The scenario (its description is the run's label).
+    pub scenario: Scenario,
+    /// The named schedule its table was built from, so that `--horizon` rebuilds it.
+    pub schedule: ScheduleSpec,
+    /// How errors about it name it, e.g. `<built-in default>`.
+    pub source: &'static str,
+}
 
 /// The scenario inputs shared by `verify` and `announce`.
 #[derive(clap::Args, Debug, Clone, Default)]
@@ -34,8 +45,8 @@ pub struct ScenarioArgs {
     pub schedule: Option<ScheduleSpec>,
     /// Forbidden cell `X,Y`, optionally with a window `X,Y@FROM-UNTIL` (either bound may be
     /// empty); repeatable.
-    #[arg(long = "forbidden")]
-    pub forbidden: Vec<String>,
+    #[arg(long = "forbidden", value_name = "X,Y[@FROM-UNTIL]")]
+    pub forbidden: Vec<ForbiddenZone>,
     /// Sensor model: von-neumann, moore, manhattan:R, chebyshev:R [default: von-neumann].
     #[arg(long)]
     pub sensor: Option<SensorModel>,
@@ -43,48 +54,10 @@ pub struct ScenarioArgs {
     #[arg(long)]
     pub horizon: Option<usize>,
     /// Memory limit (e.g. 512M, 2G): a horizon whose per-step state would need more is
-    /// refused up front. Default: a quarter of the machine's memory, at most 4 GiB.
+    /// refused up front, and so is a SAT encoding (`hola exact`, the SAT refuter) estimated
+    /// above it. Default: a quarter of the machine's memory, at most 4 GiB.
     #[arg(long, value_name = "SIZE")]
     pub max_memory: Option<MemoryLimit>,
-}
-
-/// Parses `X,Y` or `X,Y@FROM-UNTIL`.
-pub(crate) fn parse_zone(s: &str) -> Result<ForbiddenZone> {
-    let (xy, window) = match s.split_once('@') {
-        Some((a, b)) => (a, Some(b)),
-        None => (s, None),
-    };
-    let Some((x, y)) = xy.split_once(',') else {
-        bail!("--forbidden `{s}`: expected X,Y or X,Y@FROM-UNTIL");
-    };
-    let num = |v: &str, what: &str| -> Result<i64> {
-        v.trim()
-            .parse::<i64>()
-            .with_context(|| format!("--forbidden `{s}`: {what} `{v}` is not an integer"))
-    };
-    let (mut from, mut until) = (None, None);
-    if let Some(w) = window {
-        let Some((f, u)) = w.split_once('-') else {
-            bail!("--forbidden `{s}`: window must be FROM-UNTIL");
-        };
-        let opt = |v: &str, what: &str| -> Result<Option<usize>> {
-            if v.trim().is_empty() {
-                Ok(None)
-            } else {
-                v.trim().parse::<usize>().map(Some).with_context(|| {
-                    format!("--forbidden `{s}`: {what} `{v}` is not a non-negative integer")
-                })
-            }
-        };
-        from = opt(f, "FROM")?;
-        until = opt(u, "UNTIL")?;
-    }
-    Ok(ForbiddenZone {
-        x: num(x, "X")?,
-        y: num(y, "Y")?,
-        from,
-        until,
-    })
 }
 
 /// The default forbidden cell of the built-in scenario: the first obstacle (in cell order)
@@ -106,14 +79,65 @@ fn absolute(p: &Path) -> Result<String> {
     Ok(abs.display().to_string())
 }
 
+impl BuiltIn {
+    /// A built-in scenario of `inst` and its `plan`: `(1,k)` announcements over `H = T`, the
+    /// von Neumann sensor, and the first obstacle next to a free cell
+    /// ([`default_forbidden_cell`]) opened as the forbidden cell; `describe` gets that
+    /// cell's `(x, y)` and gives the description (the run's label).
+    pub(crate) fn of(
+        inst: instances::Instance,
+        plan: instances::Plan,
+        k: usize,
+        source: &'static str,
+        describe: impl FnOnce(u32, u32) -> String,
+    ) -> Result<BuiltIn> {
+        let cell = default_forbidden_cell(&inst.grid)
+            .with_context(|| format!("{source}: no obstacle next to a free cell"))?;
+        let (x, y) = inst.grid.xy(cell);
+        let horizon = Scenario::default_horizon(&plan);
+        let sched = instances::Schedule::pk(1, k, plan.num_robots(), horizon);
+        let forbidden = instances::Forbidden::single(&inst.grid, cell);
+        let mut scenario = Scenario::new(
+            inst,
+            plan,
+            sched,
+            forbidden,
+            SensorModel::VonNeumann,
+            horizon,
+        )?;
+        scenario.description = Some(describe(x, y));
+        Ok(BuiltIn {
+            scenario,
+            schedule: ScheduleSpec::PK { p: 1, k },
+            source,
+        })
+    }
+}
+
+/// The built-in default scenario of `verify`, `announce` and `render`: the built-in 32x32
+/// warehouse instance with its plan, `(1,5)` announcements, and the first obstacle next to
+/// a free cell opened as the forbidden cell.
+pub(crate) fn default_builtin() -> Result<BuiltIn> {
+    let (inst, plan) = instances::generate::default_instance_with_plan();
+    BuiltIn::of(inst, plan, 5, "<built-in default>", |x, y| {
+        format!(
+            "built-in default: 32x32 warehouse, 20 robots (seed {}), forbidden cell ({x},{y})",
+            instances::generate::DEFAULT_SEED
+        )
+    })
+}
+
 impl ScenarioArgs {
-    /// Resolves the scenario (see the module docs) and a label of its source.
+    /// Resolves the scenario (see the module docs) and a label of its source; without an
+    /// input file, the built-in default ([`default_builtin`]).
     pub fn load(&self) -> Result<(Scenario, String)> {
-        let zones: Vec<ForbiddenZone> = self
-            .forbidden
-            .iter()
-            .map(|z| parse_zone(z))
-            .collect::<Result<_>>()?;
+        self.load_or(default_builtin)
+    }
+
+    /// [`ScenarioArgs::load`] with another built-in scenario for runs without an input file
+    /// (the flags override its entries as they override a file's).
+    pub fn load_or(&self, builtin: impl FnOnce() -> Result<BuiltIn>) -> Result<(Scenario, String)> {
+        let zones = &self.forbidden;
         let cwd = std::env::current_dir().context("cannot read the current folder")?;
         let (mut doc, file, base, label) = if let Some(path) = &self.scenario {
             let text = std::fs::read_to_string(path)
@@ -170,35 +194,17 @@ impl ScenarioArgs {
             };
             (doc, "<command line>".to_string(), cwd.clone(), label)
         } else {
-            let (inst, plan) = instances::generate::default_instance_with_plan();
-            let cell = default_forbidden_cell(&inst.grid)
-                .context("the built-in instance has no obstacle next to a free cell")?;
-            let (x, y) = inst.grid.xy(cell);
-            let horizon = Scenario::default_horizon(&plan);
-            let sched = instances::Schedule::pk(1, 5, plan.num_robots(), horizon);
-            let forbidden = instances::Forbidden::single(&inst.grid, cell);
-            let mut sc = Scenario::new(
-                inst,
-                plan,
-                sched,
-                forbidden,
-                SensorModel::VonNeumann,
-                horizon,
-            )?;
-            sc.description = Some(format!(
-                "built-in default: 32x32 warehouse, 20 robots (seed {}), forbidden cell ({x},{y})",
-                instances::generate::DEFAULT_SEED
-            ));
-            let mut doc = sc.to_doc();
-            doc.schedule = ScheduleDoc::Spec(ScheduleSpec::PK { p: 1, k: 5 });
-            let label = sc.description.clone().unwrap_or_default();
-            (doc, "<built-in default>".to_string(), cwd.clone(), label)
+            let b = builtin()?;
+            let mut doc = b.scenario.to_doc();
+            doc.schedule = ScheduleDoc::Spec(b.schedule);
+            let label = b.scenario.description.clone().unwrap_or_default();
+            (doc, b.source.to_string(), cwd.clone(), label)
         };
         if let Some(s) = &self.schedule {
             doc.schedule = ScheduleDoc::Spec(s.clone());
         }
         if !zones.is_empty() {
-            doc.forbidden = zones;
+            doc.forbidden = zones.clone();
         }
         if let Some(s) = self.sensor {
             doc.sensor = s;
@@ -234,6 +240,29 @@ impl ScenarioArgs {
             self.max_memory.unwrap_or_default(),
         )?;
         Ok((sc, label))
+    }
+}
+
+/// Which `(a, s)` a command decides: attackers and decision times (`verify`, `exact`).
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct Selection {
+    /// Attackers by robot name or index, comma separated [default: the scenario's, or all].
+    #[arg(long, value_delimiter = ',')]
+    pub attackers: Vec<String>,
+    /// Decision times: `S` or `S..E` (E exclusive) [default: all, 0..min(T, H)].
+    #[arg(long)]
+    pub times: Option<String>,
+}
+
+impl Selection {
+    /// The attackers selected in `sc` ([`resolve_attackers`]).
+    pub fn attackers(&self, sc: &Scenario) -> Result<Vec<usize>> {
+        resolve_attackers(sc, &self.attackers)
+    }
+
+    /// The decision times selected among `all` ([`parse_times`]).
+    pub fn times(&self, all: std::ops::Range<usize>) -> Result<Vec<usize>> {
+        parse_times(self.times.as_deref(), all)
     }
 }
 
@@ -300,4 +329,18 @@ pub(crate) fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
 pub(crate) fn xy(grid: &Grid, c: Cell) -> [u32; 2] {
     let (x, y) = grid.xy(c);
     [x, y]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn times_parse_single_and_ranges() {
+        assert_eq!(parse_times(Some("2"), 0..5).unwrap(), vec![2]);
+        assert_eq!(parse_times(Some("1..3"), 0..5).unwrap(), vec![1, 2]);
+        assert_eq!(parse_times(None, 0..3).unwrap(), vec![0, 1, 2]);
+        assert!(parse_times(Some("4..9"), 0..5).is_err());
+        assert!(parse_times(Some("3..3"), 0..5).is_err());
+    }
 }

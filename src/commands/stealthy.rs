@@ -14,7 +14,8 @@
 //! whole. A job that fails (a missing or invalid plan) is reported and the sweep goes on
 //! (exit 1 at the end; `--fail-fast` stops at once).
 //! `--shard i/n` (0-based `i`) takes every `n`-th job, for job arrays; `hola merge` joins
-//! the parts. Progress goes to standard error. At the end a summary table of secure-scenario
+//! the parts. Progress goes to standard error (a bar on a terminal, a line every 10 s
+//! otherwise). At the end a summary table of secure-scenario
 //! rates by robot count and schedule is printed, over this run's scenarios (the records of
 //! the output file for this run's instances, schedules, attackers and forbidden cells) and
 //! naming its settings.
@@ -27,7 +28,6 @@ use std::sync::Mutex;
 use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
-use instances::formats::lmrp::InstanceDoc;
 use instances::{Cell, Schedule, ScheduleSpec, SensorModel};
 
 use crate::jsonl::Settings;
@@ -196,58 +196,39 @@ struct Job {
     schedule: ScheduleSpec,
 }
 
-fn instance_names(folder: &Path) -> Result<Vec<String>> {
-    let list = folder.join("instances.txt");
-    if list.exists() {
-        let text = std::fs::read_to_string(&list)
-            .with_context(|| format!("{}: cannot read", list.display()))?;
-        return Ok(text
-            .lines()
-            .map(str::trim)
-            .filter(|l| !l.is_empty() && !l.starts_with('#'))
-            .map(String::from)
-            .collect());
-    }
-    super::benchmark_map_names(folder)
+/// The instance names of a benchmark folder: `instances.txt` (without blank and `#` lines)
+/// if present, else the stems of `maps/*.yaml` ([`experiments::benchmark::Benchmark::names`]).
+pub(crate) fn instance_names(folder: &Path) -> Result<Vec<String>> {
+    Ok(experiments::benchmark::Benchmark::open(folder)?.names()?)
 }
 
-/// The first `n` obstacles of an instance file in file order (SEMANTICS §7).
-fn obstacles_in_file_order(path: &Path, n: usize) -> Result<Vec<[u32; 2]>> {
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("{}: cannot read", path.display()))?;
-    let doc: InstanceDoc = serde_yaml_ng::from_str(&text)
-        .with_context(|| format!("{}: not an instance file", path.display()))?;
-    Ok(doc.map.obstacles.iter().take(n).copied().collect())
+/// The first `n` obstacles of an instance file in file order (SEMANTICS §7,
+/// [`experiments::benchmark::obstacles_in_file_order`]).
+pub(crate) fn obstacles_in_file_order(path: &Path, n: usize) -> Result<Vec<[u32; 2]>> {
+    let mut all = experiments::benchmark::obstacles_in_file_order(path)?;
+    all.truncate(n);
+    Ok(all)
 }
 
 /// The key of a record: (instance, schedule, attacker, forbidden cell).
 pub(crate) type Key = (String, String, String, [u32; 2]);
 
 fn run_job(
-    folder: &Path,
+    bench: &experiments::benchmark::Benchmark,
     job: &Job,
     args: &Args,
     done: &HashSet<Key>,
     expected: &Mutex<HashSet<Key>>,
 ) -> Result<Vec<Record>> {
-    let map = folder.join("maps").join(format!("{}.yaml", job.name));
-    let plan_path = folder.join("plans").join(format!("{}.yaml", job.name));
-    let inst = instances::formats::lmrp::load_instance(&map)?;
-    let plan = super::load_plan(&plan_path, &inst)?;
+    let loaded = bench.load(&job.name)?;
+    let (inst, plan) = (&loaded.instance, &loaded.plan);
     let g = &inst.grid;
-    let obst = obstacles_in_file_order(&map, args.forbidden)?;
-    let cells: Vec<Cell> = obst
-        .iter()
-        .map(|&[x, y]| {
-            g.cell(x as i64, y as i64)
-                .with_context(|| format!("{}: obstacle ({x},{y}) outside the grid", map.display()))
-        })
-        .collect::<Result<_>>()?;
-    let attackers: Vec<usize> = (0..args.attackers.min(plan.num_robots())).collect();
+    let cells: Vec<Cell> = loaded.forbidden_cells(args.forbidden).to_vec();
+    let attackers = loaded.attackers(args.attackers);
     let t = plan.makespan();
     let horizon = t.max(1) + args.extra_horizon;
     let sched =
-        Schedule::from_spec(&job.schedule, &plan, horizon).map_err(|e| anyhow::anyhow!(e))?;
+        Schedule::from_spec(&job.schedule, plan, horizon).map_err(|e| anyhow::anyhow!(e))?;
     let label = sched.label.clone();
     let mut keys: Vec<Key> = Vec::with_capacity(cells.len() * attackers.len());
     for &c in &cells {
@@ -269,108 +250,49 @@ fn run_job(
         return Ok(Vec::new());
     }
     let settings = settings_of(args);
-    // One record per scenario: (attacker, forbidden cell, secure, decisions, first time not
-    // secure, why, u*, elapsed ns), whichever engine decided it.
-    type Outcome = (
-        usize,
-        instances::Cell,
-        bool,
-        usize,
-        Option<usize>,
-        Option<String>,
-        Option<usize>,
-        u64,
-    );
-    let outs: Vec<Outcome> = match args.engine.paper_variant() {
+    let engine;
+    let how = match args.engine.paper_variant() {
         None => {
-            let engine = super::verify::engine_of(
+            engine = super::verify::engine_of(
                 args.engine,
                 args.sat_refuter,
                 plan.num_robots(),
                 g.num_cells(),
             );
-            verifier::stealthy::run_scenarios_with(
-                engine.as_ref(),
-                g,
-                &plan,
-                &sched,
-                &cells,
-                &attackers,
-                args.sensor,
-                horizon,
-            )
-            .with_context(|| format!("{}: cannot verify", job.name))?
-            .into_iter()
-            .map(|o| {
-                let fu = o.first_not_secure.as_ref();
-                let why = fu.map(|d| match &d.outcome {
-                    instances::Outcome::Unknown { reason } => {
-                        super::verify::reason_name(reason).to_string()
-                    }
-                    _ => "attack".to_string(),
-                });
-                let ns = o.engine_ns + o.check_ns;
-                (
-                    o.attacker,
-                    o.forbidden,
-                    o.secure,
-                    o.decisions,
-                    fu.map(|d| d.s),
-                    why,
-                    None,
-                    ns,
-                )
-            })
-            .collect()
+            experiments::stealthy::Verification::Engine(engine.as_ref())
         }
-        Some(variant) => verifier::stealthy::run_scenarios(
-            g,
-            &plan,
-            &sched,
-            &cells,
-            &attackers,
-            args.sensor,
-            horizon,
-            variant,
-        )
-        .with_context(|| format!("{}: cannot verify", job.name))?
-        .into_iter()
-        .map(|o| {
-            let fu = o.first_unknown.as_ref();
-            let why = fu.map(|d| super::verify::branch_name(d.branch).to_string());
-            let u = fu.and_then(|d| d.u_star);
-            (
-                o.attacker,
-                o.forbidden,
-                o.secure,
-                o.decisions,
-                fu.map(|d| d.s),
-                why,
-                u,
-                o.elapsed_ns,
-            )
-        })
-        .collect(),
+        Some(variant) => experiments::stealthy::Verification::Paper(variant),
     };
+    let outs = experiments::stealthy::verify_scenarios(
+        how,
+        g,
+        plan,
+        &sched,
+        &cells,
+        &attackers,
+        args.sensor,
+        horizon,
+    )
+    .with_context(|| format!("{}: cannot verify", job.name))?;
     Ok(outs
         .into_iter()
-        .map(|(a, c, secure, decisions, first, why, u_star, ns)| Record {
+        .map(|o| Record {
             instance: job.name.clone(),
             robots: plan.num_robots(),
             schedule: label.clone(),
-            attacker: inst.agents[a].name.clone(),
-            attacker_index: a,
-            forbidden: super::scenario_args::xy(g, c),
-            secure,
-            decisions,
-            first_unknown_s: first,
-            branch: why,
-            u_star,
+            attacker: inst.agents[o.attacker].name.clone(),
+            attacker_index: o.attacker,
+            forbidden: super::scenario_args::xy(g, o.forbidden),
+            secure: o.secure,
+            decisions: o.decisions,
+            first_unknown_s: o.first_not_secure,
+            branch: o.reason,
+            u_star: o.u_star,
             horizon,
             makespan: t,
             sensor: args.sensor.to_string(),
             engine: args.engine.to_string(),
-            elapsed_ms: ns as f64 / 1e6,
+            elapsed_ms: o.elapsed_ns as f64 / 1e6,
             settings: settings.clone(),
         })
         .filter(|r| !done.contains(&r.key()))
@@ -379,14 +301,8 @@ fn run_job(
 
 /// Runs the experiment.
 pub fn run(args: Args) -> Result<ExitCode> {
-    let folder = &args.folder;
-    if !folder.join("maps").is_dir() || !folder.join("plans").is_dir() {
-        bail!(
-            "{}: not a benchmark folder (needs maps/ and plans/)",
-            folder.display()
-        );
-    }
-    let mut names = instance_names(folder)?;
+    let bench = experiments::benchmark::Benchmark::open(&args.folder)?;
+    let mut names = bench.names()?;
     if let Some(l) = args.limit {
         names.truncate(l);
     }
@@ -428,39 +344,32 @@ pub fn run(args: Args) -> Result<ExitCode> {
     );
     let expected: Mutex<HashSet<Key>> = Mutex::new(HashSet::new());
     let failed = AtomicUsize::new(0);
-    let finished = AtomicUsize::new(0);
-    let last_report = Mutex::new(Instant::now());
     let start = Instant::now();
+    // A bar on a terminal, a line every 10 s otherwise.
+    let progress =
+        cross_check::progress::Progress::counting(jobs.len() as u64, true, "jobs", "new records");
     let pool = super::scenario_args::pool(args.threads)?;
     let result: Result<()> = pool.install(|| {
         jobs.par_iter().try_for_each(|job| -> Result<()> {
             if crate::jsonl::interrupted() {
                 return Ok(());
             }
-            match run_job(folder, job, &args, &done, &expected) {
-                Ok(recs) => writer.append(&recs)?,
+            match run_job(&bench, job, &args, &done, &expected) {
+                Ok(recs) => {
+                    writer.append(&recs)?;
+                    progress.tick(recs.len());
+                }
                 Err(e) if !args.fail_fast => {
                     failed.fetch_add(1, Ordering::Relaxed);
+                    progress.tick(0);
                     eprintln!("stealthy: error: {} / {}: {e:#}", job.name, job.schedule);
                 }
                 Err(e) => return Err(e.context(format!("{} / {}", job.name, job.schedule))),
             }
-            let k = finished.fetch_add(1, Ordering::Relaxed) + 1;
-            let mut last = last_report.lock().expect("progress lock");
-            if last.elapsed().as_secs_f64() >= 2.0 || k == jobs.len() {
-                *last = Instant::now();
-                let el = start.elapsed().as_secs_f64();
-                let eta = el / k as f64 * (jobs.len() - k) as f64;
-                eprintln!(
-                    "stealthy: {k}/{} jobs ({:.0}%), {} new record(s), {el:.1} s elapsed, ~{eta:.1} s left",
-                    jobs.len(),
-                    100.0 * k as f64 / jobs.len().max(1) as f64,
-                    writer.written()
-                );
-            }
             Ok(())
         })
     });
+    progress.finish();
     result?;
     let failed = failed.into_inner();
     eprintln!(

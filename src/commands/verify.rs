@@ -17,7 +17,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
-use instances::certificate::{Certificate, CertifiedVerdict, FORMAT};
+use instances::limits::MemoryLimit;
 use instances::scenario::{Detection, Scenario};
 use instances::{Cell, Grid};
 use instances::{Outcome, ProblemView, UnknownReason};
@@ -29,9 +29,7 @@ use verifier::{
 // The scenario inputs and their helpers live in `scenario_args` (one loader for every
 // command); re-exported here for the commands that name them through `verify`.
 pub use super::scenario_args::ScenarioArgs;
-pub(crate) use super::scenario_args::{
-    default_forbidden_cell, parse_times, parse_zone, pool, resolve_attackers, xy,
-};
+pub(crate) use super::scenario_args::{default_forbidden_cell, pool, resolve_attackers, xy};
 
 /// Output formats.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -44,15 +42,14 @@ pub enum Format {
 
 /// Arguments of `hola verify`.
 #[derive(clap::Args, Debug)]
+#[command(after_help = "Examples:\n  hola verify\n  \
+                        hola verify --instance map.yaml --plan plan.yaml --schedule '(1,5)' --forbidden 3,4 --attackers agent0\n  \
+                        hola verify --scenario s.yaml --format jsonl --certificate certs/ --explain")]
 pub struct Args {
     #[command(flatten)]
     pub input: ScenarioArgs,
-    /// Attackers by robot name or index, comma separated [default: the scenario's, or all].
-    #[arg(long, value_delimiter = ',')]
-    pub attackers: Vec<String>,
-    /// Decision times: `S` or `S..E` (E exclusive) [default: all, 0..min(T, H)].
-    #[arg(long)]
-    pub times: Option<String>,
+    #[command(flatten)]
+    pub select: super::scenario_args::Selection,
     /// Output format.
     #[arg(long, value_enum, default_value = "table")]
     pub format: Format,
@@ -87,22 +84,12 @@ pub struct Args {
     pub output: Option<PathBuf>,
 }
 
-pub(crate) fn branch_name(b: Branch) -> &'static str {
-    match b {
-        Branch::SeparatingObservation => "separating-observation",
-        Branch::AttackNotExcluded => "attack-not-excluded",
-        Branch::NoObservationByHorizon => "no-observation-by-horizon",
-        Branch::PlanConflict => "plan-conflict",
-        Branch::ForbiddenUnreachable => "forbidden-unreachable",
-    }
-}
-
 #[derive(Serialize)]
 struct Record<'a> {
     attacker: &'a str,
     attacker_index: usize,
     s: usize,
-    verdict: &'static str,
+    verdict: instances::Verdict,
     /// Why `Unknown` (kebab-case reason), `None` otherwise.
     reason: Option<String>,
     /// Whether the trusted checker accepted this `Secure` (SEMANTICS §6).
@@ -131,14 +118,7 @@ struct Record<'a> {
 
 fn fmt_cells(grid: &Grid, cells: impl IntoIterator<Item = Cell>, max: usize) -> String {
     let v: Vec<Cell> = cells.into_iter().collect();
-    let mut s: Vec<String> = v
-        .iter()
-        .take(max)
-        .map(|&c| {
-            let (x, y) = grid.xy(c);
-            format!("({x},{y})")
-        })
-        .collect();
+    let mut s: Vec<String> = v.iter().take(max).map(|&c| grid.cell_text(c)).collect();
     if v.len() > max {
         s.push(format!("… {} more", v.len() - max));
     }
@@ -146,26 +126,7 @@ fn fmt_cells(grid: &Grid, cells: impl IntoIterator<Item = Cell>, max: usize) -> 
 }
 
 fn walk_text(grid: &Grid, walk: &[Cell]) -> String {
-    walk.iter()
-        .map(|&c| {
-            let (x, y) = grid.xy(c);
-            format!("({x},{y})")
-        })
-        .collect::<Vec<_>>()
-        .join(" ")
-}
-
-/// A short kebab-case name of an `Unknown` reason, for tables and records.
-pub(crate) fn reason_name(r: &UnknownReason) -> &'static str {
-    match r {
-        UnknownReason::AttackNotExcluded { .. } => "attack-not-excluded",
-        UnknownReason::NoObservationByHorizon => "no-observation-by-horizon",
-        UnknownReason::PlanConflict => "plan-conflict",
-        UnknownReason::CandidateSurvives { .. } => "candidate-survives",
-        UnknownReason::RoundLimit { .. } => "round-limit",
-        UnknownReason::TimeLimit { .. } => "time-limit",
-        UnknownReason::TooLarge { .. } => "too-large",
-    }
+    grid.walk_text(walk)
 }
 
 fn explain_paper(v: &Verifier<'_>, sc: &Scenario, a: usize, s: usize) -> Result<String> {
@@ -181,7 +142,7 @@ fn explain_paper(v: &Verifier<'_>, sc: &Scenario, a: usize, s: usize) -> Result<
             Verdict::Unknown => "Unknown",
         }
     );
-    out.push_str(&format!(" [{}]\n", branch_name(d.branch)));
+    out.push_str(&format!(" [{}]\n", d.branch));
     match d.u_star {
         None => {
             if d.branch == Branch::PlanConflict {
@@ -198,7 +159,7 @@ fn explain_paper(v: &Verifier<'_>, sc: &Scenario, a: usize, s: usize) -> Result<
         Some(u) => {
             let o = u - s;
             out.push_str(&format!(
-                "  first possible observation u* = {u}: X^a has {} cell(s), the others' possible cells {} (observing {}).\n",
+                "  first possible observation u* = {u}: the attacker's possible cells {}, the others' possible cells {} (observing {}).\n",
                 t.attacker[o].count(),
                 t.defenders[o].count(),
                 t.observed[o].count()
@@ -299,33 +260,8 @@ pub(crate) fn write_certificate(
     engine: &str,
     d: &instances::Decision,
 ) -> Result<Option<String>> {
-    let g = view.grid;
-    let verdict = match &d.outcome {
-        Outcome::Secure {
-            certificate: Some(c),
-        } => CertifiedVerdict::Secure {
-            continuations: c
-                .continuations(view.plan, view.horizon)
-                .iter()
-                .map(|y| {
-                    y.iter()
-                        .map(|p| p.iter().map(|&c| xy(g, c)).collect())
-                        .collect()
-                })
-                .collect(),
-        },
-        Outcome::Attack { walk } => CertifiedVerdict::Attack {
-            walk: walk.iter().map(|&c| xy(g, c)).collect(),
-            end: d.s + walk.len() - 1,
-            proof: None,
-        },
-        _ => return Ok(None),
-    };
-    let cert = Certificate {
-        format: FORMAT.into(),
-        engine: engine.into(),
-        statement: view.statement(d.attacker, d.s),
-        verdict,
+    let Some(cert) = view.certificate(engine, d, None) else {
+        return Ok(None);
     };
     let name = format!("cert-a{}-s{}.json", d.attacker, d.s);
     let path = dir.join(&name);
@@ -369,6 +305,18 @@ pub(crate) fn engine_of(
     robots: usize,
     cells: usize,
 ) -> Box<dyn instances::Engine> {
+    engine_within(kind, mode, robots, cells, MemoryLimit::default())
+}
+
+/// [`engine_of`] whose SAT refuter refuses, before building, every formula estimated above
+/// `max_memory` (per worker thread).
+pub(crate) fn engine_within(
+    kind: EngineKind,
+    mode: SatRefuterMode,
+    robots: usize,
+    cells: usize,
+    max_memory: MemoryLimit,
+) -> Box<dyn instances::Engine> {
     let sat = match mode {
         SatRefuterMode::On => true,
         SatRefuterMode::Off => false,
@@ -376,7 +324,10 @@ pub(crate) fn engine_of(
     };
     if kind == EngineKind::Certified && sat {
         Box::new(CertifiedEngine {
-            refuter: Some(std::sync::Arc::new(exact::SatRefuter::default())),
+            refuter: Some(std::sync::Arc::new(exact::SatRefuter {
+                max_memory: Some(max_memory),
+                ..exact::SatRefuter::default()
+            })),
             ..CertifiedEngine::default()
         })
     } else {
@@ -394,7 +345,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
             sc.detection
         );
     }
-    let attackers = resolve_attackers(&sc, &args.attackers)?;
+    let attackers = args.select.attackers(&sc)?;
     if let Some(p) = &args.save_scenario {
         // The saved scenario records the attackers selected here, so that it replays the
         // same decisions.
@@ -403,14 +354,18 @@ pub fn run(args: Args) -> Result<ExitCode> {
         saved.save(p)?;
     }
     let view = ProblemView::from_scenario(&sc);
-    let engine = engine_of(
+    let times = args.select.times(view.decision_times())?;
+    let pool = pool(args.threads)?;
+    // Every worker may hold one SAT formula: each gets its share of the memory limit.
+    let memory = args.input.max_memory.unwrap_or_default();
+    let workers = pool.current_num_threads().max(1) as u64;
+    let engine = engine_within(
         args.engine,
         args.sat_refuter,
         view.robots(),
         view.grid.num_cells(),
+        MemoryLimit(memory.0 / workers),
     );
-    let times = parse_times(args.times.as_deref(), view.decision_times())?;
-    let pool = pool(args.threads)?;
     let start = Instant::now();
     let session = engine.prepare(view)?;
     let range = match (times.first(), times.last()) {
@@ -468,19 +423,15 @@ pub fn run(args: Args) -> Result<ExitCode> {
                     attacker: &sc.instance.agents[d.attacker].name,
                     attacker_index: d.attacker,
                     s: d.s,
-                    verdict: match d.verdict() {
-                        instances::Verdict::Secure => "secure",
-                        instances::Verdict::Attack => "attack",
-                        instances::Verdict::Unknown => "unknown",
-                    },
+                    verdict: d.verdict(),
                     reason: match &d.outcome {
-                        Outcome::Unknown { reason } => Some(reason_name(reason).to_string()),
+                        Outcome::Unknown { reason } => Some(reason.kind().to_string()),
                         _ => None,
                     },
                     checked: checked && d.is_secure(),
                     continuations: d.effort.continuations,
                     rounds: d.effort.rounds,
-                    branch: pd.as_ref().map(|p| branch_name(p.branch)),
+                    branch: pd.as_ref().map(|p| p.branch.name()),
                     u_star: pd.as_ref().and_then(|p| p.u_star),
                     walk,
                     elapsed_us: d.effort.engine_ns as f64 / 1000.0,
@@ -499,16 +450,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
                 .forbidden
                 .to_zones(g)
                 .iter()
-                .map(|z| match (z.from, z.until) {
-                    (None, None) => format!("({},{})", z.x, z.y),
-                    (f, u) => format!(
-                        "({},{})@{}-{}",
-                        z.x,
-                        z.y,
-                        f.map(|v| v.to_string()).unwrap_or_default(),
-                        u.map(|v| v.to_string()).unwrap_or_default()
-                    ),
-                })
+                .map(ToString::to_string)
                 .collect();
             writeln!(out, "scenario: {label}")?;
             writeln!(
@@ -559,7 +501,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
                                 }
                                 _ => String::new(),
                             };
-                            format!("s={} ({}{extra})", d.s, reason_name(reason))
+                            format!("s={} ({}{extra})", d.s, reason.kind())
                         }
                         Outcome::Attack { .. } => format!("s={} (attack)", d.s),
                         Outcome::Secure { .. } => unreachable!("filtered"),
@@ -625,31 +567,4 @@ pub fn run(args: Args) -> Result<ExitCode> {
     } else {
         ExitCode::from(1)
     })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn zones_parse_with_and_without_windows() {
-        let z = parse_zone("3,4").unwrap();
-        assert_eq!((z.x, z.y, z.from, z.until), (3, 4, None, None));
-        let z = parse_zone("3,4@2-9").unwrap();
-        assert_eq!((z.from, z.until), (Some(2), Some(9)));
-        let z = parse_zone("3,4@5-").unwrap();
-        assert_eq!((z.from, z.until), (Some(5), None));
-        assert!(parse_zone("3").is_err());
-        assert!(parse_zone("3,x").is_err());
-        assert!(parse_zone("3,4@5").is_err());
-    }
-
-    #[test]
-    fn times_parse_single_and_ranges() {
-        assert_eq!(parse_times(Some("2"), 0..5).unwrap(), vec![2]);
-        assert_eq!(parse_times(Some("1..3"), 0..5).unwrap(), vec![1, 2]);
-        assert_eq!(parse_times(None, 0..3).unwrap(), vec![0, 1, 2]);
-        assert!(parse_times(Some("4..9"), 0..5).is_err());
-        assert!(parse_times(Some("3..3"), 0..5).is_err());
-    }
 }

@@ -194,20 +194,14 @@ fn one_bad_pair_stopped_the_whole_run() {
     let tmp = tempfile::tempdir().unwrap();
     let bench = bench_folder(tmp.path(), 3, 12, 4);
     std::fs::remove_file(bench.join("plans/inst01.yaml")).unwrap();
-    let o = run(&["validate", "--benchmark", s(&bench), "--quiet"]);
-    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
-    assert!(
-        text(&o).contains("2 valid, 0 invalid, 1 unreadable"),
-        "{}",
-        text(&o)
-    );
-    let o = run(&["validate", "--benchmark", s(&bench), "--fail-fast"]);
-    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
-    assert!(
-        text(&o).contains("not checked (--fail-fast)"),
-        "{}",
-        text(&o)
-    );
+    for (flag, want) in [
+        ("--quiet", "2 valid, 0 invalid, 1 unreadable"),
+        ("--fail-fast", "not checked (--fail-fast)"),
+    ] {
+        let o = run(&["validate", "--benchmark", s(&bench), flag]);
+        assert_eq!(o.status.code(), Some(1), "{flag}: {}", text(&o));
+        assert!(text(&o).contains(want), "{flag}: {}", text(&o));
+    }
     let out = tmp.path().join("s.jsonl");
     let st = ["stealthy", s(&bench), "-o", s(&out), "--forbidden", "2"];
     let o = run(&st);
@@ -370,11 +364,7 @@ fn no_command_planned_an_instance_file() {
     let tmp = tempfile::tempdir().unwrap();
     let inst = write(tmp.path(), "inst.yaml", TINY);
     for name in ["p.yaml", "p.txt"] {
-        let p = tmp.path().join(name);
-        let o = run(&["plan", s(&inst), "-o", s(&p)]);
-        assert!(o.status.success(), "{}", text(&o));
-        let o = run(&["validate", s(&inst), s(&p)]);
-        assert!(o.status.success(), "{name}: {}", text(&o));
+        plan_and_validate(&inst, &tmp.path().join(name), name);
     }
 }
 
@@ -393,12 +383,17 @@ fn planner_failed_on_dense_8x8_benchmark_instances() {
         "map_8by8_obst12_agents19_ex12",
     ] {
         let inst = dir.join(format!("{name}.yaml"));
-        let p = tmp.path().join(format!("{name}.plan.yaml"));
-        let o = run(&["plan", s(&inst), "-o", s(&p)]);
-        assert!(o.status.success(), "{name}: {}", text(&o));
-        let o = run(&["validate", s(&inst), s(&p)]);
-        assert!(o.status.success(), "{name}: {}", text(&o));
+        plan_and_validate(&inst, &tmp.path().join(format!("{name}.plan.yaml")), name);
     }
+}
+
+/// `hola plan INST -o PLAN` succeeds and `hola validate INST PLAN` accepts what it wrote
+/// (`what` names the case in the failure message).
+fn plan_and_validate(inst: &Path, plan: &Path, what: &str) {
+    let o = run(&["plan", s(inst), "-o", s(plan)]);
+    assert!(o.status.success(), "{what}: {}", text(&o));
+    let o = run(&["validate", s(inst), s(plan)]);
+    assert!(o.status.success(), "{what}: {}", text(&o));
 }
 
 /// The GNU parallel form of `docs/cluster.md`: sharded parts merged give exactly the
@@ -463,4 +458,308 @@ fn sharded_gnu_parallel_run_equals_one_run() {
     let (a, b) = (verdicts(&merged), verdicts(&one));
     assert_eq!(a.len(), 4 * 2 * 5 * 3);
     assert_eq!(a, b);
+}
+
+/// Runs hola with `args` under a hard wall-clock limit (killed after `limit`), measuring its
+/// peak resident memory with `/usr/bin/time` when that is present. Returns the output, the
+/// elapsed time and the peak RSS in KiB (`None` without `/usr/bin/time`).
+fn run_bounded(args: &[&str], limit: Duration) -> (std::process::Output, Duration, Option<u64>) {
+    let timer = Path::new("/usr/bin/time");
+    let mut cmd = if timer.is_file() {
+        let mut c = Command::new(timer);
+        c.arg("-f")
+            .arg("HOLA_MAX_RSS_KB=%M")
+            .arg(env!("CARGO_BIN_EXE_hola"));
+        c
+    } else {
+        eprintln!("note: /usr/bin/time is absent: peak memory is not measured");
+        hola()
+    };
+    let start = Instant::now();
+    let mut child = cmd
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("hola runs");
+    while child.try_wait().expect("wait").is_none() {
+        if start.elapsed() > limit {
+            child.kill().ok();
+            panic!("hola {args:?} still running after {limit:?}");
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let out = child.wait_with_output().expect("output");
+    let elapsed = start.elapsed();
+    let rss = String::from_utf8_lossy(&out.stderr)
+        .lines()
+        .find_map(|l| l.strip_prefix("HOLA_MAX_RSS_KB=")?.trim().parse().ok());
+    (out, elapsed, rss)
+}
+
+/// Item 6: `exact --time-limit 20` on the 100-robot benchmark plan (`agents100_ex0`,
+/// forbidden `29,1`, attacker 0, `--times 0`) was still running after 198 s at 5.1 GB: the
+/// budgets did not cover building the full encoding (about 22 GiB). Every exact engine now
+/// finishes in seconds and far below 1 GB; an encoding above the memory limit is refused up
+/// front as `Unknown` with the reason, naming `--max-memory`.
+#[test]
+fn exact_built_a_22_gib_encoding_beyond_its_time_limit() {
+    let Some(dir) = super::benchmark_dir() else {
+        return;
+    };
+    let name = "map_32by32_obst204_agents100_ex0.yaml";
+    let (inst, plan) = (dir.join("maps").join(name), dir.join("plans").join(name));
+    if !inst.is_file() || !plan.is_file() {
+        eprintln!("skipped: {} is absent", inst.display());
+        return;
+    }
+    let base = [
+        "exact",
+        "--instance",
+        s(&inst),
+        "--plan",
+        s(&plan),
+        "--forbidden",
+        "29,1",
+        "--attackers",
+        "0",
+        "--times",
+        "0",
+        "--time-limit",
+        "20",
+        "--format",
+        "jsonl",
+    ];
+    let no_reductions = ["--no-truncation", "--no-relevance", "--no-tight-domains"];
+    let runs: Vec<(&str, Vec<&str>, bool)> = vec![
+        // (engine, extra flags, whether the (full) encoding must be refused up front)
+        ("staged", vec![], false),
+        ("staged", no_reductions.to_vec(), false),
+        ("sat", vec![], true),
+        ("sat", vec!["--max-memory", "1G"], true),
+        ("sat-reduced", vec![], false),
+        ("sat-reduced", no_reductions.to_vec(), true),
+    ];
+    for (engine, extra, refused) in runs {
+        let mut args = base.to_vec();
+        args.extend(["--engine", engine]);
+        args.extend(extra.iter().copied());
+        let (o, elapsed, rss) = run_bounded(&args, Duration::from_secs(60));
+        eprintln!(
+            "exact --engine {engine} {extra:?}: {:.2} s, max RSS {rss:?} KiB",
+            elapsed.as_secs_f64()
+        );
+        assert!(
+            matches!(o.status.code(), Some(0 | 1)),
+            "{engine} {extra:?}: {}",
+            text(&o)
+        );
+        if let Some(kb) = rss {
+            assert!(kb < 1 << 20, "{engine} {extra:?}: {kb} KiB");
+        }
+        let stdout = String::from_utf8_lossy(&o.stdout);
+        let recs: Vec<serde_json::Value> = stdout
+            .lines()
+            .map(|l| serde_json::from_str(l).expect("JSON lines"))
+            .collect();
+        assert_eq!(recs.len(), 1, "{engine}: {stdout}");
+        let r = &recs[0];
+        if refused {
+            assert_eq!(r["verdict"], "unknown", "{engine} {extra:?}: {r}");
+            let why = r["reason"].as_str().unwrap_or_default();
+            assert!(
+                why.contains("memory limit") && why.contains("--max-memory"),
+                "{engine} {extra:?}: {why}"
+            );
+            // Refused before building: no SAT call, no formula.
+            assert_eq!(r["sat_calls"], 0, "{r}");
+            assert_eq!(r["vars"], 0, "{r}");
+        } else {
+            assert!(r["verdict"] != "unknown", "{engine} {extra:?}: {r}");
+        }
+    }
+}
+
+/// Item 6: a `--max-memory` too small for an encoding refused it up front, as `Unknown`
+/// naming the limit and the flag, on every engine that builds one (no benchmark needed: the
+/// built-in 5x5 scenario of `hola exact`).
+#[test]
+fn exact_ignored_the_memory_limit_while_building() {
+    for engine in ["sat", "sat-reduced"] {
+        let o = run(&[
+            "exact",
+            "--engine",
+            engine,
+            "--max-memory",
+            "20K",
+            "--threads",
+            "1",
+            "--format",
+            "jsonl",
+        ]);
+        assert_eq!(o.status.code(), Some(1), "{engine}: {}", text(&o));
+        let stdout = String::from_utf8_lossy(&o.stdout).to_string();
+        let mut refused = 0;
+        for l in stdout.lines() {
+            let r: serde_json::Value = serde_json::from_str(l).unwrap();
+            if r["verdict"] == "unknown" {
+                let why = r["reason"].as_str().unwrap();
+                assert!(
+                    why.contains("20.0 KiB") && why.contains("--max-memory"),
+                    "{why}"
+                );
+                assert_eq!(r["sat_calls"], 0, "{r}");
+                refused += 1;
+            } else if engine == "sat" {
+                // Decided: its encoding fitted and was built.
+                assert!(r["vars"].as_u64().unwrap() > 0, "{r}");
+            }
+        }
+        // The encoding of s = 0 (the longest window, the least announced) is the largest.
+        assert!(refused > 0, "{engine}: {stdout}");
+    }
+    // A time limit of zero stops the decision, the encoding's building included.
+    let o = run(&[
+        "exact",
+        "--engine",
+        "sat",
+        "--time-limit",
+        "0",
+        "--times",
+        "0",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(text(&o).contains("time limit"), "{}", text(&o));
+}
+
+/// Item 14: `--detection` was a hand-parsed string, cells were parsed twice, and Debug
+/// names of library types leaked into output (`synthesized (PerRobot)`).
+#[test]
+fn detection_was_a_string_and_debug_names_leaked() {
+    let o = run(&["exact", "--detection", "psychic"]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        text(&o).contains("co-observation") && text(&o).contains("localization-only"),
+        "{}",
+        text(&o)
+    );
+    let o = run(&[
+        "exact",
+        "--detection",
+        "localization",
+        "--times",
+        "0",
+        "--format",
+        "jsonl",
+    ]);
+    assert!(matches!(o.status.code(), Some(0 | 1)), "{}", text(&o));
+    for l in String::from_utf8_lossy(&o.stdout).lines() {
+        let r: serde_json::Value = serde_json::from_str(l).unwrap();
+        assert_eq!(r["detection"], "localization-only", "{r}");
+        assert!(matches!(
+            r["verdict"].as_str(),
+            Some("secure" | "attack" | "unknown")
+        ));
+    }
+    // One cell parser: the same message for every command that takes --forbidden.
+    for cmd in ["verify", "exact", "render"] {
+        let o = run(&[cmd, "--forbidden", "3"]);
+        assert_eq!(o.status.code(), Some(2), "{cmd}: {}", text(&o));
+        assert!(text(&o).contains("X,Y"), "{cmd}: {}", text(&o));
+    }
+    // announce prints its mode by name.
+    let tmp = tempfile::tempdir().unwrap();
+    let prefix = tmp.path().join("g");
+    let o = run(&[
+        "generate",
+        "--width",
+        "5",
+        "--height",
+        "5",
+        "--obstacles",
+        "3",
+        "--agents",
+        "3",
+        "--seed",
+        "7",
+        "--out",
+        s(&prefix),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let inst = tmp.path().join("g.yaml");
+    let plan = tmp.path().join("g.plan.yaml");
+    let grid = instances::formats::lmrp::load_instance(&inst).unwrap().grid;
+    let (x, y) = grid.obstacles()[0];
+    let cell = format!("{x},{y}");
+    let out = tmp.path().join("a.yaml");
+    let o = run(&[
+        "announce",
+        "--instance",
+        s(&inst),
+        "--plan",
+        s(&plan),
+        "--forbidden",
+        &cell,
+        "-o",
+        s(&out),
+    ]);
+    assert!(matches!(o.status.code(), Some(0 | 1)), "{}", text(&o));
+    let all = text(&o) + &std::fs::read_to_string(&out).unwrap_or_default();
+    assert!(all.contains("synthesized (per-robot)"), "{all}");
+    assert!(!all.contains("PerRobot"), "{all}");
+}
+
+/// Item 15: scenario errors were strings rewritten after the fact (`robot #i:` replaced by
+/// names, a `<plan>:` label stripped, a `<scenario>` sentinel relabelled). The typed rules
+/// give the same messages: the scenario's file, the robot by name, the rule.
+#[test]
+fn scenario_errors_were_rewritten_strings() {
+    let tmp = tempfile::tempdir().unwrap();
+    // A corridor of 3 cells; robot `a` walks it while (1,0) is forbidden at t = 1, and its
+    // horizons decrease.
+    let scenario = "\
+instance: {map: {dimensions: [3, 1], obstacles: []}, agents: [{name: a, start: [0, 0], goal: [2, 0]}]}
+plan: {schedule: {a: [{x: 0, y: 0, t: 0}, {x: 1, y: 0, t: 1}, {x: 2, y: 0, t: 2}]}}
+schedule: {horizons: {a: [4, 2]}}
+forbidden: [{x: 1, y: 0, from: 1, until: 1}]
+horizon: 2
+";
+    let f = write(tmp.path(), "bad-scenario.yaml", scenario);
+    let o = run(&["verify", "--scenario", s(&f)]);
+    assert!(matches!(o.status.code(), Some(1 | 2)), "{}", text(&o));
+    let t = text(&o);
+    assert!(t.contains("bad-scenario.yaml"), "{t}");
+    assert!(
+        t.contains("schedule `custom`: robot `a`: h(1) = 2"),
+        "the schedule rule with the robot's name: {t}"
+    );
+    assert!(
+        t.contains("forbidden: robot `a`: planned motion on forbidden cell (1,0) at t = 1"),
+        "{t}"
+    );
+    for leaked in ["<scenario>", "<plan>", "robot #0"] {
+        assert!(!t.contains(leaked), "{leaked} in {t}");
+    }
+}
+
+/// Item 5: `exact --horizon 100000000` took 4 GB and `check-certificate` ran for minutes
+/// on a statement with horizon 10⁹. Both are refused up front, naming the limit.
+#[test]
+fn exact_and_check_certificate_ran_with_unbounded_horizons() {
+    for h in ["100000000", "4294967296"] {
+        let o = run(&["exact", "--horizon", h]);
+        assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+        assert!(text(&o).contains("horizon"), "{}", text(&o));
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let (_, files) = super::agent2_certificates(&tmp.path().join("certs"), "0");
+    let f = &files[0];
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(f).unwrap()).unwrap();
+    v["statement"]["horizon"] = serde_json::json!(1_000_000_000u64);
+    let big = tmp.path().join("big.json");
+    std::fs::write(&big, serde_json::to_string(&v).unwrap()).unwrap();
+    let o = run(&["check-certificate", s(&big)]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(text(&o).contains("exceeds"), "{}", text(&o));
 }

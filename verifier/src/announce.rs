@@ -27,7 +27,7 @@
 //! The uniform pass is optimal among uniform monotone schedules for the verifier's answers;
 //! the per-robot pass is a greedy improvement, not a global optimum.
 
-use crate::engine::{Decision, Engine, Error, Problem, Slab, Verifier, Workspace};
+use crate::engine::{Decision, Engine, Error, Slab, Verifier, Workspace};
 use instances::{Forbidden, Grid, Plan, Schedule, SensorModel};
 use serde::{Deserialize, Serialize};
 
@@ -39,6 +39,29 @@ pub enum Mode {
     Uniform,
     /// The uniform row, then per-robot horizons grown greedily.
     PerRobot,
+}
+
+impl std::fmt::Display for Mode {
+    /// The name on the command line: `uniform` or `per-robot`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Mode::Uniform => "uniform",
+            Mode::PerRobot => "per-robot",
+        })
+    }
+}
+
+impl std::str::FromStr for Mode {
+    type Err = String;
+
+    /// `uniform` or `per-robot`.
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.trim() {
+            "uniform" => Ok(Mode::Uniform),
+            "per-robot" => Ok(Mode::PerRobot),
+            other => Err(format!("`{other}`: expected uniform or per-robot")),
+        }
+    }
 }
 
 /// The synthesized schedule.
@@ -187,6 +210,50 @@ impl Oracle<'_, '_> {
     }
 }
 
+/// What both syntheses start from: the forbidden scenarios (one without forbidden cells
+/// when none is given) and the placeholder schedule their problems are built with (the
+/// engines need one for validation only; the rows are always given explicitly). `Err(a)`:
+/// attacker `a` is not a robot of the plan.
+fn setup<'z>(
+    grid: &Grid,
+    plan: &Plan,
+    zones: &'z [Forbidden],
+    attackers: &[usize],
+    horizon: usize,
+) -> Result<(std::borrow::Cow<'z, [Forbidden]>, Schedule), usize> {
+    let robots = plan.num_robots();
+    if let Some(&a) = attackers.iter().find(|&&a| a >= robots) {
+        return Err(a);
+    }
+    let zones = if zones.is_empty() {
+        std::borrow::Cow::Owned(vec![Forbidden::none(grid)])
+    } else {
+        std::borrow::Cow::Borrowed(zones)
+    };
+    Ok((zones, Schedule::full(robots, horizon + 1, horizon)))
+}
+
+/// The problem of each forbidden scenario, with the placeholder schedule of [`setup`] and
+/// co-observation detection (SEMANTICS §4).
+fn views<'a>(
+    grid: &'a Grid,
+    plan: &'a Plan,
+    placeholder: &'a Schedule,
+    zones: &'a [Forbidden],
+    sensor: SensorModel,
+    horizon: usize,
+) -> impl Iterator<Item = instances::ProblemView<'a>> {
+    zones.iter().map(move |f| instances::ProblemView {
+        grid,
+        plan,
+        schedule: placeholder,
+        forbidden: f,
+        sensor,
+        horizon,
+        detection: instances::Detection::CoObservation,
+    })
+}
+
 /// [`synthesize`] with the certified engine: every decision time marked verified has every
 /// `(a, s)` of every zone `Secure` with a certificate that the trusted checker accepted, so
 /// a fully verified result is horizon-limiting (SEMANTICS §5). Because `Y(s)` only grows
@@ -204,38 +271,16 @@ pub fn synthesize_certified(
     mode: Mode,
 ) -> Result<Announcement, instances::EngineError> {
     let robots = plan.num_robots();
-    let dummy = Schedule::full(robots, horizon + 1, horizon);
-    let none;
-    let zones: &[Forbidden] = if zones.is_empty() {
-        none = [Forbidden::none(grid)];
-        &none
-    } else {
-        zones
-    };
-    let mut deciders = Vec::with_capacity(zones.len());
-    for f in zones {
-        let view = instances::ProblemView {
-            grid,
-            plan,
-            schedule: &dummy,
-            forbidden: f,
-            sensor,
-            horizon,
-            detection: instances::Detection::CoObservation,
-        };
-        deciders.push(engine.prepare_rows(view)?);
-    }
-    for &a in attackers {
-        if a >= robots {
-            return Err(instances::EngineError::Problem(
-                instances::ProblemError::OutOfRange {
-                    attacker: a,
-                    s: 0,
-                    why: "no such robot",
-                },
-            ));
-        }
-    }
+    let (zones, dummy) = setup(grid, plan, zones, attackers, horizon).map_err(|a| {
+        instances::EngineError::Problem(instances::ProblemError::OutOfRange {
+            attacker: a,
+            s: 0,
+            why: "no such robot",
+        })
+    })?;
+    let deciders = views(grid, plan, &dummy, &zones, sensor, horizon)
+        .map(|view| engine.prepare_rows(view))
+        .collect::<Result<Vec<_>, _>>()?;
     let times = 0..plan.makespan().min(horizon);
     let mut oracle = Oracle::Certified(CertifiedChecker {
         deciders: &deciders,
@@ -266,37 +311,15 @@ pub fn synthesize(
     engine: Engine,
 ) -> Result<Announcement, Error> {
     let robots = plan.num_robots();
-    // The verifiers need a schedule only for validation and the default slab; the rows are
-    // always given explicitly here.
-    let dummy = Schedule::full(robots, horizon + 1, horizon);
-    let none;
-    let zones: &[Forbidden] = if zones.is_empty() {
-        none = [Forbidden::none(grid)];
-        &none
-    } else {
-        zones
-    };
-    let mut verifiers = Vec::with_capacity(zones.len());
-    for f in zones {
-        let p = Problem {
-            grid,
-            plan,
-            schedule: &dummy,
-            forbidden: f,
-            sensor,
-            horizon,
-        };
-        verifiers.push(Verifier::new(p, engine)?);
-    }
-    for &a in attackers {
-        if a >= robots {
-            return Err(Error::OutOfRange {
-                attacker: a,
-                s: 0,
-                what: "no such robot",
-            });
-        }
-    }
+    let (zones, dummy) =
+        setup(grid, plan, zones, attackers, horizon).map_err(|a| Error::OutOfRange {
+            attacker: a,
+            s: 0,
+            what: "no such robot",
+        })?;
+    let verifiers = views(grid, plan, &dummy, &zones, sensor, horizon)
+        .map(|view| Verifier::new(view.into(), engine))
+        .collect::<Result<Vec<_>, _>>()?;
     let times = verifiers[0].decision_times();
     let mut oracle = Oracle::Paper(Box::new(Checker {
         verifiers: &verifiers,
@@ -495,7 +518,7 @@ fn synthesize_in(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::engine::secure_per_attacker;
+    use crate::engine::{secure_per_attacker, Problem};
     use instances::generate::random_instance_with_plan;
 
     fn check_result(grid: &Grid, plan: &Plan, zones: &[Forbidden], ann: &Announcement) {

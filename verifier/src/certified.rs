@@ -36,7 +36,9 @@
 //!    within sensing range of `p`. Then, if configured, the [`Refuter`] (the exact engine's
 //!    continuation query). The witness joins `W`; repeat from 3.
 //! 5. No candidate left: the certificate `W` goes to the trusted checker; accepted ⇒
-//!    `Secure`. Budgets (rounds) and a candidate that no witness refutes ⇒ `Unknown`.
+//!    `Secure`. Budgets (rounds, [`CertifiedEngine::time_limit`]) and a candidate that no
+//!    witness refutes ⇒ `Unknown`; a refuter that gives up (its time or memory limit) passes
+//!    its reason on.
 //!
 //! Every cell set, table and search here is the engine's own; the checker shares none of
 //! it (SEMANTICS §6).
@@ -79,16 +81,21 @@ pub struct CertifiedEngine {
     pub refuter: Option<Arc<dyn Refuter>>,
     /// Test-only fault injection (see [`Fault`]).
     pub fault: Option<Fault>,
+    /// Time limit of one `(a, s)` decision, checked before every refinement round (a round
+    /// in progress finishes; a refuter call is bounded by the refuter's own limit); then
+    /// `Unknown` ([`UnknownReason::TimeLimit`]). `None`: rounds only.
+    pub time_limit: Option<std::time::Duration>,
 }
 
 impl Default for CertifiedEngine {
-    /// 64 rounds, 8 robots per round, no refuter, no fault.
+    /// 64 rounds, 8 robots per round, no refuter, no fault, no time limit.
     fn default() -> Self {
         CertifiedEngine {
             max_rounds: 64,
             robots_per_round: 8,
             refuter: None,
             fault: None,
+            time_limit: None,
         }
     }
 }
@@ -100,6 +107,7 @@ impl std::fmt::Debug for CertifiedEngine {
             .field("robots_per_round", &self.robots_per_round)
             .field("refuter", &self.refuter.is_some())
             .field("fault", &self.fault)
+            .field("time_limit", &self.time_limit)
             .finish()
     }
 }
@@ -929,6 +937,17 @@ impl<'p> Prepared<'p> {
             let mut w: Vec<Member> = Vec::new();
             let mut layers = std::mem::take(&mut sc.layers);
             let known = self.plan_alone[a].load(Ordering::Relaxed) <= s;
+            // An answer before any certificate: `outcome` with the effort so far.
+            let early = |outcome: Outcome, mut effort: Effort, continuations: usize| {
+                effort.continuations = continuations;
+                effort.engine_ns = start.elapsed().as_nanos() as u64;
+                Ok::<_, EngineError>(Decision {
+                    attacker: a,
+                    s,
+                    outcome,
+                    effort,
+                })
+            };
             loop {
                 if known && w.is_empty() {
                     break;
@@ -940,19 +959,18 @@ impl<'p> Prepared<'p> {
                     }
                     break;
                 };
-                if effort.rounds > self.cfg.max_rounds {
-                    effort.continuations = w.len() + 1;
-                    effort.engine_ns = start.elapsed().as_nanos() as u64;
-                    return Ok(Decision {
-                        attacker: a,
-                        s,
-                        outcome: Outcome::Unknown {
-                            reason: UnknownReason::RoundLimit {
-                                rounds: self.cfg.max_rounds,
-                            },
-                        },
-                        effort,
-                    });
+                let budget = if effort.rounds > self.cfg.max_rounds {
+                    Some(UnknownReason::RoundLimit {
+                        rounds: self.cfg.max_rounds,
+                    })
+                } else {
+                    let over = self.cfg.time_limit.filter(|&l| start.elapsed() > l);
+                    over.map(|l| UnknownReason::TimeLimit {
+                        seconds: l.as_secs_f64(),
+                    })
+                };
+                if let Some(reason) = budget {
+                    return early(Outcome::Unknown { reason }, effort, w.len() + 1);
                 }
                 let mut found = None;
                 for j in self
@@ -988,16 +1006,22 @@ impl<'p> Prepared<'p> {
                                 found = Some(y)
                             }
                             Refutation::Unrefutable => {
-                                effort.continuations = w.len() + 1;
-                                effort.engine_ns = start.elapsed().as_nanos() as u64;
-                                return Ok(Decision {
-                                    attacker: a,
-                                    s,
-                                    outcome: Outcome::Attack { walk: p },
-                                    effort,
-                                });
+                                let attack = Outcome::Attack { walk: p };
+                                return early(attack, effort, w.len() + 1);
                             }
-                            Refutation::GaveUp(_) => {}
+                            Refutation::GaveUp(reason) => {
+                                // A limit of the refuter (time, memory): the walk stays
+                                // undecided, for the reason the refuter gives.
+                                return early(Outcome::Unknown { reason }, effort, w.len() + 1);
+                            }
+                            Refutation::Failed(message) => {
+                                return Err(EngineError::Internal {
+                                    engine: "certified".into(),
+                                    message: format!(
+                                        "the refuter failed at (attacker #{a}, s = {s}): {message}"
+                                    ),
+                                })
+                            }
                         }
                     }
                 }
@@ -1008,19 +1032,11 @@ impl<'p> Prepared<'p> {
                             witness: None,
                         });
                     }
-                    effort.continuations = w.len() + 1;
-                    effort.engine_ns = start.elapsed().as_nanos() as u64;
-                    return Ok(Decision {
-                        attacker: a,
-                        s,
-                        outcome: Outcome::Unknown {
-                            reason: UnknownReason::CandidateSurvives {
-                                walk: p,
-                                continuations: w.len() + 1,
-                            },
-                        },
-                        effort,
-                    });
+                    let reason = UnknownReason::CandidateSurvives {
+                        walk: p,
+                        continuations: w.len() + 1,
+                    };
+                    return early(Outcome::Unknown { reason }, effort, w.len() + 1);
                 };
                 w.push(Member::new(y));
             }

@@ -5,11 +5,11 @@
 //! Structure (so that a repaired engine can share everything but the step that differs):
 //! - [`Verifier::new`] precomputes what depends only on the problem: plan positions per
 //!   time, `F(u)` and `V \ F(u)` per time, the attacker's graph `G_a`.
-//! - a [`Slab`] holds what depends only on the decision time `s` and the horizons
+//! - a `Slab` (internal) holds what depends only on the decision time `s` and the horizons
 //!   `h_i(s)`: per time `u`, the cells of the robots whose position is announced, the cells of
 //!   the robots whose step `u → u+1` is the first unannounced one, and the announced moves
 //!   (for the edge-conflict rule). It is shared by every attacker at `s`.
-//! - phase 1 ([`Verifier::decide_in`], private `step`) evolves the reachable sets until the
+//! - phase 1 (the internal `Verifier::decide_in` and `step`) evolves the reachable sets until the
 //!   first possible observation `u*`, with the conflict set `C` and its restarts;
 //! - phase 2 (private `attack_search`) is `AttackExists`, and the branch that decides
 //!   (private `conclude`) turns `u*`, `Q` and the attack search into a [`Decision`].
@@ -98,6 +98,52 @@ pub enum Branch {
     ForbiddenUnreachable,
 }
 
+impl Branch {
+    /// Every branch.
+    pub const ALL: [Branch; 5] = [
+        Branch::SeparatingObservation,
+        Branch::AttackNotExcluded,
+        Branch::NoObservationByHorizon,
+        Branch::PlanConflict,
+        Branch::ForbiddenUnreachable,
+    ];
+
+    /// The kebab-case name in records (the branch's serde form), e.g.
+    /// `separating-observation`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Branch::SeparatingObservation => "separating-observation",
+            Branch::AttackNotExcluded => "attack-not-excluded",
+            Branch::NoObservationByHorizon => "no-observation-by-horizon",
+            Branch::PlanConflict => "plan-conflict",
+            Branch::ForbiddenUnreachable => "forbidden-unreachable",
+        }
+    }
+}
+
+impl fmt::Display for Branch {
+    /// A readable label for tables, titles and explanations, e.g. `attack not excluded`.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Branch::SeparatingObservation => "separating observation",
+            Branch::AttackNotExcluded => "attack not excluded",
+            Branch::NoObservationByHorizon => "no observation by H",
+            Branch::PlanConflict => "plan conflict",
+            Branch::ForbiddenUnreachable => "forbidden cells out of reach",
+        })
+    }
+}
+
+impl fmt::Display for Verdict {
+    /// `secure` or `unknown`.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Verdict::Secure => "secure",
+            Verdict::Unknown => "unknown",
+        })
+    }
+}
+
 /// The verifier's answer at one `(a, s)`, with its reason.
 ///
 /// Invariant: `verdict == Secure` iff `branch` is `SeparatingObservation` (then `witness`
@@ -159,13 +205,21 @@ impl<'a> Problem<'a> {
     /// The problem of a scenario (its detection mode must be co-observation, SEMANTICS §4;
     /// the verifier decides nothing else).
     pub fn from_scenario(sc: &'a instances::scenario::Scenario) -> Problem<'a> {
+        instances::ProblemView::from_scenario(sc).into()
+    }
+}
+
+impl<'a> From<instances::ProblemView<'a>> for Problem<'a> {
+    /// The view without its detection mode: the verifier decides co-observation detection
+    /// only (SEMANTICS §4).
+    fn from(v: instances::ProblemView<'a>) -> Problem<'a> {
         Problem {
-            grid: &sc.instance.grid,
-            plan: &sc.plan,
-            schedule: &sc.schedule,
-            forbidden: &sc.forbidden,
-            sensor: sc.sensor,
-            horizon: sc.horizon,
+            grid: v.grid,
+            plan: v.plan,
+            schedule: v.schedule,
+            forbidden: v.forbidden,
+            sensor: v.sensor,
+            horizon: v.horizon,
         }
     }
 }
@@ -291,7 +345,7 @@ impl Rules {
 }
 
 /// The verifier for one [`Problem`]: precomputed per-time data plus the engine choice.
-/// Cheap to share between threads (`Sync`); the per-thread state is a [`Workspace`].
+/// Cheap to share between threads (`Sync`); the per-thread state is an internal `Workspace`.
 pub struct Verifier<'a> {
     p: Problem<'a>,
     engine: Engine,
@@ -313,7 +367,7 @@ pub struct Verifier<'a> {
 }
 
 /// Per-decision-time data shared by every attacker at that `s` (see the module docs).
-pub struct Slab {
+pub(crate) struct Slab {
     s: usize,
     /// `h_i(s)` capped at `H + 1`.
     hs: Vec<usize>,
@@ -329,11 +383,6 @@ pub struct Slab {
 }
 
 impl Slab {
-    /// The decision time.
-    pub fn s(&self) -> usize {
-        self.s
-    }
-
     fn ensure(&mut self, v: &Verifier<'_>, o: usize) {
         while self.det.len() <= o {
             let oo = self.det.len();
@@ -368,7 +417,7 @@ impl Slab {
 
 /// Per-thread scratch state; reused across decisions so that the inner loop never
 /// allocates (vectors only grow to the largest `u* - s` seen).
-pub struct Workspace {
+pub(crate) struct Workspace {
     xa: Vec<CellSet>,
     xnd: Vec<CellSet>,
     masks: Vec<CellSet>,
@@ -602,7 +651,7 @@ impl<'a> Verifier<'a> {
     }
 
     /// The slab of decision time `s` with the schedule's horizons.
-    pub fn slab(&self, s: usize) -> Slab {
+    pub(crate) fn slab(&self, s: usize) -> Slab {
         let row: Vec<usize> = (0..self.robots)
             .map(|i| self.p.schedule.horizon(i, s))
             .collect();
@@ -611,7 +660,7 @@ impl<'a> Verifier<'a> {
 
     /// The slab of decision time `s` with horizons `hs[i] = h_i(s)` given explicitly (used by
     /// announcement synthesis to try candidate horizons; `hs[i] ≥ s + 2` is assumed).
-    pub fn slab_with(&self, s: usize, hs: &[usize]) -> Slab {
+    pub(crate) fn slab_with(&self, s: usize, hs: &[usize]) -> Slab {
         let hs = hs
             .iter()
             .map(|&h| {
@@ -633,7 +682,7 @@ impl<'a> Verifier<'a> {
     }
 
     /// A fresh workspace for this problem's grid.
-    pub fn workspace(&self) -> Workspace {
+    pub(crate) fn workspace(&self) -> Workspace {
         Workspace::new(self.p.grid)
     }
 
@@ -656,7 +705,7 @@ impl<'a> Verifier<'a> {
     }
 
     /// The decision at one `(a, s)` (allocates a slab and a workspace; for many decisions
-    /// use [`Verifier::decide_all`] or [`Verifier::decide_in`]).
+    /// use [`Verifier::decide_all`]).
     pub fn decide(&self, a: usize, s: usize) -> Result<Decision, Error> {
         self.check_pair(a, s)?;
         let mut slab = self.slab(s);
@@ -666,7 +715,7 @@ impl<'a> Verifier<'a> {
 
     /// The decision at `(a, slab.s())`, reusing `slab` (shared by attackers at that `s`) and
     /// `ws`. `a` must be a robot and `slab.s()` a decision time.
-    pub fn decide_in(&self, a: usize, slab: &mut Slab, ws: &mut Workspace) -> Decision {
+    pub(crate) fn decide_in(&self, a: usize, slab: &mut Slab, ws: &mut Workspace) -> Decision {
         let start = Instant::now();
         if self.engine == Engine::PaperReach && !self.forbidden_reachable_by_horizon(a, slab.s) {
             return Decision {

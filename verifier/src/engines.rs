@@ -29,7 +29,7 @@ impl PaperEngine {
 
 /// The verifier's own problem view of a workspace [`ProblemView`] (the detection mode is
 /// not part of it: Alg. 1 models co-observation only).
-pub fn problem_of<'p>(view: &ProblemView<'p>) -> Problem<'p> {
+pub(crate) fn problem_of<'p>(view: &ProblemView<'p>) -> Problem<'p> {
     Problem {
         grid: view.grid,
         plan: view.plan,
@@ -41,7 +41,7 @@ pub fn problem_of<'p>(view: &ProblemView<'p>) -> Problem<'p> {
 }
 
 /// The shared decision of one Alg. 1 decision.
-pub fn to_decision(d: &AlgDecision) -> Decision {
+pub(crate) fn to_decision(d: &AlgDecision) -> Decision {
     let outcome = match d.branch {
         Branch::SeparatingObservation | Branch::ForbiddenUnreachable => {
             Outcome::Secure { certificate: None }

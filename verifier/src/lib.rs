@@ -15,8 +15,8 @@
 //! possible observation `u*`; an attack that passes that observation on plan and turns to
 //! the forbidden cell later is left to the decision times after it. Whether Thm. 2 itself is
 //! sound against SEMANTICS §5 is not assumed here: the exact engine and the cross-check test
-//! it. This crate's property test (`tests/full_announcement.rs`) checks the contract where
-//! the exact answer is a plain graph search (whole plan announced).
+//! it. This crate's property test (`tests/integration/full_announcement.rs`) checks the
+//! contract where the exact answer is a plain graph search (whole plan announced).
 //!
 //! `Unknown` says why ([`Branch`]): no possible observation by `H` (the paper's loop is
 //! unbounded; here it stops at `H`), or every candidate observation point is reachable by an
@@ -43,7 +43,7 @@
 //!   decision times of every plan `Unknown` ([`Branch::NoObservationByHorizon`]: nobody can
 //!   observe the attacker any more), and almost no attacker is certified. Every other
 //!   decision is `Paper`'s (test `paper_reach_shortcut_only_where_forbidden_cell_is_out_of_reach`;
-//!   the property test in `tests/full_announcement.rs` runs both engines).
+//!   the property test in `tests/integration/full_announcement.rs` runs both engines).
 //!
 //! # The algorithm as implemented
 //!
@@ -74,7 +74,7 @@
 //! and because `X_v` depends only on entries of `C` at times `≤ v`, a restart after a dead
 //! end found at time `u` resumes at the step `u - 1 → u` instead of `s` (same result). Per
 //! decision time, what does not depend on the attacker (announced cells per time, announced
-//! moves, first unannounced steps) lives in a [`Slab`] shared by all attackers at that `s`;
+//! moves, first unannounced steps) lives in a `Slab` shared by all attackers at that `s`;
 //! cell sets are `instances`' bitsets, dilation is word shifts, and the inner loop does not
 //! allocate. [`Verifier::decide_all`] runs decision times in parallel (rayon).
 //!
@@ -143,6 +143,7 @@
 //! Rules 1, 2 and 5 have their own tests (`rule1_…`, `rule2_…`, `rule5_…`), each failing if
 //! the rule is removed.
 #![deny(missing_docs)]
+#![forbid(unsafe_code)]
 
 pub mod announce;
 pub mod certified;
@@ -154,8 +155,7 @@ pub mod stealthy;
 
 pub use certified::{CertifiedEngine, Fault, Round, RowDecider, Witness};
 pub use engine::{
-    secure_per_attacker, Branch, Decision, Engine, Error, Problem, Slab, Trace, Verdict, Verifier,
-    Workspace,
+    secure_per_attacker, Branch, Decision, Engine, Error, Problem, Trace, Verdict, Verifier,
 };
 pub use engines::PaperEngine;
 

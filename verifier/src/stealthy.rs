@@ -5,7 +5,7 @@
 //! guarantee hold). The first `Unknown` ends a scenario (its remaining decision times
 //! cannot make it secure).
 //!
-//! The per-decision-time [`Slab`](crate::Slab) depends only on the plan, the schedule and
+//! The per-decision-time `Slab` (internal) depends only on the plan, the schedule and
 //! `H`, so one slab per `s` serves every forbidden cell and every attacker.
 
 use crate::engine::{Decision, Engine, Error, Problem, Verifier};

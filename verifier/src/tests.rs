@@ -51,6 +51,13 @@ pub(crate) fn path(g: &Grid, xy: &[(i64, i64)]) -> Vec<Cell> {
     xy.iter().map(|&(x, y)| g.cell(x, y).unwrap()).collect()
 }
 
+/// One path per robot, from `(x, y)` lists (SEMANTICS §1: a plan is a path per robot).
+pub(crate) fn plan_of(g: &Grid, paths: &[&[(i64, i64)]]) -> Plan {
+    Plan {
+        paths: paths.iter().map(|xy| path(g, xy)).collect(),
+    }
+}
+
 /// Per robot: `None` = whole plan announced (`h = H + 1`), `Some(k)` = `h(s) = s + 1 + k`.
 pub(crate) fn schedule(looks: &[Option<usize>], horizon: usize, times: usize) -> Schedule {
     Schedule {
@@ -98,19 +105,53 @@ fn faithful() -> Rules {
     Rules::FAITHFUL
 }
 
+/// The faithful rules with the one switch that `off` turns off (the variant a test compares
+/// the faithful engine with).
+fn switched(off: impl FnOnce(&mut Rules)) -> Rules {
+    let mut rules = faithful();
+    off(&mut rules);
+    rules
+}
+
+/// The decision at `(a = 0, s)` under the faithful rules and a von Neumann sensor.
+fn faithful_vn(w: &World, plan: &Plan, sched: &Schedule, horizon: usize, s: usize) -> Decision {
+    decide_with(
+        w,
+        plan,
+        sched,
+        SensorModel::VonNeumann,
+        horizon,
+        faithful(),
+        0,
+        s,
+    )
+}
+
+/// The decision at `(a = 0, s = 0)` under the faithful rules and under `other` (one
+/// reading or rule switched), for the tests that show what a reading changes.
+fn faithful_vs(
+    w: &World,
+    plan: &Plan,
+    sched: &Schedule,
+    sensor: SensorModel,
+    horizon: usize,
+    other: Rules,
+) -> (Decision, Decision) {
+    let f = decide_with(w, plan, sched, sensor, horizon, faithful(), 0, 0);
+    let p = decide_with(w, plan, sched, sensor, horizon, other, 0, 0);
+    (f, p)
+}
+
 /// The attacker waits next to an opened forbidden cell; the only other robot walks up and
 /// becomes adjacent at t = 4. Under the whole plan announced the attacker can step into the
 /// forbidden cell and be back before the observation, so s = 0..2 are not secure; at s = 3
 /// one step is too short for the round trip.
 fn approach_case() -> (World, Plan) {
     let w = world(&[".......", "F......", "......."]);
-    let g = &w.grid;
-    let plan = Plan {
-        paths: vec![
-            path(g, &[(1, 1)]),
-            path(g, &[(6, 1), (5, 1), (4, 1), (3, 1), (2, 1)]),
-        ],
-    };
+    let plan = plan_of(
+        &w.grid,
+        &[&[(1, 1)], &[(6, 1), (5, 1), (4, 1), (3, 1), (2, 1)]],
+    );
     (w, plan)
 }
 
@@ -118,25 +159,10 @@ fn approach_case() -> (World, Plan) {
 fn isolated_attacker_next_to_forbidden_cell_is_not_secure() {
     // Nobody ever comes near: no possible observation by H, so Unknown at every s.
     let w = world(&[".......", "F......", ".......", "......."]);
-    let g = &w.grid;
-    let plan = Plan {
-        paths: vec![
-            path(g, &[(1, 1)]),
-            path(g, &[(6, 3), (5, 3), (6, 3), (5, 3)]),
-        ],
-    };
+    let plan = plan_of(&w.grid, &[&[(1, 1)], &[(6, 3), (5, 3), (6, 3), (5, 3)]]);
     let sched = schedule(&[None, None], 3, 3);
     for s in 0..3 {
-        let d = decide_with(
-            &w,
-            &plan,
-            &sched,
-            SensorModel::VonNeumann,
-            3,
-            faithful(),
-            0,
-            s,
-        );
+        let d = faithful_vn(&w, &plan, &sched, 3, s);
         assert_eq!(d.verdict, Verdict::Unknown, "s = {s}: {d:?}");
         assert_eq!(d.branch, Branch::NoObservationByHorizon);
     }
@@ -144,18 +170,7 @@ fn isolated_attacker_next_to_forbidden_cell_is_not_secure() {
     let (w, plan) = approach_case();
     let sched = schedule(&[None, None], 4, 4);
     let verdicts: Vec<_> = (0..4)
-        .map(|s| {
-            decide_with(
-                &w,
-                &plan,
-                &sched,
-                SensorModel::VonNeumann,
-                4,
-                faithful(),
-                0,
-                s,
-            )
-        })
+        .map(|s| faithful_vn(&w, &plan, &sched, 4, s))
         .collect();
     for d in &verdicts[..3] {
         assert_eq!(d.verdict, Verdict::Unknown, "{d:?}");
@@ -185,38 +200,11 @@ fn time_windows_of_forbidden_cells_are_honoured() {
         .unwrap()
     };
     let sched = schedule(&[None, None], 4, 4);
-    let always = decide_with(
-        &w,
-        &plan,
-        &sched,
-        SensorModel::VonNeumann,
-        4,
-        faithful(),
-        0,
-        1,
-    );
+    let always = faithful_vn(&w, &plan, &sched, 4, 1);
     assert_eq!(always.verdict, Verdict::Unknown);
     w.forbidden = windowed(1, 1);
-    let d0 = decide_with(
-        &w,
-        &plan,
-        &sched,
-        SensorModel::VonNeumann,
-        4,
-        faithful(),
-        0,
-        0,
-    );
-    let d1 = decide_with(
-        &w,
-        &plan,
-        &sched,
-        SensorModel::VonNeumann,
-        4,
-        faithful(),
-        0,
-        1,
-    );
+    let d0 = faithful_vn(&w, &plan, &sched, 4, 0);
+    let d1 = faithful_vn(&w, &plan, &sched, 4, 1);
     assert_eq!(d0.verdict, Verdict::Unknown, "{d0:?}");
     assert_eq!(d1.verdict, Verdict::Secure, "{d1:?}");
     assert!(!d1.forbidden_reachable);
@@ -227,21 +215,8 @@ fn reading_attack_exists_masks_open_interval_only() {
     // Printed loop masks u* too: then q ∈ Q is never in B and every answer is Secure.
     let (w, plan) = approach_case();
     let sched = schedule(&[None, None], 4, 4);
-    let printed = Rules {
-        mask_open_interval: false,
-        ..faithful()
-    };
-    let f = decide_with(
-        &w,
-        &plan,
-        &sched,
-        SensorModel::VonNeumann,
-        4,
-        faithful(),
-        0,
-        0,
-    );
-    let p = decide_with(&w, &plan, &sched, SensorModel::VonNeumann, 4, printed, 0, 0);
+    let printed = switched(|r| r.mask_open_interval = false);
+    let (f, p) = faithful_vs(&w, &plan, &sched, SensorModel::VonNeumann, 4, printed);
     assert_eq!(f.verdict, Verdict::Unknown);
     assert_eq!(p.verdict, Verdict::Secure);
 }
@@ -249,15 +224,15 @@ fn reading_attack_exists_masks_open_interval_only() {
 /// The attacker stands between two announced robots that see it at every step.
 fn boxed_case() -> (World, Plan) {
     let w = world(&[".....", "..F..", ".....", "....."]);
-    let g = &w.grid;
-    let plan = Plan {
-        paths: vec![
-            path(g, &[(2, 2)]),
-            path(g, &[(1, 2)]),
-            path(g, &[(3, 2)]),
-            path(g, &[(4, 0), (3, 0), (4, 0), (3, 0)]),
+    let plan = plan_of(
+        &w.grid,
+        &[
+            &[(2, 2)],
+            &[(1, 2)],
+            &[(3, 2)],
+            &[(4, 0), (3, 0), (4, 0), (3, 0)],
         ],
-    };
+    );
     (w, plan)
 }
 
@@ -270,16 +245,7 @@ fn boxed_in_attacker_observed_everywhere_is_secure() {
         schedule(&[Some(5); 4], 3, 3),
     ] {
         for s in 0..3 {
-            let d = decide_with(
-                &w,
-                &plan,
-                &sched,
-                SensorModel::VonNeumann,
-                3,
-                faithful(),
-                0,
-                s,
-            );
+            let d = faithful_vn(&w, &plan, &sched, 3, s);
             assert_eq!(d.verdict, Verdict::Secure, "{d:?}");
             assert_eq!(d.u_star, Some(s + 1));
             assert!(d.forbidden_reachable, "the forbidden cell is one step away");
@@ -292,21 +258,8 @@ fn reading_loop_stops_at_first_possible_observation() {
     // Printed do-while steps *while* an observation is possible: it never stops here.
     let (w, plan) = boxed_case();
     let sched = schedule(&[None; 4], 3, 3);
-    let printed = Rules {
-        stop_at_first_observation: false,
-        ..faithful()
-    };
-    let f = decide_with(
-        &w,
-        &plan,
-        &sched,
-        SensorModel::VonNeumann,
-        3,
-        faithful(),
-        0,
-        0,
-    );
-    let p = decide_with(&w, &plan, &sched, SensorModel::VonNeumann, 3, printed, 0, 0);
+    let printed = switched(|r| r.stop_at_first_observation = false);
+    let (f, p) = faithful_vs(&w, &plan, &sched, SensorModel::VonNeumann, 3, printed);
     assert_eq!(f.verdict, Verdict::Secure);
     assert_eq!(p.verdict, Verdict::Unknown);
 }
@@ -315,21 +268,10 @@ fn reading_loop_stops_at_first_possible_observation() {
 fn reading_q_uses_sensor_neighbourhood() {
     // Moore sensor, the only observer is diagonal: N_S sees it, N_G does not.
     let w = world(&["......", "......", "......", "......"]);
-    let g = &w.grid;
-    let plan = Plan {
-        paths: vec![
-            path(g, &[(1, 1)]),
-            path(g, &[(2, 2)]),
-            path(g, &[(5, 3), (5, 2), (5, 3)]),
-        ],
-    };
+    let plan = plan_of(&w.grid, &[&[(1, 1)], &[(2, 2)], &[(5, 3), (5, 2), (5, 3)]]);
     let sched = schedule(&[None; 3], 2, 2);
-    let printed = Rules {
-        q_uses_sensor: false,
-        ..faithful()
-    };
-    let f = decide_with(&w, &plan, &sched, SensorModel::Moore, 2, faithful(), 0, 0);
-    let p = decide_with(&w, &plan, &sched, SensorModel::Moore, 2, printed, 0, 0);
+    let printed = switched(|r| r.q_uses_sensor = false);
+    let (f, p) = faithful_vs(&w, &plan, &sched, SensorModel::Moore, 2, printed);
     assert_eq!(f.verdict, Verdict::Secure, "{f:?}");
     assert_eq!(p.verdict, Verdict::Unknown, "{p:?}");
     assert!(p.q_set.is_empty());
@@ -341,29 +283,16 @@ fn reading_rule4_only_between_nondeterministic_movers() {
     // The printed line 6 removes X^{R∖a}_u of every robot from X^a_{u+1}, emptying the
     // attacker's announced position, so nothing is ever observed.
     let w = world(&["........", "########"]);
-    let g = &w.grid;
-    let plan = Plan {
-        paths: vec![
-            path(g, &[(1, 0), (2, 0), (3, 0), (4, 0)]),
-            path(g, &[(2, 0), (3, 0), (4, 0), (5, 0)]),
+    let plan = plan_of(
+        &w.grid,
+        &[
+            &[(1, 0), (2, 0), (3, 0), (4, 0)],
+            &[(2, 0), (3, 0), (4, 0), (5, 0)],
         ],
-    };
-    let sched = schedule(&[None; 2], 3, 3);
-    let printed = Rules {
-        rule4_nondet_only: false,
-        ..faithful()
-    };
-    let f = decide_with(
-        &w,
-        &plan,
-        &sched,
-        SensorModel::VonNeumann,
-        3,
-        faithful(),
-        0,
-        0,
     );
-    let p = decide_with(&w, &plan, &sched, SensorModel::VonNeumann, 3, printed, 0, 0);
+    let sched = schedule(&[None; 2], 3, 3);
+    let printed = switched(|r| r.rule4_nondet_only = false);
+    let (f, p) = faithful_vs(&w, &plan, &sched, SensorModel::VonNeumann, 3, printed);
     assert_eq!(f.verdict, Verdict::Secure, "{f:?}");
     assert_eq!(p.verdict, Verdict::Unknown, "{p:?}");
 }
@@ -373,30 +302,17 @@ fn reading_continuations_avoid_forbidden_cells() {
     // The only way for the defender's unknown future to come near the attacker is through
     // a free forbidden cell, which continuations never enter (SEMANTICS §1).
     let w = world(&["...#.", "##.f.", "#####", "....."]);
-    let g = &w.grid;
-    let plan = Plan {
-        paths: vec![
-            path(g, &[(0, 0)]),
-            path(g, &[(4, 1)]),
-            path(g, &[(0, 3), (1, 3), (2, 3), (3, 3), (4, 3)]),
+    let plan = plan_of(
+        &w.grid,
+        &[
+            &[(0, 0)],
+            &[(4, 1)],
+            &[(0, 3), (1, 3), (2, 3), (3, 3), (4, 3)],
         ],
-    };
-    let sched = schedule(&[None, Some(1), None], 8, 4);
-    let other = Rules {
-        continuations_avoid_forbidden: false,
-        ..faithful()
-    };
-    let f = decide_with(
-        &w,
-        &plan,
-        &sched,
-        SensorModel::VonNeumann,
-        8,
-        faithful(),
-        0,
-        0,
     );
-    let p = decide_with(&w, &plan, &sched, SensorModel::VonNeumann, 8, other, 0, 0);
+    let sched = schedule(&[None, Some(1), None], 8, 4);
+    let other = switched(|r| r.continuations_avoid_forbidden = false);
+    let (f, p) = faithful_vs(&w, &plan, &sched, SensorModel::VonNeumann, 8, other);
     assert_eq!(f.verdict, Verdict::Unknown, "{f:?}");
     assert_eq!(f.branch, Branch::NoObservationByHorizon);
     assert_eq!(p.verdict, Verdict::Secure, "{p:?}");
@@ -408,29 +324,13 @@ fn rule1_announced_positions_are_deterministic() {
     // The announced defender walks away; only if its announced steps were ignored could it
     // stay close enough to observe the attacker.
     let w = world(&["........", "........", "........"]);
-    let g = &w.grid;
-    let plan = Plan {
-        paths: vec![
-            path(g, &[(0, 1)]),
-            path(g, &[(2, 1), (3, 1), (4, 1), (5, 1), (6, 1), (7, 1)]),
-        ],
-    };
-    let sched = schedule(&[None, None], 5, 5);
-    let off = Rules {
-        rule1: false,
-        ..faithful()
-    };
-    let f = decide_with(
-        &w,
-        &plan,
-        &sched,
-        SensorModel::VonNeumann,
-        5,
-        faithful(),
-        0,
-        0,
+    let plan = plan_of(
+        &w.grid,
+        &[&[(0, 1)], &[(2, 1), (3, 1), (4, 1), (5, 1), (6, 1), (7, 1)]],
     );
-    let p = decide_with(&w, &plan, &sched, SensorModel::VonNeumann, 5, off, 0, 0);
+    let sched = schedule(&[None, None], 5, 5);
+    let off = switched(|r| r.rule1 = false);
+    let (f, p) = faithful_vs(&w, &plan, &sched, SensorModel::VonNeumann, 5, off);
     assert_eq!(f.verdict, Verdict::Unknown, "{f:?}");
     assert_eq!(p.verdict, Verdict::Secure, "{p:?}");
 }
@@ -439,30 +339,10 @@ fn rule1_announced_positions_are_deterministic() {
 fn rule2_unannounced_robots_follow_every_edge() {
     // (1,1) announcements: after s + 1 both robots may move; their reachable sets meet.
     let w = world(&["........", "........", "........"]);
-    let g = &w.grid;
-    let plan = Plan {
-        paths: vec![
-            path(g, &[(0, 0)]),
-            path(g, &[(3, 0)]),
-            path(g, &[(7, 2), (6, 2), (7, 2)]),
-        ],
-    };
+    let plan = plan_of(&w.grid, &[&[(0, 0)], &[(3, 0)], &[(7, 2), (6, 2), (7, 2)]]);
     let sched = schedule(&[Some(1), Some(1), None], 6, 2);
-    let off = Rules {
-        rule2: false,
-        ..faithful()
-    };
-    let f = decide_with(
-        &w,
-        &plan,
-        &sched,
-        SensorModel::VonNeumann,
-        6,
-        faithful(),
-        0,
-        0,
-    );
-    let p = decide_with(&w, &plan, &sched, SensorModel::VonNeumann, 6, off, 0, 0);
+    let off = switched(|r| r.rule2 = false);
+    let (f, p) = faithful_vs(&w, &plan, &sched, SensorModel::VonNeumann, 6, off);
     assert_eq!(f.verdict, Verdict::Secure, "{f:?}");
     assert_eq!(f.u_star, Some(2));
     assert_eq!(p.verdict, Verdict::Unknown, "{p:?}");
@@ -497,9 +377,7 @@ fn case(
         }],
     )
     .unwrap();
-    let plan = Plan {
-        paths: paths.iter().map(|p| path(&grid, p)).collect(),
-    };
+    let plan = plan_of(&grid, paths);
     let horizon = plan.makespan() + 2;
     let looks: Vec<Option<usize>> = ks.iter().map(|&k| Some(k)).collect();
     let sched = schedule(&looks, horizon, horizon);
@@ -512,6 +390,19 @@ fn case(
 }
 
 impl Case {
+    /// The decisions at `(a, s)` under the faithful rules and under `other`.
+    fn compare(&self, other: Rules, a: usize, s: usize) -> (Decision, Decision) {
+        (self.decide(faithful(), a, s), self.decide(other, a, s))
+    }
+
+    /// Asserts the verdicts at `(a, s)`: `want[0]` under the faithful rules, `want[1]` under
+    /// `other`.
+    fn expect_verdicts(&self, other: Rules, a: usize, s: usize, want: [Verdict; 2]) {
+        let (f, p) = self.compare(other, a, s);
+        assert_eq!(f.verdict, want[0], "faithful: {f:?}");
+        assert_eq!(p.verdict, want[1], "{other:?}: {p:?}");
+    }
+
     fn decide(&self, rules: Rules, a: usize, s: usize) -> Decision {
         decide_with(
             &self.world,
@@ -605,10 +496,7 @@ fn conflict_restart_path_is_exercised() {
         .expect("one conflict");
     assert!(!t.attacker[o].contains(cell) && !t.defenders[o].contains(cell));
     // Without the conflict set the dead end stays in the reachable sets.
-    let off = Rules {
-        conflicts: false,
-        ..faithful()
-    };
+    let off = switched(|r| r.conflicts = false);
     let p = c.trace(off, 2, 0);
     assert_eq!(p.decision.restarts, 0);
     assert!(p.attacker[o].contains(cell) || p.defenders[o].contains(cell));
@@ -630,17 +518,12 @@ fn rule3_vertex_conflicts_with_announced_robots() {
         ],
         &[1, 3, 1, 3, 2],
     );
-    let f = c.decide(faithful(), 0, 1);
-    let p = c.decide(
-        Rules {
-            rule3_vertex: false,
-            ..faithful()
-        },
+    c.expect_verdicts(
+        switched(|r| r.rule3_vertex = false),
         0,
         1,
+        [Verdict::Unknown, Verdict::Secure],
     );
-    assert_eq!(f.verdict, Verdict::Unknown, "{f:?}");
-    assert_eq!(p.verdict, Verdict::Secure, "{p:?}");
 }
 
 #[test]
@@ -670,33 +553,23 @@ fn rule3_edge_conflicts_with_announced_moves() {
         ],
         &[3, 3, 3, 1, 3],
     );
-    let f = c.decide(faithful(), 4, 2);
-    let p = c.decide(
-        Rules {
-            rule3_edge: false,
-            ..faithful()
-        },
+    c.expect_verdicts(
+        switched(|r| r.rule3_edge = false),
         4,
         2,
+        [Verdict::Unknown, Verdict::Secure],
     );
-    assert_eq!(f.verdict, Verdict::Unknown, "{f:?}");
-    assert_eq!(p.verdict, Verdict::Secure, "{p:?}");
 }
 
 #[test]
 fn rule5_others_avoid_the_attackers_cells() {
     let c = rule5_case();
-    let f = c.decide(faithful(), 1, 2);
-    let p = c.decide(
-        Rules {
-            rule5: false,
-            ..faithful()
-        },
+    c.expect_verdicts(
+        switched(|r| r.rule5 = false),
         1,
         2,
+        [Verdict::Secure, Verdict::Unknown],
     );
-    assert_eq!(f.verdict, Verdict::Secure, "{f:?}");
-    assert_eq!(p.verdict, Verdict::Unknown, "{p:?}");
 }
 
 fn rule5_case() -> Case {
@@ -718,25 +591,13 @@ fn rules_4_and_6_are_no_ops_after_the_others() {
     // Documented in the crate docs (readings R8, R9): rule 4 can only remove a cell next to
     // an already possible observation, and rule 6 nothing after rule 5. Checked on every
     // (a, s) of two cases, and rule 6 does act once rule 5 is off.
-    let off5 = Rules {
-        rule5: false,
-        ..faithful()
-    };
+    let off5 = switched(|r| r.rule5 = false);
     let mut differs_without_5 = false;
     for c in [restart_case(), rule5_case()] {
         for a in 0..c.plan.num_robots() {
             for s in 0..c.plan.makespan() {
                 let f = c.trace(faithful(), a, s);
-                for r in [
-                    Rules {
-                        rule4: false,
-                        ..faithful()
-                    },
-                    Rules {
-                        rule6: false,
-                        ..faithful()
-                    },
-                ] {
+                for r in [switched(|r| r.rule4 = false), switched(|r| r.rule6 = false)] {
                     let t = c.trace(r, a, s);
                     assert_eq!(t.attacker, f.attacker, "a {a} s {s} {r:?}");
                     assert_eq!(t.defenders, f.defenders, "a {a} s {s} {r:?}");
@@ -762,79 +623,32 @@ fn rules_4_and_6_are_no_ops_after_the_others() {
 #[test]
 #[ignore]
 fn search_distinguishing_cases() {
-    use instances::generate::random_instance_with_plan;
-    use instances::rng::Rng;
+    use instances::generate::lookahead_case;
     let variants = [
-        (
-            "conflicts",
-            Rules {
-                conflicts: false,
-                ..faithful()
-            },
-        ),
-        (
-            "rule5",
-            Rules {
-                rule5: false,
-                ..faithful()
-            },
-        ),
-        (
-            "rule3_vertex",
-            Rules {
-                rule3_vertex: false,
-                ..faithful()
-            },
-        ),
-        (
-            "rule3_edge",
-            Rules {
-                rule3_edge: false,
-                ..faithful()
-            },
-        ),
+        ("conflicts", switched(|r| r.conflicts = false)),
+        ("rule5", switched(|r| r.rule5 = false)),
+        ("rule3_vertex", switched(|r| r.rule3_vertex = false)),
+        ("rule3_edge", switched(|r| r.rule3_edge = false)),
     ];
     let mut found = [0usize; 4];
     let mut restarts_seen = 0;
     for seed in 0..3000u64 {
-        let mut rng = Rng::new(seed);
-        let w = 3 + rng.index(4) as u32;
-        let h = 2 + rng.index(4) as u32;
-        let robots = 2 + rng.index(4);
-        let obst = rng.index((w * h / 4) as usize + 1);
-        let Ok((inst, plan)) = random_instance_with_plan(w, h, obst, robots, seed) else {
+        let Some(case) = lookahead_case(seed) else {
             continue;
         };
+        let (inst, plan, sched, hz) = (&case.instance, &case.plan, &case.schedule, case.horizon);
+        let (w, h) = (inst.grid.width(), inst.grid.height());
         let t = plan.makespan();
-        if t < 2 {
-            continue;
-        }
-        let hz = t + 2;
-        let sched = Schedule {
-            label: "r".into(),
-            horizons: (0..inst.agents.len())
-                .map(|_| {
-                    let k = 1 + rng.index(3);
-                    (0..hz).map(|s| s + 1 + k).collect()
-                })
-                .collect(),
-        };
-        let free: Vec<Cell> = inst.grid.blocked().iter().collect();
-        let f = if let Some(&c) = rng.choose(&free) {
-            Forbidden::single(&inst.grid, c)
-        } else {
-            continue;
-        };
         let wd = World {
             grid: inst.grid.clone(),
-            forbidden: f,
+            forbidden: case.forbidden.clone(),
         };
         for a in 0..inst.agents.len() {
             for s in 0..t {
                 let base = decide_with(
                     &wd,
-                    &plan,
-                    &sched,
+                    plan,
+                    sched,
                     SensorModel::VonNeumann,
                     hz,
                     faithful(),
@@ -846,7 +660,7 @@ fn search_distinguishing_cases() {
                     println!("RESTART seed {seed} a {a} s {s}: {base:?}\n grid {w}x{h} {:?}\n plan {:?}\n sched {:?}\n forb {:?}", inst.grid.obstacles(), plan.paths.iter().map(|p| p.iter().map(|&c| inst.grid.xy(c)).collect::<Vec<_>>()).collect::<Vec<_>>(), sched.horizons.iter().map(|r| r[0]).collect::<Vec<_>>(), wd.forbidden.zones());
                 }
                 for (k, (name, r)) in variants.iter().enumerate() {
-                    let d = decide_with(&wd, &plan, &sched, SensorModel::VonNeumann, hz, *r, a, s);
+                    let d = decide_with(&wd, plan, sched, SensorModel::VonNeumann, hz, *r, a, s);
                     if d.verdict != base.verdict && found[k] < 2 {
                         found[k] += 1;
                         println!("{name} seed {seed} a {a} s {s}: {base:?} vs {d:?}\n grid {w}x{h} {:?}\n plan {:?}\n sched {:?}\n forb {:?}", inst.grid.obstacles(), plan.paths.iter().map(|p| p.iter().map(|&c| inst.grid.xy(c)).collect::<Vec<_>>()).collect::<Vec<_>>(), sched.horizons.iter().map(|r| r[0]).collect::<Vec<_>>(), wd.forbidden.zones());
@@ -940,4 +754,26 @@ fn paper_reach_shortcut_only_where_forbidden_cell_is_out_of_reach() {
     let zones_always = world(&[".......", "f......", ".......", "......."]);
     let d = decide_engine(&zones_always, &plan, &sched, 4, Engine::PaperReach, 0, 0);
     assert_ne!(d.branch, Branch::ForbiddenUnreachable, "{d:?}");
+}
+
+/// Branch names in records are their serde form; their labels (tables, titles) are
+/// readable words, not the variants' Debug names (issue 10, item 14).
+#[test]
+fn branch_and_mode_names_are_their_serde_forms_and_labels_are_readable() {
+    for b in Branch::ALL {
+        let text = serde_yaml_ng::to_string(&b).unwrap();
+        assert_eq!(text.trim(), b.name(), "{b:?}");
+        let label = b.to_string();
+        assert!(!label.contains(&format!("{b:?}")), "{label}");
+        assert!(!label.contains('-') && !label.is_empty(), "{label}");
+    }
+    for v in [Verdict::Secure, Verdict::Unknown] {
+        assert_eq!(serde_yaml_ng::to_string(&v).unwrap().trim(), v.to_string());
+    }
+    use crate::announce::Mode;
+    for m in [Mode::Uniform, Mode::PerRobot] {
+        assert_eq!(serde_yaml_ng::to_string(&m).unwrap().trim(), m.to_string());
+        assert_eq!(m.to_string().parse::<Mode>(), Ok(m));
+    }
+    assert!("PerRobot".parse::<Mode>().is_err());
 }

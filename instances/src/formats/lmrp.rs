@@ -462,25 +462,28 @@ pub fn write_instance(instance: &Instance) -> String {
     let _ = writeln!(s, "map:");
     let [w, h] = doc.map.dimensions;
     let _ = writeln!(s, "  dimensions: [{w}, {h}]");
-    if doc.map.obstacles.is_empty() {
-        let _ = writeln!(s, "  obstacles: []");
-    } else {
-        let _ = writeln!(s, "  obstacles:");
-        for [x, y] in &doc.map.obstacles {
-            let _ = writeln!(s, "  - [{x}, {y}]");
-        }
-    }
-    if doc.agents.is_empty() {
-        let _ = writeln!(s, "agents: []");
-    } else {
-        let _ = writeln!(s, "agents:");
-        for a in &doc.agents {
-            let _ = writeln!(s, "- name: {}", yaml_name(&a.name));
-            let _ = writeln!(s, "  start: [{}, {}]", a.start[0], a.start[1]);
-            let _ = writeln!(s, "  goal: [{}, {}]", a.goal[0], a.goal[1]);
-        }
-    }
+    write_list(&mut s, "  obstacles", &doc.map.obstacles, |s, [x, y]| {
+        let _ = writeln!(s, "  - [{x}, {y}]");
+    });
+    write_list(&mut s, "agents", &doc.agents, |s, a| {
+        let _ = writeln!(s, "- name: {}", yaml_name(&a.name));
+        let _ = writeln!(s, "  start: [{}, {}]", a.start[0], a.start[1]);
+        let _ = writeln!(s, "  goal: [{}, {}]", a.goal[0], a.goal[1]);
+    });
     s
+}
+
+/// Writes the block list `key:` with one `item` per element, or the flow form `key: []`
+/// when `items` is empty (`key` carries its own indentation).
+fn write_list<T>(s: &mut String, key: &str, items: &[T], item: impl Fn(&mut String, &T)) {
+    if items.is_empty() {
+        let _ = writeln!(s, "{key}: []");
+        return;
+    }
+    let _ = writeln!(s, "{key}:");
+    for x in items {
+        item(s, x);
+    }
 }
 
 /// Lines (1-based) of the robot keys directly under the top-level `schedule:` key.

@@ -26,6 +26,24 @@ fn yaml_files(dir: &Path) -> Option<Vec<PathBuf>> {
     Some(v)
 }
 
+/// Loads the instance file `path` and checks it: a `side` x `side` map, the robot count
+/// that its name says (`..._agentsN_...`), and the same instance after writing and reading.
+fn load_and_round_trip(path: &Path, side: u32) -> instances::Instance {
+    let inst = lmrp::load_instance(path).unwrap_or_else(|e| panic!("{e}"));
+    let at = path.display();
+    assert_eq!(
+        (inst.grid.width(), inst.grid.height()),
+        (side, side),
+        "{at}"
+    );
+    if let Some(n) = agents_in_name(path) {
+        assert_eq!(inst.agents.len(), n, "{at}");
+    }
+    let back = lmrp::read_instance(&lmrp::write_instance(&inst), "rewritten").unwrap();
+    assert_eq!(back, inst, "{at}");
+    inst
+}
+
 /// The robot count in a benchmark file name (`..._agentsN_...`).
 fn agents_in_name(p: &Path) -> Option<usize> {
     let s = p.file_name()?.to_str()?;
@@ -45,19 +63,8 @@ fn benchmark_32x32_instances_and_plans_load() {
     };
     assert!(!maps.is_empty(), "no instances in {}", root.display());
     for m in &maps {
-        let inst = lmrp::load_instance(m).unwrap_or_else(|e| panic!("{e}"));
-        assert_eq!(
-            (inst.grid.width(), inst.grid.height()),
-            (32, 32),
-            "{}",
-            m.display()
-        );
+        let inst = load_and_round_trip(m, 32);
         assert_eq!(inst.grid.obstacles().len(), 204, "{}", m.display());
-        if let Some(n) = agents_in_name(m) {
-            assert_eq!(inst.agents.len(), n, "{}", m.display());
-        }
-        let back = lmrp::read_instance(&lmrp::write_instance(&inst), "rewritten").unwrap();
-        assert_eq!(back, inst, "{}", m.display());
 
         let p = root.join("plans").join(m.file_name().unwrap());
         if !p.exists() {
@@ -112,17 +119,6 @@ fn benchmark_8x8_instances_load() {
     };
     assert!(!files.is_empty(), "no instances in {}", dir.display());
     for f in &files {
-        let inst = lmrp::load_instance(f).unwrap_or_else(|e| panic!("{e}"));
-        assert_eq!(
-            (inst.grid.width(), inst.grid.height()),
-            (8, 8),
-            "{}",
-            f.display()
-        );
-        if let Some(n) = agents_in_name(f) {
-            assert_eq!(inst.agents.len(), n, "{}", f.display());
-        }
-        let back = lmrp::read_instance(&lmrp::write_instance(&inst), "rewritten").unwrap();
-        assert_eq!(back, inst, "{}", f.display());
+        load_and_round_trip(f, 8);
     }
 }

@@ -6,7 +6,7 @@
 //! shortcuts documented as exact (union of the others' sets, resuming restarts, shared
 //! per-`s` data) are exact.
 
-use instances::generate::random_instance_with_plan;
+use instances::generate::lookahead_case;
 use instances::strategies::scenario_parts;
 use instances::{Cell, Forbidden, Grid, Plan, Schedule, SensorModel};
 use proptest::prelude::*;
@@ -241,37 +241,18 @@ fn compare_all(g: &Grid, plan: &Plan, sched: &Schedule, f: &Forbidden, h: usize)
 /// ends, so that the conflict set and its restarts are compared too.
 #[test]
 fn engine_matches_a_literal_implementation_with_restarts() {
-    use instances::rng::Rng;
     let mut restarts = 0;
     for seed in (0..120u64).chain(180..200).chain(940..950) {
-        let mut rng = Rng::new(seed);
-        let w = 3 + rng.index(4) as u32;
-        let hgt = 2 + rng.index(4) as u32;
-        let robots = 2 + rng.index(4);
-        let obst = rng.index((w * hgt / 4) as usize + 1);
-        let Ok((inst, plan)) = random_instance_with_plan(w, hgt, obst, robots, seed) else {
+        let Some(c) = lookahead_case(seed) else {
             continue;
         };
-        let t = plan.makespan();
-        if t < 2 {
-            continue;
-        }
-        let h = t + 2;
-        let sched = Schedule {
-            label: "r".into(),
-            horizons: (0..inst.agents.len())
-                .map(|_| {
-                    let k = 1 + rng.index(3);
-                    (0..h).map(|s| s + 1 + k).collect()
-                })
-                .collect(),
-        };
-        let blocked: Vec<Cell> = inst.grid.blocked().iter().collect();
-        let Some(&c) = rng.choose(&blocked) else {
-            continue;
-        };
-        let f = Forbidden::single(&inst.grid, c);
-        restarts += compare_all(&inst.grid, &plan, &sched, &f, h);
+        restarts += compare_all(
+            &c.instance.grid,
+            &c.plan,
+            &c.schedule,
+            &c.forbidden,
+            c.horizon,
+        );
     }
     assert!(restarts > 0, "the cases exercise the conflict restarts");
 }

@@ -1,9 +1,52 @@
-//! Tiny generated problems for the property tests (deterministic from proptest values).
-#![allow(dead_code)]
+//! Tiny generated problems for the property tests (deterministic from proptest values),
+//! and the other problems and settings that several modules share.
 
 use exact::{Detection, Problem};
 use instances::{Cell, Forbidden, ForbiddenZone, Grid, Plan, Schedule, SensorModel};
 use proptest::prelude::*;
+use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+
+/// A proptest runner with a fixed seed (ChaCha) and no failure files: `cases` cases, the
+/// same ones in every run.
+pub fn deterministic_runner(cases: u32) -> TestRunner {
+    TestRunner::new_with_rng(
+        Config {
+            cases,
+            failure_persistence: None,
+            ..Config::default()
+        },
+        TestRng::deterministic_rng(RngAlgorithm::ChaCha),
+    )
+}
+
+/// The brute-force oracle's limits for the comparisons (more continuations and walk nodes
+/// than its defaults, for 4x4 maps with 5 robots).
+pub fn brute_limits() -> exact::brute::Limits {
+    exact::brute::Limits {
+        continuations: 20_000,
+        walk_nodes: 500_000,
+        ..exact::brute::Limits::default()
+    }
+}
+
+/// A generated 8x8 map with 6 obstacles and 3 robots (seed 1), its first obstacle
+/// forbidden, `(1,1)`, `H = T`, co-observation: 64 cells, above the brute-force bound.
+pub fn beyond_brute() -> Problem {
+    let (inst, plan) = instances::generate::random_instance_with_plan(8, 8, 6, 3, 1).unwrap();
+    let g = &inst.grid;
+    let cell = g.blocked().iter().next().unwrap();
+    let h = plan.makespan().max(1);
+    Problem::new(
+        g.clone(),
+        plan.clone(),
+        SensorModel::VonNeumann,
+        Forbidden::single(g, cell),
+        Schedule::pk(1, 1, plan.num_robots(), h),
+        h,
+        Detection::CoObservation,
+    )
+    .unwrap()
+}
 
 /// The raw choices a tiny problem is built from.
 #[derive(Clone, Debug)]

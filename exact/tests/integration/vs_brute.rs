@@ -1,33 +1,22 @@
 //! Exact (SAT refinement) against the brute-force oracle on generated tiny scenarios, and
 //! every exact verdict's certificate through the trusted checker.
 
-mod common;
+use crate::common;
 
 use exact::brute::{self, BruteVerdict, Limits};
 use exact::{certificate, decide, Budget, ExactError};
 use instances::certificate as cert;
 use instances::{Outcome, Verdict};
-use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestRng, TestRunner};
+use proptest::test_runner::TestCaseError;
 use std::path::Path;
 
 fn limits() -> Limits {
-    Limits {
-        continuations: 20_000,
-        walk_nodes: 500_000,
-        ..Limits::default()
-    }
+    common::brute_limits()
 }
 
 #[test]
 fn exact_agrees_with_brute_on_generated_tiny_scenarios() {
-    let mut runner = TestRunner::new_with_rng(
-        Config {
-            cases: 300,
-            failure_persistence: None,
-            ..Config::default()
-        },
-        TestRng::deterministic_rng(RngAlgorithm::ChaCha),
-    );
+    let mut runner = common::deterministic_runner(300);
     let cases = std::cell::Cell::new(0usize);
     let pairs = std::cell::Cell::new(0usize);
     let attacks = std::cell::Cell::new(0usize);

@@ -1,15 +1,15 @@
 //! The certified engine's contract (SEMANTICS §6): no `Secure` leaves it unless the trusted
 //! checker accepted its certificate.
 //!
-//! - `regression::corrupted_witness_is_never_secure` and
-//!   `regression::dropped_witnesses_are_never_secure`: a test-only fault corrupts (or
+//! - `corrupted_witness_is_never_secure` and `dropped_witnesses_are_never_secure`: a
+//!   test-only fault (`verifier::Fault`) corrupts (or
 //!   drops) the witness continuations between the engine and the checker; every decision
 //!   that needed a witness must then come out as an internal error (never `Secure`).
 //! - `secure_certificates_pass_the_file_checker`: every `Secure` of the engine, written as a
 //!   certificate file's statement and continuations, is accepted by
 //!   `instances::certificate::check` (the checker of `hola check-certificate`).
 
-use instances::certificate::{check, Certificate, CertifiedVerdict, FORMAT};
+use instances::certificate::check;
 use instances::families::{generate, Family};
 use instances::{Engine, EngineError, Outcome, ProblemView};
 use std::path::Path;
@@ -33,11 +33,6 @@ fn scenarios(count: u64) -> Vec<instances::scenario::Scenario> {
         }
     }
     out
-}
-
-fn xy(g: &instances::Grid, c: instances::Cell) -> [u32; 2] {
-    let (x, y) = g.xy(c);
-    [x, y]
 }
 
 /// Runs `fault` on every (a, s) of `count` seeds per family; returns (decisions that
@@ -82,30 +77,26 @@ fn run_fault(fault: Fault, count: u64) -> (usize, usize) {
     (needed, rejected)
 }
 
-mod regression {
-    use super::*;
+/// Runs `fault` on 40 seeds per family and asserts that every decision that needed a
+/// witness was rejected (and that enough of them did for the test to mean something).
+fn assert_tampering_never_secure(fault: Fault) {
+    let (needed, rejected) = run_fault(fault, 40);
+    println!("{fault:?}: {needed} decisions needed a witness, {rejected} rejected");
+    assert!(
+        needed >= 20,
+        "{fault:?}: too few decisions needed a witness ({needed})"
+    );
+    assert_eq!(needed, rejected, "{fault:?}");
+}
 
-    #[test]
-    fn corrupted_witness_is_never_secure() {
-        let (needed, rejected) = run_fault(Fault::CorruptWitness, 40);
-        println!("corrupted witnesses: {needed} decisions needed a witness, {rejected} rejected");
-        assert!(
-            needed >= 20,
-            "too few decisions needed a witness ({needed})"
-        );
-        assert_eq!(needed, rejected);
-    }
+#[test]
+fn corrupted_witness_is_never_secure() {
+    assert_tampering_never_secure(Fault::CorruptWitness);
+}
 
-    #[test]
-    fn dropped_witnesses_are_never_secure() {
-        let (needed, rejected) = run_fault(Fault::DropWitnesses, 40);
-        println!("dropped witnesses: {needed} decisions needed a witness, {rejected} rejected");
-        assert!(
-            needed >= 20,
-            "too few decisions needed a witness ({needed})"
-        );
-        assert_eq!(needed, rejected);
-    }
+#[test]
+fn dropped_witnesses_are_never_secure() {
+    assert_tampering_never_secure(Fault::DropWitnesses);
 }
 
 #[test]
@@ -122,29 +113,12 @@ fn secure_certificates_pass_the_file_checker() {
             .decide_all(&attackers, view.decision_times())
             .unwrap()
         {
-            let Outcome::Secure {
-                certificate: Some(c),
-            } = &d.outcome
-            else {
+            if !d.is_secure() {
                 continue;
-            };
-            let g = view.grid;
-            let cert = Certificate {
-                format: FORMAT.into(),
-                engine: "certified".into(),
-                statement: view.statement(d.attacker, d.s),
-                verdict: CertifiedVerdict::Secure {
-                    continuations: c
-                        .continuations(view.plan, view.horizon)
-                        .iter()
-                        .map(|y| {
-                            y.iter()
-                                .map(|p| p.iter().map(|&c| xy(g, c)).collect())
-                                .collect()
-                        })
-                        .collect(),
-                },
-            };
+            }
+            let cert = view
+                .certificate("certified", &d, None)
+                .expect("a certified Secure carries its continuations");
             if let Err(e) = check(&cert, Path::new("."), None) {
                 panic!("(a = {}, s = {}): {e}", d.attacker, d.s);
             }

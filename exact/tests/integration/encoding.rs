@@ -1,12 +1,12 @@
 //! The continuation query's encoding against explicit enumeration of `Y(s)`.
 
-mod common;
+use crate::common;
 
 use exact::brute::{self, Limits};
 use exact::encode::{ContinuationQuery, QueryAnswer};
 use exact::{Detection, ExactError, Problem};
 use instances::Cell;
-use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestRng, TestRunner};
+use proptest::test_runner::TestCaseError;
 
 fn limits() -> Limits {
     Limits {
@@ -23,14 +23,7 @@ fn refutes(p: &Problem, a: usize, s: usize, y: &[Vec<Cell>], walk: &[Cell]) -> b
 
 #[test]
 fn base_formula_models_are_exactly_the_continuations() {
-    let mut runner = TestRunner::new_with_rng(
-        Config {
-            cases: 150,
-            failure_persistence: None,
-            ..Config::default()
-        },
-        TestRng::deterministic_rng(RngAlgorithm::ChaCha),
-    );
+    let mut runner = common::deterministic_runner(150);
     let checked = std::cell::Cell::new(0usize);
     let total = std::cell::Cell::new(0usize);
     let res = runner.run(&common::choices(3, 3, 3, 3), |c| {
@@ -76,14 +69,7 @@ fn base_formula_models_are_exactly_the_continuations() {
 
 #[test]
 fn query_answers_agree_with_enumerated_continuations() {
-    let mut runner = TestRunner::new_with_rng(
-        Config {
-            cases: 200,
-            failure_persistence: None,
-            ..Config::default()
-        },
-        TestRng::deterministic_rng(RngAlgorithm::ChaCha),
-    );
+    let mut runner = common::deterministic_runner(200);
     let (sat, unsat) = (std::cell::Cell::new(0usize), std::cell::Cell::new(0usize));
     let res = runner.run(&common::choices(4, 3, 3, 4), |c| {
         let Some(p) = common::build(&c) else { return Ok(()) };

@@ -39,6 +39,27 @@ fn walk_of(d: &Decision) -> Vec<Cell> {
     }
 }
 
+/// `good` (a secure certificate) with its continuations changed by `edit`.
+fn with_continuations(
+    good: &cert::Certificate,
+    edit: impl FnOnce(&mut Vec<Vec<Vec<cert::Xy>>>),
+) -> cert::Certificate {
+    let mut c = good.clone();
+    match &mut c.verdict {
+        CertifiedVerdict::Secure { continuations } => edit(continuations),
+        v => panic!("expected a secure certificate, got {v:?}"),
+    }
+    c
+}
+
+/// The checker's rejection message for `c` (panics if the checker accepts it).
+fn rejection(c: &cert::Certificate) -> String {
+    match cert::check(c, Path::new("."), None) {
+        Ok(_) => panic!("the checker accepted a tampered certificate"),
+        Err(e) => e.to_string(),
+    }
+}
+
 fn rate() -> Option<std::path::PathBuf> {
     let r = cert::find_rate();
     if r.is_none() {
@@ -99,34 +120,19 @@ fn tampered_secure_certificates_are_rejected() {
     };
     assert!(!continuations.is_empty());
     // A continuation that breaks the prefix: robot 1 at (2,0) at t = 1.
-    let mut broken = good.clone();
-    if let CertifiedVerdict::Secure { continuations } = &mut broken.verdict {
-        continuations[0][1][1] = [2, 0];
-    }
-    let e = cert::check(&broken, Path::new("."), None)
-        .unwrap_err()
-        .to_string();
+    let broken = with_continuations(&good, |ys| ys[0][1][1] = [2, 0]);
+    let e = rejection(&broken);
     assert!(e.contains("not in Y(s)"), "{e}");
     // A continuation with a vertex conflict: robot 0 on (1,0) at t = 2 where robot 1 is.
-    let mut conflict = good.clone();
-    if let CertifiedVerdict::Secure { continuations } = &mut conflict.verdict {
-        continuations[0][0][2] = [1, 0];
-    }
-    let e = cert::check(&conflict, Path::new("."), None)
-        .unwrap_err()
-        .to_string();
+    let conflict = with_continuations(&good, |ys| ys[0][0][2] = [1, 0]);
+    let e = rejection(&conflict);
     assert!(e.contains("not in Y(s)"), "{e}");
     // Dropping every continuation leaves the attack walk alive.
-    let mut empty = good.clone();
-    if let CertifiedVerdict::Secure { continuations } = &mut empty.verdict {
-        continuations.clear();
-    }
+    let empty = with_continuations(&good, Vec::clear);
     let q = corridor((1, 0), Schedule::full(2, 2, 2), Detection::LocalizationOnly);
     let mut loc = certificate(&q, &decide(&q, 0, 0, &Budget::default()).unwrap(), None).unwrap();
     loc.verdict = empty.verdict.clone();
-    let e = cert::check(&loc, Path::new("."), None)
-        .unwrap_err()
-        .to_string();
+    let e = rejection(&loc);
     assert!(e.contains("survives"), "{e}");
 }
 
@@ -139,15 +145,13 @@ fn tampered_attack_walks_are_rejected() {
     if let CertifiedVerdict::Attack { walk, .. } = &mut jump.verdict {
         walk[1] = [3, 0];
     }
-    let e = cert::check(&jump, Path::new("."), None)
-        .unwrap_err()
-        .to_string();
+    let e = rejection(&jump);
     assert!(e.contains("jump") || e.contains("forbidden"), "{e}");
     let mut wrong_end = good.clone();
     if let CertifiedVerdict::Attack { end, .. } = &mut wrong_end.verdict {
         *end += 1;
     }
-    assert!(cert::check(&wrong_end, Path::new("."), None).is_err());
+    rejection(&wrong_end);
 }
 
 #[test]
@@ -231,51 +235,27 @@ fn exhausted_budgets_give_unknown_with_the_reason() {
         max_rounds: 0,
         ..Budget::default()
     };
-    let out = decide(&p, 0, 0, &no_rounds).unwrap();
-    assert!(
-        matches!(
-            &out.outcome,
-            Outcome::Unknown {
-                reason: UnknownReason::RoundLimit { rounds: 0 }
-            }
-        ),
-        "{:?}",
-        out.outcome
-    );
+    let reason = |budget: &Budget| match decide(&p, 0, 0, budget).unwrap().outcome {
+        Outcome::Unknown { reason } => reason,
+        other => panic!("expected Unknown, got {other:?}"),
+    };
+    assert_eq!(reason(&no_rounds), UnknownReason::RoundLimit { rounds: 0 });
     let no_time = Budget {
         query_time: Some(std::time::Duration::ZERO),
         ..Budget::default()
     };
-    let out = decide(&p, 0, 0, &no_time).unwrap();
     assert!(
-        matches!(
-            &out.outcome,
-            Outcome::Unknown {
-                reason: UnknownReason::TimeLimit { seconds }
-            } if *seconds == 0.0
-        ),
+        matches!(reason(&no_time), UnknownReason::TimeLimit { seconds } if seconds == 0.0),
         "{:?}",
-        out.outcome
+        reason(&no_time)
     );
+    let out = decide(&p, 0, 0, &no_time).unwrap();
     assert!(certificate(&p, &out, None).is_none());
 }
 
 #[test]
 fn brute_refuses_inputs_above_its_bound_with_a_clear_message() {
-    let (inst, plan) = instances::generate::random_instance_with_plan(8, 8, 6, 3, 1).unwrap();
-    let g = &inst.grid;
-    let cell = g.blocked().iter().next().unwrap();
-    let h = plan.makespan().max(1);
-    let p = Problem::new(
-        g.clone(),
-        plan.clone(),
-        SensorModel::VonNeumann,
-        Forbidden::single(g, cell),
-        Schedule::pk(1, 1, plan.num_robots(), h),
-        h,
-        Detection::CoObservation,
-    )
-    .unwrap();
+    let p = crate::common::beyond_brute();
     let e = brute::decide(&p, 0, 0, &Limits::default())
         .unwrap_err()
         .to_string();

@@ -2,50 +2,22 @@
 //! `decide_all`, SEMANTICS §6) on generated tiny problems: they agree wherever both decide,
 //! and every `Secure` certificate of either is accepted by the trusted checker.
 
-mod common;
+use crate::common;
 
-use exact::brute::Limits;
 use exact::{BruteEngine, SatEngine};
-use instances::certificate::{self as cert, Certificate, CertifiedVerdict, FORMAT};
-use instances::decision::Continuation;
-use instances::{Cell, Decision, Engine, EngineError, Grid, Guarantee, Outcome, ProblemView};
+use instances::certificate as cert;
+use instances::{Decision, Engine, EngineError, Guarantee, Outcome, ProblemView};
 use instances::{UnknownReason, Verdict};
 use std::path::Path;
 
-fn xy(g: &Grid, c: Cell) -> [u32; 2] {
-    let (x, y) = g.xy(c);
-    [x, y]
-}
-
-/// The certificate of a `Secure` decision, built from the view's statement.
-fn secure_certificate(view: &ProblemView<'_>, d: &Decision, ys: &[Continuation]) -> Certificate {
-    let g = view.grid;
-    Certificate {
-        format: FORMAT.into(),
-        engine: "test".into(),
-        statement: view.statement(d.attacker, d.s),
-        verdict: CertifiedVerdict::Secure {
-            continuations: ys
-                .iter()
-                .map(|y| {
-                    y.iter()
-                        .map(|p| p.iter().map(|&c| xy(g, c)).collect())
-                        .collect()
-                })
-                .collect(),
-        },
-    }
-}
-
+/// Checks the certificate of a `Secure` decision (if it is one) with the trusted checker.
 fn check_secure(view: &ProblemView<'_>, d: &Decision, engine: &str) {
-    let Outcome::Secure { certificate } = &d.outcome else {
+    if !d.is_secure() {
         return;
-    };
-    let ys = certificate
-        .as_ref()
+    }
+    let c = view
+        .certificate(engine, d, None)
         .unwrap_or_else(|| panic!("{engine}: Secure without a certificate at {d:?}"));
-    let ys = ys.continuations(view.plan, view.horizon);
-    let c = secure_certificate(view, d, &ys);
     if let Err(e) = cert::check(&c, Path::new("."), None) {
         panic!(
             "{engine}: certificate of (a = {}, s = {}) rejected: {e}",
@@ -58,11 +30,7 @@ fn check_secure(view: &ProblemView<'_>, d: &Decision, engine: &str) {
 fn sat_and_brute_engines_agree_through_the_trait() {
     let sat = SatEngine::default();
     let brute = BruteEngine {
-        limits: Limits {
-            continuations: 20_000,
-            walk_nodes: 500_000,
-            ..Limits::default()
-        },
+        limits: common::brute_limits(),
     };
     assert_eq!(
         (sat.name().as_str(), sat.guarantee()),
@@ -141,20 +109,8 @@ fn sat_and_brute_engines_agree_through_the_trait() {
 
 #[test]
 fn brute_engine_refuses_large_problems_and_sat_engine_gives_up_on_budgets() {
-    let (inst, plan) = instances::generate::random_instance_with_plan(8, 8, 6, 3, 1).unwrap();
-    let g = &inst.grid;
-    let cell = g.blocked().iter().next().unwrap();
-    let h = plan.makespan().max(1);
-    let p = exact::Problem::new(
-        g.clone(),
-        plan.clone(),
-        instances::SensorModel::VonNeumann,
-        instances::Forbidden::single(g, cell),
-        instances::Schedule::pk(1, 1, plan.num_robots(), h),
-        h,
-        exact::Detection::CoObservation,
-    )
-    .unwrap();
+    let p = common::beyond_brute();
+    let h = p.horizon;
     let e = BruteEngine::default().prepare(p.view()).err().unwrap();
     assert!(
         matches!(&e, EngineError::Refused { engine, why } if engine == "brute" && why.contains("64")),

@@ -1,0 +1,59 @@
+//! `hola report DIR`: the tables (markdown and CSV) and figures (SVG and PNG) of the
+//! records that `hola experiments --out DIR` wrote (the `experiments` library's
+//! [`experiments::report`]): `DIR/report.md`, `DIR/tables/*.csv`, `DIR/figures/*`.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{bail, Result};
+
+/// Arguments of `hola report`.
+#[derive(clap::Args, Debug)]
+#[command(after_help = "Example:\n  hola experiments --out runs/all && hola report runs/all")]
+pub struct Args {
+    /// The folder of `hola experiments --out` (with experiments.jsonl).
+    pub dir: PathBuf,
+    /// Where to write the report [default: DIR].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// Runs the command.
+pub fn run(args: Args) -> Result<ExitCode> {
+    let path = args.dir.join(super::experiments::RECORDS);
+    if !path.exists() {
+        bail!(
+            "{}: no records (run hola experiments --out {} first)",
+            path.display(),
+            args.dir.display()
+        );
+    }
+    let lines = super::experiments::read_lines(&path)?;
+    if lines.is_empty() {
+        bail!("{}: no records", path.display());
+    }
+    let settings = lines[0].settings.clone();
+    if let Some(l) = lines.iter().find(|l| l.settings != settings) {
+        bail!(
+            "{}: records of different settings ({}); merge runs of one setting only",
+            path.display(),
+            settings.differences(&l.settings).join("; ")
+        );
+    }
+    let records: Vec<experiments::record::Record> = lines.into_iter().map(|l| l.record).collect();
+    let out = args.out.unwrap_or(args.dir.clone());
+    let header = format!(
+        "Records: `{}` ({} jobs). Settings: {settings}.\n",
+        path.display(),
+        records.len()
+    );
+    let w = experiments::report::write_report(&records, &out, &header)?;
+    println!(
+        "wrote {} ({} CSV tables, {} figure files in {})",
+        w.report.display(),
+        w.csv.len(),
+        w.figures.len(),
+        out.join("figures").display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
