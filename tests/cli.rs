@@ -6,7 +6,8 @@
 //! when it is absent; the others use instances that hola generates.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::{Child, Command, Output};
+use std::time::{Duration, Instant};
 
 use instances::formats::lmrp;
 use instances::Plan;
@@ -40,6 +41,69 @@ pub(crate) fn text(o: &Output) -> String {
         String::from_utf8_lossy(&o.stdout),
         String::from_utf8_lossy(&o.stderr)
     )
+}
+
+/// Waits until `path` has content (the child's first records), for at most `timeout`,
+/// then sends `signal` (`"-INT"`, `"-KILL"`, ...) to `child`: a mid-run interruption.
+pub(crate) fn signal_once_written(child: &Child, path: &Path, timeout: Duration, signal: &str) {
+    let t = Instant::now();
+    while std::fs::metadata(path).map_or(true, |m| m.len() == 0) && t.elapsed() < timeout {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let st = Command::new("kill")
+        .args([signal, &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(st.success());
+}
+
+/// `hola generate` of a `side`×`side` random map with `obstacles` obstacles and `agents`
+/// robots (seed `seed`), planned by hola: returns `PREFIX.yaml` and `PREFIX.plan.yaml`.
+pub(crate) fn generate(
+    prefix: &Path,
+    side: u32,
+    obstacles: u32,
+    agents: usize,
+    seed: u64,
+) -> (PathBuf, PathBuf) {
+    let (side, obstacles) = (side.to_string(), obstacles.to_string());
+    let (agents, seed) = (agents.to_string(), seed.to_string());
+    let o = run(&[
+        "generate",
+        "--width",
+        &side,
+        "--height",
+        &side,
+        "--obstacles",
+        &obstacles,
+        "--agents",
+        &agents,
+        "--seed",
+        &seed,
+        "--out",
+        s(prefix),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let file = |ext: &str| PathBuf::from(format!("{}{ext}", prefix.display()));
+    (file(".yaml"), file(".plan.yaml"))
+}
+
+/// A benchmark folder `DIR/bench` (`maps/`, `plans/`) of generated instances: per
+/// `(name, side, obstacles, agents, seed)`, [`generate`]d and moved to `maps/NAME.yaml` and
+/// `plans/NAME.yaml`.
+pub(crate) fn generated_benchmark(
+    dir: &Path,
+    instances: &[(String, u32, u32, usize, u64)],
+) -> PathBuf {
+    let root = dir.join("bench");
+    std::fs::create_dir_all(root.join("maps")).unwrap();
+    std::fs::create_dir_all(root.join("plans")).unwrap();
+    for (name, side, obstacles, agents, seed) in instances {
+        let (inst, plan) = generate(&dir.join(name), *side, *obstacles, *agents, *seed);
+        std::fs::rename(inst, root.join("maps").join(format!("{name}.yaml"))).unwrap();
+        std::fs::rename(plan, root.join("plans").join(format!("{name}.yaml"))).unwrap();
+    }
+    root
 }
 
 pub(crate) fn s(p: &Path) -> &str {

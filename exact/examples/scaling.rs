@@ -16,15 +16,8 @@
 
 use exact::{decide_with_stats, Budget, Detection, Problem};
 use instances::Verdict;
-use instances::{Forbidden, Instance, Plan, Schedule, SensorModel};
+use instances::{Instance, Plan};
 use std::time::Duration;
-
-fn forbidden_cell(inst: &Instance) -> Option<instances::Cell> {
-    let g = &inst.grid;
-    g.blocked()
-        .iter()
-        .find(|&c| g.neighbours4(c).any(|d| g.is_free(d)))
-}
 
 fn problem(
     inst: &Instance,
@@ -33,18 +26,8 @@ fn problem(
     mode: Detection,
     k: usize,
 ) -> Option<Problem> {
-    let cell = forbidden_cell(inst)?;
-    let n = plan.num_robots();
-    Problem::new(
-        inst.grid.clone(),
-        plan.clone(),
-        SensorModel::VonNeumann,
-        Forbidden::single(&inst.grid, cell),
-        Schedule::pk(1, k, n, horizon),
-        horizon,
-        mode,
-    )
-    .ok()
+    let cell = exact::problem::obstacle_next_to_free(&inst.grid)?;
+    Problem::one_forbidden_cell(&inst.grid, plan, cell, k, horizon, mode).ok()
 }
 
 fn generated(side: u32, obstacles: usize, robots: usize, seeds: u64) -> Vec<(Instance, Plan)> {

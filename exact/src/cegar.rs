@@ -86,16 +86,90 @@ impl Budget {
     }
 }
 
-/// An `Unknown` decision that did no SAT call (a refused or interrupted build).
-fn gave_up(a: usize, s: usize, reason: UnknownReason, start: Instant) -> Decision {
+/// The decision of `(a, s)` with `outcome`, after `rounds` rounds that found `found`
+/// continuations with `sat_calls` SAT calls, timed from `start` (no checker time yet).
+fn decision(
+    (a, s): (usize, usize),
+    outcome: Outcome,
+    (rounds, found): (usize, usize),
+    sat_calls: usize,
+    start: Instant,
+) -> Decision {
     Decision {
         attacker: a,
         s,
-        outcome: Outcome::Unknown { reason },
+        outcome,
         effort: Effort {
+            rounds,
+            continuations: found,
+            sat_calls,
             engine_ns: u64::try_from(start.elapsed().as_nanos()).unwrap_or(u64::MAX),
-            ..Effort::default()
+            check_ns: 0,
         },
+    }
+}
+
+/// What the continuation query of one round said about the candidate walk.
+enum Reply {
+    /// A continuation that refutes the walk.
+    Refuted(Vec<Vec<Cell>>),
+    /// No continuation refutes it: an attack.
+    Unrefuted,
+    /// The query hit a limit; `None` is the SAT time limit of one call.
+    OutOfBudget(Option<Stop>),
+}
+
+/// The refinement loop of the module docs, shared by [`decide`] and [`decide_reduced`]:
+/// `ask` is the continuation query of a candidate walk (it checks every continuation it
+/// returns). Returns the outcome and `(rounds, continuations found)`.
+fn refine(
+    problem: &Problem,
+    (a, s): (usize, usize),
+    budget: &Budget,
+    start: Instant,
+    mut ask: impl FnMut(&[Cell]) -> Result<Reply, ExactError>,
+) -> Result<(Outcome, (usize, usize)), ExactError> {
+    let mut survivors = Survivors::new(problem, a, s);
+    let mut continuations: Vec<Vec<Vec<Cell>>> = Vec::new();
+    let mut rounds = 0;
+    let unknown = |reason| Outcome::Unknown { reason };
+    loop {
+        if rounds >= budget.max_rounds {
+            let reason = UnknownReason::RoundLimit {
+                rounds: budget.max_rounds,
+            };
+            return Ok((unknown(reason), (rounds, continuations.len())));
+        }
+        if let Some(limit) = budget.total_time {
+            if start.elapsed() > limit {
+                let reason = UnknownReason::TimeLimit {
+                    seconds: limit.as_secs_f64(),
+                };
+                return Ok((unknown(reason), (rounds, continuations.len())));
+            }
+        }
+        rounds += 1;
+        let Some(walk) = survivors.candidate() else {
+            let found = continuations.len();
+            let outcome = Outcome::Secure {
+                certificate: Some(instances::SecureCertificate::of(continuations)),
+            };
+            return Ok((outcome, (rounds, found)));
+        };
+        match ask(&walk)? {
+            Reply::Unrefuted => {
+                let outcome = Outcome::Attack { walk };
+                return Ok((outcome, (rounds, continuations.len())));
+            }
+            Reply::Refuted(y) => {
+                survivors.add(&y);
+                continuations.push(y);
+            }
+            Reply::OutOfBudget(stop) => {
+                let reason = budget.reason(stop, a, s);
+                return Ok((unknown(reason), (rounds, continuations.len())));
+            }
+        }
     }
 }
 
@@ -138,75 +212,33 @@ pub fn decide_with_stats(
             Ok(q) => q,
             Err(stop) => {
                 let reason = budget.reason(Some(stop), a, s);
-                return Ok((gave_up(a, s, reason, start), SatStats::default()));
+                let outcome = Outcome::Unknown { reason };
+                let d = decision((a, s), outcome, (0, 0), 0, start);
+                return Ok((d, SatStats::default()));
             }
         };
-    let mut survivors = Survivors::new(problem, a, s);
-    let mut continuations: Vec<Vec<Vec<Cell>>> = Vec::new();
-    let mut rounds = 0;
-    let finish = |outcome, found: usize, rounds, q: &ContinuationQuery| {
-        let decision = Decision {
-            attacker: a,
-            s,
-            outcome,
-            effort: Effort {
-                rounds,
-                continuations: found,
-                sat_calls: q.sat_calls,
-                engine_ns: u64::try_from(start.elapsed().as_nanos()).unwrap_or(u64::MAX),
-                check_ns: 0,
-            },
-        };
-        let stats = SatStats {
-            vars: q.size().vars as usize,
-            clauses: q.size().clauses as usize,
-        };
-        (decision, stats)
-    };
-    let unknown = |reason| Outcome::Unknown { reason };
-    loop {
-        if rounds >= budget.max_rounds {
-            let reason = UnknownReason::RoundLimit {
-                rounds: budget.max_rounds,
-            };
-            return Ok(finish(unknown(reason), continuations.len(), rounds, &query));
-        }
-        if let Some(limit) = budget.total_time {
-            if start.elapsed() > limit {
-                let reason = UnknownReason::TimeLimit {
-                    seconds: limit.as_secs_f64(),
-                };
-                return Ok(finish(unknown(reason), continuations.len(), rounds, &query));
-            }
-        }
-        rounds += 1;
-        let Some(walk) = survivors.candidate() else {
-            let found = continuations.len();
-            let outcome = Outcome::Secure {
-                certificate: Some(instances::SecureCertificate::of(continuations)),
-            };
-            return Ok(finish(outcome, found, rounds, &query));
-        };
-        match query.query(Some(&walk)) {
-            QueryAnswer::Unrefuted => {
-                let outcome = Outcome::Attack { walk };
-                return Ok(finish(outcome, continuations.len(), rounds, &query));
-            }
+    let (outcome, counts) = refine(problem, (a, s), budget, start, |walk| {
+        Ok(match query.query(Some(walk)) {
+            QueryAnswer::Unrefuted => Reply::Unrefuted,
             QueryAnswer::Refuted(y) => {
-                if !refutes(problem, a, s, &y, &walk) {
+                if !refutes(problem, a, s, &y, walk) {
                     return Err(ExactError::Solver(format!(
                         "internal: the continuation found at (a = {a}, s = {s}) does not refute the candidate walk"
                     )));
                 }
-                survivors.add(&y);
-                continuations.push(y);
+                Reply::Refuted(y)
             }
-            QueryAnswer::OutOfBudget => {
-                let reason = budget.reason(query.stopped(), a, s);
-                return Ok(finish(unknown(reason), continuations.len(), rounds, &query));
-            }
-        }
-    }
+            QueryAnswer::OutOfBudget => Reply::OutOfBudget(query.stopped()),
+        })
+    })?;
+    let stats = SatStats {
+        vars: query.size().vars as usize,
+        clauses: query.size().clauses as usize,
+    };
+    Ok((
+        decision((a, s), outcome, counts, query.sat_calls(), start),
+        stats,
+    ))
 }
 
 /// [`decide`] with the reduced continuation query of [`crate::reduce`] in place of the
@@ -228,103 +260,27 @@ pub fn decide_reduced(
     let start = Instant::now();
     let mut cache = QueryCache::default();
     cache.set_limits(budget.limits(start));
-    let mut survivors = Survivors::new(problem, a, s);
-    let mut continuations: Vec<Vec<Vec<Cell>>> = Vec::new();
-    let mut rounds = 0;
-    let finish = |outcome, found: usize, rounds, cache: &mut QueryCache| {
-        let stats = cache.take_stats();
-        let decision = Decision {
-            attacker: a,
-            s,
-            outcome,
-            effort: Effort {
-                rounds,
-                continuations: found,
-                sat_calls: stats.sat_calls,
-                engine_ns: u64::try_from(start.elapsed().as_nanos()).unwrap_or(u64::MAX),
-                check_ns: 0,
-            },
-        };
-        (decision, stats)
-    };
-    let unknown = |reason| Outcome::Unknown { reason };
-    loop {
-        if rounds >= budget.max_rounds {
-            let reason = UnknownReason::RoundLimit {
-                rounds: budget.max_rounds,
-            };
-            return Ok(finish(
-                unknown(reason),
-                continuations.len(),
-                rounds,
-                &mut cache,
-            ));
+    let (outcome, counts) = refine(problem, (a, s), budget, start, |walk| {
+        match cache.ask(&view, a, s, walk, reductions, budget.query_time) {
+            Answer::Unrefuted => Ok(Reply::Unrefuted),
+            Answer::Refuted(y) => Ok(Reply::Refuted(y)),
+            Answer::OutOfBudget(stop) => Ok(Reply::OutOfBudget(stop)),
+            Answer::Error(e) => Err(ExactError::Solver(e)),
         }
-        if let Some(limit) = budget.total_time {
-            if start.elapsed() > limit {
-                let reason = UnknownReason::TimeLimit {
-                    seconds: limit.as_secs_f64(),
-                };
-                return Ok(finish(
-                    unknown(reason),
-                    continuations.len(),
-                    rounds,
-                    &mut cache,
-                ));
-            }
-        }
-        rounds += 1;
-        let Some(walk) = survivors.candidate() else {
-            let found = continuations.len();
-            let outcome = Outcome::Secure {
-                certificate: Some(instances::SecureCertificate::of(continuations)),
-            };
-            return Ok(finish(outcome, found, rounds, &mut cache));
-        };
-        match cache.ask(&view, a, s, &walk, reductions, budget.query_time) {
-            Answer::Unrefuted => {
-                let outcome = Outcome::Attack { walk };
-                return Ok(finish(outcome, continuations.len(), rounds, &mut cache));
-            }
-            Answer::Refuted(y) => {
-                survivors.add(&y);
-                continuations.push(y);
-            }
-            Answer::OutOfBudget(stop) => {
-                let reason = budget.reason(stop, a, s);
-                return Ok(finish(
-                    unknown(reason),
-                    continuations.len(),
-                    rounds,
-                    &mut cache,
-                ));
-            }
-            Answer::Error(e) => return Err(ExactError::Solver(e)),
-        }
-    }
+    })?;
+    let stats = cache.take_stats();
+    Ok((
+        decision((a, s), outcome, counts, stats.sat_calls, start),
+        stats,
+    ))
 }
 
 /// Whether `y` detects `walk = p_s..p_e` at some `t ∈ (s, e]` or, for `e < H`, has
 /// `y_e^a ≠ p_e` (SEMANTICS §4, §5 (3)): the progress guarantee of the loop, checked on
-/// every refinement so that an encoding bug shows as an error, not as a loop.
+/// every refinement so that an encoding bug shows as an error, not as a loop. The same
+/// check as the reduced query's ([`crate::reduce`]).
 fn refutes(problem: &Problem, a: usize, s: usize, y: &[Vec<Cell>], walk: &[Cell]) -> bool {
-    let g = &problem.grid;
-    let e = s + walk.len() - 1;
-    if e < problem.horizon && y[a][e] != walk[e - s] {
-        return true;
-    }
-    (s + 1..=e).any(|t| {
-        let (prev, cur) = (walk[t - s - 1], walk[t - s]);
-        let others = || (0..y.len()).filter(|&j| j != a);
-        let collision = others().any(|j| y[j][t] == cur || (y[j][t] == prev && y[j][t - 1] == cur));
-        let mismatch = problem.detection == instances::Detection::CoObservation
-            && cur != y[a][t]
-            && others().any(|j| {
-                problem.sensor.observes(g, y[j][t], y[a][t])
-                    || problem.sensor.observes(g, y[j][t], cur)
-            });
-        collision || mismatch
-    })
+    crate::reduce::refutes(&problem.view(), a, s, y, walk)
 }
 
 /// The certificate of a final decision of [`decide`] (`None` for `Unknown`, and for a

@@ -43,13 +43,12 @@
 //! [`QueryAnswer::OutOfBudget`] with [`ContinuationQuery::stopped`] saying which.
 
 use crate::problem::Problem;
-use crate::size::{BuildLimits, FormulaSize, Guard, Stop};
+use crate::sat::{Formula, Solved};
+use crate::size::{BuildLimits, FormulaSize, Stop};
 use instances::Detection;
 use instances::{Cell, CellSet};
-use std::cell::Cell as StdCell;
-use std::rc::Rc;
-use std::time::{Duration, Instant};
-use varisat::{ExtendFormula, Lit, ProofFormat, Solver};
+use std::time::Duration;
+use varisat::Lit;
 
 /// Largest at-most-one group encoded pairwise; larger groups use the sequential counter.
 pub const PAIRWISE_MAX: usize = 4;
@@ -66,27 +65,11 @@ pub enum QueryAnswer {
     OutOfBudget,
 }
 
-struct DeadlineSink {
-    deadline: Rc<StdCell<Option<Instant>>>,
-}
-
-impl std::io::Write for DeadlineSink {
-    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        match self.deadline.get() {
-            Some(d) if Instant::now() > d => Err(std::io::Error::other("time limit")),
-            _ => Ok(buf.len()),
-        }
-    }
-    fn flush(&mut self) -> std::io::Result<()> {
-        Ok(())
-    }
-}
-
 /// The incremental continuation query of one `(a, s)` (see the module docs).
 pub struct ContinuationQuery {
-    solver: Solver<'static>,
-    deadline: Rc<StdCell<Option<Instant>>>,
-    time_limit: Option<Duration>,
+    /// The formula, its budget and its size and limits (the tables: literals per robot,
+    /// step and cell, and the domains).
+    sat: Formula,
     /// `lits[i][t][c]`: the literal `X(i, t, c)`, if `c ∈ D_i(t)`.
     lits: Vec<Vec<Vec<Option<Lit>>>>,
     /// `dom[i][t]`: the domain `D_i(t)` in cell order.
@@ -97,13 +80,7 @@ pub struct ContinuationQuery {
     detection: Detection,
     sensor: instances::SensorModel,
     grid: instances::Grid,
-    /// Calls of the SAT solver so far.
-    pub sat_calls: usize,
     empty_domain: bool,
-    broken: bool,
-    /// The formula's size and limits (the tables: literals per robot, step and cell, and
-    /// the domains).
-    guard: Guard,
 }
 
 /// Bytes of the tables of a [`ContinuationQuery`] for `n` robots over `t = 0..=h` on `nc`
@@ -182,20 +159,8 @@ impl ContinuationQuery {
             return Err(Stop::Deadline);
         }
         let cells: u64 = sets.iter().flatten().map(|d| d.count() as u64).sum();
-        let deadline = Rc::new(StdCell::new(None));
-        let mut solver = Solver::new();
-        if time_limit.is_some() || limits.deadline.is_some() {
-            solver.write_proof(
-                DeadlineSink {
-                    deadline: deadline.clone(),
-                },
-                ProofFormat::Varisat,
-            );
-        }
         let mut q = ContinuationQuery {
-            solver,
-            deadline,
-            time_limit,
+            sat: Formula::new(time_limit, limits, table_bytes(n, h, nc, cells)),
             lits: vec![vec![vec![None; nc]; h + 1]; n],
             dom: vec![vec![Vec::new(); h + 1]; n],
             attacker: a,
@@ -204,10 +169,7 @@ impl ContinuationQuery {
             detection: problem.detection,
             sensor: problem.sensor,
             grid: g.clone(),
-            sat_calls: 0,
             empty_domain: false,
-            broken: false,
-            guard: Guard::new(limits, table_bytes(n, h, nc, cells)),
         };
         let fixed: Vec<usize> = (0..n)
             .map(|i| problem.schedule.horizon(i, s).min(h + 1))
@@ -220,7 +182,7 @@ impl ContinuationQuery {
                     q.empty_domain = true;
                 }
                 for &c in &d {
-                    let v = q.new_lit();
+                    let v = q.sat.new_lit();
                     q.lits[i][t][c.index()] = Some(v);
                 }
                 q.dom[i][t] = d;
@@ -237,10 +199,10 @@ impl ContinuationQuery {
                     .iter()
                     .map(|c| q.lits[i][t][c.index()].unwrap())
                     .collect();
-                q.add(&ls);
-                q.at_most_one(&ls);
+                q.sat.add(&ls);
+                q.sat.at_most_one(&ls);
                 if t < fixed[i] {
-                    q.add(&[ls[0]]);
+                    q.sat.add(&[ls[0]]);
                 }
                 if t > 0 {
                     for k in 0..q.dom[i][t].len() {
@@ -251,7 +213,7 @@ impl ContinuationQuery {
                                 cl.push(q.lits[i][t - 1][d.index()].unwrap());
                             }
                         }
-                        q.add(&cl);
+                        q.sat.add(&cl);
                     }
                 }
             }
@@ -264,7 +226,7 @@ impl ContinuationQuery {
             for c in 0..nc {
                 let ls: Vec<Lit> = (0..n).filter_map(|i| q.lits[i][t][c]).collect();
                 if ls.len() >= 2 {
-                    q.at_most_one(&ls);
+                    q.sat.at_most_one(&ls);
                 }
             }
             if t == h {
@@ -286,7 +248,7 @@ impl ContinuationQuery {
                             ) else {
                                 continue;
                             };
-                            q.add(&[!a1, !a2, !b1, !b2]);
+                            q.sat.add(&[!a1, !a2, !b1, !b2]);
                         }
                     }
                 }
@@ -299,58 +261,22 @@ impl ContinuationQuery {
     /// limit of one call, [`Stop::Deadline`] for the build limits' deadline,
     /// [`Stop::Memory`] for a formula grown past the memory limit.
     pub fn stopped(&self) -> Option<Stop> {
-        self.guard.stopped
+        self.sat.guard.stopped
     }
 
     /// The variables, clauses and literals added so far.
     pub fn size(&self) -> FormulaSize {
-        self.guard.size
+        self.sat.guard.size
     }
 
     /// The estimated memory of the formula and tables so far.
     pub fn bytes(&self) -> u64 {
-        self.guard.bytes()
+        self.sat.guard.bytes()
     }
 
-    /// Stops the query (it answers `OutOfBudget` from now on) if a build limit is reached.
-    fn over_limits(&mut self) -> bool {
-        let over = self.guard.over();
-        self.broken |= over;
-        over
-    }
-
-    fn new_lit(&mut self) -> Lit {
-        self.guard.size.vars += 1;
-        self.solver.new_lit()
-    }
-
-    fn add(&mut self, clause: &[Lit]) {
-        self.guard.size.clause(clause.len() as u64);
-        self.solver.add_clause(clause);
-    }
-
-    fn at_most_one(&mut self, ls: &[Lit]) {
-        let n = ls.len();
-        if n <= 1 {
-            return;
-        }
-        if n <= PAIRWISE_MAX {
-            for p in 0..n {
-                for q in p + 1..n {
-                    self.add(&[!ls[p], !ls[q]]);
-                }
-            }
-            return;
-        }
-        // Sequential counter: r_k ⇔ "some of ls[0..=k] is true" (one direction suffices).
-        let r: Vec<Lit> = (0..n - 1).map(|_| self.new_lit()).collect();
-        self.add(&[!ls[0], r[0]]);
-        for k in 1..n - 1 {
-            self.add(&[!ls[k], r[k]]);
-            self.add(&[!r[k - 1], r[k]]);
-            self.add(&[!ls[k], !r[k - 1]]);
-        }
-        self.add(&[!ls[n - 1], !r[n - 2]]);
+    /// Calls of the SAT solver so far.
+    pub fn sat_calls(&self) -> usize {
+        self.sat.sat_calls
     }
 
     fn lit(&self, i: usize, t: usize, c: Cell) -> Option<Lit> {
@@ -366,7 +292,7 @@ impl ContinuationQuery {
     /// Is there a `y ∈ Y(s)` that detects `walk = p_s..p_e` at some `t ∈ (s, e]` or, for
     /// `e < H`, has `y_e^a ≠ p_e`? With `walk = None`: is `Y(s)` non-empty (any `y`)?
     pub fn query(&mut self, walk: Option<&[Cell]>) -> QueryAnswer {
-        if self.broken || self.over_limits() {
+        if self.sat.broken || self.sat.over_limits() {
             return QueryAnswer::OutOfBudget;
         }
         if self.empty_domain {
@@ -379,7 +305,7 @@ impl ContinuationQuery {
             let e = s + walk.len() - 1;
             let n = self.lits.len();
             for t in s + 1..=e {
-                if self.over_limits() {
+                if self.sat.over_limits() {
                     return QueryAnswer::OutOfBudget;
                 }
                 let cur = walk[t - s];
@@ -392,10 +318,7 @@ impl ContinuationQuery {
                         if let (Some(v1), Some(v2)) =
                             (self.lit(j, t, prev), self.lit(j, t - 1, cur))
                         {
-                            let z = self.new_lit();
-                            self.add(&[!z, v1]);
-                            self.add(&[!z, v2]);
-                            events.push(z);
+                            events.push(self.sat.and_aux(v1, v2));
                         }
                     }
                 }
@@ -404,50 +327,27 @@ impl ContinuationQuery {
                     if own.is_some() && self.dom[a][t].len() == 1 {
                         continue; // y_t^a = p_t in every y: no mismatch possible.
                     }
-                    let mut why: Vec<Lit> = Vec::new();
-                    for j in (0..n).filter(|&j| j != a) {
-                        for k in 0..self.dom[j][t].len() {
-                            let d = self.dom[j][t][k];
-                            if self.sensor.observes(&self.grid, d, cur) {
-                                why.push(self.lit(j, t, d).unwrap());
-                            }
-                        }
+                    let (lits, dom) = (&self.lits, &self.dom);
+                    let (sensor, grid) = (&self.sensor, &self.grid);
+                    // The literals of the robots `j ≠ a` that would see a cell `c` at `t`.
+                    let seers = |c: Cell| -> Vec<Lit> {
+                        (0..n)
+                            .filter(|&j| j != a)
+                            .flat_map(|j| {
+                                dom[j][t]
+                                    .iter()
+                                    .filter(move |&&d| sensor.observes(grid, d, c))
+                                    .map(move |d| lits[j][t][d.index()].unwrap())
+                            })
+                            .collect()
+                    };
+                    let expected = dom[a][t]
+                        .iter()
+                        .filter(|&&c| c != cur)
+                        .map(|&c| (lits[a][t][c.index()].unwrap(), seers(c)));
+                    if let Some(m) = self.sat.mismatch(own, seers(cur), expected) {
+                        events.push(m);
                     }
-                    for k in 0..self.dom[a][t].len() {
-                        let c = self.dom[a][t][k];
-                        if c == cur {
-                            continue;
-                        }
-                        let mut seers: Vec<Lit> = Vec::new();
-                        for j in (0..n).filter(|&j| j != a) {
-                            for &d in &self.dom[j][t] {
-                                if self.sensor.observes(&self.grid, d, c) {
-                                    seers.push(self.lits[j][t][d.index()].unwrap());
-                                }
-                            }
-                        }
-                        if seers.is_empty() {
-                            continue;
-                        }
-                        let r = self.new_lit();
-                        let ya = self.lit(a, t, c).unwrap();
-                        self.add(&[!r, ya]);
-                        let mut cl = vec![!r];
-                        cl.extend(seers);
-                        self.add(&cl);
-                        why.push(r);
-                    }
-                    if why.is_empty() {
-                        continue;
-                    }
-                    let m = self.new_lit();
-                    if let Some(v) = own {
-                        self.add(&[!m, !v]);
-                    }
-                    let mut cl = vec![!m];
-                    cl.extend(why);
-                    self.add(&cl);
-                    events.push(m);
                 }
             }
             if e < self.horizon {
@@ -457,36 +357,8 @@ impl ContinuationQuery {
                 }
             }
         }
-        if !trivially && events.is_empty() {
-            return QueryAnswer::Unrefuted;
-        }
-        let act = self.new_lit();
-        if !trivially {
-            let mut cl = vec![!act];
-            cl.extend(events);
-            self.add(&cl);
-        }
-        if self.over_limits() {
-            return QueryAnswer::OutOfBudget;
-        }
-        self.solver.assume(&[act]);
-        let call = self.time_limit.map(|d| Instant::now() + d);
-        self.deadline.set(self.guard.solve_by(call));
-        self.sat_calls += 1;
-        let res = self.solver.solve();
-        self.deadline.set(None);
-        let answer = match res {
-            Ok(true) => {
-                let model = self.solver.model().expect("model after SAT");
-                let mut truth = vec![false; self.guard.size.vars as usize + 1];
-                for l in model {
-                    if l.is_positive() {
-                        let k = l.var().index();
-                        if k < truth.len() {
-                            truth[k] = true;
-                        }
-                    }
-                }
+        match self.sat.solve_events(events, trivially) {
+            Solved::Sat(model) => {
                 let y = self
                     .dom
                     .iter()
@@ -497,9 +369,7 @@ impl ContinuationQuery {
                             .enumerate()
                             .map(|(t, d)| {
                                 *d.iter()
-                                    .find(|c| {
-                                        truth[self.lits[i][t][c.index()].unwrap().var().index()]
-                                    })
+                                    .find(|c| model.holds(self.lits[i][t][c.index()].unwrap()))
                                     .expect("exactly one cell per robot and step")
                             })
                             .collect()
@@ -507,16 +377,9 @@ impl ContinuationQuery {
                     .collect();
                 QueryAnswer::Refuted(y)
             }
-            Ok(false) => QueryAnswer::Unrefuted,
-            Err(_) => {
-                self.broken = true;
-                self.guard.interrupted();
-                return QueryAnswer::OutOfBudget;
-            }
-        };
-        self.solver.assume(&[]);
-        self.add(&[!act]);
-        answer
+            Solved::Unsat => QueryAnswer::Unrefuted,
+            Solved::OutOfBudget => QueryAnswer::OutOfBudget,
+        }
     }
 
     /// All continuations (projected on the `X` variables), by repeated solving with
@@ -536,7 +399,7 @@ impl ContinuationQuery {
                         .flat_map(|(i, p)| p.iter().enumerate().map(move |(t, &c)| (i, t, c)))
                         .map(|(i, t, c)| !self.lits[i][t][c.index()].unwrap())
                         .collect();
-                    self.add(&block);
+                    self.sat.add(&block);
                     out.push(y);
                 }
                 QueryAnswer::Unrefuted => return Some(out),

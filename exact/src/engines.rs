@@ -120,72 +120,87 @@ fn certify(problem: &Problem, engine: &str, mut d: Decision) -> Result<Decision,
     Ok(d)
 }
 
-struct SatSession {
+/// An exact engine of this module behind [`instances::Engine`]: its name, and its session
+/// on the owned problem (every whole-problem refusal made there). `exact_engine!` (below)
+/// writes the trait impl from it, with [`Guarantee::Exact`].
+trait ExactEngine {
+    /// The engine's name on the command line, in records and in certificates.
+    const NAME: &'static str;
+
+    /// The engine prepared for `problem`.
+    fn session(&self, problem: Problem) -> Result<Box<dyn Session>, ExactError>;
+}
+
+/// `impl instances::Engine` for [`ExactEngine`]s: named [`ExactEngine::NAME`], with
+/// [`Guarantee::Exact`], preparing [`ExactEngine::session`] (errors as [`engine_error`]).
+macro_rules! exact_engine {
+    ($($engine:ty),*) => {$(
+        impl instances::Engine for $engine {
+            fn name(&self) -> String {
+                <$engine as ExactEngine>::NAME.into()
+            }
+
+            fn guarantee(&self) -> Guarantee {
+                Guarantee::Exact
+            }
+
+            fn prepare<'p>(
+                &self,
+                problem: ProblemView<'p>,
+            ) -> Result<Box<dyn Session + 'p>, EngineError> {
+                Problem::from_view(&problem)
+                    .and_then(|problem| self.session(problem))
+                    .map_err(|e| engine_error(<$engine as ExactEngine>::NAME, e))
+            }
+        }
+    )*};
+}
+
+exact_engine!(SatEngine, ReducedSatEngine, BruteEngine);
+
+/// A SAT engine prepared for one problem: `decide` is the engine's decision of one
+/// `(a, s)`, whose final answers then pass the trusted checker ([`certify`]).
+struct SatSession<F> {
     problem: Problem,
-    budget: Budget,
+    name: &'static str,
+    decide: F,
 }
 
-impl Session for SatSession {
+impl<F> Session for SatSession<F>
+where
+    F: Fn(&Problem, usize, usize) -> Result<Decision, ExactError> + Send + Sync,
+{
     fn decide(&self, attacker: usize, s: usize) -> Result<Decision, EngineError> {
-        let name = "exact";
-        let d = cegar::decide(&self.problem, attacker, s, &self.budget)
-            .map_err(|e| engine_error(name, e))?;
-        certify(&self.problem, name, d)
+        let d =
+            (self.decide)(&self.problem, attacker, s).map_err(|e| engine_error(self.name, e))?;
+        certify(&self.problem, self.name, d)
     }
 }
 
-impl instances::Engine for SatEngine {
-    fn name(&self) -> String {
-        "exact".into()
-    }
+impl ExactEngine for SatEngine {
+    const NAME: &'static str = "exact";
 
-    fn guarantee(&self) -> Guarantee {
-        Guarantee::Exact
-    }
-
-    fn prepare<'p>(&self, problem: ProblemView<'p>) -> Result<Box<dyn Session + 'p>, EngineError> {
-        let problem = Problem::from_view(&problem).map_err(|e| engine_error("exact", e))?;
+    fn session(&self, problem: Problem) -> Result<Box<dyn Session>, ExactError> {
+        let budget = self.budget.clone();
         Ok(Box::new(SatSession {
             problem,
-            budget: self.budget.clone(),
+            name: Self::NAME,
+            decide: move |p: &Problem, a, s| cegar::decide(p, a, s, &budget),
         }))
     }
 }
 
-struct ReducedSession {
-    problem: Problem,
-    engine: ReducedSatEngine,
-}
+impl ExactEngine for ReducedSatEngine {
+    const NAME: &'static str = "exact-reduced";
 
-impl Session for ReducedSession {
-    fn decide(&self, attacker: usize, s: usize) -> Result<Decision, EngineError> {
-        let name = "exact-reduced";
-        let (d, _) = cegar::decide_reduced(
-            &self.problem,
-            attacker,
-            s,
-            &self.engine.budget,
-            self.engine.reductions,
-        )
-        .map_err(|e| engine_error(name, e))?;
-        certify(&self.problem, name, d)
-    }
-}
-
-impl instances::Engine for ReducedSatEngine {
-    fn name(&self) -> String {
-        "exact-reduced".into()
-    }
-
-    fn guarantee(&self) -> Guarantee {
-        Guarantee::Exact
-    }
-
-    fn prepare<'p>(&self, problem: ProblemView<'p>) -> Result<Box<dyn Session + 'p>, EngineError> {
-        let problem = Problem::from_view(&problem).map_err(|e| engine_error("exact-reduced", e))?;
-        Ok(Box::new(ReducedSession {
+    fn session(&self, problem: Problem) -> Result<Box<dyn Session>, ExactError> {
+        let engine = self.clone();
+        Ok(Box::new(SatSession {
             problem,
-            engine: self.clone(),
+            name: Self::NAME,
+            decide: move |p: &Problem, a, s| {
+                cegar::decide_reduced(p, a, s, &engine.budget, engine.reductions).map(|(d, _)| d)
+            },
         }))
     }
 }
@@ -214,7 +229,7 @@ impl BruteSession {
         let start = Instant::now();
         let ys = match brute::continuations(&self.problem, s, &self.limits) {
             Ok(ys) => Ok(ys),
-            Err(e) => Err(too_large(e).map_err(|e| engine_error("brute", e))?),
+            Err(e) => Err(too_large(e).map_err(|e| engine_error(BruteEngine::NAME, e))?),
         };
         Ok((ys, nanos(start)))
     }
@@ -222,7 +237,7 @@ impl BruteSession {
     /// Decides `(a, s)` against `Y(s)`; `engine_ns` includes the enumeration of `Y(s)`
     /// (shared between attackers by [`Session::decide_all`]).
     fn decide_with(&self, a: usize, s: usize, ys: &Continuations) -> Result<Decision, EngineError> {
-        let name = "brute";
+        let name = BruteEngine::NAME;
         self.problem
             .check_query(a, s)
             .map_err(|e| engine_error(name, e))?;
@@ -269,7 +284,7 @@ impl Session for BruteSession {
     fn decide(&self, attacker: usize, s: usize) -> Result<Decision, EngineError> {
         self.problem
             .check_query(attacker, s)
-            .map_err(|e| engine_error("brute", e))?;
+            .map_err(|e| engine_error(BruteEngine::NAME, e))?;
         let ys = self.continuations(s)?;
         self.decide_with(attacker, s, &ys)
     }
@@ -285,7 +300,7 @@ impl Session for BruteSession {
             for s in times.clone() {
                 self.problem
                     .check_query(a, s)
-                    .map_err(|e| engine_error("brute", e))?;
+                    .map_err(|e| engine_error(BruteEngine::NAME, e))?;
             }
         }
         let mut by_s: Vec<Vec<Decision>> = Vec::with_capacity(times.len());
@@ -308,18 +323,11 @@ impl Session for BruteSession {
     }
 }
 
-impl instances::Engine for BruteEngine {
-    fn name(&self) -> String {
-        "brute".into()
-    }
+impl ExactEngine for BruteEngine {
+    const NAME: &'static str = "brute";
 
-    fn guarantee(&self) -> Guarantee {
-        Guarantee::Exact
-    }
-
-    fn prepare<'p>(&self, problem: ProblemView<'p>) -> Result<Box<dyn Session + 'p>, EngineError> {
-        let problem = Problem::from_view(&problem).map_err(|e| engine_error("brute", e))?;
-        brute::check_size(&problem, &self.limits).map_err(|e| engine_error("brute", e))?;
+    fn session(&self, problem: Problem) -> Result<Box<dyn Session>, ExactError> {
+        brute::check_size(&problem, &self.limits)?;
         Ok(Box::new(BruteSession {
             problem,
             limits: self.limits.clone(),

@@ -11,6 +11,7 @@
 //! - [`reduce`]: the continuation query of one candidate walk encoding only what can matter
 //!   (three exact, switchable reductions), and [`SatRefuter`], that query as an
 //!   [`instances::Refuter`] for the certified engine's staged pipeline;
+//! - `sat` (internal): the solver, budget and clause builders both encodings share;
 //! - [`size`]: formula sizes known before building, and the limits (deadline, memory)
 //!   every builder honours;
 //! - `search` (internal): the candidate search over the time-expanded `G_a`;
@@ -35,6 +36,7 @@ pub mod encode;
 pub mod engines;
 pub mod problem;
 pub mod reduce;
+pub(crate) mod sat;
 pub(crate) mod search;
 pub mod size;
 

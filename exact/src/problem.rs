@@ -26,7 +26,7 @@ use instances::certificate::Statement;
 use instances::problem::{ProblemError, ProblemView};
 use instances::scenario::Scenario;
 use instances::Detection;
-use instances::{Forbidden, Grid, Instance, Plan, Schedule, SensorModel};
+use instances::{Cell, Forbidden, Grid, Instance, Plan, Schedule, SensorModel};
 use std::ops::Range;
 
 /// Errors of the `exact` crate.
@@ -127,6 +127,29 @@ impl Problem {
         Ok(p)
     }
 
+    /// The problem of `plan` on `grid` with the one cell `cell` forbidden at every time
+    /// (SEMANTICS §1), the von Neumann sensor, the `PK(1, k)` announcements (§3) and the
+    /// horizon `horizon`: the setting of the generated problems of the tests and examples
+    /// (with `cell` from [`obstacle_next_to_free`], say).
+    pub fn one_forbidden_cell(
+        grid: &Grid,
+        plan: &Plan,
+        cell: Cell,
+        k: usize,
+        horizon: usize,
+        detection: Detection,
+    ) -> Result<Problem, ExactError> {
+        Problem::new(
+            grid.clone(),
+            plan.clone(),
+            SensorModel::VonNeumann,
+            Forbidden::single(grid, cell),
+            Schedule::pk(1, k, plan.num_robots(), horizon),
+            horizon,
+            detection,
+        )
+    }
+
     /// The owned problem of a workspace view, after [`ProblemView::check`].
     pub fn from_view(view: &ProblemView<'_>) -> Result<Problem, ExactError> {
         view.check()?;
@@ -200,4 +223,13 @@ impl Problem {
         p.view().check()?;
         Ok(p)
     }
+}
+
+/// The first obstacle of `grid` (cell order) next to a free cell, if any: opened as the
+/// forbidden cell of a generated problem ([`Problem::one_forbidden_cell`]) it can be
+/// reached from the free cells.
+pub fn obstacle_next_to_free(grid: &Grid) -> Option<Cell> {
+    grid.blocked()
+        .iter()
+        .find(|&c| grid.neighbours4(c).any(|d| grid.is_free(d)))
 }

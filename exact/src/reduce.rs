@@ -91,7 +91,8 @@
 //! deadline of one query time from the call (the formula's building included) and its
 //! memory limit.
 
-use crate::size::{BuildLimits, FormulaSize, Guard, Stop};
+use crate::sat::{Formula, Solved};
+use crate::size::{BuildLimits, FormulaSize, Stop};
 use instances::decision::Continuation;
 use instances::engine::{Refutation, Refuter};
 use instances::limits::MemoryLimit;
@@ -100,9 +101,8 @@ use instances::UnknownReason;
 use instances::{Cell, CellSet, Detection, Grid};
 use std::cell::{Cell as StdCell, RefCell};
 use std::hash::{Hash, Hasher};
-use std::rc::Rc;
 use std::time::{Duration, Instant};
-use varisat::{ExtendFormula, Lit, ProofFormat, Solver};
+use varisat::Lit;
 
 /// Which reductions of the module docs are on. [`Reductions::default`] turns all on;
 /// [`Reductions::NONE`] gives the full encoding of [`crate::encode`] (for comparisons).
@@ -267,28 +267,12 @@ fn relevant_robots(
     rel
 }
 
-struct DeadlineSink {
-    deadline: Rc<StdCell<Option<Instant>>>,
-}
-
-impl std::io::Write for DeadlineSink {
-    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        match self.deadline.get() {
-            Some(d) if Instant::now() > d => Err(std::io::Error::other("time limit")),
-            _ => Ok(buf.len()),
-        }
-    }
-    fn flush(&mut self) -> std::io::Result<()> {
-        Ok(())
-    }
-}
-
 /// One reduced formula of `(a, s)`: `Y(s)` over `t = 0..=E` for the robots of `rel`, the
 /// others constant on `x` (module docs). Walks are asked under activation literals.
 pub(crate) struct ReducedQuery {
-    solver: Solver<'static>,
-    deadline: Rc<StdCell<Option<Instant>>>,
-    time_limit: Option<Duration>,
+    /// The formula, its budget and its size and limits (the tables: plan, domains,
+    /// per-cell lists).
+    sat: Formula,
     attacker: usize,
     s: usize,
     horizon: usize,
@@ -307,11 +291,8 @@ pub(crate) struct ReducedQuery {
     grid: Grid,
     sensor: instances::SensorModel,
     detection: Detection,
-    /// Robots, end, SAT calls and builds (the sizes are the guard's).
+    /// Robots, end and builds (the sizes and SAT calls are the formula's).
     stats: QueryStats,
-    broken: bool,
-    /// The formula's size and limits (the tables: plan, domains, per-cell lists).
-    guard: Guard,
 }
 
 /// The domains of the relevant robots (`None` for the others) over `t = 0..=end`
@@ -412,25 +393,16 @@ impl ReducedQuery {
             .flatten()
             .map(|d| d.count() as u64)
             .sum();
-        let deadline = Rc::new(StdCell::new(None));
-        let mut solver = Solver::new();
-        if time_limit.is_some() || limits.deadline.is_some() {
-            solver.write_proof(
-                DeadlineSink {
-                    deadline: deadline.clone(),
-                },
-                ProofFormat::Varisat,
-            );
-        }
         let plan: Vec<Vec<Cell>> = (0..n)
             .map(|i| (0..=view.horizon).map(|t| view.plan.at(i, t)).collect())
             .collect();
-        let truth = solver.new_lit();
-        solver.add_clause(&[truth]);
+        let tables = reduced_table_bytes(n, view.horizon, end, nc, cells);
+        let mut sat = Formula::new(time_limit, limits, tables);
+        // The constant `truth` and its unit clause.
+        let truth = sat.new_lit();
+        sat.add(&[truth]);
         let mut q = ReducedQuery {
-            solver,
-            deadline,
-            time_limit,
+            sat,
             attacker: a,
             s,
             horizon: view.horizon,
@@ -448,14 +420,6 @@ impl ReducedQuery {
                 builds: 1,
                 ..QueryStats::default()
             },
-            broken: false,
-            guard: Guard::new(limits, reduced_table_bytes(n, view.horizon, end, nc, cells)),
-        };
-        // The constant `truth` and its unit clause.
-        q.guard.size = FormulaSize {
-            vars: 1,
-            clauses: 1,
-            literals: 1,
         };
         q.stats.robots = q.rel.iter().filter(|&&r| r).count();
         // Variables (prefix steps are the constant `truth`).
@@ -465,7 +429,7 @@ impl ReducedQuery {
                 let cells: Vec<(Cell, Lit)> = if t < fixed[i] {
                     vec![(q.plan[i][t], truth)]
                 } else {
-                    nx.iter().map(|c| (c, q.new_lit())).collect()
+                    nx.iter().map(|c| (c, q.sat.new_lit())).collect()
                 };
                 q.dom[i].push(cells);
             }
@@ -492,12 +456,12 @@ impl ReducedQuery {
             }
             for t in fixed[i].min(end + 1)..=end {
                 let ls: Vec<Lit> = q.dom[i][t].iter().map(|&(_, l)| l).collect();
-                q.add(&ls);
-                q.at_most_one(&ls);
+                q.sat.add(&ls);
+                q.sat.at_most_one(&ls);
                 for k in 0..q.dom[i][t].len() {
                     let (c, l) = q.dom[i][t][k];
                     if !reductions.tight_domains && occ[t].contains(c) {
-                        q.add(&[!l]);
+                        q.sat.add(&[!l]);
                         continue;
                     }
                     let mut cl = vec![!l];
@@ -512,7 +476,7 @@ impl ReducedQuery {
                         }
                     }
                     if !trivial {
-                        q.add(&cl);
+                        q.sat.add(&cl);
                     }
                 }
             }
@@ -526,7 +490,7 @@ impl ReducedQuery {
                 if q.at[t][c].len() >= 2 {
                     let ls: Vec<Lit> = q.at[t][c].iter().map(|&(_, l)| l).collect();
                     if ls.iter().filter(|&&l| l == truth).count() <= 1 {
-                        q.at_most_one(&ls);
+                        q.sat.at_most_one(&ls);
                     }
                 }
             }
@@ -581,50 +545,9 @@ impl ReducedQuery {
             }
         }
         for cl in swaps {
-            q.add(&cl);
+            q.sat.add(&cl);
         }
         Ok(q)
-    }
-
-    /// Stops the formula (it answers `OutOfBudget` from now on) if a build limit is
-    /// reached.
-    fn over_limits(&mut self) -> bool {
-        let over = self.guard.over();
-        self.broken |= over;
-        over
-    }
-
-    fn new_lit(&mut self) -> Lit {
-        self.guard.size.vars += 1;
-        self.solver.new_lit()
-    }
-
-    fn add(&mut self, clause: &[Lit]) {
-        self.guard.size.clause(clause.len() as u64);
-        self.solver.add_clause(clause);
-    }
-
-    fn at_most_one(&mut self, ls: &[Lit]) {
-        let n = ls.len();
-        if n <= 1 {
-            return;
-        }
-        if n <= crate::encode::PAIRWISE_MAX {
-            for p in 0..n {
-                for q in p + 1..n {
-                    self.add(&[!ls[p], !ls[q]]);
-                }
-            }
-            return;
-        }
-        let r: Vec<Lit> = (0..n - 1).map(|_| self.new_lit()).collect();
-        self.add(&[!ls[0], r[0]]);
-        for k in 1..n - 1 {
-            self.add(&[!ls[k], r[k]]);
-            self.add(&[!r[k - 1], r[k]]);
-            self.add(&[!ls[k], !r[k - 1]]);
-        }
-        self.add(&[!ls[n - 1], !r[n - 2]]);
     }
 
     /// The literal `X(i, t, c)` of a relevant robot, if `c ∈ D_i(t)`.
@@ -648,8 +571,9 @@ impl ReducedQuery {
     /// The size of the formula so far.
     pub fn stats(&self) -> QueryStats {
         QueryStats {
-            vars: self.guard.size.vars as usize,
-            clauses: self.guard.size.clauses as usize,
+            vars: self.sat.guard.size.vars as usize,
+            clauses: self.sat.guard.size.clauses as usize,
+            sat_calls: self.sat.sat_calls,
             ..self.stats
         }
     }
@@ -657,8 +581,8 @@ impl ReducedQuery {
     /// Is there a `y ∈ Y(s)` that detects `walk = p_s..p_e` at some `t ∈ (s, u]` or, when
     /// `u = e < H`, has `y_e^a ≠ p_e`? `u ≤ e` must be at most the formula's `E`.
     pub(crate) fn query(&mut self, walk: &[Cell], u: usize) -> Answer {
-        if self.broken || self.over_limits() {
-            return Answer::OutOfBudget(self.guard.stopped);
+        if self.sat.broken || self.sat.over_limits() {
+            return Answer::OutOfBudget(self.sat.guard.stopped);
         }
         let (a, s) = (self.attacker, self.s);
         let e = s + walk.len() - 1;
@@ -674,8 +598,8 @@ impl ReducedQuery {
         let mut one = self.grid.empty_set();
         let mut pair = (self.grid.empty_set(), self.grid.empty_set());
         for t in s + 1..=u {
-            if self.over_limits() {
-                return Answer::OutOfBudget(self.guard.stopped);
+            if self.sat.over_limits() {
+                return Answer::OutOfBudget(self.sat.guard.stopped);
             }
             let (prev, cur) = (walk[t - s - 1], walk[t - s]);
             for &(j, l) in &self.at[t][cur.index()] {
@@ -689,10 +613,7 @@ impl ReducedQuery {
                         continue;
                     }
                     if let Some(v2) = self.lit_at(t - 1, cur, j) {
-                        let z = self.new_lit();
-                        self.add(&[!z, v1]);
-                        self.add(&[!z, v2]);
-                        events.push(z);
+                        events.push(self.sat.and_aux(v1, v2));
                     }
                 }
             }
@@ -703,56 +624,27 @@ impl ReducedQuery {
             if own.is_some() && self.dom[a][t].len() == 1 {
                 continue; // y_t^a = p_t in every y: no mismatch possible.
             }
-            let mut why: Vec<Lit> = Vec::new();
-            // Robots that would see a on p_t.
-            one.clear();
-            one.insert(cur);
-            self.sensor.dilate(&self.grid, &one, &mut obs, &mut pair);
-            for d in obs.iter() {
-                for &(j, l) in &self.at[t][d.index()] {
-                    if j != a {
-                        why.push(l);
-                    }
-                }
-            }
-            // Robots that would miss a where it is expected.
-            for k in 0..self.dom[a][t].len() {
-                let (c, ya) = self.dom[a][t][k];
-                if c == cur {
-                    continue;
-                }
+            let (at, sensor, grid) = (&self.at[t], &self.sensor, &self.grid);
+            // The literals of the robots `j ≠ a` that would see a cell `c` at `t`.
+            let mut seers = |c: Cell| -> Vec<Lit> {
                 one.clear();
                 one.insert(c);
-                self.sensor.dilate(&self.grid, &one, &mut obs, &mut pair);
-                let mut seers: Vec<Lit> = Vec::new();
-                for d in obs.iter() {
-                    for &(j, l) in &self.at[t][d.index()] {
-                        if j != a {
-                            seers.push(l);
-                        }
-                    }
-                }
-                if seers.is_empty() {
-                    continue;
-                }
-                let r = self.new_lit();
-                self.add(&[!r, ya]);
-                let mut cl = vec![!r];
-                cl.extend(seers);
-                self.add(&cl);
-                why.push(r);
+                sensor.dilate(grid, &one, &mut obs, &mut pair);
+                obs.iter()
+                    .flat_map(|d| at[d.index()].iter().filter(|&&(j, _)| j != a))
+                    .map(|&(_, l)| l)
+                    .collect()
+            };
+            // Robots that would see a on p_t, then those that would miss a where it is
+            // expected.
+            let why = seers(cur);
+            let expected = self.dom[a][t]
+                .iter()
+                .filter(|&&(c, _)| c != cur)
+                .map(|&(c, ya)| (ya, seers(c)));
+            if let Some(m) = self.sat.mismatch(own, why, expected) {
+                events.push(m);
             }
-            if why.is_empty() {
-                continue;
-            }
-            let m = self.new_lit();
-            if let Some(v) = own {
-                self.add(&[!m, !v]);
-            }
-            let mut cl = vec![!m];
-            cl.extend(why);
-            self.add(&cl);
-            events.push(m);
         }
         if u == e && e < self.horizon {
             match self.lit_at(e, walk[e - s], a) {
@@ -763,33 +655,8 @@ impl ReducedQuery {
         if events.contains(&truth) {
             trivially = true;
         }
-        if !trivially && events.is_empty() {
-            return Answer::Unrefuted;
-        }
-        let act = self.new_lit();
-        if !trivially {
-            let mut cl = vec![!act];
-            cl.extend(events);
-            self.add(&cl);
-        }
-        if self.over_limits() {
-            return Answer::OutOfBudget(self.guard.stopped);
-        }
-        self.solver.assume(&[act]);
-        let call = self.time_limit.map(|d| Instant::now() + d);
-        self.deadline.set(self.guard.solve_by(call));
-        self.stats.sat_calls += 1;
-        let res = self.solver.solve();
-        self.deadline.set(None);
-        let answer = match res {
-            Ok(true) => {
-                let model = self.solver.model().expect("model after SAT");
-                let mut truth_of = vec![false; model.len() + 1];
-                for l in model {
-                    if l.is_positive() && l.var().index() < truth_of.len() {
-                        truth_of[l.var().index()] = true;
-                    }
-                }
+        match self.sat.solve_events(events, trivially) {
+            Solved::Sat(model) => {
                 let h = self.horizon;
                 let y: Continuation = (0..n)
                     .map(|i| {
@@ -798,7 +665,7 @@ impl ReducedQuery {
                                 .iter()
                                 .map(|d| {
                                     d.iter()
-                                        .find(|(_, l)| truth_of[l.var().index()] == l.is_positive())
+                                        .find(|&&(_, l)| model.holds(l))
                                         .expect("exactly one cell per robot and step")
                                         .0
                                 })
@@ -813,16 +680,9 @@ impl ReducedQuery {
                     .collect();
                 Answer::Refuted(y)
             }
-            Ok(false) => Answer::Unrefuted,
-            Err(_) => {
-                self.broken = true;
-                self.guard.interrupted();
-                return Answer::OutOfBudget(self.guard.stopped);
-            }
-        };
-        self.solver.assume(&[]);
-        self.add(&[!act]);
-        answer
+            Solved::Unsat => Answer::Unrefuted,
+            Solved::OutOfBudget => Answer::OutOfBudget(self.sat.guard.stopped),
+        }
     }
 }
 
@@ -971,10 +831,10 @@ impl QueryCache {
         let reuse = self
             .query
             .as_ref()
-            .is_some_and(|q| q.covers(&rel, end) && !q.broken);
+            .is_some_and(|q| q.covers(&rel, end) && !q.sat.broken);
         if !reuse {
             let (union, union_end) = match self.query.take() {
-                Some(old) if !old.broken => {
+                Some(old) if !old.sat.broken => {
                     let u: Vec<bool> = rel.iter().zip(&old.rel).map(|(&x, &y)| x || y).collect();
                     let end = end.max(old.end);
                     self.absorb(&old);
@@ -1001,7 +861,7 @@ impl QueryCache {
             }
         }
         let q = self.query.as_mut().expect("built above");
-        q.guard.limits = limits;
+        q.sat.guard.limits = limits;
         q.query(walk, u)
     }
 

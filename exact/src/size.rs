@@ -432,30 +432,17 @@ mod tests {
     use crate::encode::ContinuationQuery;
     use crate::{Budget, Problem, Reductions};
     use instances::decision::{Outcome, UnknownReason};
-    use instances::{Detection, Forbidden, Schedule, SensorModel};
+    use instances::Detection;
 
     /// A generated 6x6 world with 5 robots, its first obstacle next to a free cell opened
     /// as the forbidden cell, `(1,2)` announcements.
     fn world(seed: u64) -> Problem {
         let (inst, plan) = instances::generate::random_instance_with_plan(6, 6, 4, 5, seed)
             .expect("a generated instance");
-        let g = &inst.grid;
-        let cell = g
-            .blocked()
-            .iter()
-            .find(|&c| g.neighbours4(c).any(|d| g.is_free(d)))
-            .expect("an obstacle next to a free cell");
+        let cell = crate::problem::obstacle_next_to_free(&inst.grid).expect("an open obstacle");
         let h = plan.makespan().max(2);
-        Problem::new(
-            g.clone(),
-            plan.clone(),
-            SensorModel::VonNeumann,
-            Forbidden::single(g, cell),
-            Schedule::pk(1, 2, plan.num_robots(), h),
-            h,
-            Detection::CoObservation,
-        )
-        .expect("a valid problem")
+        Problem::one_forbidden_cell(&inst.grid, &plan, cell, 2, h, Detection::CoObservation)
+            .expect("a valid problem")
     }
 
     #[test]

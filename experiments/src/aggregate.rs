@@ -11,7 +11,7 @@
 //! Every rate keeps its counts ([`Rate`]) so that tables can give `k/n` and a 95% Wilson
 //! interval ([`instances::stats::wilson`]).
 
-use crate::record::{BoldRun, Record};
+use crate::record::{BoldResult, BoldRun, Record};
 use instances::{Detection, ScheduleSpec};
 use std::collections::BTreeMap;
 
@@ -94,13 +94,19 @@ pub struct BoldRates {
 }
 
 impl BoldRates {
+    /// Counts one simulation: success if it reached the forbidden cell, and then miss if
+    /// it was never detected.
+    pub fn add(&mut self, o: &BoldResult) {
+        self.success.add(o.reached());
+        if o.reached() {
+            self.miss.add(o.missed());
+        }
+    }
+
     /// Counts every outcome of `run`.
     pub fn add_run(&mut self, run: &BoldRun) {
         for o in &run.outcomes {
-            self.success.add(o.reached());
-            if o.reached() {
-                self.miss.add(o.missed());
-            }
+            self.add(o);
         }
     }
 
@@ -125,6 +131,10 @@ pub struct Rq1Row {
     pub hola: Vec<BoldRates>,
     /// Per synthesis verifier: verified decision times over all decision times.
     pub verified_times: Vec<Rate>,
+    /// Per synthesis verifier: synthesized schedules (one per instance and forbidden cell)
+    /// verified at every decision time, i.e. horizon-limiting as far as the verifier's
+    /// guarantee goes (SEMANTICS §6).
+    pub fully_verified: Vec<Rate>,
     /// Per synthesis verifier: average lookahead of the synthesized schedules.
     pub lookahead: Vec<Mean>,
 }
@@ -287,6 +297,7 @@ pub fn aggregate(records: &[Record], sensor: &str) -> Aggregates {
                     .merge(bold_of(&ann.full_plan, Detection::CoObservation));
                 grow(&mut row.hola, nv);
                 grow(&mut row.verified_times, nv);
+                grow(&mut row.fully_verified, nv);
                 grow(&mut row.lookahead, nv);
                 for s in &ann.syntheses {
                     let Some(i) = a.synth_verifiers.iter().position(|v| *v == s.verifier) else {
@@ -298,6 +309,7 @@ pub fn aggregate(records: &[Record], sensor: &str) -> Aggregates {
                             k: z.verified_times,
                             n: z.decision_times,
                         });
+                        row.fully_verified[i].add(z.verified_times == z.decision_times);
                         row.lookahead[i].add(z.average_lookahead);
                     }
                 }
@@ -358,22 +370,20 @@ pub fn aggregate(records: &[Record], sensor: &str) -> Aggregates {
             .collect();
         let coobs = bold_of(&sr.bold, Detection::CoObservation);
         let loc = bold_of(&sr.bold, Detection::LocalizationOnly);
-        {
-            let row = a.rq2.entry(r.robots).or_default();
+        for row in [a.rq2.entry(r.robots).or_default(), &mut a.rq2_all] {
             grow(&mut row.verify_s, nv);
             for v in &sr.verifiers {
                 if let Some(i) = vi(&v.verifier) {
                     row.verify_s[i].add(v.cpu_ms.unwrap_or(v.elapsed_ms) / 1e3);
                 }
             }
-            let all = &mut a.rq2_all;
-            grow(&mut all.verify_s, nv);
-            for v in &sr.verifiers {
-                if let Some(i) = a.verifiers.iter().position(|x| *x == v.verifier) {
-                    all.verify_s[i].add(v.cpu_ms.unwrap_or(v.elapsed_ms) / 1e3);
-                }
-            }
         }
+        let job = ScheduleJob {
+            lookahead: sr.average_lookahead,
+            bold: coobs,
+            secure: &secure_rates,
+            nv,
+        };
         let spec: Option<ScheduleSpec> = r.task.parse().ok();
         match spec {
             Some(ScheduleSpec::PK { p: 1, k }) => {
@@ -387,10 +397,7 @@ pub fn aggregate(records: &[Record], sensor: &str) -> Aggregates {
                         .filter(|b| b.detection == Detection::CoObservation)
                     {
                         if let Some(o) = b.outcomes.get(si) {
-                            row.bold.success.add(o.reached());
-                            if o.reached() {
-                                row.bold.miss.add(o.missed());
-                            }
+                            row.bold.add(o);
                         }
                     }
                     for v in &sr.verifiers {
@@ -409,68 +416,19 @@ pub fn aggregate(records: &[Record], sensor: &str) -> Aggregates {
                     a.rq5.entry(k).or_default(),
                     a.rq5_by_robots.entry((r.robots, k)).or_default(),
                 ] {
-                    grow(&mut row.secure_ahead, nv);
-                    grow(&mut row.secure_grouped, nv);
-                    row.bold_ahead.merge(coobs);
-                    for &(i, rate) in &secure_rates {
-                        row.secure_ahead[i].merge(rate);
-                    }
+                    job.add_to_rq5(row, false);
                 }
-                let row = a.rq6_ahead.entry(k).or_default();
-                add_rq6(
-                    row,
-                    r.robots,
-                    sr.average_lookahead,
-                    coobs,
-                    &secure_rates,
-                    nv,
-                );
+                job.add_to(a.rq6_ahead.entry(k).or_default());
                 if k == 1 {
                     // (1,1) is also (k,k) for k = 1.
-                    let row = a.rq5.entry(1).or_default();
-                    row.bold_grouped.merge(coobs);
-                    for &(i, rate) in &secure_rates {
-                        row.secure_grouped[i].merge(rate);
-                    }
-                    let row = a.rq6_grouped.entry(1).or_default();
-                    add_rq6(
-                        row,
-                        r.robots,
-                        sr.average_lookahead,
-                        coobs,
-                        &secure_rates,
-                        nv,
-                    );
+                    job.add_grouped(&mut a, 1);
                 }
             }
             Some(ScheduleSpec::PK { p, k }) if p == k => {
-                let row = a.rq5.entry(k).or_default();
-                grow(&mut row.secure_ahead, nv);
-                grow(&mut row.secure_grouped, nv);
-                row.bold_grouped.merge(coobs);
-                for &(i, rate) in &secure_rates {
-                    row.secure_grouped[i].merge(rate);
-                }
-                let row = a.rq6_grouped.entry(k).or_default();
-                add_rq6(
-                    row,
-                    r.robots,
-                    sr.average_lookahead,
-                    coobs,
-                    &secure_rates,
-                    nv,
-                );
+                job.add_grouped(&mut a, k);
             }
             Some(ScheduleSpec::Robust) => {
-                let row = a.rq6_robust.get_or_insert_with(Rq6Row::default);
-                add_rq6(
-                    row,
-                    r.robots,
-                    sr.average_lookahead,
-                    coobs,
-                    &secure_rates,
-                    nv,
-                );
+                job.add_to(a.rq6_robust.get_or_insert_with(Rq6Row::default));
             }
             _ => {}
         }
@@ -479,19 +437,48 @@ pub fn aggregate(records: &[Record], sensor: &str) -> Aggregates {
     a
 }
 
-fn add_rq6(
-    row: &mut Rq6Row,
-    _robots: usize,
+/// What one schedule job adds to RQ5 and RQ6.
+struct ScheduleJob<'r> {
+    /// The schedule's average lookahead.
     lookahead: f64,
+    /// The bold attacker, co-observation detection.
     bold: BoldRates,
-    secure: &[(usize, Rate)],
+    /// Secure scenarios per verifier index.
+    secure: &'r [(usize, Rate)],
+    /// Number of verifiers.
     nv: usize,
-) {
-    grow(&mut row.secure, nv);
-    row.lookahead.add(lookahead);
-    row.bold.merge(bold);
-    for &(i, rate) in secure {
-        row.secure[i].merge(rate);
+}
+
+impl ScheduleJob<'_> {
+    /// Adds the job to one RQ6 row.
+    fn add_to(&self, row: &mut Rq6Row) {
+        grow(&mut row.secure, self.nv);
+        row.lookahead.add(self.lookahead);
+        row.bold.merge(self.bold);
+        for &(i, rate) in self.secure {
+            row.secure[i].merge(rate);
+        }
+    }
+
+    /// Adds the job to the `(1,k)` columns of one RQ5 row, or to its `(k,k)` columns.
+    fn add_to_rq5(&self, row: &mut Rq5Row, grouped: bool) {
+        grow(&mut row.secure_ahead, self.nv);
+        grow(&mut row.secure_grouped, self.nv);
+        let (bold, secure) = if grouped {
+            (&mut row.bold_grouped, &mut row.secure_grouped)
+        } else {
+            (&mut row.bold_ahead, &mut row.secure_ahead)
+        };
+        bold.merge(self.bold);
+        for &(i, rate) in self.secure {
+            secure[i].merge(rate);
+        }
+    }
+
+    /// Adds a `(k,k)` job to RQ5's `(k,k)` columns and RQ6's `(k,k)` rows.
+    fn add_grouped(&self, a: &mut Aggregates, k: usize) {
+        self.add_to_rq5(a.rq5.entry(k).or_default(), true);
+        self.add_to(a.rq6_grouped.entry(k).or_default());
     }
 }
 
@@ -634,6 +621,7 @@ pub(crate) mod tests {
         assert_eq!(r.hola[0].success, Rate { k: 1, n: 4 });
         assert_eq!(r.hola[0].miss, Rate { k: 1, n: 1 });
         assert_eq!(r.verified_times[0], Rate { k: 16, n: 18 });
+        assert_eq!(r.fully_verified[0], Rate { k: 0, n: 2 });
         assert_eq!(a.rq1_all.hola[0].success, Rate { k: 2, n: 8 });
         // RQ2: one synthesis time per instance, the sum over its zones (CPU time).
         assert_eq!(a.rq2[&10].synth_s[0].mean(), Some(0.016));

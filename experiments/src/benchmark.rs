@@ -83,32 +83,9 @@ impl Benchmark {
         &self.root
     }
 
-    /// The instance names: `instances.txt` (blank lines and `#` comments skipped) if
-    /// present, else the stems of `maps/*.yaml` in name order.
+    /// The instance names ([`instance_names`] of the folder).
     pub fn names(&self) -> Result<Vec<String>> {
-        let list = self.root.join("instances.txt");
-        if list.exists() {
-            let text = read(&list)?;
-            return Ok(text
-                .lines()
-                .map(str::trim)
-                .filter(|l| !l.is_empty() && !l.starts_with('#'))
-                .map(String::from)
-                .collect());
-        }
-        let maps = self.root.join("maps");
-        let mut names: Vec<String> = std::fs::read_dir(&maps)
-            .map_err(|e| Error::Input {
-                path: maps.clone(),
-                message: format!("cannot list the benchmark's maps: {e}"),
-            })?
-            .filter_map(|e| e.ok())
-            .map(|e| e.path())
-            .filter(|p| p.extension().and_then(|x| x.to_str()) == Some("yaml"))
-            .filter_map(|p| p.file_stem().map(|s| s.to_string_lossy().into_owned()))
-            .collect();
-        names.sort();
-        Ok(names)
+        instance_names(&self.root)
     }
 
     /// The map file of `name`.
@@ -169,6 +146,39 @@ impl Benchmark {
             planner_runtime_s,
         })
     }
+}
+
+/// The instance names of a benchmark folder `root`: `instances.txt` (blank lines and `#`
+/// comments skipped) if present, else [`map_names`].
+pub fn instance_names(root: &Path) -> Result<Vec<String>> {
+    let list = root.join("instances.txt");
+    if list.exists() {
+        let text = read(&list)?;
+        return Ok(text
+            .lines()
+            .map(str::trim)
+            .filter(|l| !l.is_empty() && !l.starts_with('#'))
+            .map(String::from)
+            .collect());
+    }
+    map_names(root)
+}
+
+/// The stems of `root/maps/*.yaml`, in name order.
+pub fn map_names(root: &Path) -> Result<Vec<String>> {
+    let maps = root.join("maps");
+    let mut names: Vec<String> = std::fs::read_dir(&maps)
+        .map_err(|e| Error::Input {
+            path: maps.clone(),
+            message: format!("cannot list the benchmark's maps: {e}"),
+        })?
+        .filter_map(|e| e.ok())
+        .map(|e| e.path())
+        .filter(|p| p.extension().and_then(|x| x.to_str()) == Some("yaml"))
+        .filter_map(|p| p.file_stem().map(|s| s.to_string_lossy().into_owned()))
+        .collect();
+    names.sort();
+    Ok(names)
 }
 
 /// The obstacles of a libMultiRobotPlanning map file, `[x, y]`, in file order (the paper's

@@ -15,22 +15,30 @@
 //! - `rq5-by-robots`: secure scenarios vs. `k` per robot count (the numbers of §4's text);
 //! - `rq6-robust`: miss vs. average lookahead for `(1,k)`, `(k,k)` and robust.
 
-use crate::aggregate::{Aggregates, BoldRates, Rate, GAP_BIN};
+use crate::aggregate::{Aggregates, BoldRates, Mean, Rate, Rq5Row, GAP_BIN};
 use crate::error::{Error, Result};
 use crate::plots::{Figure, Line, Marker, Panel, Series, COLORS, GRAY};
 use crate::record::Record;
 use crate::table::{Table, Value};
+use plotters::style::RGBColor;
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 fn rate(r: Rate) -> Value {
     Value::Rate(r)
 }
 
-fn secs(m: &crate::aggregate::Mean) -> (Value, Value) {
+/// A time's mean and maximum in seconds, two decimals (missing when empty).
+fn secs(m: Mean) -> [Value; 2] {
     match m.mean() {
-        Some(v) => (Value::Float(v, 2), Value::Float(m.max, 2)),
-        None => (Value::Missing, Value::Missing),
+        Some(v) => [Value::Float(v, 2), Value::Float(m.max, 2)],
+        None => [Value::Missing, Value::Missing],
     }
+}
+
+/// A mean, two decimals (missing when empty).
+fn mean2(m: Mean) -> Value {
+    m.mean().map_or(Value::Missing, |v| Value::Float(v, 2))
 }
 
 /// What a verifier label means, for the notes under the tables.
@@ -73,191 +81,222 @@ fn by_sensor(id: &str, a: &Aggregates) -> String {
     format!("{id}-{}", a.sensor)
 }
 
+/// A table of one sensor model: id `ID-SENSOR`, title `TITLE (SENSOR)`.
+fn sensor_table(a: &Aggregates, id: &str, title: &str, header: Vec<String>) -> Table {
+    Table::new(by_sensor(id, a), format!("{title} ({})", a.sensor), header)
+}
+
+/// `f` of each of the `n` verifiers' entries of `v` (the default where a record set has fewer).
+fn cells<T: Copy + Default, U>(v: &[T], n: usize, f: impl Fn(T) -> U) -> Vec<U> {
+    (0..n)
+        .map(|i| f(v.get(i).copied().unwrap_or_default()))
+        .collect()
+}
+
+/// A table of one row per robot count of `by_robots`, then the row `all` over every
+/// instance (when there is any robot count): column `robots`, then `columns`, with the
+/// `cells` of each row.
+fn by_robot_count_table<T>(
+    a: &Aggregates,
+    (id, title): (&str, &str),
+    columns: Vec<String>,
+    by_robots: &BTreeMap<usize, T>,
+    all: &T,
+    cells: impl Fn(&T) -> Vec<Value>,
+) -> Table {
+    let mut header = vec!["robots".to_string()];
+    header.extend(columns);
+    let mut t = sensor_table(a, id, title, header);
+    let rows = by_robots
+        .iter()
+        .map(|(k, r)| (Value::Int(*k), r))
+        .chain((!by_robots.is_empty()).then(|| (Value::Text("all".into()), all)));
+    for (label, r) in rows {
+        let mut row = vec![label];
+        row.extend(cells(r));
+        t.rows.push(row);
+    }
+    t
+}
+
+/// A table's own note, then the common ones ([`notes_for`]).
+fn notes(own: &str, common: Vec<String>) -> Vec<String> {
+    std::iter::once(own.to_string()).chain(common).collect()
+}
+
+/// A table of rows `label, value, bold success, bold miss, secure (verifier)...` (RQ3, RQ6),
+/// `columns` naming the first two.
+fn bold_secure_table<'r>(
+    a: &Aggregates,
+    id: &str,
+    title: &str,
+    columns: [&str; 2],
+    rows: impl IntoIterator<Item = (Value, Value, BoldRates, &'r [Rate])>,
+) -> Table {
+    let vs = &a.verifiers;
+    let mut header: Vec<String> = columns.iter().map(|c| c.to_string()).collect();
+    header.extend(["bold success".to_string(), "bold miss".into()]);
+    header.extend(vs.iter().map(|v| format!("secure ({v})")));
+    let mut t = sensor_table(a, id, title, header);
+    for (label, value, bold, secure) in rows {
+        let mut row = vec![label, value, rate(bold.success), rate(bold.miss)];
+        row.extend(cells(secure, vs.len(), rate));
+        t.rows.push(row);
+    }
+    t
+}
+
+/// A table of `(1,k)` jobs by robot count (rows) and `k` (columns): `cell` of each RQ5 row
+/// (missing where there is none).
+fn by_robots_table(
+    a: &Aggregates,
+    id: &str,
+    title: &str,
+    cell: impl Fn(&Rq5Row) -> Option<Value>,
+) -> Table {
+    let ks: Vec<usize> = a.rq5.keys().copied().collect();
+    let robots: std::collections::BTreeSet<usize> =
+        a.rq5_by_robots.keys().map(|&(r, _)| r).collect();
+    let mut header = vec!["robots".to_string()];
+    header.extend(ks.iter().map(|k| format!("k={k}")));
+    let mut t = sensor_table(a, id, title, header);
+    for r in robots {
+        let mut row = vec![Value::Int(r)];
+        row.extend(ks.iter().map(|&k| {
+            a.rq5_by_robots
+                .get(&(r, k))
+                .and_then(&cell)
+                .unwrap_or(Value::Missing)
+        }));
+        t.rows.push(row);
+    }
+    t
+}
+
 /// The tables of one sensor model.
 pub fn tables(a: &Aggregates) -> Vec<Table> {
     let mut out = Vec::new();
     let sv = &a.synth_verifiers;
     let vs = &a.verifiers;
     // RQ1.
-    let mut header = vec![
-        "robots".to_string(),
-        "instances".into(),
+    let mut columns = vec![
+        "instances".to_string(),
         "no mitigation: miss".into(),
         "whole plan + co-obs: miss".into(),
     ];
-    header.extend(sv.iter().map(|v| format!("HoLA ({v}): miss")));
-    header.push("no mitigation: success".into());
-    header.extend(sv.iter().map(|v| format!("HoLA ({v}): success")));
-    let mut t = Table::new(
-        by_sensor("rq1", a),
-        format!(
-            "RQ1 — bold detection miss, no mitigation vs. HoLA ({})",
-            a.sensor
-        ),
-        header,
-    );
-    let row1 = |label: Value, r: &crate::aggregate::Rq1Row| {
+    columns.extend(sv.iter().map(|v| format!("HoLA ({v}): miss")));
+    columns.push("no mitigation: success".into());
+    columns.extend(sv.iter().map(|v| format!("HoLA ({v}): success")));
+    let id = ("rq1", "RQ1 — bold detection miss, no mitigation vs. HoLA");
+    let mut t = by_robot_count_table(a, id, columns, &a.rq1, &a.rq1_all, |r| {
         let mut row = vec![
-            label,
             Value::Int(r.instances),
             rate(r.no_mitigation.miss),
             rate(r.full_coobs.miss),
         ];
-        row.extend((0..sv.len()).map(|i| rate(r.hola.get(i).copied().unwrap_or_default().miss)));
+        row.extend(cells(&r.hola, sv.len(), |b| rate(b.miss)));
         row.push(rate(r.no_mitigation.success));
-        row.extend((0..sv.len()).map(|i| rate(r.hola.get(i).copied().unwrap_or_default().success)));
+        row.extend(cells(&r.hola, sv.len(), |b| rate(b.success)));
         row
-    };
-    for (robots, r) in &a.rq1 {
-        t.rows.push(row1(Value::Int(*robots), r));
-    }
-    if !a.rq1.is_empty() {
-        t.rows.push(row1(Value::Text("all".into()), &a.rq1_all));
-    }
-    t.notes = vec![
+    });
+    t.notes = notes(
         "No mitigation: the whole plan announced, localization-only detection (collisions \
          only). HoLA: per forbidden cell, the maximal uniform announcements that the verifier \
          proves horizon-limiting for the 10 attackers (`hola announce --mode uniform`), \
-         co-observation detection."
-            .into(),
-    ];
-    t.notes.extend(notes_for(a, sv));
+         co-observation detection.",
+        notes_for(a, sv),
+    );
     out.push(t);
     // RQ1 synthesis.
-    let mut header = vec!["robots".to_string()];
-    header.extend(sv.iter().map(|v| format!("{v}: verified decision times")));
-    header.extend(sv.iter().map(|v| format!("{v}: average lookahead")));
-    let mut t = Table::new(
-        by_sensor("rq1-synthesis", a),
-        format!("RQ1 — the synthesized announcements ({})", a.sensor),
-        header,
-    );
-    let rows = a
-        .rq1
+    let mut columns: Vec<String> = sv
         .iter()
-        .map(|(k, r)| (Value::Int(*k), r))
-        .chain((!a.rq1.is_empty()).then(|| (Value::Text("all".into()), &a.rq1_all)));
-    for (label, r) in rows {
-        let mut row = vec![label];
-        row.extend(
-            (0..sv.len()).map(|i| rate(r.verified_times.get(i).copied().unwrap_or_default())),
-        );
-        row.extend((0..sv.len()).map(|i| {
-            r.lookahead
-                .get(i)
-                .and_then(|m| m.mean())
-                .map_or(Value::Missing, |v| Value::Float(v, 2))
-        }));
-        t.rows.push(row);
-    }
+        .map(|v| format!("{v}: verified decision times"))
+        .collect();
+    columns.extend(sv.iter().map(|v| format!("{v}: fully verified schedules")));
+    columns.extend(sv.iter().map(|v| format!("{v}: average lookahead")));
+    let id = ("rq1-synthesis", "RQ1 — the synthesized announcements");
+    let mut t = by_robot_count_table(a, id, columns, &a.rq1, &a.rq1_all, |r| {
+        let mut row = cells(&r.verified_times, sv.len(), rate);
+        row.extend(cells(&r.fully_verified, sv.len(), rate));
+        row.extend(cells(&r.lookahead, sv.len(), mean2));
+        row
+    });
     t.notes = vec![
         "Verified decision times: decision times at which every attacker is proven Secure \
-         with the chosen lookahead; the others announce one step ahead. Average lookahead: \
-         mean of h_i(s) - s - 1 over robots and s < T, capped at T - s."
+         with the chosen lookahead; the others announce one step ahead. Fully verified: \
+         schedules (one per instance and forbidden cell) verified at every decision time, \
+         i.e. horizon-limiting for the 10 attackers as far as the verifier's guarantee goes \
+         (SEMANTICS §6). Average lookahead: mean of h_i(s) - s - 1 over robots and s < T, \
+         capped at T - s."
             .into(),
     ];
     out.push(t);
     // RQ2.
-    let mut header = vec![
-        "robots".to_string(),
-        "instances".into(),
+    let mut columns = vec![
+        "instances".to_string(),
         "makespan mean".into(),
         "makespan max".into(),
         "ECBS mean (s)".into(),
         "ECBS max (s)".into(),
     ];
-    for v in vs {
-        header.push(format!("verify {v} mean (s)"));
-        header.push(format!("verify {v} max (s)"));
+    for (what, names) in [("verify", vs), ("synthesize", sv)] {
+        for v in names {
+            columns.push(format!("{what} {v} mean (s)"));
+            columns.push(format!("{what} {v} max (s)"));
+        }
     }
-    for v in sv {
-        header.push(format!("synthesize {v} mean (s)"));
-        header.push(format!("synthesize {v} max (s)"));
-    }
-    let mut t = Table::new(
-        by_sensor("rq2", a),
-        format!(
-            "RQ2 — verification and synthesis time vs. robot count ({})",
-            a.sensor
-        ),
-        header,
+    let id = (
+        "rq2",
+        "RQ2 — verification and synthesis time vs. robot count",
     );
-    let rows = a
-        .rq2
-        .iter()
-        .map(|(k, r)| (Value::Int(*k), r))
-        .chain((!a.rq2.is_empty()).then(|| (Value::Text("all".into()), &a.rq2_all)));
-    for (label, r) in rows {
-        let mut row = vec![label, Value::Int(r.instances)];
-        let (m, x) = match r.makespan.mean() {
-            Some(v) => (Value::Float(v, 1), Value::Int(r.makespan.max as usize)),
-            None => (Value::Missing, Value::Missing),
-        };
-        row.extend([m, x]);
-        let (m, x) = secs(&r.planner_s);
-        row.extend([m, x]);
-        for i in 0..vs.len() {
-            let (m, x) = secs(&r.verify_s.get(i).copied().unwrap_or_default());
-            row.extend([m, x]);
-        }
-        for i in 0..sv.len() {
-            let (m, x) = secs(&r.synth_s.get(i).copied().unwrap_or_default());
-            row.extend([m, x]);
-        }
-        t.rows.push(row);
-    }
-    t.notes = vec![
+    let mut t = by_robot_count_table(a, id, columns, &a.rq2, &a.rq2_all, |r| {
+        let mut row = vec![Value::Int(r.instances)];
+        row.extend(match r.makespan.mean() {
+            Some(v) => [Value::Float(v, 1), Value::Int(r.makespan.max as usize)],
+            None => [Value::Missing, Value::Missing],
+        });
+        row.extend(secs(r.planner_s));
+        row.extend(cells(&r.verify_s, vs.len(), secs).into_iter().flatten());
+        row.extend(cells(&r.synth_s, sv.len(), secs).into_iter().flatten());
+        row
+    });
+    t.notes = notes(
         "Verify: one value per (instance, schedule) job: the CPU time of verifying the \
          instance's 100 scenarios (10 attackers x 10 forbidden cells) one after the other on \
          one thread. Synthesize: per instance, the CPU time of the uniform synthesis for its \
          10 forbidden cells, one thread. ECBS: `statistics.runtime` of the benchmark's plan \
          files (the paper's planner, not run here). CPU times do not depend on the load of \
-         the (shared) machine; records without CPU times fall back to wall-clock."
-            .into(),
-    ];
-    t.notes.extend(notes_for(a, vs).into_iter().take(vs.len()));
+         the (shared) machine; records without CPU times fall back to wall-clock.",
+        notes_for(a, vs).into_iter().take(vs.len()).collect(),
+    );
     out.push(t);
     // RQ3.
-    let mut header = vec![
-        "max inter-observation time (steps)".to_string(),
-        "simulations".into(),
-        "bold success".into(),
-        "bold miss".into(),
-    ];
-    header.extend(vs.iter().map(|v| format!("secure ({v})")));
-    let mut t = Table::new(
-        by_sensor("rq3", a),
-        format!(
-            "RQ3 — bold attack success and secure scenarios vs. maximum inter-observation time ({})",
-            a.sensor
-        ),
-        header,
+    let mut t = bold_secure_table(
+        a,
+        "rq3",
+        "RQ3 — bold attack success and secure scenarios vs. maximum inter-observation time",
+        ["max inter-observation time (steps)", "simulations"],
+        a.rq3.iter().map(|(bin, r)| {
+            (
+                Value::Text(format!("{bin}-{}", bin + GAP_BIN - 1)),
+                Value::Int(r.bold.success.n),
+                r.bold,
+                &r.secure[..],
+            )
+        }),
     );
-    for (bin, r) in &a.rq3 {
-        let mut row = vec![
-            Value::Text(format!("{bin}-{}", bin + GAP_BIN - 1)),
-            Value::Int(r.bold.success.n),
-            rate(r.bold.success),
-            rate(r.bold.miss),
-        ];
-        row.extend((0..vs.len()).map(|i| rate(r.secure.get(i).copied().unwrap_or_default())));
-        t.rows.push(row);
-    }
-    t.notes = vec![
+    t.notes = notes(
         "Every (1,k) of the grid of k, co-observation detection; scenarios binned by the \
          attacker's maximum inter-observation time under the plan (longest run of steps \
-         t in 0..=T in which no other robot observes it)."
-            .into(),
-    ];
-    t.notes.extend(notes_for(a, vs));
+         t in 0..=T in which no other robot observes it).",
+        notes_for(a, vs),
+    );
     out.push(t);
     // RQ4.
-    let mut t = Table::new(
-        by_sensor("rq4", a),
-        format!(
-            "RQ4 — with and without co-observations, (1,k) ({})",
-            a.sensor
-        ),
+    let mut t = sensor_table(
+        a,
+        "rq4",
+        "RQ4 — with and without co-observations, (1,k)",
         vec![
             "k".into(),
             "success: localization only".into(),
@@ -277,12 +316,11 @@ pub fn tables(a: &Aggregates) -> Vec<Table> {
             rate(r.coobs.miss),
         ]);
     }
-    t.notes = vec![
+    t.notes = notes(
         "Upper bound: scenarios whose forbidden cell the attacker can reach at all by the \
-         horizon (distance on G_a from its start)."
-            .into(),
-    ];
-    t.notes.extend(notes_for(a, &[]));
+         horizon (distance on G_a from its start).",
+        notes_for(a, &[]),
+    );
     out.push(t);
     // RQ5.
     let mut header = vec!["k".to_string()];
@@ -290,20 +328,16 @@ pub fn tables(a: &Aggregates) -> Vec<Table> {
     header.extend(vs.iter().map(|v| format!("secure (k,k) {v}")));
     header.push("miss (1,k)".into());
     header.push("miss (k,k)".into());
-    let mut t = Table::new(
-        by_sensor("rq5", a),
-        format!(
-            "RQ5 — (1,k) vs. (k,k): secure scenarios and bold miss ({})",
-            a.sensor
-        ),
+    let mut t = sensor_table(
+        a,
+        "rq5",
+        "RQ5 — (1,k) vs. (k,k): secure scenarios and bold miss",
         header,
     );
     for (k, r) in &a.rq5 {
         let mut row = vec![Value::Int(*k)];
-        row.extend((0..vs.len()).map(|i| rate(r.secure_ahead.get(i).copied().unwrap_or_default())));
-        row.extend(
-            (0..vs.len()).map(|i| rate(r.secure_grouped.get(i).copied().unwrap_or_default())),
-        );
+        row.extend(cells(&r.secure_ahead, vs.len(), rate));
+        row.extend(cells(&r.secure_grouped, vs.len(), rate));
         row.push(rate(r.bold_ahead.miss));
         row.push(rate(r.bold_grouped.miss));
         t.rows.push(row);
@@ -311,98 +345,54 @@ pub fn tables(a: &Aggregates) -> Vec<Table> {
     t.notes = notes_for(a, vs);
     out.push(t);
     // RQ5 by robot count, one table per verifier, and the miss.
-    let ks: Vec<usize> = a.rq5.keys().copied().collect();
-    let robots: Vec<usize> = a
-        .rq5_by_robots
-        .keys()
-        .map(|&(r, _)| r)
-        .collect::<std::collections::BTreeSet<_>>()
-        .into_iter()
-        .collect();
     for (i, v) in vs.iter().enumerate() {
-        let mut header = vec!["robots".to_string()];
-        header.extend(ks.iter().map(|k| format!("k={k}")));
-        let mut t = Table::new(
-            by_sensor(&format!("rq5-robots-{}", v.replace(['@', '+'], "-")), a),
-            format!(
-                "RQ5 — secure scenarios under (1,k) by robot count, {v} ({})",
-                a.sensor
-            ),
-            header,
+        let mut t = by_robots_table(
+            a,
+            &format!("rq5-robots-{}", v.replace(['@', '+'], "-")),
+            &format!("RQ5 — secure scenarios under (1,k) by robot count, {v}"),
+            |x| x.secure_ahead.get(i).copied().map(rate),
         );
-        for &r in &robots {
-            let mut row = vec![Value::Int(r)];
-            row.extend(ks.iter().map(|&k| {
-                a.rq5_by_robots
-                    .get(&(r, k))
-                    .and_then(|x| x.secure_ahead.get(i).copied())
-                    .map_or(Value::Missing, rate)
-            }));
-            t.rows.push(row);
-        }
         t.notes = vec![verifier_note(v)];
         out.push(t);
     }
-    let mut header = vec!["robots".to_string()];
-    header.extend(ks.iter().map(|k| format!("k={k}")));
-    let mut t = Table::new(
-        by_sensor("rq5-robots-miss", a),
-        format!(
-            "RQ5 — bold miss under (1,k) by robot count, co-observation ({})",
-            a.sensor
-        ),
-        header,
-    );
-    for &r in &robots {
-        let mut row = vec![Value::Int(r)];
-        row.extend(ks.iter().map(|&k| {
-            a.rq5_by_robots
-                .get(&(r, k))
-                .map_or(Value::Missing, |x| rate(x.bold_ahead.miss))
-        }));
-        t.rows.push(row);
-    }
-    out.push(t);
+    out.push(by_robots_table(
+        a,
+        "rq5-robots-miss",
+        "RQ5 — bold miss under (1,k) by robot count, co-observation",
+        |x| Some(rate(x.bold_ahead.miss)),
+    ));
     // RQ6.
-    let mut header = vec![
-        "schedule".to_string(),
-        "average lookahead".into(),
-        "bold success".into(),
-        "bold miss".into(),
-    ];
-    header.extend(vs.iter().map(|v| format!("secure ({v})")));
-    let mut t = Table::new(
-        by_sensor("rq6", a),
-        format!("RQ6 — robust announcements next to (k,k) ({})", a.sensor),
-        header,
+    let mut t = bold_secure_table(
+        a,
+        "rq6",
+        "RQ6 — robust announcements next to (k,k)",
+        ["schedule", "average lookahead"],
+        a.rq6_robust
+            .iter()
+            .map(|r| ("robust".to_string(), r))
+            .chain(a.rq6_grouped.iter().map(|(k, r)| (format!("({k},{k})"), r)))
+            .map(|(label, r)| {
+                (
+                    Value::Text(label),
+                    mean2(r.lookahead),
+                    r.bold,
+                    &r.secure[..],
+                )
+            }),
     );
-    let rows = a
-        .rq6_robust
-        .iter()
-        .map(|r| ("robust".to_string(), r))
-        .chain(a.rq6_grouped.iter().map(|(k, r)| (format!("({k},{k})"), r)));
-    for (label, r) in rows {
-        let mut row = vec![
-            Value::Text(label),
-            r.lookahead
-                .mean()
-                .map_or(Value::Missing, |v| Value::Float(v, 2)),
-            rate(r.bold.success),
-            rate(r.bold.miss),
-        ];
-        row.extend((0..vs.len()).map(|i| rate(r.secure.get(i).copied().unwrap_or_default())));
-        t.rows.push(row);
-    }
-    t.notes = vec![
+    t.notes = notes(
         "Robust: a robot's horizon stops before the first future step (at least two ahead) \
          that enters a cell another robot occupies strictly between now and then \
-         (instances::schedule::robust_horizons documents the exact rule)."
-            .into(),
-    ];
-    t.notes.extend(notes_for(a, vs));
+         (instances::schedule::robust_horizons documents the exact rule).",
+        notes_for(a, vs),
+    );
     out.push(t);
     out
 }
+
+/// Bins of the maximum inter-observation time with fewer simulations are left out of the
+/// RQ3 plot (they stay in its table).
+pub const RQ3_MIN_PLOTTED: usize = 200;
 
 fn pct(r: Rate) -> Option<f64> {
     r.percent()
@@ -411,7 +401,7 @@ fn pct(r: Rate) -> Option<f64> {
 fn series(
     label: impl Into<String>,
     pts: Vec<(f64, f64)>,
-    color: plotters::style::RGBColor,
+    color: RGBColor,
     line: Line,
     marker: Marker,
 ) -> Series {
@@ -424,17 +414,70 @@ fn series(
     }
 }
 
-fn usize_pts<T>(
-    m: &std::collections::BTreeMap<usize, T>,
-    f: impl Fn(&T) -> Option<f64>,
-) -> Vec<(f64, f64)> {
+/// One series per verifier of `names`, in the verifiers' colours: `label` of the verifier's
+/// short name, the points `pts` of its index.
+fn per_verifier_series(
+    names: &[String],
+    label: impl Fn(&str) -> String,
+    pts: impl Fn(usize) -> Vec<(f64, f64)>,
+    line: Line,
+    marker: Marker,
+) -> Vec<Series> {
+    names
+        .iter()
+        .enumerate()
+        .map(|(i, v)| series(label(&short(v)), pts(i), verifier_color(i), line, marker))
+        .collect()
+}
+
+/// The series of `(1,k)` (solid, circles) and of `(k,k)` (dashed, triangles), labelled
+/// `(1,k)SUFFIX` and `(k,k)SUFFIX`, in `colors`.
+fn ahead_and_grouped(
+    suffix: &str,
+    [ahead, grouped]: [Vec<(f64, f64)>; 2],
+    colors: [RGBColor; 2],
+) -> [Series; 2] {
+    [
+        series(
+            format!("(1,k){suffix}"),
+            ahead,
+            colors[0],
+            Line::Solid,
+            Marker::Circle,
+        ),
+        series(
+            format!("(k,k){suffix}"),
+            grouped,
+            colors[1],
+            Line::Dashed,
+            Marker::Triangle,
+        ),
+    ]
+}
+
+/// The robust schedule's bold miss at its average lookahead, one point (none without it).
+fn robust_point(a: &Aggregates, label: &str) -> Option<Series> {
+    let r = a.rq6_robust.as_ref()?;
+    let point = (r.lookahead.mean()?, pct(r.bold.miss)?);
+    Some(series(
+        label,
+        vec![point],
+        COLORS[2],
+        Line::None,
+        Marker::Square,
+    ))
+}
+
+fn usize_pts<T>(m: &BTreeMap<usize, T>, f: impl Fn(&T) -> Option<f64>) -> Vec<(f64, f64)> {
     m.iter()
         .filter_map(|(k, v)| f(v).map(|y| (*k as f64, y)))
         .collect()
 }
 
-fn x_range(points: &[&Series], pad: f64) -> (f64, f64) {
-    let xs = points.iter().flat_map(|s| s.points.iter().map(|p| p.0));
+fn x_range<'s>(series: impl IntoIterator<Item = &'s Series>, pad: f64) -> (f64, f64) {
+    let xs = series
+        .into_iter()
+        .flat_map(|s| s.points.iter().map(|p| p.0));
     let (lo, hi) = xs.fold((f64::MAX, f64::MIN), |(a, b), x| (a.min(x), b.max(x)));
     if lo > hi {
         (0.0, 1.0)
@@ -443,12 +486,46 @@ fn x_range(points: &[&Series], pad: f64) -> (f64, f64) {
     }
 }
 
-fn verifier_color(i: usize) -> plotters::style::RGBColor {
+fn verifier_color(i: usize) -> RGBColor {
     COLORS[i % COLORS.len()]
 }
 
 fn short(v: &str) -> String {
     v.replace("@T+", ", H = T+").replace("@T", ", H = T")
+}
+
+/// The series with points.
+fn keep(v: Vec<Series>) -> Vec<Series> {
+    v.into_iter().filter(|s| !s.points.is_empty()).collect()
+}
+
+/// A panel of percentages (linear y axis from 0 to 105%) of the series with points.
+fn percent_panel(
+    title: impl Into<String>,
+    x_label: impl Into<String>,
+    y_label: &str,
+    x_range: (f64, f64),
+    series: Vec<Series>,
+) -> Panel {
+    Panel {
+        title: title.into(),
+        x_label: x_label.into(),
+        y_label: y_label.into(),
+        x_range,
+        y_range: (0.0, 105.0),
+        log_y: false,
+        series: keep(series),
+    }
+}
+
+/// A figure of one sensor model: id `ID-SENSOR`.
+fn figure(a: &Aggregates, id: &str, title: &str, subtitle: String, panels: Vec<Panel>) -> Figure {
+    Figure {
+        id: by_sensor(id, a),
+        title: title.into(),
+        subtitle,
+        panels,
+    }
 }
 
 /// The figures of one sensor model (series without points are left out).
@@ -460,9 +537,6 @@ pub fn figures(a: &Aggregates) -> Vec<Figure> {
         "{} instances, 10 attackers x 10 forbidden cells each, sensor {}",
         a.instances, a.sensor
     );
-    let keep = |v: Vec<Series>| -> Vec<Series> {
-        v.into_iter().filter(|s| !s.points.is_empty()).collect()
-    };
     // RQ1.
     if !a.rq1.is_empty() {
         let mut s = vec![
@@ -481,31 +555,27 @@ pub fn figures(a: &Aggregates) -> Vec<Figure> {
                 Marker::Cross,
             ),
         ];
-        for (i, v) in sv.iter().enumerate() {
-            s.push(series(
-                format!("HoLA, synthesized by {}", short(v)),
-                usize_pts(&a.rq1, |r| r.hola.get(i).and_then(|b| pct(b.miss))),
-                verifier_color(i),
-                Line::Solid,
-                Marker::Circle,
-            ));
-        }
-        let s = keep(s);
-        let xr = x_range(&s.iter().collect::<Vec<_>>(), 5.0);
-        out.push(Figure {
-            id: by_sensor("rq1-hola-compare", a),
-            title: "RQ1: bold detection miss, no mitigation vs. HoLA".into(),
-            subtitle: scope.clone(),
-            panels: vec![Panel {
-                title: "missed forbidden deviations".into(),
-                x_label: "robots |R|".into(),
-                y_label: "bold detection miss (% of reached)".into(),
-                x_range: xr,
-                y_range: (0.0, 105.0),
-                log_y: false,
-                series: s,
-            }],
-        });
+        s.extend(per_verifier_series(
+            sv,
+            |v| format!("HoLA, synthesized by {v}"),
+            |i| usize_pts(&a.rq1, |r| r.hola.get(i).and_then(|b| pct(b.miss))),
+            Line::Solid,
+            Marker::Circle,
+        ));
+        let panel = percent_panel(
+            "missed forbidden deviations",
+            "robots |R|",
+            "bold detection miss (% of reached)",
+            x_range(&s, 5.0),
+            s,
+        );
+        out.push(figure(
+            a,
+            "rq1-hola-compare",
+            "RQ1: bold detection miss, no mitigation vs. HoLA",
+            scope.clone(),
+            vec![panel],
+        ));
     }
     // RQ2.
     if !a.rq2.is_empty() {
@@ -516,22 +586,27 @@ pub fn figures(a: &Aggregates) -> Vec<Figure> {
             Line::Solid,
             Marker::Square,
         )];
-        for (i, v) in vs.iter().enumerate() {
-            s.push(series(
-                format!("verify one schedule, {}", short(v)),
-                usize_pts(&a.rq2, |r| r.verify_s.get(i).and_then(|m| m.mean())),
-                verifier_color(i),
-                Line::Solid,
-                Marker::Circle,
-            ));
-        }
-        for (i, v) in sv.iter().enumerate() {
-            s.push(series(
-                format!("synthesize announcements, {}", short(v)),
-                usize_pts(&a.rq2, |r| r.synth_s.get(i).and_then(|m| m.mean())),
-                verifier_color(i),
-                Line::Dashed,
-                Marker::Triangle,
+        let times = [
+            (false, vs, "verify one schedule"),
+            (true, sv, "synthesize announcements"),
+        ];
+        for (synth, names, what) in times {
+            let (line, marker) = if synth {
+                (Line::Dashed, Marker::Triangle)
+            } else {
+                (Line::Solid, Marker::Circle)
+            };
+            s.extend(per_verifier_series(
+                names,
+                |v| format!("{what}, {v}"),
+                |i| {
+                    usize_pts(&a.rq2, |r| {
+                        let times = if synth { &r.synth_s } else { &r.verify_s };
+                        times.get(i).and_then(Mean::mean)
+                    })
+                },
+                line,
+                marker,
             ));
         }
         let s = keep(s);
@@ -541,226 +616,182 @@ pub fn figures(a: &Aggregates) -> Vec<Figure> {
             .collect();
         let lo = ys.iter().copied().fold(f64::MAX, f64::min).floor();
         let hi = ys.iter().copied().fold(f64::MIN, f64::max).ceil();
-        let xr = x_range(&s.iter().collect::<Vec<_>>(), 5.0);
-        out.push(Figure {
-            id: by_sensor("rq2-time", a),
-            title: "RQ2: time per instance, mean over instances".into(),
-            subtitle: scope.clone(),
-            panels: vec![Panel {
-                title: "verification and synthesis time vs. planning time".into(),
-                x_label: "robots |R|".into(),
-                y_label: "time per instance (s, log scale)".into(),
-                x_range: xr,
-                y_range: if lo <= hi { (lo, hi) } else { (-3.0, 3.0) },
-                log_y: true,
-                series: s,
-            }],
-        });
+        let panel = Panel {
+            title: "verification and synthesis time vs. planning time".into(),
+            x_label: "robots |R|".into(),
+            y_label: "time per instance (s, log scale)".into(),
+            x_range: x_range(&s, 5.0),
+            y_range: if lo <= hi { (lo, hi) } else { (-3.0, 3.0) },
+            log_y: true,
+            series: s,
+        };
+        out.push(figure(
+            a,
+            "rq2-time",
+            "RQ2: time per instance, mean over instances",
+            scope.clone(),
+            vec![panel],
+        ));
     }
     // RQ3.
     if !a.rq3.is_empty() {
         let center = |b: &usize| *b as f64 + (GAP_BIN as f64 - 1.0) / 2.0;
-        let left = keep(vec![series(
+        // Sparse bins (a few attackers) are in the table, not in the plot.
+        let bins: BTreeMap<usize, &crate::aggregate::Rq3Row> = a
+            .rq3
+            .iter()
+            .filter(|(_, r)| r.bold.success.n >= RQ3_MIN_PLOTTED)
+            .map(|(b, r)| (*b, r))
+            .collect();
+        let bin_pts = |f: &dyn Fn(&crate::aggregate::Rq3Row) -> Option<f64>| {
+            bins.iter()
+                .filter_map(|(b, r)| f(r).map(|y| (center(b), y)))
+                .collect::<Vec<_>>()
+        };
+        let left = vec![series(
             "bold attacker, co-observation detection",
-            a.rq3
-                .iter()
-                .filter_map(|(b, r)| pct(r.bold.success).map(|y| (center(b), y)))
-                .collect(),
+            bin_pts(&|r| pct(r.bold.success)),
             COLORS[1],
             Line::Solid,
             Marker::Circle,
-        )]);
-        let right = keep(
-            vs.iter()
-                .enumerate()
-                .map(|(i, v)| {
-                    series(
-                        short(v),
-                        a.rq3
-                            .iter()
-                            .filter_map(|(b, r)| {
-                                r.secure
-                                    .get(i)
-                                    .and_then(|x| pct(*x))
-                                    .map(|y| (center(b), y))
-                            })
-                            .collect(),
-                        verifier_color(i),
-                        Line::Solid,
-                        Marker::Circle,
-                    )
-                })
-                .collect(),
+        )];
+        let right = per_verifier_series(
+            vs,
+            |v| v.to_string(),
+            |i| bin_pts(&|r| r.secure.get(i).and_then(|x| pct(*x))),
+            Line::Solid,
+            Marker::Circle,
         );
-        let xr = x_range(&left.iter().chain(&right).collect::<Vec<_>>(), 2.0);
-        out.push(Figure {
-            id: by_sensor("rq3-inter-obs", a),
-            title: "RQ3: security vs. maximum inter-observation time, all (1,k)".into(),
-            subtitle: scope.clone(),
-            panels: vec![
-                Panel {
-                    title: "bold attack success".into(),
-                    x_label: format!("max inter-observation time (steps, bins of {GAP_BIN})"),
-                    y_label: "attack success (% of simulations)".into(),
-                    x_range: xr,
-                    y_range: (0.0, 105.0),
-                    log_y: false,
-                    series: left,
-                },
-                Panel {
-                    title: "secure stealthy scenarios".into(),
-                    x_label: format!("max inter-observation time (steps, bins of {GAP_BIN})"),
-                    y_label: "secure scenarios (%)".into(),
-                    x_range: xr,
-                    y_range: (0.0, 105.0),
-                    log_y: false,
-                    series: right,
-                },
+        let xr = x_range(left.iter().chain(&right), 2.0);
+        let x_label = format!("max inter-observation time (steps, bins of {GAP_BIN})");
+        out.push(figure(
+            a,
+            "rq3-inter-obs",
+            "RQ3: security vs. maximum inter-observation time, all (1,k)",
+            format!(
+                "{scope}; bins with fewer than {RQ3_MIN_PLOTTED} simulations are only in the table"
+            ),
+            vec![
+                percent_panel(
+                    "bold attack success",
+                    x_label.clone(),
+                    "attack success (% of simulations)",
+                    xr,
+                    left,
+                ),
+                percent_panel(
+                    "secure stealthy scenarios",
+                    x_label,
+                    "secure scenarios (%)",
+                    xr,
+                    right,
+                ),
             ],
-        });
+        ));
     }
     // RQ4.
     if !a.rq4.is_empty() {
-        let left = keep(vec![
-            series(
-                "localization only",
-                usize_pts(&a.rq4, |r| pct(r.localization.success)),
-                COLORS[1],
-                Line::Solid,
-                Marker::Square,
-            ),
-            series(
-                "co-observations",
-                usize_pts(&a.rq4, |r| pct(r.coobs.success)),
-                COLORS[0],
-                Line::Solid,
-                Marker::Circle,
-            ),
-            series(
-                "upper bound (forbidden cell reachable)",
-                usize_pts(&a.rq4, |r| pct(r.reachable)),
-                GRAY,
-                Line::Dotted,
-                Marker::None,
-            ),
-        ]);
-        let right = keep(vec![
-            series(
-                "localization only",
-                usize_pts(&a.rq4, |r| pct(r.localization.miss)),
-                COLORS[1],
-                Line::Solid,
-                Marker::Square,
-            ),
-            series(
-                "co-observations",
-                usize_pts(&a.rq4, |r| pct(r.coobs.miss)),
-                COLORS[0],
-                Line::Solid,
-                Marker::Circle,
-            ),
-        ]);
-        let xr = x_range(&left.iter().collect::<Vec<_>>(), 1.0);
-        out.push(Figure {
-            id: by_sensor("rq4-benefit", a),
-            title: "RQ4: bold attacker with and without co-observations, (1,k)".into(),
-            subtitle: scope.clone(),
-            panels: vec![
-                Panel {
-                    title: "bold attack success".into(),
-                    x_label: "lookahead k of (1,k) (steps)".into(),
-                    y_label: "attack success (% of simulations)".into(),
-                    x_range: xr,
-                    y_range: (0.0, 105.0),
-                    log_y: false,
-                    series: left,
-                },
-                Panel {
-                    title: "bold detection miss".into(),
-                    x_label: "lookahead k of (1,k) (steps)".into(),
-                    y_label: "detection miss (% of reached)".into(),
-                    x_range: xr,
-                    y_range: (0.0, 105.0),
-                    log_y: false,
-                    series: right,
-                },
+        let by_detection = |f: fn(&BoldRates) -> Rate| {
+            vec![
+                series(
+                    "localization only",
+                    usize_pts(&a.rq4, |r| pct(f(&r.localization))),
+                    COLORS[1],
+                    Line::Solid,
+                    Marker::Square,
+                ),
+                series(
+                    "co-observations",
+                    usize_pts(&a.rq4, |r| pct(f(&r.coobs))),
+                    COLORS[0],
+                    Line::Solid,
+                    Marker::Circle,
+                ),
+            ]
+        };
+        let mut left = by_detection(|b| b.success);
+        left.push(series(
+            "upper bound (forbidden cell reachable)",
+            usize_pts(&a.rq4, |r| pct(r.reachable)),
+            GRAY,
+            Line::Dotted,
+            Marker::None,
+        ));
+        let right = by_detection(|b| b.miss);
+        let xr = x_range(&left, 1.0);
+        let x_label = "lookahead k of (1,k) (steps)";
+        out.push(figure(
+            a,
+            "rq4-benefit",
+            "RQ4: bold attacker with and without co-observations, (1,k)",
+            scope.clone(),
+            vec![
+                percent_panel(
+                    "bold attack success",
+                    x_label,
+                    "attack success (% of simulations)",
+                    xr,
+                    left,
+                ),
+                percent_panel(
+                    "bold detection miss",
+                    x_label,
+                    "detection miss (% of reached)",
+                    xr,
+                    right,
+                ),
             ],
-        });
+        ));
     }
     // RQ5.
     if !a.rq5.is_empty() {
-        let mut left = Vec::new();
-        for (i, v) in vs.iter().enumerate() {
-            left.push(series(
-                format!("(1,k), {}", short(v)),
-                usize_pts(&a.rq5, |r| r.secure_ahead.get(i).and_then(|x| pct(*x))),
-                verifier_color(i),
-                Line::Solid,
-                Marker::Circle,
-            ));
-            left.push(series(
-                format!("(k,k), {}", short(v)),
-                usize_pts(&a.rq5, |r| r.secure_grouped.get(i).and_then(|x| pct(*x))),
-                verifier_color(i),
-                Line::Dashed,
-                Marker::Triangle,
-            ));
-        }
-        let left = keep(left);
-        let mut right = vec![
-            series(
-                "(1,k)",
+        let left: Vec<Series> = vs
+            .iter()
+            .enumerate()
+            .flat_map(|(i, v)| {
+                ahead_and_grouped(
+                    &format!(", {}", short(v)),
+                    [
+                        usize_pts(&a.rq5, |r| r.secure_ahead.get(i).and_then(|x| pct(*x))),
+                        usize_pts(&a.rq5, |r| r.secure_grouped.get(i).and_then(|x| pct(*x))),
+                    ],
+                    [verifier_color(i); 2],
+                )
+            })
+            .collect();
+        let mut right: Vec<Series> = ahead_and_grouped(
+            "",
+            [
                 usize_pts(&a.rq5, |r| pct(r.bold_ahead.miss)),
-                COLORS[0],
-                Line::Solid,
-                Marker::Circle,
-            ),
-            series(
-                "(k,k)",
                 usize_pts(&a.rq5, |r| pct(r.bold_grouped.miss)),
-                COLORS[1],
-                Line::Dashed,
-                Marker::Triangle,
-            ),
-        ];
-        if let Some(r) = &a.rq6_robust {
-            if let (Some(x), Some(y)) = (r.lookahead.mean(), pct(r.bold.miss)) {
-                right.push(series(
-                    "robust, at its average lookahead",
-                    vec![(x, y)],
-                    COLORS[2],
-                    Line::None,
-                    Marker::Square,
-                ));
-            }
-        }
-        let right = keep(right);
-        let xr = x_range(&left.iter().chain(&right).collect::<Vec<_>>(), 1.0);
-        out.push(Figure {
-            id: by_sensor("rq5-ann", a),
-            title: "RQ5: (1,k) vs. (k,k) announcements".into(),
-            subtitle: scope.clone(),
-            panels: vec![
-                Panel {
-                    title: "secure stealthy scenarios".into(),
-                    x_label: "lookahead k (steps)".into(),
-                    y_label: "secure scenarios (%)".into(),
-                    x_range: xr,
-                    y_range: (0.0, 105.0),
-                    log_y: false,
-                    series: left,
-                },
-                Panel {
-                    title: "bold detection miss (co-observations)".into(),
-                    x_label: "lookahead k (steps)".into(),
-                    y_label: "detection miss (% of reached)".into(),
-                    x_range: xr,
-                    y_range: (0.0, 105.0),
-                    log_y: false,
-                    series: right,
-                },
             ],
-        });
+            [COLORS[0], COLORS[1]],
+        )
+        .into();
+        right.extend(robust_point(a, "robust, at its average lookahead"));
+        let xr = x_range(keep(left.clone()).iter().chain(&keep(right.clone())), 1.0);
+        out.push(figure(
+            a,
+            "rq5-ann",
+            "RQ5: (1,k) vs. (k,k) announcements",
+            scope.clone(),
+            vec![
+                percent_panel(
+                    "secure stealthy scenarios",
+                    "lookahead k (steps)",
+                    "secure scenarios (%)",
+                    xr,
+                    left,
+                ),
+                percent_panel(
+                    "bold detection miss (co-observations)",
+                    "lookahead k (steps)",
+                    "detection miss (% of reached)",
+                    xr,
+                    right,
+                ),
+            ],
+        ));
         // By robot count, in the groups the paper's text names (|R| = 10, |R| > 70).
         type Group = (&'static str, fn(usize) -> bool);
         let groups: [Group; 4] = [
@@ -773,111 +804,94 @@ pub fn figures(a: &Aggregates) -> Vec<Figure> {
             .iter()
             .enumerate()
             .map(|(i, v)| {
-                let s = keep(
-                    groups
-                        .iter()
-                        .enumerate()
-                        .map(|(j, (label, member))| {
-                            let mut by_k: std::collections::BTreeMap<usize, Rate> =
-                                Default::default();
-                            for ((r, k), x) in &a.rq5_by_robots {
-                                if member(*r) {
-                                    by_k.entry(*k)
-                                        .or_default()
-                                        .merge(x.secure_ahead.get(i).copied().unwrap_or_default());
-                                }
+                let s = groups
+                    .iter()
+                    .enumerate()
+                    .map(|(j, (label, member))| {
+                        let mut by_k: BTreeMap<usize, Rate> = Default::default();
+                        for ((r, k), x) in &a.rq5_by_robots {
+                            if member(*r) {
+                                by_k.entry(*k)
+                                    .or_default()
+                                    .merge(x.secure_ahead.get(i).copied().unwrap_or_default());
                             }
-                            series(
-                                *label,
-                                usize_pts(&by_k, |x| pct(*x)),
-                                ramp(j, groups.len()),
-                                Line::Solid,
-                                Marker::Circle,
-                            )
-                        })
-                        .collect(),
-                );
-                Panel {
-                    title: format!("secure scenarios, {}", short(v)),
-                    x_label: "lookahead k of (1,k) (steps)".into(),
-                    y_label: "secure scenarios (%)".into(),
-                    x_range: xr,
-                    y_range: (0.0, 105.0),
-                    log_y: false,
-                    series: s,
-                }
+                        }
+                        series(
+                            *label,
+                            usize_pts(&by_k, |x| pct(*x)),
+                            ramp(j, groups.len()),
+                            Line::Solid,
+                            Marker::Circle,
+                        )
+                    })
+                    .collect();
+                percent_panel(
+                    format!("secure scenarios, {}", short(v)),
+                    "lookahead k of (1,k) (steps)",
+                    "secure scenarios (%)",
+                    xr,
+                    s,
+                )
             })
             .collect();
-        out.push(Figure {
-            id: by_sensor("rq5-by-robots", a),
-            title: "RQ5: secure scenarios under (1,k) by robot count".into(),
-            subtitle: scope.clone(),
+        out.push(figure(
+            a,
+            "rq5-by-robots",
+            "RQ5: secure scenarios under (1,k) by robot count",
+            scope.clone(),
             panels,
-        });
+        ));
     }
     // RQ6.
     if a.rq6_robust.is_some() || !a.rq6_grouped.is_empty() {
-        let lp = |m: &std::collections::BTreeMap<usize, crate::aggregate::Rq6Row>| {
+        let lp = |m: &BTreeMap<usize, crate::aggregate::Rq6Row>| {
             m.values()
                 .filter_map(|r| Some((r.lookahead.mean()?, pct(r.bold.miss)?)))
                 .collect::<Vec<_>>()
         };
-        let mut s = vec![
-            series(
-                "(1,k)",
-                lp(&a.rq6_ahead),
-                COLORS[0],
-                Line::Solid,
-                Marker::Circle,
-            ),
-            series(
-                "(k,k)",
-                lp(&a.rq6_grouped),
-                COLORS[1],
-                Line::Dashed,
-                Marker::Triangle,
-            ),
-        ];
-        if let Some(r) = &a.rq6_robust {
-            if let (Some(x), Some(y)) = (r.lookahead.mean(), pct(r.bold.miss)) {
-                s.push(series(
-                    "robust",
-                    vec![(x, y)],
-                    COLORS[2],
-                    Line::None,
-                    Marker::Square,
-                ));
-            }
-        }
-        let s = keep(s);
-        let xr = x_range(&s.iter().collect::<Vec<_>>(), 1.0);
-        out.push(Figure {
-            id: by_sensor("rq6-robust", a),
-            title: "RQ6: robust announcements next to (1,k) and (k,k)".into(),
-            subtitle: scope.clone(),
-            panels: vec![Panel {
-                title: "bold detection miss vs. information released".into(),
-                x_label: "average lookahead (steps, capped at the plan's end)".into(),
-                y_label: "detection miss (% of reached)".into(),
-                x_range: (xr.0.min(0.0), xr.1),
-                y_range: (0.0, 105.0),
-                log_y: false,
-                series: s,
-            }],
-        });
+        let mut s: Vec<Series> = ahead_and_grouped(
+            "",
+            [lp(&a.rq6_ahead), lp(&a.rq6_grouped)],
+            [COLORS[0], COLORS[1]],
+        )
+        .into();
+        s.extend(robust_point(a, "robust"));
+        let xr = x_range(&s, 1.0);
+        out.push(figure(
+            a,
+            "rq6-robust",
+            "RQ6: robust announcements next to (1,k) and (k,k)",
+            scope.clone(),
+            vec![percent_panel(
+                "bold detection miss vs. information released",
+                "average lookahead (steps, capped at the plan's end)",
+                "detection miss (% of reached)",
+                (xr.0.min(0.0), xr.1),
+                s,
+            )],
+        ));
     }
     out
 }
 
-/// A colour ramp from light blue to dark red for `n` ordered groups.
+/// Colours for `n` ordered groups (robot counts, small to large): light blue, teal, orange
+/// and dark red for up to four groups, far apart in hue and in lightness (the earlier
+/// blue-to-red interpolation made the two middle groups the same purple); more groups
+/// interpolate from light blue to dark red.
 fn ramp(j: usize, n: usize) -> plotters::style::RGBColor {
-    let t = if n <= 1 {
-        0.0
-    } else {
-        j as f64 / (n - 1) as f64
-    };
+    use plotters::style::RGBColor;
+    const FOUR: [RGBColor; 4] = [
+        RGBColor(86, 180, 233),
+        RGBColor(0, 140, 110),
+        RGBColor(230, 140, 0),
+        RGBColor(160, 20, 40),
+    ];
+    if n <= FOUR.len() {
+        return FOUR[j.min(FOUR.len() - 1)];
+    }
+    let t = j as f64 / (n - 1) as f64;
     let lerp = |a: f64, b: f64| (a + (b - a) * t).round() as u8;
-    plotters::style::RGBColor(lerp(60.0, 180.0), lerp(140.0, 20.0), lerp(230.0, 40.0))
+    RGBColor(lerp(60.0, 180.0), lerp(140.0, 20.0), lerp(230.0, 40.0))
 }
 
 fn merged(rows: impl IntoIterator<Item = BoldRates>) -> BoldRates {
@@ -1054,20 +1068,16 @@ pub fn claims(aggs: &[Aggregates]) -> Vec<Claim> {
         ),
         (
             "RQ3",
-            "secure scenarios, least-observed attackers",
+            "secure scenarios, least-observed attackers (max inter-observation time >= 40)",
             "81%",
             |a| {
-                let Some((bin, _)) = a.rq3.iter().next_back() else {
-                    return "-".into();
-                };
-                let bin = *bin;
-                format!(
-                    "bin {bin}-{}: {}",
-                    bin + GAP_BIN - 1,
-                    per_verifier(&a.verifiers, |i| {
-                        a.rq3[&bin].secure.get(i).map_or("-".into(), |x| wl(*x))
-                    })
-                )
+                per_verifier(&a.verifiers, |i| {
+                    let mut r = Rate::default();
+                    for (_, x) in a.rq3.iter().filter(|(b, _)| **b >= 40) {
+                        r.merge(x.secure.get(i).copied().unwrap_or_default());
+                    }
+                    wl(r)
+                })
             },
         ),
         ("RQ4", "k = 1: miss without co-observations", "80%", |a| {

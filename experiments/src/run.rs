@@ -14,7 +14,7 @@ use crate::record::{
     AnnounceResult, BoldRun, Outcome, Record, Scenario, ScheduleResult, Synthesis, VerifierRun,
     ZoneAnnouncement,
 };
-use crate::stealthy::{verify_scenarios, Verification};
+use crate::stealthy::{run_scenarios, Verification};
 use instances::{Cell, Detection, Forbidden, Schedule, SensorModel};
 use std::collections::HashSet;
 use verifier::announce::Mode;
@@ -302,7 +302,7 @@ fn verifier_run(
         other => Verification::Paper(other.paper_variant().expect("a paper engine")),
     };
     let watch = Stopwatch::start();
-    let out = verify_scenarios(how, g, plan, sched, cells, attackers, job.sensor, h)
+    let out = run_scenarios(g, plan, sched, cells, attackers, job.sensor, h, how)
         .map_err(|e| job_error(job, format!("{vc}: {e}")))?;
     let cpu_ms = watch.cpu_ms();
     Ok(VerifierRun {

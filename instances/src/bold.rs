@@ -643,7 +643,7 @@ impl Run {
         let g = sim.grid;
         let mut ga = g.free().clone();
         ga.union_with(forbidden.ever());
-        let dist_f = multi_source_distances(g, forbidden.ever(), &ga);
+        let dist_f = g.distances_from_cells(forbidden.ever().iter(), &ga);
         let buf = || vec![g.empty_set(); sim.horizon + 1];
         Run {
             a,
@@ -945,27 +945,6 @@ fn nearest(
         visited.union_with(out);
         std::mem::swap(frontier, out);
     }
-}
-
-/// Breadth-first distances on the cells of `allowed` to the nearest cell of `sources`
-/// (`u32::MAX` where none is reachable).
-fn multi_source_distances(grid: &Grid, sources: &CellSet, allowed: &CellSet) -> Vec<u32> {
-    let mut dist = vec![u32::MAX; grid.num_cells()];
-    let mut queue = std::collections::VecDeque::new();
-    for s in sources.iter() {
-        dist[s.index()] = 0;
-        queue.push_back(s);
-    }
-    while let Some(c) = queue.pop_front() {
-        let d = dist[c.index()];
-        for nb in grid.neighbours4(c) {
-            if allowed.contains(nb) && dist[nb.index()] == u32::MAX {
-                dist[nb.index()] = d + 1;
-                queue.push_back(nb);
-            }
-        }
-    }
-    dist
 }
 
 /// The paper's bold-attacker metrics over a set of scenarios.
@@ -1401,22 +1380,9 @@ mod tests {
             let p = 1 + (kind as usize / 2) % k;
             return Schedule::pk(p, k, robots, times);
         }
-        let horizons = (0..robots)
-            .map(|i| {
-                let mut h = 0usize;
-                (0..times)
-                    .map(|s| {
-                        let d = deltas.get(i * times + s).copied().unwrap_or(0) as usize % 3;
-                        h = h.max(s + 2) + d;
-                        h
-                    })
-                    .collect()
-            })
-            .collect();
-        Schedule {
-            label: "custom".into(),
-            horizons,
-        }
+        crate::strategies::custom_table((0..robots).map(|i| {
+            (0..times).map(move |s| deltas.get(i * times + s).copied().unwrap_or(0) as usize % 3)
+        }))
     }
 
     proptest! {

@@ -964,34 +964,15 @@ pub struct SecureChecker {
 }
 
 impl SecureChecker {
-    /// Resolves the world of a problem (the plan must be valid and off `F(t)`; the error
-    /// says which rule it breaks).
-    pub fn new(
-        grid: &Grid,
-        plan: &Plan,
-        sensor: SensorModel,
-        forbidden: &Forbidden,
-        detection: Detection,
-        horizon: usize,
-    ) -> Result<SecureChecker, String> {
-        let n = plan.num_robots();
-        if n == 0 || horizon == 0 {
+    /// Resolves the world of a statement (the plan must be valid and off `F(t)`; the error
+    /// says which rule it breaks): its grid, plan, sensor, forbidden cells, detection mode
+    /// and horizon. [`Statement::resolve`] checks its `(a, s)` and announced horizons too,
+    /// but the checker uses none of them: every [`SecureChecker::check`] gives its own.
+    pub fn new(world: &Statement) -> Result<SecureChecker, String> {
+        if world.plan.is_empty() || world.horizon == 0 {
             return Err("the plan has no robot or H = 0".into());
         }
-        // Resolve through a statement so that the checks of `Statement::resolve` apply.
-        let st = Statement::new(
-            grid,
-            plan,
-            sensor,
-            forbidden,
-            detection,
-            horizon,
-            0,
-            0,
-            vec![2; n],
-        );
-        let world = st.resolve()?;
-        Ok(SecureChecker::from_world(&world))
+        Ok(SecureChecker::from_world(&world.resolve()?))
     }
 
     fn from_world(world: &World) -> SecureChecker {

@@ -30,7 +30,7 @@ use crate::model::Detection;
 use crate::planner::{plan as plan_instance, PlannerConfig};
 use crate::rng::Rng;
 use crate::scenario::Scenario;
-use crate::{Agent, Cell, Forbidden, ForbiddenZone, Grid, Instance, Plan, Schedule, SensorModel};
+use crate::{Cell, Forbidden, ForbiddenZone, Grid, Instance, Plan, Schedule, SensorModel};
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::path::PathBuf;
@@ -223,19 +223,7 @@ impl Case {
 
     /// The instance (robots `r0, r1, …` from the plan's first to last cells).
     pub fn instance(&self) -> Instance {
-        Instance {
-            grid: self.grid.clone(),
-            agents: self
-                .paths
-                .iter()
-                .enumerate()
-                .map(|(i, p)| Agent {
-                    name: format!("r{i}"),
-                    start: p[0],
-                    goal: p[p.len() - 1],
-                })
-                .collect(),
-        }
+        Instance::of_paths(&self.grid, &self.paths, "r")
     }
 
     /// The checked scenario (SEMANTICS §1–§3), every robot an attacker, the seed and a
@@ -1294,13 +1282,16 @@ mod tests {
         );
     }
 
+    /// The cases that `family` generates for `seeds` (skipped seeds left out), with their
+    /// seeds.
+    fn generated(family: Family, seeds: std::ops::Range<u64>) -> impl Iterator<Item = (u64, Case)> {
+        seeds.filter_map(move |seed| generate(family, seed).ok().map(|c| (seed, c)))
+    }
+
     #[test]
     fn parked_windows_begin_next_to_a_parked_robot() {
         let mut hits = 0;
-        for seed in 0..40 {
-            let Ok(c) = generate(Family::Parked, seed) else {
-                continue;
-            };
+        for (seed, c) in generated(Family::Parked, 0..40) {
             let z = c.zones[0];
             let w = z.from;
             assert!(w >= 1);
@@ -1317,10 +1308,7 @@ mod tests {
     #[test]
     fn pushed_cases_announce_a_push_that_the_pushed_robot_does_not_know() {
         let mut made = 0;
-        for seed in 0..60 {
-            let Ok(c) = generate(Family::Pushed, seed) else {
-                continue;
-            };
+        for (seed, c) in generated(Family::Pushed, 0..60) {
             made += 1;
             let rows = c.schedule().horizons;
             // Some push (q enters p's cell at u) is announced at s = u - 2 for q (h > u)

@@ -302,14 +302,26 @@ impl Grid {
     /// Moves are symmetric, so this is also the distance *to* `from`. With `allowed` = the
     /// free cells plus the forbidden cells it is the attacker's `G_a` (SEMANTICS §1).
     pub fn distances_within(&self, from: Cell, allowed: &CellSet) -> Vec<u32> {
-        let n = self.num_cells();
-        let mut dist = vec![u32::MAX; n];
         if !allowed.contains(from) {
-            return dist;
+            return vec![u32::MAX; self.num_cells()];
         }
+        self.distances_from_cells([from], allowed)
+    }
+
+    /// Breadth-first distances to the nearest cell of `sources` under 4-neighbour moves
+    /// within the cells of `allowed` (`u32::MAX` where unreachable). Every source is at
+    /// distance 0, allowed or not; the walks from it only enter allowed cells.
+    pub fn distances_from_cells(
+        &self,
+        sources: impl IntoIterator<Item = Cell>,
+        allowed: &CellSet,
+    ) -> Vec<u32> {
+        let mut dist = vec![u32::MAX; self.num_cells()];
         let mut queue = std::collections::VecDeque::new();
-        dist[from.index()] = 0;
-        queue.push_back(from);
+        for s in sources {
+            dist[s.index()] = 0;
+            queue.push_back(s);
+        }
         while let Some(c) = queue.pop_front() {
             let d = dist[c.index()];
             for nb in self.neighbours4(c) {

@@ -198,17 +198,12 @@ pub fn plan_lacam(instance: &Instance, cfg: &LacamConfig) -> Result<Plan> {
     let grid = &instance.grid;
     let n = instance.agents.len();
     let cells = grid.num_cells();
-    let mut dist = Vec::with_capacity(n);
-    for a in &instance.agents {
-        let d = grid.distances_from(a.goal);
-        if d[a.start.index()] == u32::MAX {
-            return Err(Error::Planning(format!(
-                "robot `{}`: the goal is unreachable from the start",
-                a.name
-            )));
-        }
-        dist.push(d);
-    }
+    let dist = crate::planner::goal_distances(instance).map_err(|a| {
+        Error::Planning(format!(
+            "robot `{}`: the goal is unreachable from the start",
+            a.name
+        ))
+    })?;
     let starts: Vec<Cell> = instance.agents.iter().map(|a| a.start).collect();
     let goals: Vec<Cell> = instance.agents.iter().map(|a| a.goal).collect();
     let mut lows: Vec<Low> = vec![Low {
@@ -343,40 +338,24 @@ mod tests {
         }
     }
 
-    /// Robots `a` and `b` on `g`, each as `[start, goal]`.
-    fn pair(g: &Grid, a: [(i64, i64); 2], b: [(i64, i64); 2]) -> Instance {
-        Instance {
-            agents: vec![agent("a", g, a[0], a[1]), agent("b", g, b[0], b[1])],
-            grid: g.clone(),
-        }
-    }
-
-    fn agent(name: &str, g: &Grid, s: (i64, i64), t: (i64, i64)) -> Agent {
-        Agent {
-            name: name.into(),
-            start: g.cell(s.0, s.1).unwrap(),
-            goal: g.cell(t.0, t.1).unwrap(),
-        }
-    }
-
     #[test]
     fn corridor_swap_needs_the_bay() {
         let g = Grid::with_obstacles(7, 2, &[(0, 1), (1, 1), (2, 1), (3, 1), (4, 1), (6, 1)]);
-        let inst = pair(&g, [(0, 0), (6, 0)], [(6, 0), (0, 0)]);
+        let inst = Instance::pair(&g, [(0, 0), (6, 0)], [(6, 0), (0, 0)]);
         check(&inst, &plan_lacam(&inst, &LacamConfig::default()).unwrap());
     }
 
     #[test]
     fn parked_robot_must_dodge() {
         let g = Grid::with_obstacles(4, 2, &[(0, 1), (1, 1), (3, 1)]);
-        let inst = pair(&g, [(2, 0), (2, 0)], [(0, 0), (3, 0)]);
+        let inst = Instance::pair(&g, [(2, 0), (2, 0)], [(0, 0), (3, 0)]);
         check(&inst, &plan_lacam(&inst, &LacamConfig::default()).unwrap());
     }
 
     #[test]
     fn impossible_instance_is_proved_impossible() {
         let g = Grid::new(4, 1);
-        let inst = pair(&g, [(1, 0), (1, 0)], [(0, 0), (3, 0)]);
+        let inst = Instance::pair(&g, [(1, 0), (1, 0)], [(0, 0), (3, 0)]);
         let e = plan_lacam(&inst, &LacamConfig::default()).unwrap_err();
         assert!(e.to_string().contains("exhausted"), "{e}");
     }
@@ -397,7 +376,7 @@ mod tests {
             (0, 1),
         ];
         let agents = (0..8)
-            .map(|k| agent(&format!("r{k}"), &g, ring[k], ring[(k + 1) % 8]))
+            .map(|k| Agent::at(&format!("r{k}"), &g, ring[k], ring[(k + 1) % 8]))
             .collect();
         let inst = Instance { agents, grid: g };
         check(&inst, &plan_lacam(&inst, &LacamConfig::default()).unwrap());

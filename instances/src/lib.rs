@@ -19,6 +19,26 @@
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
 
+/// Implements `TryFrom<String>` (through [`std::str::FromStr`], error `String`) and
+/// `From<T> for String` (through [`std::fmt::Display`]) for a type that serde reads and
+/// writes as its text form (`#[serde(try_from = "String", into = "String")]`).
+macro_rules! serde_via_string {
+    ($t:ty) => {
+        impl TryFrom<String> for $t {
+            type Error = String;
+            fn try_from(s: String) -> ::std::result::Result<Self, String> {
+                s.parse()
+            }
+        }
+
+        impl From<$t> for String {
+            fn from(v: $t) -> String {
+                v.to_string()
+            }
+        }
+    };
+}
+
 pub mod bitset;
 pub mod bold;
 pub mod certificate;
@@ -42,7 +62,7 @@ pub mod scenario;
 pub mod schedule;
 pub mod sensor;
 pub mod stats;
-#[cfg(feature = "proptest-strategies")]
+#[cfg(any(test, feature = "proptest-strategies"))]
 pub mod strategies;
 pub mod validate;
 pub mod zones;

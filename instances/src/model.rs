@@ -16,6 +16,17 @@ pub struct Agent {
     pub goal: Cell,
 }
 
+impl Agent {
+    /// The robot `name` from `start` to `goal`.
+    pub fn new(name: impl Into<String>, start: Cell, goal: Cell) -> Agent {
+        Agent {
+            name: name.into(),
+            start,
+            goal,
+        }
+    }
+}
+
 /// A MAPF instance: a grid and robots with distinct starts and distinct goals.
 ///
 /// Invariants (checked by the parsers and [`Instance::check`]): names are unique; starts and
@@ -33,16 +44,23 @@ impl Instance {
     /// first cell `x_0^i` and has its last cell as goal (SEMANTICS §3 assumes no goals; this
     /// is what the plan validator needs). An empty path starts and ends on cell 0.
     pub fn of_plan(grid: &Grid, plan: &Plan) -> Instance {
+        Instance::of_paths(grid, &plan.paths, "robot")
+    }
+
+    /// The instance of bare paths: robot `i` is named `{prefix}{i}`, starts on the first
+    /// cell of `paths[i]` and has its last cell as goal (cell 0 for an empty path).
+    pub fn of_paths(grid: &Grid, paths: &[Vec<Cell>], prefix: &str) -> Instance {
         Instance {
             grid: grid.clone(),
-            agents: plan
-                .paths
+            agents: paths
                 .iter()
                 .enumerate()
-                .map(|(i, p)| Agent {
-                    name: format!("robot{i}"),
-                    start: p.first().copied().unwrap_or(Cell(0)),
-                    goal: p.last().copied().unwrap_or(Cell(0)),
+                .map(|(i, p)| {
+                    Agent::new(
+                        format!("{prefix}{i}"),
+                        p.first().copied().unwrap_or(Cell(0)),
+                        p.last().copied().unwrap_or(Cell(0)),
+                    )
                 })
                 .collect(),
         }
@@ -370,6 +388,29 @@ impl fmt::Display for Detection {
             Detection::CoObservation => "co-observation",
             Detection::LocalizationOnly => "localization-only",
         })
+    }
+}
+
+#[cfg(test)]
+impl Agent {
+    /// The robot `name` from `start` to `goal`, given as coordinates on `g` (tests).
+    pub(crate) fn at(name: &str, g: &Grid, start: (i64, i64), goal: (i64, i64)) -> Agent {
+        Agent::new(
+            name,
+            g.cell(start.0, start.1).unwrap(),
+            g.cell(goal.0, goal.1).unwrap(),
+        )
+    }
+}
+
+#[cfg(test)]
+impl Instance {
+    /// Robots `a` and `b` on `g`, each as `[start, goal]` coordinates (tests).
+    pub(crate) fn pair(g: &Grid, a: [(i64, i64); 2], b: [(i64, i64); 2]) -> Instance {
+        Instance {
+            agents: vec![Agent::at("a", g, a[0], a[1]), Agent::at("b", g, b[0], b[1])],
+            grid: g.clone(),
+        }
     }
 }
 

@@ -754,7 +754,6 @@ impl<'a> Monitor<'a> {
 pub(crate) mod tests {
     use super::*;
     use crate::generate::{random_agents, random_grid};
-    use crate::planner::{plan as plan_instance, PlannerConfig};
     use crate::rng::Rng;
     use proptest::prelude::*;
 
@@ -1285,25 +1284,9 @@ pub(crate) mod tests {
         let obst = (w * h) as usize / 4 * obstacles_pct / 100;
         let grid = random_grid(w, h, obst, &mut rng).expect("few obstacles");
         let robots = robots.min(grid.free().count());
-        let mut agents = random_agents(&grid, robots, &mut rng).expect("free cells");
-        loop {
-            let inst = Instance {
-                grid: grid.clone(),
-                agents: agents.clone(),
-            };
-            let cfg = PlannerConfig {
-                seed,
-                max_restarts: 10,
-                max_time: None,
-            };
-            match plan_instance(&inst, &cfg) {
-                Ok(p) => return (grid, p),
-                Err(_) => {
-                    assert!(agents.len() > 1, "a single robot always has a plan");
-                    agents.pop();
-                }
-            }
-        }
+        let agents = random_agents(&grid, robots, &mut rng).expect("free cells");
+        let (inst, plan) = crate::strategies::plan_dropping_robots(Instance { grid, agents }, seed);
+        (inst.grid, plan)
     }
 
     pub(crate) fn sensors() -> impl Strategy<Value = SensorModel> {

@@ -307,6 +307,22 @@ pub fn plan(instance: &Instance, cfg: &PlannerConfig) -> Result<Plan> {
 /// How many priority orders [`plan`] tries in its second round, before LaCAM.
 pub const EXTRA_RESTARTS: usize = 10_000;
 
+/// Per robot `i`, the free-cell distances to its goal (`dist[i][c]`, `u32::MAX` where
+/// unreachable), or the first robot whose goal is unreachable from its start.
+pub(crate) fn goal_distances(
+    instance: &Instance,
+) -> std::result::Result<Vec<Vec<u32>>, &crate::Agent> {
+    let mut dist = Vec::with_capacity(instance.agents.len());
+    for a in &instance.agents {
+        let d = instance.grid.distances_from(a.goal);
+        if d[a.start.index()] == u32::MAX {
+            return Err(a);
+        }
+        dist.push(d);
+    }
+    Ok(dist)
+}
+
 /// Prioritized planning alone (see the module docs): fast, and incomplete. [`plan`] falls
 /// back to [`plan_lacam`] when this fails.
 ///
@@ -320,19 +336,14 @@ pub fn plan_prioritized(instance: &Instance, cfg: &PlannerConfig) -> Result<Plan
     let grid = &instance.grid;
     let n = instance.agents.len();
     let cells = grid.num_cells();
-    let mut heuristics = Vec::with_capacity(n);
-    for a in &instance.agents {
-        let d = grid.distances_from(a.goal);
-        if d[a.start.index()] == u32::MAX {
-            let (sx, sy) = grid.xy(a.start);
-            let (gx, gy) = grid.xy(a.goal);
-            return Err(Error::Planning(format!(
-                "robot `{}`: goal ({gx},{gy}) is unreachable from start ({sx},{sy})",
-                a.name
-            )));
-        }
-        heuristics.push(d);
-    }
+    let heuristics = goal_distances(instance).map_err(|a| {
+        let (sx, sy) = grid.xy(a.start);
+        let (gx, gy) = grid.xy(a.goal);
+        Error::Planning(format!(
+            "robot `{}`: goal ({gx},{gy}) is unreachable from start ({sx},{sy})",
+            a.name
+        ))
+    })?;
     let max_t = cfg.max_time.unwrap_or_else(|| default_max_time(instance));
     let mut rng = Rng::new(cfg.seed);
     let mut order: Vec<usize> = (0..n).collect();
@@ -475,21 +486,7 @@ mod tests {
         // step into the bay and wait there while `a` passes (following `a` out is allowed).
         let g = Grid::with_obstacles(7, 2, &[(0, 1), (1, 1), (2, 1), (3, 1), (4, 1), (6, 1)]);
         let c = |x: i64, y: i64| g.cell(x, y).unwrap();
-        let inst = Instance {
-            agents: vec![
-                Agent {
-                    name: "a".into(),
-                    start: c(0, 0),
-                    goal: c(6, 0),
-                },
-                Agent {
-                    name: "b".into(),
-                    start: c(6, 0),
-                    goal: c(0, 0),
-                },
-            ],
-            grid: g.clone(),
-        };
+        let inst = Instance::pair(&g, [(0, 0), (6, 0)], [(6, 0), (0, 0)]);
         let p = plan(&inst, &PlannerConfig::default()).unwrap();
         check_plan(&inst, &p, default_max_time(&inst)).unwrap();
         assert!(p.paths[1].contains(&c(5, 1)));
@@ -499,23 +496,7 @@ mod tests {
     fn robot_on_its_goal_dodges_after_a_restart() {
         // 4x1 corridor: `a` sits on its goal (1,0), `b` must pass through it: impossible, and
         // the error names the robot that failed.
-        let g = Grid::new(4, 1);
-        let c = |x: i64| g.cell(x, 0).unwrap();
-        let inst = Instance {
-            agents: vec![
-                Agent {
-                    name: "a".into(),
-                    start: c(1),
-                    goal: c(1),
-                },
-                Agent {
-                    name: "b".into(),
-                    start: c(0),
-                    goal: c(3),
-                },
-            ],
-            grid: g.clone(),
-        };
+        let inst = Instance::pair(&Grid::new(4, 1), [(1, 0), (1, 0)], [(0, 0), (3, 0)]);
         match plan(&inst, &PlannerConfig::default()) {
             Err(Error::Planning(m)) => assert!(m.contains("robot `"), "{m}"),
             other => panic!("expected a planning error, got {other:?}"),
@@ -524,21 +505,7 @@ mod tests {
         // the restart `b` goes first and `a` dodges, returning only after `b` has passed.
         let g = Grid::with_obstacles(4, 2, &[(0, 1), (1, 1), (3, 1)]);
         let c = |x: i64, y: i64| g.cell(x, y).unwrap();
-        let inst = Instance {
-            agents: vec![
-                Agent {
-                    name: "a".into(),
-                    start: c(2, 0),
-                    goal: c(2, 0),
-                },
-                Agent {
-                    name: "b".into(),
-                    start: c(0, 0),
-                    goal: c(3, 0),
-                },
-            ],
-            grid: g.clone(),
-        };
+        let inst = Instance::pair(&g, [(2, 0), (2, 0)], [(0, 0), (3, 0)]);
         let no_restart = PlannerConfig {
             max_restarts: 0,
             ..PlannerConfig::default()
@@ -553,11 +520,11 @@ mod tests {
     fn unreachable_goal_and_bad_instance_are_errors() {
         let g = Grid::with_obstacles(3, 1, &[(1, 0)]);
         let inst = Instance {
-            agents: vec![Agent {
-                name: "r".into(),
-                start: g.cell(0, 0).unwrap(),
-                goal: g.cell(2, 0).unwrap(),
-            }],
+            agents: vec![Agent::new(
+                "r",
+                g.cell(0, 0).unwrap(),
+                g.cell(2, 0).unwrap(),
+            )],
             grid: g.clone(),
         };
         let e = plan(&inst, &PlannerConfig::default())
@@ -566,16 +533,8 @@ mod tests {
         assert!(e.contains("robot `r`") && e.contains("unreachable"), "{e}");
         let inst = Instance {
             agents: vec![
-                Agent {
-                    name: "r".into(),
-                    start: Cell(0),
-                    goal: Cell(0),
-                },
-                Agent {
-                    name: "s".into(),
-                    start: Cell(0),
-                    goal: Cell(2),
-                },
+                Agent::new("r", Cell(0), Cell(0)),
+                Agent::new("s", Cell(0), Cell(2)),
             ],
             grid: Grid::new(3, 1),
         };
@@ -597,11 +556,7 @@ mod tests {
     fn max_time_bounds_the_search() {
         let g = Grid::new(6, 1);
         let inst = Instance {
-            agents: vec![Agent {
-                name: "r".into(),
-                start: Cell(0),
-                goal: Cell(5),
-            }],
+            agents: vec![Agent::new("r", Cell(0), Cell(5))],
             grid: g,
         };
         let tight = PlannerConfig {

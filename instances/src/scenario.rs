@@ -841,21 +841,7 @@ attackers: [a]
     fn sample() -> Scenario {
         let grid = Grid::with_obstacles(4, 3, &[(1, 1)]);
         let c = |x, y| grid.cell(x, y).unwrap();
-        let instance = Instance {
-            agents: vec![
-                Agent {
-                    name: "a".into(),
-                    start: c(0, 0),
-                    goal: c(3, 0),
-                },
-                Agent {
-                    name: "b".into(),
-                    start: c(0, 2),
-                    goal: c(3, 2),
-                },
-            ],
-            grid: grid.clone(),
-        };
+        let instance = Instance::pair(&grid, [(0, 0), (3, 0)], [(0, 2), (3, 2)]);
         let plan = Plan {
             paths: vec![
                 vec![c(0, 0), c(1, 0), c(2, 0), c(3, 0)],

@@ -84,18 +84,7 @@ impl FromStr for ScheduleSpec {
     }
 }
 
-impl TryFrom<String> for ScheduleSpec {
-    type Error = String;
-    fn try_from(s: String) -> Result<Self, String> {
-        s.parse()
-    }
-}
-
-impl From<ScheduleSpec> for String {
-    fn from(s: ScheduleSpec) -> String {
-        s.to_string()
-    }
-}
+serde_via_string!(ScheduleSpec);
 
 /// The custom schedule file format (YAML or JSON):
 ///

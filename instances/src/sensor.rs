@@ -118,18 +118,7 @@ impl FromStr for SensorModel {
     }
 }
 
-impl TryFrom<String> for SensorModel {
-    type Error = String;
-    fn try_from(s: String) -> Result<Self, String> {
-        s.parse()
-    }
-}
-
-impl From<SensorModel> for String {
-    fn from(m: SensorModel) -> String {
-        m.to_string()
-    }
-}
+serde_via_string!(SensorModel);
 
 #[cfg(test)]
 mod tests {

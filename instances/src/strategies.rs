@@ -50,9 +50,13 @@ pub fn small_instance() -> impl Strategy<Value = Instance> {
     })
 }
 
-/// Plans `instance`; if prioritized planning fails, drops the last robot and retries (a
-/// single robot on a connected grid always has a plan).
-fn plan_dropping_robots(mut instance: Instance, seed: u64) -> (Instance, Plan) {
+/// Plans `instance` (seeded with `seed`, 10 restarts, no time limit); if prioritized
+/// planning fails, drops the last robot and retries (a single robot on a connected grid
+/// always has a plan).
+///
+/// # Panics
+/// If a single robot cannot be planned (its grid is not connected).
+pub fn plan_dropping_robots(mut instance: Instance, seed: u64) -> (Instance, Plan) {
     loop {
         let cfg = PlannerConfig {
             seed,
@@ -98,27 +102,35 @@ pub fn pk_spec(max_k: usize) -> impl Strategy<Value = ScheduleSpec> {
 /// Guarantees: [`Schedule::check`] is empty (`h_i(s) ≥ s + 2`, non-decreasing in `s`,
 /// SEMANTICS §3); `horizons.len() == robots`, each row has `num_times` entries.
 pub fn custom_schedule(robots: usize, num_times: usize) -> impl Strategy<Value = Schedule> {
-    proptest::collection::vec(proptest::collection::vec(0usize..=2, num_times), robots).prop_map(
-        |deltas| {
-            let horizons = deltas
-                .into_iter()
-                .map(|row| {
-                    let mut h = 0usize;
-                    row.into_iter()
-                        .enumerate()
-                        .map(|(s, d)| {
-                            h = h.max(s + 2) + d;
-                            h
-                        })
-                        .collect()
+    proptest::collection::vec(proptest::collection::vec(0usize..=2, num_times), robots)
+        .prop_map(custom_table)
+}
+
+/// The custom schedule table (labelled `custom`) of per-robot increments `deltas[i][s]`:
+/// `h_i(s) = max(h_i(s-1), s + 2) + deltas[i][s]`, with `h_i(-1) = 0`.
+///
+/// Guarantees: [`Schedule::check`] is empty whatever the increments (`h_i(s) ≥ s + 2`,
+/// non-decreasing in `s`, SEMANTICS §3); one row per item of `deltas`, as long as it.
+pub fn custom_table<R: IntoIterator<Item = usize>>(
+    deltas: impl IntoIterator<Item = R>,
+) -> Schedule {
+    let horizons = deltas
+        .into_iter()
+        .map(|row| {
+            let mut h = 0usize;
+            row.into_iter()
+                .enumerate()
+                .map(|(s, d)| {
+                    h = h.max(s + 2) + d;
+                    h
                 })
-                .collect();
-            Schedule {
-                label: "custom".into(),
-                horizons,
-            }
-        },
-    )
+                .collect()
+        })
+        .collect();
+    Schedule {
+        label: "custom".into(),
+        horizons,
+    }
 }
 
 /// A schedule for `robots` robots over decision times `0..num_times`: either a `(p,k)`

@@ -821,6 +821,20 @@ mod tests {
         v.into_iter().next().unwrap()
     }
 
+    /// The violations of the plan `paths` for `i` (file label `p`); panics if it is valid.
+    fn violations(i: &Instance, paths: Vec<NamedPath>) -> Vec<Violation> {
+        validate(i, &named(paths), "p").unwrap_err()
+    }
+
+    /// Asserts that `violations` is exactly one violation and that it matches `pattern`.
+    macro_rules! assert_only {
+        ($violations:expr, $pattern:pat $(if $guard:expr)?) => {{
+            let v = only($violations);
+            assert!(matches!(v, $pattern $(if $guard)?), "{v}");
+            v
+        }};
+    }
+
     #[test]
     fn valid_plan_is_aligned_in_instance_order() {
         let i = inst(3, 1, &[], &[((0, 0), (1, 0)), ((2, 0), (2, 0))]);
@@ -867,21 +881,17 @@ mod tests {
     fn parked_robot_conflicts_with_later_passer() {
         // r0 parks on (1,0) at t = 1 (path ends); r1 passes (1,0) at t = 3
         let i = inst(3, 2, &[], &[((0, 0), (1, 0)), ((1, 1), (1, 0))]);
-        let p = named(vec![
+        let p = vec![
             path("r0", &[(0, 0), (1, 0)]),
             path("r1", &[(1, 1), (2, 1), (2, 0), (1, 0), (0, 0)]),
-        ]);
-        let v = only(validate(&i, &p, "p").unwrap_err());
-        assert!(
-            matches!(
-                v,
-                Violation::VertexConflict {
-                    t: 3,
-                    cell: (1, 0),
-                    ..
-                }
-            ),
-            "{v}"
+        ];
+        assert_only!(
+            violations(&i, p),
+            Violation::VertexConflict {
+                t: 3,
+                cell: (1, 0),
+                ..
+            }
         );
     }
 
@@ -909,37 +919,27 @@ mod tests {
     #[test]
     fn jump() {
         let i = inst(3, 3, &[], &[((0, 0), (1, 1))]);
-        let p = named(vec![path("r0", &[(0, 0), (1, 1)])]);
-        let v = only(validate(&i, &p, "p").unwrap_err());
-        assert!(
-            matches!(
-                v,
-                Violation::Jump {
-                    t: 0,
-                    from: (0, 0),
-                    to: (1, 1),
-                    ..
-                }
-            ),
-            "{v}"
+        assert_only!(
+            violations(&i, vec![path("r0", &[(0, 0), (1, 1)])]),
+            Violation::Jump {
+                t: 0,
+                from: (0, 0),
+                to: (1, 1),
+                ..
+            }
         );
     }
 
     #[test]
     fn obstacle_cell() {
         let i = inst(3, 1, &[(1, 0)], &[((0, 0), (0, 0))]);
-        let p = named(vec![path("r0", &[(0, 0), (1, 0)])]);
-        let v = only(validate(&i, &p, "p").unwrap_err());
-        assert!(
-            matches!(
-                v,
-                Violation::ObstacleCell {
-                    t: 1,
-                    cell: (1, 0),
-                    ..
-                }
-            ),
-            "{v}"
+        assert_only!(
+            violations(&i, vec![path("r0", &[(0, 0), (1, 0)])]),
+            Violation::ObstacleCell {
+                t: 1,
+                cell: (1, 0),
+                ..
+            }
         );
     }
 
@@ -971,48 +971,44 @@ mod tests {
     #[test]
     fn unknown_robot() {
         let i = inst(2, 1, &[], &[((0, 0), (0, 0))]);
-        let p = named(vec![path("r0", &[(0, 0)]), path("ghost", &[(1, 0)])]);
-        let v = only(validate(&i, &p, "p").unwrap_err());
+        let p = vec![path("r0", &[(0, 0)]), path("ghost", &[(1, 0)])];
+        let v = assert_only!(violations(&i, p), Violation::UnknownRobot { .. });
         assert_eq!(v.robots(), vec!["ghost"]);
-        assert!(matches!(v, Violation::UnknownRobot { .. }));
     }
 
     #[test]
     fn missing_path() {
         let i = inst(2, 1, &[], &[((0, 0), (0, 0)), ((1, 0), (1, 0))]);
-        let p = named(vec![path("r0", &[(0, 0)])]);
-        let v = only(validate(&i, &p, "p").unwrap_err());
-        assert!(matches!(v, Violation::MissingPath { ref robot, .. } if robot == "r1"));
+        assert_only!(
+            violations(&i, vec![path("r0", &[(0, 0)])]),
+            Violation::MissingPath { ref robot, .. } if robot == "r1"
+        );
     }
 
     #[test]
     fn start_mismatch() {
         let i = inst(2, 1, &[], &[((0, 0), (0, 0))]);
-        let p = named(vec![path("r0", &[(1, 0)])]);
-        let v = only(validate(&i, &p, "p").unwrap_err());
-        assert!(matches!(
-            v,
+        assert_only!(
+            violations(&i, vec![path("r0", &[(1, 0)])]),
             Violation::StartMismatch {
                 expected: (0, 0),
                 found: (1, 0),
                 ..
             }
-        ));
+        );
     }
 
     #[test]
     fn empty_path() {
         let i = inst(2, 1, &[], &[((0, 0), (0, 0))]);
-        let p = named(vec![path("r0", &[])]);
-        let v = only(validate(&i, &p, "p").unwrap_err());
-        assert!(matches!(v, Violation::EmptyPath { .. }));
+        assert_only!(
+            violations(&i, vec![path("r0", &[])]),
+            Violation::EmptyPath { .. }
+        );
         let aligned = Plan {
             paths: vec![vec![]],
         };
-        assert!(matches!(
-            only(validate_plan(&i, &aligned)),
-            Violation::EmptyPath { .. }
-        ));
+        assert_only!(validate_plan(&i, &aligned), Violation::EmptyPath { .. });
     }
 
     #[test]
@@ -1044,23 +1040,21 @@ mod tests {
         // unordered
         let mut c = path("r0", &[(0, 0), (0, 0)]);
         c.steps.swap(0, 1);
-        let v = validate(&i, &named(vec![c, path("r1", &[(2, 0)])]), "p").unwrap_err();
-        assert!(matches!(
-            only(v),
+        assert_only!(
+            violations(&i, vec![c, path("r1", &[(2, 0)])]),
             Violation::BadTimeStep {
                 index: 0,
                 found: 1,
                 ..
             }
-        ));
+        );
     }
 
     #[test]
     fn duplicate_robot() {
         let i = inst(2, 1, &[], &[((0, 0), (0, 0))]);
-        let p = named(vec![path("r0", &[(0, 0)]), path("r0", &[(0, 0)])]);
-        let v = only(validate(&i, &p, "p").unwrap_err());
-        assert!(matches!(v, Violation::DuplicateRobot { .. }));
+        let p = vec![path("r0", &[(0, 0)]), path("r0", &[(0, 0)])];
+        assert_only!(violations(&i, p), Violation::DuplicateRobot { .. });
     }
 
     #[test]
@@ -1154,10 +1148,7 @@ mod tests {
             "{v:#?}"
         );
         let short = Plan { paths: vec![] };
-        assert!(matches!(
-            only(validate_plan(&i, &short)),
-            Violation::MissingPath { .. }
-        ));
+        assert_only!(validate_plan(&i, &short), Violation::MissingPath { .. });
     }
 
     #[test]
@@ -1187,22 +1178,20 @@ mod tests {
         let f = Forbidden::new(&i.grid, &[zone(1, Some(2), None)]).unwrap();
         assert!(check_forbidden(&i, &plan, &f, 5).is_empty());
         let f = Forbidden::new(&i.grid, &[zone(1, Some(1), Some(1))]).unwrap();
-        let v = only(check_forbidden(&i, &plan, &f, 5));
-        assert!(matches!(
-            v,
+        assert_only!(
+            check_forbidden(&i, &plan, &f, 5),
             Violation::ForbiddenCell {
                 t: 1,
                 until: 1,
                 cell: (1, 0),
                 ..
             }
-        ));
+        );
         // parked on the goal from t = 2: one run 3..=5 within the window from 3
         let f = Forbidden::new(&i.grid, &[zone(2, Some(3), None)]).unwrap();
-        let v = only(check_forbidden(&i, &plan, &f, 5));
-        assert!(
-            matches!(v, Violation::ForbiddenCell { t: 3, until: 5, .. }),
-            "{v}"
+        let v = assert_only!(
+            check_forbidden(&i, &plan, &f, 5),
+            Violation::ForbiddenCell { t: 3, until: 5, .. }
         );
         assert!(v.to_string().contains("t = 3..=5"));
         assert!(check_forbidden(&i, &plan, &f, 2).is_empty());

@@ -13,8 +13,8 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
-use instances::{Forbidden, Schedule, ScheduleSpec};
-use verifier::announce::{synthesize, synthesize_certified, Mode};
+use instances::{Forbidden, Grid, Plan, Schedule, ScheduleSpec, SensorModel};
+use verifier::announce::{synthesize, synthesize_certified, Announcement, Mode};
 use verifier::{CertifiedEngine, EngineKind};
 
 /// Arguments of `hola announce`.
@@ -50,9 +50,51 @@ pub struct Args {
     pub threads: Option<usize>,
 }
 
+/// A synthesis problem of `verifier::announce`: the plan on its grid, the forbidden zones
+/// (each checked separately), the attackers, the sensor, `H` and the mode.
+pub(crate) struct Synthesis<'a> {
+    pub grid: &'a Grid,
+    pub plan: &'a Plan,
+    pub zones: &'a [Forbidden],
+    pub attackers: &'a [usize],
+    pub sensor: SensorModel,
+    pub horizon: usize,
+    pub mode: Mode,
+}
+
+impl Synthesis<'_> {
+    /// Synthesizes with `engine`: the paper's Alg. 1 for `paper` and `paper-reach`, the
+    /// certified engine in its default configuration for `certified`.
+    pub(crate) fn run(&self, engine: EngineKind) -> Result<Announcement> {
+        let s = self;
+        Ok(match engine.paper_variant() {
+            Some(e) => synthesize(
+                s.grid,
+                s.plan,
+                s.zones,
+                s.attackers,
+                s.sensor,
+                s.horizon,
+                s.mode,
+                e,
+            )?,
+            None => synthesize_certified(
+                &CertifiedEngine::default(),
+                s.grid,
+                s.plan,
+                s.zones,
+                s.attackers,
+                s.sensor,
+                s.horizon,
+                s.mode,
+            )?,
+        })
+    }
+}
+
 /// Average of `h_i(s) - s - 1` over robots and decision times `s < times`, each capped at
 /// `T - s` (at least 1): steps past the plan's end carry no information.
-fn average_lookahead(s: &Schedule, times: usize, makespan: usize) -> f64 {
+pub(crate) fn average_lookahead(s: &Schedule, times: usize, makespan: usize) -> f64 {
     let cut = Schedule {
         label: s.label.clone(),
         horizons: s
@@ -107,28 +149,23 @@ pub fn run(args: Args) -> Result<ExitCode> {
     }
     let mode = args.mode;
     let start = Instant::now();
-    let ann = match args.engine.paper_variant() {
-        Some(e) => {
-            eprintln!(
-                "hola announce: engine {}: {}",
-                args.engine,
-                verifier::UNCHECKED_NOTE
-            );
-            synthesize(
-                g, &sc.plan, &zones, &attackers, sc.sensor, sc.horizon, mode, e,
-            )?
-        }
-        None => synthesize_certified(
-            &CertifiedEngine::default(),
-            g,
-            &sc.plan,
-            &zones,
-            &attackers,
-            sc.sensor,
-            sc.horizon,
-            mode,
-        )?,
-    };
+    if args.engine.paper_variant().is_some() {
+        eprintln!(
+            "hola announce: engine {}: {}",
+            args.engine,
+            verifier::UNCHECKED_NOTE
+        );
+    }
+    let ann = Synthesis {
+        grid: g,
+        plan: &sc.plan,
+        zones: &zones,
+        attackers: &attackers,
+        sensor: sc.sensor,
+        horizon: sc.horizon,
+        mode,
+    }
+    .run(args.engine)?;
     let took = start.elapsed();
     // Re-verification with certificates before the file is written: every decision time
     // marked verified must have every (a, s) of every zone Secure under the certified

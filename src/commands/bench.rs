@@ -20,8 +20,8 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use instances::scenario::Scenario;
 use instances::{Forbidden, Plan, ProblemView, Schedule, SensorModel};
-use verifier::announce::{synthesize, synthesize_certified, Mode};
-use verifier::{CertifiedEngine, EngineKind};
+use verifier::announce::Mode;
+use verifier::EngineKind;
 
 /// Arguments of `hola bench`.
 #[derive(clap::Args, Debug)]
@@ -155,45 +155,24 @@ pub fn run(args: Args) -> Result<ExitCode> {
             for mode in [Mode::Uniform, Mode::PerRobot] {
                 for kind in [EngineKind::PaperReach, EngineKind::Certified] {
                     let start = Instant::now();
-                    let ann = match kind.paper_variant() {
-                        Some(e) => synthesize(
-                            g,
-                            &plan,
-                            &zones,
-                            &attackers,
-                            SensorModel::VonNeumann,
-                            h,
-                            mode,
-                            e,
-                        )?,
-                        None => synthesize_certified(
-                            &CertifiedEngine::default(),
-                            g,
-                            &plan,
-                            &zones,
-                            &attackers,
-                            SensorModel::VonNeumann,
-                            h,
-                            mode,
-                        )?,
-                    };
+                    let ann = super::announce::Synthesis {
+                        grid: g,
+                        plan: &plan,
+                        zones: &zones,
+                        attackers: &attackers,
+                        sensor: SensorModel::VonNeumann,
+                        horizon: h,
+                        mode,
+                    }
+                    .run(kind)?;
                     let secs = start.elapsed().as_secs_f64();
                     let times = ann.verified.len();
-                    let cut = Schedule {
-                        label: String::new(),
-                        horizons: ann
-                            .schedule
-                            .horizons
-                            .iter()
-                            .map(|r| r[..times.min(r.len())].to_vec())
-                            .collect(),
-                    };
                     println!(
                         "  {:<28} {:>9.2} {:>10} {:>14.2}",
                         format!("{kind}, {mode:?}"),
                         secs,
                         format!("{}/{}", ann.verified.iter().filter(|&&v| v).count(), times),
-                        cut.average_lookahead(Some(plan.makespan()))
+                        super::announce::average_lookahead(&ann.schedule, times, plan.makespan())
                     );
                 }
             }

@@ -95,9 +95,8 @@ pub struct Args {
     /// per-decision-time uniform horizons (`exact::announce`).
     #[arg(long, conflicts_with_all = ["certificate", "attackers", "times"])]
     pub max_announcement: bool,
-    /// Worker threads [default: all cores].
-    #[arg(long)]
-    pub threads: Option<usize>,
+    #[command(flatten)]
+    pub workers: super::scenario_args::Threads,
     /// Write the output here instead of standard output (with `--benchmark`: the JSON
     /// Lines file of the sweep, appended and resumed).
     #[arg(long, short)]
@@ -268,7 +267,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         .iter()
         .flat_map(|&a| times.iter().map(move |&s| (a, s)))
         .collect();
-    let pool = super::verify::pool(args.threads)?;
+    let pool = args.workers.pool()?;
     // Every worker may hold one encoding: each gets its share of the limit.
     let workers = pool.current_num_threads().clamp(1, pairs.len().max(1)) as u64;
     budget.max_memory = Some(MemoryLimit(memory.0 / workers));

@@ -36,6 +36,8 @@ use serde::{Deserialize, Serialize};
 
 use cross_check::staged::{Stage, StagedEngine};
 
+use super::super::batch::ScenarioId;
+
 /// The sweep's arguments (flattened into `hola exact`).
 #[derive(clap::Args, Debug, Default)]
 pub struct SweepArgs {
@@ -89,18 +91,9 @@ pub struct StageTimes {
 /// Lines file.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct Record {
-    /// Instance name.
-    pub instance: String,
-    /// Robots of the instance.
-    pub robots: usize,
-    /// Schedule label.
-    pub schedule: String,
-    /// Attacker name.
-    pub attacker: String,
-    /// Attacker index.
-    pub attacker_index: usize,
-    /// The opened obstacle.
-    pub forbidden: [u32; 2],
+    /// Instance, robots, schedule, attacker and the opened obstacle.
+    #[serde(flatten)]
+    pub id: ScenarioId,
     /// `H`.
     pub horizon: usize,
     /// `T`.
@@ -129,18 +122,7 @@ pub struct Record {
     pub certificates: (usize, usize),
 }
 
-type Key = (String, String, [u32; 2], String);
-
-impl Record {
-    fn key(&self) -> Key {
-        (
-            self.instance.clone(),
-            self.schedule.clone(),
-            self.forbidden,
-            self.attacker.clone(),
-        )
-    }
-}
+type Key = super::super::batch::ScenarioKey;
 
 fn letter(v: Verdict) -> char {
     match v {
@@ -186,18 +168,7 @@ pub fn read_records(path: &Path) -> Result<Vec<Record>> {
 }
 
 fn instance_names(folder: &Path) -> Result<Vec<String>> {
-    let list = folder.join("instances.txt");
-    if list.exists() {
-        let text = std::fs::read_to_string(&list)
-            .with_context(|| format!("{}: cannot read", list.display()))?;
-        return Ok(text
-            .lines()
-            .map(str::trim)
-            .filter(|l| !l.is_empty() && !l.starts_with('#'))
-            .map(String::from)
-            .collect());
-    }
-    super::super::benchmark_map_names(folder)
+    Ok(experiments::benchmark::instance_names(folder)?)
 }
 
 fn obstacles_in_file_order(path: &Path, n: usize) -> Result<Vec<[u32; 2]>> {
@@ -212,11 +183,6 @@ fn robots_of(name: &str) -> Option<usize> {
     let k = name.find("agents")?;
     let rest = &name[k + 6..];
     rest.split('_').next()?.parse().ok()
-}
-
-struct Job {
-    name: String,
-    schedule: ScheduleSpec,
 }
 
 struct Ctx<'a> {
@@ -235,7 +201,7 @@ fn sample_hit(key: &(String, String, [u32; 2], usize, usize), k: u64) -> bool {
     h.finish() % k.max(1) == 0
 }
 
-fn run_job(ctx: &Ctx<'_>, job: &Job) -> Result<()> {
+fn run_job(ctx: &Ctx<'_>, job: &super::super::batch::Job) -> Result<()> {
     let args = ctx.args;
     let sw = &args.sweep;
     let map = ctx.folder.join("maps").join(format!("{}.yaml", job.name));
@@ -262,8 +228,8 @@ fn run_job(ctx: &Ctx<'_>, job: &Job) -> Result<()> {
             !ctx.done.contains(&(
                 job.name.clone(),
                 label.clone(),
-                [x, y],
                 inst.agents[a].name.clone(),
+                [x, y],
             ))
         });
         if !missing {
@@ -357,12 +323,14 @@ fn run_job(ctx: &Ctx<'_>, job: &Job) -> Result<()> {
             );
             engine_ms[k].insert("exact".into(), total_ns as f64 / 1e6);
             let rec = Record {
-                instance: job.name.clone(),
-                robots: plan.num_robots(),
-                schedule: label.clone(),
-                attacker: inst.agents[a].name.clone(),
-                attacker_index: a,
-                forbidden: [x, y],
+                id: ScenarioId {
+                    instance: job.name.clone(),
+                    robots: plan.num_robots(),
+                    schedule: label.clone(),
+                    attacker: inst.agents[a].name.clone(),
+                    attacker_index: a,
+                    forbidden: [x, y],
+                },
                 horizon,
                 makespan: t,
                 verdicts: std::mem::take(&mut verdicts[k]),
@@ -375,7 +343,7 @@ fn run_job(ctx: &Ctx<'_>, job: &Job) -> Result<()> {
                 max_vars,
                 certificates,
             };
-            if ctx.done.contains(&rec.key()) {
+            if ctx.done.contains(&rec.id.key()) {
                 continue;
             }
             text.push_str(&serde_json::to_string(&rec)?);
@@ -443,7 +411,7 @@ pub fn run(args: &super::Args) -> Result<ExitCode> {
                 (Some(a), Some(b)) => Some(b - a),
                 _ => None,
             },
-            threads: args.threads,
+            threads: args.workers.threads,
             jobs,
             new_records: new,
         };
@@ -540,28 +508,13 @@ fn sweep(folder: &Path, output: &Path, args: &super::Args) -> Result<(usize, usi
         Some(s) => super::super::stealthy::parse_shard(s)?,
         None => (0, 1),
     };
-    let jobs: Vec<Job> = names
-        .iter()
-        .flat_map(|n| {
-            schedules.iter().map(move |s| Job {
-                name: n.clone(),
-                schedule: s.clone(),
-            })
-        })
-        .enumerate()
-        .filter(|(k, _)| k % sn == si)
-        .map(|(_, j)| j)
-        .collect();
+    let jobs = super::super::batch::jobs(&names, &schedules, (si, sn));
     let existing = read_records(output)?;
-    let done: HashSet<Key> = existing.iter().map(Record::key).collect();
+    let done: HashSet<Key> = existing.iter().map(|r| r.id.key()).collect();
     eprintln!(
         "exact sweep: {} job(s) (instance x schedule{}), {} record(s) already in {}",
         jobs.len(),
-        if sn > 1 {
-            format!(", shard {si}/{sn}")
-        } else {
-            String::new()
-        },
+        super::super::batch::shard_note((si, sn)),
         existing.len(),
         output.display()
     );
@@ -597,7 +550,7 @@ fn sweep(folder: &Path, output: &Path, args: &super::Args) -> Result<(usize, usi
         sampled: &sampled,
     };
     let start = Instant::now();
-    let pool = super::super::verify::pool(args.threads)?;
+    let pool = args.workers.pool()?;
     pool.install(|| {
         jobs.par_iter().try_for_each(|job| -> Result<()> {
             run_job(&ctx, job).with_context(|| format!("{} {:?}", job.name, job.schedule))?;
@@ -643,7 +596,7 @@ fn groups<'r>(
         for &c in counts {
             let rs: Vec<&Record> = records
                 .iter()
-                .filter(|r| r.robots == c && &r.schedule == sched)
+                .filter(|r| r.id.robots == c && &r.id.schedule == sched)
                 .collect();
             if keep_empty || !rs.is_empty() {
                 out.push((sched, c, rs));
@@ -668,19 +621,19 @@ pub fn render_report(records: &[Record], runs: &[Run], output: &Path) -> String 
     let schedules: Vec<String> = {
         let mut v: Vec<String> = Vec::new();
         for r in records {
-            if !v.contains(&r.schedule) {
-                v.push(r.schedule.clone());
+            if !v.contains(&r.id.schedule) {
+                v.push(r.id.schedule.clone());
             }
         }
         v
     };
     let counts: Vec<usize> = {
-        let mut v: Vec<usize> = records.iter().map(|r| r.robots).collect();
+        let mut v: Vec<usize> = records.iter().map(|r| r.id.robots).collect();
         v.sort();
         v.dedup();
         v
     };
-    let instances: HashSet<&str> = records.iter().map(|r| r.instance.as_str()).collect();
+    let instances: HashSet<&str> = records.iter().map(|r| r.id.instance.as_str()).collect();
     let decisions: usize = records.iter().map(|r| r.stages.len()).sum();
     let _ = writeln!(out, "# Exact verdicts at the paper's scale\n");
     let _ = writeln!(
@@ -732,7 +685,7 @@ pub fn render_report(records: &[Record], runs: &[Run], output: &Path) -> String 
         "|---|---:|---:|---:|---:|",
     );
     for (sched, c, rs) in groups(records, &schedules, &counts, true) {
-        let inst: HashSet<&str> = rs.iter().map(|r| r.instance.as_str()).collect();
+        let inst: HashSet<&str> = rs.iter().map(|r| r.id.instance.as_str()).collect();
         let dec: usize = rs.iter().map(|r| r.stages.len()).sum();
         let _ = writeln!(
             out,
@@ -780,7 +733,7 @@ pub fn render_report(records: &[Record], runs: &[Run], output: &Path) -> String 
         for row in rows {
             let rs: Vec<&Record> = records
                 .iter()
-                .filter(|r| row.is_none_or(|c| r.robots == c) && &r.schedule == sched)
+                .filter(|r| row.is_none_or(|c| r.id.robots == c) && &r.id.schedule == sched)
                 .collect();
             if rs.is_empty() {
                 continue;
@@ -881,11 +834,11 @@ pub fn render_report(records: &[Record], runs: &[Run], output: &Path) -> String 
                 if listed.len() < 50 {
                     listed.push(format!(
                         "- `{e}`: {} {} attacker {} forbidden ({},{}): exact attacks at s = {:?}",
-                        r.instance,
-                        r.schedule,
-                        r.attacker,
-                        r.forbidden[0],
-                        r.forbidden[1],
+                        r.id.instance,
+                        r.id.schedule,
+                        r.id.attacker,
+                        r.id.forbidden[0],
+                        r.id.forbidden[1],
                         r.attacks.iter().map(|(s, _)| *s).collect::<Vec<_>>()
                     ));
                 }
@@ -985,7 +938,11 @@ pub fn render_report(records: &[Record], runs: &[Run], output: &Path) -> String 
             r.unknown.iter().map(move |(s, why)| {
                 format!(
                     "- {} {} attacker {} forbidden ({},{}) s = {s}: {why}",
-                    r.instance, r.schedule, r.attacker, r.forbidden[0], r.forbidden[1]
+                    r.id.instance,
+                    r.id.schedule,
+                    r.id.attacker,
+                    r.id.forbidden[0],
+                    r.id.forbidden[1]
                 )
             })
         })
@@ -1014,12 +971,7 @@ mod tests {
             verdicts.insert(e.to_string(), paper.to_string());
         }
         Record {
-            instance: instance.into(),
-            robots,
-            schedule: "(1,1)".into(),
-            attacker: "agent0".into(),
-            attacker_index: 0,
-            forbidden: [1, 2],
+            id: ScenarioId::for_test(instance, robots, "(1,1)"),
             horizon: exact.len(),
             makespan: exact.len(),
             verdicts,

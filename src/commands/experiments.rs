@@ -14,7 +14,6 @@
 use std::collections::HashSet;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::Instant;
 
@@ -39,6 +38,12 @@ pub const RECORDS: &str = "experiments.jsonl";
     hola experiments --bench ../shared/benchmark --out runs/quick --rq 4,5 --k 1,21,41 --instances 10\n  \
     hola experiments --bench ../shared/benchmark --out runs/p1 --shard 1/2   (and 2/2, then hola merge)\n  \
     hola report runs/all")]
+#[command(mut_arg("sat_refuter", |a| a.help(
+    "With the certified engine: when the exact engine's SAT continuation query is asked \
+     (see `hola verify --sat-refuter`)")))]
+#[command(mut_arg("fail_fast", |a| a.help(
+    "Stop at the first job that fails; without it the failure is reported, the run goes \
+     on, and it exits 1 at the end")))]
 pub struct Args {
     /// Benchmark folder with `maps/`, `plans/` and optionally `instances.txt`.
     #[arg(long, default_value = "../shared/benchmark")]
@@ -69,26 +74,14 @@ pub struct Args {
     /// certified, paper, paper-reach) [default: paper@T,paper@T+100,certified@T].
     #[arg(long, value_delimiter = ',')]
     pub verifiers: Vec<VerifierConfig>,
-    /// Attackers per instance: the first N robots.
-    #[arg(long, default_value_t = 10)]
-    pub attackers: usize,
-    /// Forbidden cells per instance: the first N obstacles in file order.
-    #[arg(long, default_value_t = 10)]
-    pub forbidden: usize,
+    #[command(flatten)]
+    pub per_instance: super::batch::PerInstance,
     /// The bold attacker's horizon beyond the makespan: H = T + this.
     #[arg(long, default_value_t = 0)]
     pub bold_extra_horizon: usize,
-    /// With the certified engine: when the exact engine's SAT continuation query is asked
-    /// (see `hola verify --sat-refuter`).
-    #[arg(long, value_enum, default_value = "auto")]
-    pub sat_refuter: super::verify::SatRefuterMode,
-    /// Worker threads [default: all cores].
-    #[arg(long)]
-    pub threads: Option<usize>,
-    /// Stop at the first job that fails; without it the failure is reported, the run goes
-    /// on, and it exits 1 at the end.
-    #[arg(long)]
-    pub fail_fast: bool,
+    // `--sat-refuter`, `--threads`, `--fail-fast` (two help texts reworded above).
+    #[command(flatten)]
+    pub run: super::batch::RunOptions,
 }
 
 /// One line of `experiments.jsonl`: the library's record and the run's settings.
@@ -139,10 +132,10 @@ fn sensors(s: &str) -> Result<Vec<SensorModel>> {
 fn config_of(args: &Args) -> Result<Config> {
     let mut c = Config {
         sensors: sensors(&args.sensor)?,
-        attackers: args.attackers,
-        forbidden: args.forbidden,
+        attackers: args.per_instance.attackers,
+        forbidden: args.per_instance.forbidden,
         bold_extra_horizon: args.bold_extra_horizon,
-        sat_refuter: args.sat_refuter.to_string(),
+        sat_refuter: args.run.sat_refuter.to_string(),
         ..Config::default()
     };
     if !args.rq.is_empty() {
@@ -271,17 +264,10 @@ pub fn run(args: Args) -> Result<ExitCode> {
         jobs.len() - todo,
         path.display()
     );
-    let sat = args.sat_refuter;
+    let sat = args.run.sat_refuter;
     let certified = move |robots: usize, cells: usize| -> CertifiedEngine {
-        let on = match sat {
-            super::verify::SatRefuterMode::On => true,
-            super::verify::SatRefuterMode::Off => false,
-            super::verify::SatRefuterMode::Auto => {
-                robots <= super::verify::AUTO_MAX_ROBOTS && cells <= super::verify::AUTO_MAX_CELLS
-            }
-        };
         CertifiedEngine {
-            refuter: on.then(|| {
+            refuter: sat.asks(robots, cells).then(|| {
                 std::sync::Arc::new(exact::SatRefuter::default())
                     as std::sync::Arc<dyn instances::Refuter>
             }),
@@ -289,14 +275,9 @@ pub fn run(args: Args) -> Result<ExitCode> {
         }
     };
     let progress = cross_check::progress::Progress::counting(todo as u64, true, "jobs", "failed");
-    let failed = AtomicUsize::new(0);
+    let failures = super::batch::Failures::new(args.run.fail_fast);
     let split: Mutex<Vec<(String, f64)>> = Mutex::new(Vec::new());
     let start = Instant::now();
-    let threads = match args.threads {
-        Some(n) => n.max(1),
-        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
-    };
-    let fail_fast = args.fail_fast;
     let result: Result<()> = {
         experiments::run::run_jobs(
             &bench,
@@ -304,7 +285,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
             &config,
             &certified,
             &done,
-            threads,
+            args.run.workers.count(),
             &crate::jsonl::interrupted,
             &|job, res| -> Result<()> {
                 match res {
@@ -318,13 +299,12 @@ pub fn run(args: Args) -> Result<ExitCode> {
                             settings: settings.clone(),
                         }])?;
                     }
-                    Err(e) if !fail_fast => {
-                        failed.fetch_add(1, Ordering::Relaxed);
-                        eprintln!("experiments: error: {}: {e}", job.key());
-                        progress.tick(1);
-                        return Ok(());
+                    Err(e) => {
+                        return failures.on_error(anyhow::Error::new(e), |e| {
+                            eprintln!("experiments: error: {}: {e}", job.key());
+                            progress.tick(1);
+                        })
                     }
-                    Err(e) => return Err(anyhow::Error::new(e)),
                 }
                 progress.tick(0);
                 Ok(())
@@ -333,18 +313,13 @@ pub fn run(args: Args) -> Result<ExitCode> {
     };
     progress.finish();
     result?;
-    let failed = failed.into_inner();
     let split = split.into_inner().unwrap_or_else(|e| e.into_inner());
     eprintln!(
         "experiments: done in {:.1} s wall-clock, {} new record(s) in {}{}",
         start.elapsed().as_secs_f64(),
         writer.written(),
         path.display(),
-        if failed > 0 {
-            format!(", {failed} job(s) failed (see above)")
-        } else {
-            String::new()
-        }
+        failures.note()
     );
     // SAFETY: getrusage writes into the struct it is given.
     let usage = unsafe {
@@ -370,9 +345,5 @@ pub fn run(args: Args) -> Result<ExitCode> {
         path.display(),
         args.out.display()
     );
-    Ok(if failed > 0 {
-        ExitCode::from(1)
-    } else {
-        ExitCode::SUCCESS
-    })
+    Ok(failures.exit_code())
 }

@@ -11,12 +11,13 @@
 //! sorted by key; for stealthy records the summary table of `hola stealthy` is printed.
 
 use std::collections::BTreeMap;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::{bail, Context, Result};
 
 use super::stealthy::{read_records, summary, Record};
+use crate::jsonl::Settings;
 
 /// Arguments of `hola merge`.
 #[derive(clap::Args, Debug)]
@@ -44,54 +45,86 @@ pub fn run(args: Args) -> Result<ExitCode> {
     if is_cross_check_file(&args.inputs[0])? {
         return merge_cross_check(&args);
     }
-    let mut merged: BTreeMap<_, (Record, &PathBuf)> = BTreeMap::new();
-    let mut total = 0usize;
-    for p in &args.inputs {
-        for r in read_records(p)? {
-            total += 1;
-            if let Some((first, _)) = merged.values().next() {
-                if first.settings != r.settings {
-                    bail!(
-                        "{}: a record of other settings than the first input's ({})",
-                        p.display(),
-                        first.settings.differences(&r.settings).join("; ")
-                    );
-                }
-            }
-            match merged.get(&r.key()) {
-                Some((prev, from)) => {
-                    if prev.secure != r.secure || prev.first_unknown_s != r.first_unknown_s {
-                        bail!(
-                            "{} and {}: two different verdicts for {} / {} / {} / {:?}",
-                            from.display(),
-                            p.display(),
-                            r.instance,
-                            r.schedule,
-                            r.attacker,
-                            r.forbidden
-                        );
-                    }
-                }
-                None => {
-                    merged.insert(r.key(), (r, p));
-                }
-            }
-        }
-    }
-    let all: Vec<Record> = merged.into_values().map(|(r, _)| r).collect();
-    crate::jsonl::write_all(&args.output, &all)?;
-    eprintln!(
-        "merge: {} record(s) read from {} file(s), {} written to {}",
-        total,
-        args.inputs.len(),
-        all.len(),
-        args.output.display(),
-    );
+    let (all, total) = join_keyed(
+        &args.inputs,
+        read_records,
+        Record::key,
+        |r| &r.settings,
+        |prev, r| {
+            (prev.secure != r.secure || prev.first_unknown_s != r.first_unknown_s).then(|| {
+                format!(
+                    "two different verdicts for {} / {} / {} / {:?}",
+                    r.id.instance, r.id.schedule, r.id.attacker, r.id.forbidden
+                )
+            })
+        },
+    )?;
+    write_merged(&args, "", &all, total)?;
     if let Some(r) = all.first() {
         println!("settings: {}", r.settings);
     }
     print!("{}", summary(&all));
     Ok(ExitCode::SUCCESS)
+}
+
+/// Joins the keyed records of `inputs` (read by `read`), sorted by `key`, each key once;
+/// returns them with the number of records read. Errors: a record of other settings than
+/// the first record's, or two records of one key that `conflict` tells apart (it names the
+/// difference).
+fn join_keyed<R, K: Ord>(
+    inputs: &[PathBuf],
+    read: impl Fn(&Path) -> Result<Vec<R>>,
+    key: impl Fn(&R) -> K,
+    settings: impl Fn(&R) -> &Settings,
+    conflict: impl Fn(&R, &R) -> Option<String>,
+) -> Result<(Vec<R>, usize)> {
+    let mut merged: BTreeMap<K, (R, &PathBuf)> = BTreeMap::new();
+    let mut total = 0usize;
+    for p in inputs {
+        for r in read(p)? {
+            total += 1;
+            if let Some((first, _)) = merged.values().next() {
+                if settings(first) != settings(&r) {
+                    bail!(
+                        "{}: a record of other settings than the first input's ({})",
+                        p.display(),
+                        settings(first).differences(settings(&r)).join("; ")
+                    );
+                }
+            }
+            let k = key(&r);
+            match merged.get(&k) {
+                Some((prev, from)) => {
+                    if let Some(what) = conflict(prev, &r) {
+                        bail!("{} and {}: {what}", from.display(), p.display());
+                    }
+                }
+                None => {
+                    merged.insert(k, (r, p));
+                }
+            }
+        }
+    }
+    Ok((merged.into_values().map(|(r, _)| r).collect(), total))
+}
+
+/// Writes the merged records to `--output` and says so on standard error (`what`: the kind
+/// of record with a trailing space, or empty).
+fn write_merged<T: serde::Serialize>(
+    args: &Args,
+    what: &str,
+    all: &[T],
+    total: usize,
+) -> Result<()> {
+    crate::jsonl::write_all(&args.output, all)?;
+    eprintln!(
+        "merge: {} {what}record(s) read from {} file(s), {} written to {}",
+        total,
+        args.inputs.len(),
+        all.len(),
+        args.output.display(),
+    );
+    Ok(())
 }
 
 /// Whether the first record of `path` is a `hola cross-check` record (one `(a, s)` of a
@@ -162,60 +195,24 @@ fn merge_cross_check(args: &Args) -> Result<ExitCode> {
         }
     }
     let all: Vec<serde_json::Value> = merged.into_values().map(|(v, _)| v).collect();
-    crate::jsonl::write_all(&args.output, &all)?;
-    eprintln!(
-        "merge: {} cross-check record(s) read from {} file(s), {} written to {}",
-        total,
-        args.inputs.len(),
-        all.len(),
-        args.output.display(),
-    );
+    write_merged(args, "cross-check ", &all, total)?;
     Ok(ExitCode::SUCCESS)
 }
 
 /// Joins `experiments.jsonl` files of sharded `hola experiments` runs.
 fn merge_experiments(args: &Args) -> Result<ExitCode> {
     use super::experiments::{read_lines, Line};
-    let mut merged: BTreeMap<experiments::jobs::JobKey, (Line, &PathBuf)> = BTreeMap::new();
-    let mut total = 0usize;
-    for p in &args.inputs {
-        for l in read_lines(p)? {
-            total += 1;
-            if let Some((first, _)) = merged.values().next() {
-                if first.settings != l.settings {
-                    bail!(
-                        "{}: a record of other settings than the first input's ({})",
-                        p.display(),
-                        first.settings.differences(&l.settings).join("; ")
-                    );
-                }
-            }
-            let key = l.record.key();
-            match merged.get(&key) {
-                Some((prev, from)) => {
-                    if prev.record.without_timings() != l.record.without_timings() {
-                        bail!(
-                            "{} and {}: two different results for {key}",
-                            from.display(),
-                            p.display()
-                        );
-                    }
-                }
-                None => {
-                    merged.insert(key, (l, p));
-                }
-            }
-        }
-    }
-    let all: Vec<Line> = merged.into_values().map(|(l, _)| l).collect();
-    crate::jsonl::write_all(&args.output, &all)?;
-    eprintln!(
-        "merge: {} experiments record(s) read from {} file(s), {} written to {}",
-        total,
-        args.inputs.len(),
-        all.len(),
-        args.output.display(),
-    );
+    let (all, total) = join_keyed(
+        &args.inputs,
+        read_lines,
+        |l: &Line| l.record.key(),
+        |l| &l.settings,
+        |prev, l| {
+            (prev.record.without_timings() != l.record.without_timings())
+                .then(|| format!("two different results for {}", l.record.key()))
+        },
+    )?;
+    write_merged(args, "experiments ", &all, total)?;
     if let Some(l) = all.first() {
         println!("settings: {}", l.settings);
     }

@@ -4,6 +4,7 @@
 //! read, so that every command accepts the same files in the same way.
 
 pub mod announce;
+pub mod batch;
 pub mod bench;
 pub mod bold;
 pub mod check_certificate;
@@ -161,16 +162,7 @@ impl InstanceArgs {
 
 /// The instance names of a benchmark folder: the stems of `DIR/maps/*.yaml`, sorted.
 pub fn benchmark_map_names(dir: &Path) -> Result<Vec<String>> {
-    let maps = dir.join("maps");
-    let mut names: Vec<String> = std::fs::read_dir(&maps)
-        .with_context(|| format!("{}: cannot list the benchmark's maps", maps.display()))?
-        .filter_map(|e| e.ok())
-        .map(|e| e.path())
-        .filter(|p| p.extension().and_then(|x| x.to_str()) == Some("yaml"))
-        .filter_map(|p| p.file_stem().map(|s| s.to_string_lossy().into_owned()))
-        .collect();
-    names.sort();
-    Ok(names)
+    Ok(::experiments::benchmark::map_names(dir)?)
 }
 
 /// Writes `text` to `path`, creating parent folders, naming the file on error.

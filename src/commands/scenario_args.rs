@@ -317,6 +317,29 @@ pub(crate) fn parse_times(spec: Option<&str>, all: std::ops::Range<usize>) -> Re
     Ok((a..b).collect())
 }
 
+/// `--threads`, the worker threads of an analysis command.
+#[derive(clap::Args, Debug, Clone, Copy, Default)]
+pub struct Threads {
+    /// Worker threads [default: all cores].
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+impl Threads {
+    /// A thread pool of these workers ([`pool`]).
+    pub(crate) fn pool(&self) -> Result<rayon::ThreadPool> {
+        pool(self.threads)
+    }
+
+    /// How many workers: `--threads` (at least 1), else every core.
+    pub(crate) fn count(&self) -> usize {
+        match self.threads {
+            Some(n) => n.max(1),
+            None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+        }
+    }
+}
+
 /// Builds a thread pool with `threads` workers (all cores by default).
 pub(crate) fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
     let mut b = rayon::ThreadPoolBuilder::new();

@@ -23,13 +23,13 @@
 use std::collections::{BTreeMap, HashSet};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
 use instances::{Cell, Schedule, ScheduleSpec, SensorModel};
 
+use super::batch::ScenarioId;
 use crate::jsonl::Settings;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -50,12 +50,8 @@ pub struct Args {
     /// JSON Lines output (appended; existing records are skipped).
     #[arg(long, short, default_value = "stealthy.jsonl")]
     pub output: PathBuf,
-    /// Attackers per instance: the first N robots.
-    #[arg(long, default_value_t = 10)]
-    pub attackers: usize,
-    /// Forbidden cells per instance: the first N obstacles in file order.
-    #[arg(long, default_value_t = 10)]
-    pub forbidden: usize,
+    #[command(flatten)]
+    pub per_instance: super::batch::PerInstance,
     /// Sensor model.
     #[arg(long, default_value = "von-neumann")]
     pub sensor: SensorModel,
@@ -73,28 +69,15 @@ pub struct Args {
     /// or `paper-reach` (`paper` plus a sound reachability shortcut, unchecked).
     #[arg(long, default_value = "certified")]
     pub engine: EngineKind,
-    /// With the certified engine: when the exact engine's SAT continuation query is asked
-    /// for candidate walks that no cheap witness refutes (see `hola verify --sat-refuter`).
-    #[arg(long, value_enum, default_value = "auto")]
-    pub sat_refuter: super::verify::SatRefuterMode,
-    /// Worker threads [default: all cores].
-    #[arg(long)]
-    pub threads: Option<usize>,
-    /// Stop at the first job that fails (a missing or invalid plan, ...); without it the
-    /// failure is reported, the sweep goes on, and the run exits 1 after the summary.
-    #[arg(long)]
-    pub fail_fast: bool,
+    #[command(flatten)]
+    pub run: super::batch::RunOptions,
 }
 
 /// One scenario's result, as written to the JSON Lines file.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub(crate) struct Record {
-    pub instance: String,
-    pub robots: usize,
-    pub schedule: String,
-    pub attacker: String,
-    pub attacker_index: usize,
-    pub forbidden: [u32; 2],
+    #[serde(flatten)]
+    pub id: ScenarioId,
     pub secure: bool,
     pub decisions: usize,
     pub first_unknown_s: Option<usize>,
@@ -116,18 +99,13 @@ pub(crate) fn settings_of(args: &Args) -> Settings {
     Settings::new()
         .with("sensor", args.sensor)
         .with("engine", args.engine)
-        .with("sat-refuter", args.sat_refuter)
+        .with("sat-refuter", args.run.sat_refuter)
         .with("extra-horizon", args.extra_horizon)
 }
 
 impl Record {
-    pub(crate) fn key(&self) -> (String, String, String, [u32; 2]) {
-        (
-            self.instance.clone(),
-            self.schedule.clone(),
-            self.attacker.clone(),
-            self.forbidden,
-        )
+    pub(crate) fn key(&self) -> Key {
+        self.id.key()
     }
 }
 
@@ -159,13 +137,13 @@ pub(crate) fn summary(records: &[Record]) -> String {
     let mut schedules: Vec<String> = Vec::new();
     let mut cells: BTreeMap<usize, BTreeMap<String, (usize, usize)>> = BTreeMap::new();
     for r in records {
-        if !schedules.contains(&r.schedule) {
-            schedules.push(r.schedule.clone());
+        if !schedules.contains(&r.id.schedule) {
+            schedules.push(r.id.schedule.clone());
         }
         let e = cells
-            .entry(r.robots)
+            .entry(r.id.robots)
             .or_default()
-            .entry(r.schedule.clone())
+            .entry(r.id.schedule.clone())
             .or_default();
         e.0 += r.secure as usize;
         e.1 += 1;
@@ -191,11 +169,6 @@ pub(crate) fn summary(records: &[Record]) -> String {
     out
 }
 
-struct Job {
-    name: String,
-    schedule: ScheduleSpec,
-}
-
 /// The instance names of a benchmark folder: `instances.txt` (without blank and `#` lines)
 /// if present, else the stems of `maps/*.yaml` ([`experiments::benchmark::Benchmark::names`]).
 pub(crate) fn instance_names(folder: &Path) -> Result<Vec<String>> {
@@ -211,11 +184,11 @@ pub(crate) fn obstacles_in_file_order(path: &Path, n: usize) -> Result<Vec<[u32;
 }
 
 /// The key of a record: (instance, schedule, attacker, forbidden cell).
-pub(crate) type Key = (String, String, String, [u32; 2]);
+pub(crate) type Key = super::batch::ScenarioKey;
 
 fn run_job(
     bench: &experiments::benchmark::Benchmark,
-    job: &Job,
+    job: &super::batch::Job,
     args: &Args,
     done: &HashSet<Key>,
     expected: &Mutex<HashSet<Key>>,
@@ -223,8 +196,8 @@ fn run_job(
     let loaded = bench.load(&job.name)?;
     let (inst, plan) = (&loaded.instance, &loaded.plan);
     let g = &inst.grid;
-    let cells: Vec<Cell> = loaded.forbidden_cells(args.forbidden).to_vec();
-    let attackers = loaded.attackers(args.attackers);
+    let cells: Vec<Cell> = loaded.forbidden_cells(args.per_instance.forbidden).to_vec();
+    let attackers = loaded.attackers(args.per_instance.attackers);
     let t = plan.makespan();
     let horizon = t.max(1) + args.extra_horizon;
     let sched =
@@ -255,7 +228,7 @@ fn run_job(
         None => {
             engine = super::verify::engine_of(
                 args.engine,
-                args.sat_refuter,
+                args.run.sat_refuter,
                 plan.num_robots(),
                 g.num_cells(),
             );
@@ -263,8 +236,7 @@ fn run_job(
         }
         Some(variant) => experiments::stealthy::Verification::Paper(variant),
     };
-    let outs = experiments::stealthy::verify_scenarios(
-        how,
+    let outs = experiments::stealthy::run_scenarios(
         g,
         plan,
         &sched,
@@ -272,17 +244,20 @@ fn run_job(
         &attackers,
         args.sensor,
         horizon,
+        how,
     )
     .with_context(|| format!("{}: cannot verify", job.name))?;
     Ok(outs
         .into_iter()
         .map(|o| Record {
-            instance: job.name.clone(),
-            robots: plan.num_robots(),
-            schedule: label.clone(),
-            attacker: inst.agents[o.attacker].name.clone(),
-            attacker_index: o.attacker,
-            forbidden: super::scenario_args::xy(g, o.forbidden),
+            id: ScenarioId {
+                instance: job.name.clone(),
+                robots: plan.num_robots(),
+                schedule: label.clone(),
+                attacker: inst.agents[o.attacker].name.clone(),
+                attacker_index: o.attacker,
+                forbidden: super::scenario_args::xy(g, o.forbidden),
+            },
             secure: o.secure,
             decisions: o.decisions,
             first_unknown_s: o.first_not_secure,
@@ -310,18 +285,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         Some(s) => parse_shard(s)?,
         None => (0, 1),
     };
-    let jobs: Vec<Job> = names
-        .iter()
-        .flat_map(|n| {
-            args.schedules.iter().map(move |s| Job {
-                name: n.clone(),
-                schedule: s.clone(),
-            })
-        })
-        .enumerate()
-        .filter(|(k, _)| k % shard_n == shard_i)
-        .map(|(_, j)| j)
-        .collect();
+    let jobs = super::batch::jobs(&names, &args.schedules, (shard_i, shard_n));
     let settings = settings_of(&args);
     let (existing, writer) = crate::jsonl::open_for_resume(
         &args.output,
@@ -334,21 +298,17 @@ pub fn run(args: Args) -> Result<ExitCode> {
     eprintln!(
         "stealthy: {} job(s) (instances x schedules{}), {} record(s) already in {}",
         jobs.len(),
-        if shard_n > 1 {
-            format!(", shard {shard_i}/{shard_n}")
-        } else {
-            String::new()
-        },
+        super::batch::shard_note((shard_i, shard_n)),
         existing.len(),
         args.output.display()
     );
     let expected: Mutex<HashSet<Key>> = Mutex::new(HashSet::new());
-    let failed = AtomicUsize::new(0);
+    let failures = super::batch::Failures::new(args.run.fail_fast);
     let start = Instant::now();
     // A bar on a terminal, a line every 10 s otherwise.
     let progress =
         cross_check::progress::Progress::counting(jobs.len() as u64, true, "jobs", "new records");
-    let pool = super::scenario_args::pool(args.threads)?;
+    let pool = args.run.workers.pool()?;
     let result: Result<()> = pool.install(|| {
         jobs.par_iter().try_for_each(|job| -> Result<()> {
             if crate::jsonl::interrupted() {
@@ -359,28 +319,24 @@ pub fn run(args: Args) -> Result<ExitCode> {
                     writer.append(&recs)?;
                     progress.tick(recs.len());
                 }
-                Err(e) if !args.fail_fast => {
-                    failed.fetch_add(1, Ordering::Relaxed);
-                    progress.tick(0);
-                    eprintln!("stealthy: error: {} / {}: {e:#}", job.name, job.schedule);
-                }
-                Err(e) => return Err(e.context(format!("{} / {}", job.name, job.schedule))),
+                Err(e) => failures.on_error(
+                    e.context(format!("{} / {}", job.name, job.schedule)),
+                    |e| {
+                        progress.tick(0);
+                        eprintln!("stealthy: error: {e:#}");
+                    },
+                )?,
             }
             Ok(())
         })
     });
     progress.finish();
     result?;
-    let failed = failed.into_inner();
     eprintln!(
         "stealthy: done in {:.2} s, {} new record(s){}",
         start.elapsed().as_secs_f64(),
         writer.written(),
-        if failed > 0 {
-            format!(", {failed} job(s) failed (see above)")
-        } else {
-            String::new()
-        }
+        failures.note()
     );
     // The summary covers this run's scenarios (its instances, schedules, attackers and
     // forbidden cells), with this run's settings; other records of the file are left out.
@@ -396,11 +352,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         args.output.display()
     );
     print!("{}", summary(&all));
-    Ok(if failed > 0 {
-        ExitCode::from(1)
-    } else {
-        ExitCode::SUCCESS
-    })
+    Ok(failures.exit_code())
 }
 
 #[cfg(test)]
@@ -409,12 +361,7 @@ mod tests {
 
     fn rec(instance: &str, robots: usize, schedule: &str, secure: bool) -> Record {
         Record {
-            instance: instance.into(),
-            robots,
-            schedule: schedule.into(),
-            attacker: "agent0".into(),
-            attacker_index: 0,
-            forbidden: [1, 2],
+            id: ScenarioId::for_test(instance, robots, schedule),
             secure,
             decisions: 3,
             first_unknown_s: (!secure).then_some(2),

@@ -73,9 +73,8 @@ pub struct Args {
     /// (`cert-a<A>-s<S>.json`, the format `hola check-certificate` reads).
     #[arg(long)]
     pub certificate: Option<PathBuf>,
-    /// Worker threads [default: all cores].
-    #[arg(long)]
-    pub threads: Option<usize>,
+    #[command(flatten)]
+    pub workers: super::scenario_args::Threads,
     /// Also write the resolved scenario (everything inline) to this file, for replay.
     #[arg(long)]
     pub save_scenario: Option<PathBuf>,
@@ -292,6 +291,17 @@ impl std::fmt::Display for SatRefuterMode {
     }
 }
 
+impl SatRefuterMode {
+    /// Whether the SAT refuter is asked on a problem of `robots` robots and `cells` cells.
+    pub(crate) fn asks(self, robots: usize, cells: usize) -> bool {
+        match self {
+            SatRefuterMode::On => true,
+            SatRefuterMode::Off => false,
+            SatRefuterMode::Auto => robots <= AUTO_MAX_ROBOTS && cells <= AUTO_MAX_CELLS,
+        }
+    }
+}
+
 /// Largest robot count for which `--sat-refuter auto` asks SAT.
 pub(crate) const AUTO_MAX_ROBOTS: usize = 200;
 /// Largest grid (cells) for which `--sat-refuter auto` asks SAT.
@@ -317,12 +327,7 @@ pub(crate) fn engine_within(
     cells: usize,
     max_memory: MemoryLimit,
 ) -> Box<dyn instances::Engine> {
-    let sat = match mode {
-        SatRefuterMode::On => true,
-        SatRefuterMode::Off => false,
-        SatRefuterMode::Auto => robots <= AUTO_MAX_ROBOTS && cells <= AUTO_MAX_CELLS,
-    };
-    if kind == EngineKind::Certified && sat {
+    if kind == EngineKind::Certified && mode.asks(robots, cells) {
         Box::new(CertifiedEngine {
             refuter: Some(std::sync::Arc::new(exact::SatRefuter {
                 max_memory: Some(max_memory),
@@ -355,7 +360,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     }
     let view = ProblemView::from_scenario(&sc);
     let times = args.select.times(view.decision_times())?;
-    let pool = pool(args.threads)?;
+    let pool = args.workers.pool()?;
     // Every worker may hold one SAT formula: each gets its share of the memory limit.
     let memory = args.input.max_memory.unwrap_or_default();
     let workers = pool.current_num_threads().max(1) as u64;

@@ -9,29 +9,7 @@ use serde_json::Value;
 
 /// A benchmark folder with one generated instance `gen` (planned by hola).
 fn generated_folder(d: &Path) -> PathBuf {
-    let root = d.join("bench");
-    std::fs::create_dir_all(root.join("maps")).unwrap();
-    std::fs::create_dir_all(root.join("plans")).unwrap();
-    let prefix = d.join("g");
-    let o = run(&[
-        "generate",
-        "--width",
-        "12",
-        "--height",
-        "12",
-        "--obstacles",
-        "20",
-        "--agents",
-        "8",
-        "--seed",
-        "5",
-        "--out",
-        s(&prefix),
-    ]);
-    assert!(o.status.success(), "{}", text(&o));
-    std::fs::rename(d.join("g.yaml"), root.join("maps/map_gen_ex1.yaml")).unwrap();
-    std::fs::rename(d.join("g.plan.yaml"), root.join("plans/map_gen_ex1.yaml")).unwrap();
-    root
+    super::generated_benchmark(d, &[("map_gen_ex1".into(), 12, 20, 8, 5)])
 }
 
 fn json(args: &[&str]) -> Value {

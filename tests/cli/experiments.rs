@@ -5,8 +5,8 @@
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::process::Stdio;
+use std::time::Duration;
 
 use super::{benchmark_dir, hola, run, s, text};
 
@@ -91,17 +91,7 @@ fn experiments_complete_resume_after_a_kill_and_shards_merge_to_the_same_records
         .spawn()
         .unwrap();
     let out_file = full.join("experiments.jsonl");
-    let t = Instant::now();
-    while std::fs::metadata(&out_file).map_or(true, |m| m.len() == 0)
-        && t.elapsed() < Duration::from_secs(120)
-    {
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    let st = Command::new("kill")
-        .args(["-KILL", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(st.success());
+    super::signal_once_written(&child, &out_file, Duration::from_secs(120), "-KILL");
     let _ = child.wait();
     let before = records(&full).0.len();
     assert!(before >= 1, "the first record was written before the kill");

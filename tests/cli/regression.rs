@@ -9,41 +9,18 @@ use super::{hola, run, s, text, write, TINY};
 
 /// A benchmark folder (`maps/`, `plans/`) of `n` generated instances, planned by hola.
 fn bench_folder(d: &Path, n: usize, side: u32, robots: usize) -> PathBuf {
-    let root = d.join("bench");
-    std::fs::create_dir_all(root.join("maps")).unwrap();
-    std::fs::create_dir_all(root.join("plans")).unwrap();
-    for k in 0..n {
-        let prefix = d.join(format!("gen{k}"));
-        let (side, obst, rob) = (side.to_string(), (side * side / 8).to_string(), robots);
-        let o = run(&[
-            "generate",
-            "--width",
-            &side,
-            "--height",
-            &side,
-            "--obstacles",
-            &obst,
-            "--agents",
-            &rob.to_string(),
-            "--seed",
-            &k.to_string(),
-            "--out",
-            s(&prefix),
-        ]);
-        assert!(o.status.success(), "{}", text(&o));
-        let name = format!("inst{k:02}");
-        std::fs::rename(
-            d.join(format!("gen{k}.yaml")),
-            root.join("maps").join(format!("{name}.yaml")),
-        )
-        .unwrap();
-        std::fs::rename(
-            d.join(format!("gen{k}.plan.yaml")),
-            root.join("plans").join(format!("{name}.yaml")),
-        )
-        .unwrap();
-    }
-    root
+    let list: Vec<_> = (0..n)
+        .map(|k| {
+            (
+                format!("inst{k:02}"),
+                side,
+                side * side / 8,
+                robots,
+                k as u64,
+            )
+        })
+        .collect();
+    super::generated_benchmark(d, &list)
 }
 
 fn keys(path: &Path) -> Vec<String> {
@@ -85,18 +62,8 @@ fn ctrl_c_corrupted_the_stealthy_output() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    let t = Instant::now();
     // Interrupt once the first records are there (mid-run).
-    while std::fs::metadata(&out).map_or(true, |m| m.len() == 0)
-        && t.elapsed() < Duration::from_secs(60)
-    {
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    let st = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(st.success());
+    super::signal_once_written(&child, &out, Duration::from_secs(60), "-INT");
     let o = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     match o.status.code() {
@@ -669,25 +636,7 @@ fn detection_was_a_string_and_debug_names_leaked() {
     }
     // announce prints its mode by name.
     let tmp = tempfile::tempdir().unwrap();
-    let prefix = tmp.path().join("g");
-    let o = run(&[
-        "generate",
-        "--width",
-        "5",
-        "--height",
-        "5",
-        "--obstacles",
-        "3",
-        "--agents",
-        "3",
-        "--seed",
-        "7",
-        "--out",
-        s(&prefix),
-    ]);
-    assert!(o.status.success(), "{}", text(&o));
-    let inst = tmp.path().join("g.yaml");
-    let plan = tmp.path().join("g.plan.yaml");
+    let (inst, plan) = super::generate(&tmp.path().join("g"), 5, 3, 3, 7);
     let grid = instances::formats::lmrp::load_instance(&inst).unwrap().grid;
     let (x, y) = grid.obstacles()[0];
     let cell = format!("{x},{y}");

@@ -46,14 +46,7 @@ fn first_obstacles(grid: &Grid, n: usize) -> Vec<Cell> {
 fn verify_all(grid: &Grid, plan: &Plan, k: usize, f: &Forbidden) -> usize {
     let h = plan.makespan();
     let sched = Schedule::pk(1, k, plan.num_robots(), h);
-    let p = Problem {
-        grid,
-        plan,
-        schedule: &sched,
-        forbidden: f,
-        sensor: SensorModel::VonNeumann,
-        horizon: h,
-    };
+    let p = Problem::paper_setting(grid, plan, &sched, f, h);
     let v = Verifier::new(p, Engine::Paper).expect("verifier");
     let all: Vec<usize> = (0..plan.num_robots()).collect();
     v.decide_all_sequential(&all).len()

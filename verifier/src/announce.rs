@@ -41,28 +41,13 @@ pub enum Mode {
     PerRobot,
 }
 
-impl std::fmt::Display for Mode {
-    /// The name on the command line: `uniform` or `per-robot`.
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            Mode::Uniform => "uniform",
-            Mode::PerRobot => "per-robot",
-        })
-    }
-}
-
-impl std::str::FromStr for Mode {
-    type Err = String;
-
-    /// `uniform` or `per-robot`.
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s.trim() {
-            "uniform" => Ok(Mode::Uniform),
-            "per-robot" => Ok(Mode::PerRobot),
-            other => Err(format!("`{other}`: expected uniform or per-robot")),
-        }
-    }
-}
+named_enum!(
+    Mode {
+        Uniform => "uniform",
+        PerRobot => "per-robot",
+    },
+    |other| format!("`{other}`: expected uniform or per-robot")
+);
 
 /// The synthesized schedule.
 #[derive(Clone, Debug, PartialEq)]
@@ -212,18 +197,22 @@ impl Oracle<'_, '_> {
 
 /// What both syntheses start from: the forbidden scenarios (one without forbidden cells
 /// when none is given) and the placeholder schedule their problems are built with (the
-/// engines need one for validation only; the rows are always given explicitly). `Err(a)`:
-/// attacker `a` is not a robot of the plan.
+/// engines need one for validation only; the rows are always given explicitly). The error
+/// is [`Error::OutOfRange`] at `s = 0` when an attacker is not a robot of the plan.
 fn setup<'z>(
     grid: &Grid,
     plan: &Plan,
     zones: &'z [Forbidden],
     attackers: &[usize],
     horizon: usize,
-) -> Result<(std::borrow::Cow<'z, [Forbidden]>, Schedule), usize> {
+) -> Result<(std::borrow::Cow<'z, [Forbidden]>, Schedule), Error> {
     let robots = plan.num_robots();
     if let Some(&a) = attackers.iter().find(|&&a| a >= robots) {
-        return Err(a);
+        return Err(Error::OutOfRange {
+            attacker: a,
+            s: 0,
+            what: "no such robot",
+        });
     }
     let zones = if zones.is_empty() {
         std::borrow::Cow::Owned(vec![Forbidden::none(grid)])
@@ -271,13 +260,8 @@ pub fn synthesize_certified(
     mode: Mode,
 ) -> Result<Announcement, instances::EngineError> {
     let robots = plan.num_robots();
-    let (zones, dummy) = setup(grid, plan, zones, attackers, horizon).map_err(|a| {
-        instances::EngineError::Problem(instances::ProblemError::OutOfRange {
-            attacker: a,
-            s: 0,
-            why: "no such robot",
-        })
-    })?;
+    let (zones, dummy) = setup(grid, plan, zones, attackers, horizon)
+        .map_err(|e| crate::engines::engine_error("certified", e))?;
     let deciders = views(grid, plan, &dummy, &zones, sensor, horizon)
         .map(|view| engine.prepare_rows(view))
         .collect::<Result<Vec<_>, _>>()?;
@@ -311,14 +295,9 @@ pub fn synthesize(
     engine: Engine,
 ) -> Result<Announcement, Error> {
     let robots = plan.num_robots();
-    let (zones, dummy) =
-        setup(grid, plan, zones, attackers, horizon).map_err(|a| Error::OutOfRange {
-            attacker: a,
-            s: 0,
-            what: "no such robot",
-        })?;
+    let (zones, dummy) = setup(grid, plan, zones, attackers, horizon)?;
     let verifiers = views(grid, plan, &dummy, &zones, sensor, horizon)
-        .map(|view| Verifier::new(view.into(), engine))
+        .map(|view| Verifier::new(view, engine))
         .collect::<Result<Vec<_>, _>>()?;
     let times = verifiers[0].decision_times();
     let mut oracle = Oracle::Paper(Box::new(Checker {
@@ -537,6 +516,7 @@ mod tests {
                 forbidden: f,
                 sensor: SensorModel::VonNeumann,
                 horizon: h,
+                detection: instances::Detection::CoObservation,
             };
             let v = Verifier::new(p, Engine::Paper).unwrap();
             for s in v.decision_times() {
@@ -600,6 +580,7 @@ mod tests {
                             forbidden: f,
                             sensor: SensorModel::VonNeumann,
                             horizon: t,
+                            detection: instances::Detection::CoObservation,
                         };
                         let v = Verifier::new(p, Engine::Paper).unwrap();
                         let d = v.decide_all(&all).unwrap();

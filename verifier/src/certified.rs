@@ -301,11 +301,10 @@ impl<'p> Prepared<'p> {
         let n = view.robots();
         let h = view.horizon;
         let checker =
-            SecureChecker::new(g, view.plan, view.sensor, view.forbidden, view.detection, h)
-                .map_err(|e| EngineError::Internal {
-                    engine: "certified".into(),
-                    message: format!("the trusted checker refuses the problem: {e}"),
-                })?;
+            SecureChecker::new(&view.statement(0, 0)).map_err(|e| EngineError::Internal {
+                engine: "certified".into(),
+                message: format!("the trusted checker refuses the problem: {e}"),
+            })?;
         let mut ga = g.free().clone();
         ga.union_with(view.forbidden.ever());
         let nf = if view.forbidden.is_static() { 1 } else { h + 1 };
@@ -324,7 +323,7 @@ impl<'p> Prepared<'p> {
         view.sensor
             .dilate(g, view.forbidden.ever(), &mut ever_guard, &mut scratch.pair);
         ever_guard.intersect_with(g.free());
-        let guard_dist = multi_source_distances(g, &ever_guard);
+        let guard_dist = g.distances_from_cells(ever_guard.iter(), g.free());
         let mut pos = Vec::with_capacity((h + 1) * n);
         for t in 0..=h {
             for i in 0..n {
@@ -425,12 +424,12 @@ impl<'p> Prepared<'p> {
 
     #[inline]
     fn forb_at(&self, t: usize) -> &CellSet {
-        &self.forb[if self.forb.len() == 1 { 0 } else { t }]
+        crate::engine::at_time(&self.forb, t)
     }
 
     #[inline]
     fn guard_at(&self, t: usize) -> &CellSet {
-        &self.guard[if self.guard.len() == 1 { 0 } else { t }]
+        crate::engine::at_time(&self.guard, t)
     }
 
     fn coobs(&self) -> bool {
@@ -1078,25 +1077,6 @@ impl<'p> Prepared<'p> {
             }),
         }
     }
-}
-
-/// Breadth-first distances over free cells from every cell of `sources`.
-fn multi_source_distances(g: &Grid, sources: &CellSet) -> Vec<u32> {
-    let mut dist = vec![u32::MAX; g.num_cells()];
-    let mut queue = std::collections::VecDeque::new();
-    for c in sources.iter() {
-        dist[c.index()] = 0;
-        queue.push_back(c);
-    }
-    while let Some(c) = queue.pop_front() {
-        for d in g.neighbours4(c) {
-            if g.is_free(d) && dist[d.index()] == u32::MAX {
-                dist[d.index()] = dist[c.index()] + 1;
-                queue.push_back(d);
-            }
-        }
-    }
-    dist
 }
 
 impl Session for Prepared<'_> {

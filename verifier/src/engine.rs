@@ -15,11 +15,10 @@
 //!   (private `conclude`) turns `u*`, `Q` and the attack search into a [`Decision`].
 //!   [`Engine`] selects the variant of the steps that differ; today only [`Engine::Paper`].
 
-use instances::{Cell, CellSet, Forbidden, Grid, Plan, Schedule, SensorModel};
+use instances::{Cell, CellSet, Grid};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::fmt;
-use std::str::FromStr;
 use std::time::Instant;
 
 /// Which verification engine to run. Every engine answers `Secure` or `Unknown` per `(a, s)`
@@ -41,27 +40,13 @@ pub enum Engine {
     PaperReach,
 }
 
-impl fmt::Display for Engine {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Engine::Paper => write!(f, "paper"),
-            Engine::PaperReach => write!(f, "paper-reach"),
-        }
-    }
-}
-
-impl FromStr for Engine {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s.trim() {
-            "paper" => Ok(Engine::Paper),
-            "paper-reach" => Ok(Engine::PaperReach),
-            other => Err(format!(
-                "unknown engine `{other}` (expected: paper or paper-reach)"
-            )),
-        }
-    }
-}
+named_enum!(
+    Engine {
+        Paper => "paper",
+        PaperReach => "paper-reach",
+    },
+    |other| format!("unknown engine `{other}` (expected: paper or paper-reach)")
+);
 
 /// The verdict of the verifier at one `(a, s)` (SEMANTICS §6: never `Attack`).
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -178,51 +163,42 @@ pub struct Decision {
 }
 
 impl Decision {
+    /// The decision at `(a, s)` before the search found anything: `Unknown` with
+    /// [`Branch::NoObservationByHorizon`], no `u*`, empty `Q`, no witness, no conflicts.
+    fn nothing_found(a: usize, s: usize) -> Decision {
+        Decision {
+            attacker: a,
+            s,
+            verdict: Verdict::Unknown,
+            branch: Branch::NoObservationByHorizon,
+            u_star: None,
+            q_set: Vec::new(),
+            witness: None,
+            forbidden_reachable: false,
+            restarts: 0,
+            conflicts: 0,
+            elapsed_ns: 0,
+        }
+    }
+
     /// Whether the verdict is `Secure`.
     pub fn is_secure(&self) -> bool {
         self.verdict == Verdict::Secure
     }
 }
 
-/// Everything one run of the verifier needs (SEMANTICS §1–§5).
-#[derive(Clone, Copy, Debug)]
-pub struct Problem<'a> {
-    /// The map `G`.
-    pub grid: &'a Grid,
-    /// The plan `x` (valid, SEMANTICS §2).
-    pub plan: &'a Plan,
-    /// The announcement schedule `h`, covering at least the decision times used.
-    pub schedule: &'a Schedule,
-    /// The forbidden cells `F(t)`.
-    pub forbidden: &'a Forbidden,
-    /// The sensor model `obs`.
-    pub sensor: SensorModel,
-    /// The horizon `H` (SEMANTICS §5); `H = T` is the default elsewhere.
-    pub horizon: usize,
+/// Entry `u` of a per-time table, where a table of one entry is the same at every time (a
+/// static `F`, SEMANTICS §1).
+#[inline]
+pub(crate) fn at_time<T>(table: &[T], u: usize) -> &T {
+    &table[if table.len() == 1 { 0 } else { u }]
 }
 
-impl<'a> Problem<'a> {
-    /// The problem of a scenario (its detection mode must be co-observation, SEMANTICS §4;
-    /// the verifier decides nothing else).
-    pub fn from_scenario(sc: &'a instances::scenario::Scenario) -> Problem<'a> {
-        instances::ProblemView::from_scenario(sc).into()
-    }
-}
-
-impl<'a> From<instances::ProblemView<'a>> for Problem<'a> {
-    /// The view without its detection mode: the verifier decides co-observation detection
-    /// only (SEMANTICS §4).
-    fn from(v: instances::ProblemView<'a>) -> Problem<'a> {
-        Problem {
-            grid: v.grid,
-            plan: v.plan,
-            schedule: v.schedule,
-            forbidden: v.forbidden,
-            sensor: v.sensor,
-            horizon: v.horizon,
-        }
-    }
-}
+/// Everything one run of the verifier needs (SEMANTICS §1–§5): the workspace's one problem
+/// view. The verifier decides co-observation detection only (SEMANTICS §4): it does not
+/// read `detection`, so a view with another mode is decided as co-observation. The
+/// schedule must cover at least the decision times used.
+pub type Problem<'a> = instances::ProblemView<'a>;
 
 /// Errors of building a [`Verifier`]: the inputs do not fit together.
 #[derive(Debug, thiserror::Error, PartialEq, Eq)]
@@ -534,20 +510,19 @@ impl<'a> Verifier<'a> {
         for u in 0..=p.horizon {
             for i in 0..robots {
                 let c = p.plan.at(i, u);
-                if !g.contains(c) {
+                let bad = if !g.contains(c) {
+                    Some("outside the grid")
+                } else if !g.is_free(c) {
+                    Some("an obstacle")
+                } else {
+                    None
+                };
+                if let Some(what) = bad {
                     return Err(Error::BadPlanCell {
                         robot: i,
                         t: u,
                         cell: c.0,
-                        what: "outside the grid",
-                    });
-                }
-                if !g.is_free(c) {
-                    return Err(Error::BadPlanCell {
-                        robot: i,
-                        t: u,
-                        cell: c.0,
-                        what: "an obstacle",
+                        what,
                     });
                 }
                 pos.push(c);
@@ -642,12 +617,12 @@ impl<'a> Verifier<'a> {
 
     #[inline]
     fn forb_at(&self, u: usize) -> &CellSet {
-        &self.forb[if self.forb.len() == 1 { 0 } else { u }]
+        at_time(&self.forb, u)
     }
 
     #[inline]
     fn free_nf_at(&self, u: usize) -> &CellSet {
-        &self.free_nf[if self.free_nf.len() == 1 { 0 } else { u }]
+        at_time(&self.free_nf, u)
     }
 
     /// The slab of decision time `s` with the schedule's horizons.
@@ -687,21 +662,18 @@ impl<'a> Verifier<'a> {
     }
 
     fn check_pair(&self, a: usize, s: usize) -> Result<(), Error> {
-        if a >= self.robots {
-            return Err(Error::OutOfRange {
-                attacker: a,
-                s,
-                what: "no such robot",
-            });
-        }
-        if s >= self.times {
-            return Err(Error::OutOfRange {
-                attacker: a,
-                s,
-                what: "not a decision time (s < min(T, H) needed)",
-            });
-        }
-        Ok(())
+        let what = if a >= self.robots {
+            "no such robot"
+        } else if s >= self.times {
+            "not a decision time (s < min(T, H) needed)"
+        } else {
+            return Ok(());
+        };
+        Err(Error::OutOfRange {
+            attacker: a,
+            s,
+            what,
+        })
     }
 
     /// The decision at one `(a, s)` (allocates a slab and a workspace; for many decisions
@@ -719,17 +691,10 @@ impl<'a> Verifier<'a> {
         let start = Instant::now();
         if self.engine == Engine::PaperReach && !self.forbidden_reachable_by_horizon(a, slab.s) {
             return Decision {
-                attacker: a,
-                s: slab.s,
                 verdict: Verdict::Secure,
                 branch: Branch::ForbiddenUnreachable,
-                u_star: None,
-                q_set: Vec::new(),
-                witness: None,
-                forbidden_reachable: false,
-                restarts: 0,
-                conflicts: 0,
                 elapsed_ns: start.elapsed().as_nanos() as u64,
+                ..Decision::nothing_found(a, slab.s)
             };
         }
         let mut d = self.run(a, slab, ws);
@@ -845,19 +810,7 @@ impl<'a> Verifier<'a> {
         ws.masks[0].clear();
         let mut u = s;
         let mut restarts = 0u32;
-        let mut d = Decision {
-            attacker: a,
-            s,
-            verdict: Verdict::Unknown,
-            branch: Branch::NoObservationByHorizon,
-            u_star: None,
-            q_set: Vec::new(),
-            witness: None,
-            forbidden_reachable: false,
-            restarts: 0,
-            conflicts: 0,
-            elapsed_ns: 0,
-        };
+        let mut d = Decision::nothing_found(a, s);
         let u_star = loop {
             if u >= h {
                 ws.last_len = u - s + 1;

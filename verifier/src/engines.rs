@@ -7,7 +7,7 @@
 //! cross-check shows to be false on some inputs (`docs/soundness.md`). Its `Secure` answers
 //! carry no certificate.
 
-use crate::engine::{Branch, Decision as AlgDecision, Engine, Error, Problem, Verifier};
+use crate::engine::{Branch, Decision as AlgDecision, Engine, Error, Verifier};
 use instances::decision::{Decision, Effort, Guarantee, Outcome, UnknownReason};
 use instances::engine::{EngineError, Session};
 use instances::problem::{ProblemError, ProblemView};
@@ -24,19 +24,6 @@ impl PaperEngine {
     /// The engine of that variant.
     pub fn new(engine: Engine) -> PaperEngine {
         PaperEngine { engine }
-    }
-}
-
-/// The verifier's own problem view of a workspace [`ProblemView`] (the detection mode is
-/// not part of it: Alg. 1 models co-observation only).
-pub(crate) fn problem_of<'p>(view: &ProblemView<'p>) -> Problem<'p> {
-    Problem {
-        grid: view.grid,
-        plan: view.plan,
-        schedule: view.schedule,
-        forbidden: view.forbidden,
-        sensor: view.sensor,
-        horizon: view.horizon,
     }
 }
 
@@ -69,7 +56,9 @@ pub(crate) fn to_decision(d: &AlgDecision) -> Decision {
     }
 }
 
-fn engine_error(name: &str, e: Error) -> EngineError {
+/// The engine error of a verifier error: [`Error::OutOfRange`] is a problem error (same
+/// attacker, time and reason), any other an internal error of the engine `name`.
+pub(crate) fn engine_error(name: &str, e: Error) -> EngineError {
     match e {
         Error::OutOfRange { attacker, s, what } => EngineError::Problem(ProblemError::OutOfRange {
             attacker,
@@ -127,8 +116,8 @@ impl instances::Engine for PaperEngine {
 
     fn prepare<'p>(&self, problem: ProblemView<'p>) -> Result<Box<dyn Session + 'p>, EngineError> {
         problem.check()?;
-        let verifier = Verifier::new(problem_of(&problem), self.engine)
-            .map_err(|e| engine_error(&self.name(), e))?;
+        let verifier =
+            Verifier::new(problem, self.engine).map_err(|e| engine_error(&self.name(), e))?;
         Ok(Box::new(PaperSession { verifier }))
     }
 }

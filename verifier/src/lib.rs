@@ -145,6 +145,31 @@
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
 
+/// Implements `Display` (the name) and `FromStr` (the name, trimmed; any other text `$other`
+/// is the error `$err`) for a fieldless enum, from one table `Variant => "name"`: the names
+/// on the command line and in the outputs.
+macro_rules! named_enum {
+    ($t:ident { $($v:ident => $name:literal),+ $(,)? }, |$other:ident| $err:expr) => {
+        impl std::fmt::Display for $t {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(match self {
+                    $($t::$v => $name,)+
+                })
+            }
+        }
+
+        impl std::str::FromStr for $t {
+            type Err = String;
+            fn from_str(s: &str) -> Result<Self, String> {
+                match s.trim() {
+                    $($name => Ok($t::$v),)+
+                    $other => Err($err),
+                }
+            }
+        }
+    };
+}
+
 pub mod announce;
 pub mod certified;
 pub mod engine;
@@ -209,29 +234,14 @@ impl EngineKind {
     }
 }
 
-impl std::fmt::Display for EngineKind {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            EngineKind::Certified => "certified",
-            EngineKind::Paper => "paper",
-            EngineKind::PaperReach => "paper-reach",
-        })
-    }
-}
-
-impl std::str::FromStr for EngineKind {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s.trim() {
-            "certified" => Ok(EngineKind::Certified),
-            "paper" => Ok(EngineKind::Paper),
-            "paper-reach" => Ok(EngineKind::PaperReach),
-            other => Err(format!(
-                "unknown engine `{other}` (expected: certified, paper or paper-reach)"
-            )),
-        }
-    }
-}
+named_enum!(
+    EngineKind {
+        Certified => "certified",
+        Paper => "paper",
+        PaperReach => "paper-reach",
+    },
+    |other| format!("unknown engine `{other}` (expected: certified, paper or paper-reach)")
+);
 
 /// The line that every output of a paper engine carries: its verdicts are not checked.
 pub const UNCHECKED_NOTE: &str = "verdicts of the paper's Alg. 1 are NOT checked: the algorithm is not sound on some inputs (see docs/soundness.md); use --engine certified (the default) for checked verdicts";

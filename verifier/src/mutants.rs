@@ -19,8 +19,8 @@
 //!
 //! Never use them outside tests.
 
-use crate::engine::{Engine, Problem, Rules, Verifier};
-use crate::engines::{problem_of, to_decision};
+use crate::engine::{Engine, Rules, Verifier};
+use crate::engines::to_decision;
 use instances::decision::{Decision, Guarantee};
 use instances::engine::{EngineError, Session};
 use instances::problem::ProblemView;
@@ -100,9 +100,8 @@ impl instances::Engine for MutantEngine {
 
     fn prepare<'p>(&self, problem: ProblemView<'p>) -> Result<Box<dyn Session + 'p>, EngineError> {
         problem.check()?;
-        let p: Problem<'p> = problem_of(&problem);
         let verifier =
-            Verifier::with_rules(p, Engine::Paper, self.mutant.rules()).map_err(|e| {
+            Verifier::with_rules(problem, Engine::Paper, self.mutant.rules()).map_err(|e| {
                 EngineError::Internal {
                     engine: self.name(),
                     message: e.to_string(),

@@ -2,38 +2,117 @@
 //! schedule: every attacker × every forbidden cell is a scenario, and a scenario is
 //! **secure** iff the verifier answers `Secure` at every decision time `s < min(T, H)` of
 //! that attacker with that single forbidden cell (SEMANTICS §6: only then does the
-//! guarantee hold). The first `Unknown` ends a scenario (its remaining decision times
-//! cannot make it secure).
+//! guarantee hold; for the certified engine every one of those answers passed the trusted
+//! checker). The first answer that is not `Secure` ends a scenario (its remaining decision
+//! times cannot make it secure).
 //!
-//! The per-decision-time `Slab` (internal) depends only on the plan, the schedule and
-//! `H`, so one slab per `s` serves every forbidden cell and every attacker.
+//! Either verifier decides ([`Verification`]): the paper's Alg. 1, whose per-decision-time
+//! `Slab` (internal) depends only on the plan, the schedule and `H`, so one slab per `s`
+//! serves every forbidden cell and every attacker; or any engine of the workspace
+//! ([`instances::Engine`], e.g. [`crate::CertifiedEngine`]), one session per forbidden cell.
 
-use crate::engine::{Decision, Engine, Error, Problem, Verifier};
-use instances::{Cell, Forbidden, Grid, Plan, Schedule, SensorModel};
-use serde::{Deserialize, Serialize};
+use crate::engine::{Engine, Error, Problem, Verifier};
+use instances::{Cell, EngineError, Forbidden, Grid, Plan, Schedule, SensorModel};
 
-/// The outcome of one scenario (attacker, forbidden cell).
-#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub struct ScenarioOutcome {
+/// Which verifier decides.
+#[derive(Clone, Copy)]
+pub enum Verification<'e> {
+    /// The paper's Alg. 1 ([`Engine::Paper`] or [`Engine::PaperReach`]): unchecked, not
+    /// sound on some inputs (`docs/soundness.md`).
+    Paper(Engine),
+    /// Any engine of the workspace (the certified engine by default).
+    Engine(&'e dyn instances::Engine),
+}
+
+impl From<Engine> for Verification<'_> {
+    fn from(engine: Engine) -> Self {
+        Verification::Paper(engine)
+    }
+}
+
+/// Why a verification could not run (the problem breaks SEMANTICS §1–§5, or an engine broke
+/// its contract). Never a verdict.
+#[derive(Debug, PartialEq, thiserror::Error)]
+pub enum VerifyError {
+    /// From the paper engine.
+    #[error(transparent)]
+    Paper(#[from] Error),
+    /// From an engine of the workspace.
+    #[error(transparent)]
+    Engine(#[from] EngineError),
+}
+
+/// The verdict of one scenario (attacker, forbidden cell).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScenarioVerdict {
     /// The attacker (robot index).
     pub attacker: usize,
     /// The forbidden cell (opened to the attacker).
     pub forbidden: Cell,
-    /// Whether every decision time was verified `Secure`.
+    /// `Secure` at every decision time; with an engine of guarantee
+    /// [`instances::Guarantee::Certified`] every one of them passed the trusted checker.
     pub secure: bool,
-    /// Decisions computed (all of them when secure; up to the first `Unknown` otherwise).
+    /// Decisions computed (every decision time when secure; up to the first that is not
+    /// `Secure` otherwise).
     pub decisions: usize,
-    /// The first `Unknown` decision, if any.
-    pub first_unknown: Option<Decision>,
-    /// Sum of the decisions' wall-clock times in nanoseconds (diagnostic only).
+    /// The first decision time that is not `Secure`.
+    pub first_not_secure: Option<usize>,
+    /// Why it is not (kebab-case: the paper engine's branch, e.g. `attack-not-excluded`, or
+    /// the engine's `Unknown` reason, e.g. `candidate-survives`; `attack` for an attack).
+    pub reason: Option<String>,
+    /// The paper engine's first possible observation `u*` at that decision time.
+    pub u_star: Option<usize>,
+    /// Engine plus checker time of the decisions, in nanoseconds (diagnostic only).
     pub elapsed_ns: u64,
 }
 
-/// Runs every scenario `attackers × forbidden_cells` (sequentially; parallelize over
-/// instances and schedules outside). Each forbidden cell is always forbidden and opened to
-/// the attacker (`G_a`, SEMANTICS §1).
+impl ScenarioVerdict {
+    /// A scenario before its first decision.
+    fn new(attacker: usize, forbidden: Cell) -> ScenarioVerdict {
+        ScenarioVerdict {
+            attacker,
+            forbidden,
+            secure: true,
+            decisions: 0,
+            first_not_secure: None,
+            reason: None,
+            u_star: None,
+            elapsed_ns: 0,
+        }
+    }
+
+    /// Counts one decision at time `s` taking `ns` nanoseconds; `not_secure` is its reason
+    /// and `u*` when it is not `Secure` (which ends the scenario).
+    fn record(&mut self, s: usize, ns: u64, not_secure: Option<(String, Option<usize>)>) {
+        self.decisions += 1;
+        self.elapsed_ns += ns;
+        if let Some((reason, u_star)) = not_secure {
+            self.secure = false;
+            self.first_not_secure = Some(s);
+            self.reason = Some(reason);
+            self.u_star = u_star;
+        }
+    }
+}
+
+/// The scenarios of one plan and schedule (the arguments of [`run_scenarios`]).
+struct Scenarios<'a> {
+    grid: &'a Grid,
+    plan: &'a Plan,
+    schedule: &'a Schedule,
+    forbidden_cells: &'a [Cell],
+    attackers: &'a [usize],
+    sensor: SensorModel,
+    horizon: usize,
+}
+
+/// Verifies every scenario `forbidden_cells × attackers` (forbidden-major order) of one
+/// plan and schedule with horizon `H = horizon`, co-observation detection (SEMANTICS §4),
+/// each forbidden cell always forbidden and opened to the attacker (`G_a`, §1), with the
+/// verifier `how` (an [`Engine`] stands for [`Verification::Paper`]). Sequential;
+/// parallelize over instances and schedules outside.
 #[allow(clippy::too_many_arguments)]
-pub fn run_scenarios(
+pub fn run_scenarios<'e>(
     grid: &Grid,
     plan: &Plan,
     schedule: &Schedule,
@@ -41,167 +120,132 @@ pub fn run_scenarios(
     attackers: &[usize],
     sensor: SensorModel,
     horizon: usize,
-    engine: Engine,
-) -> Result<Vec<ScenarioOutcome>, Error> {
-    let zones: Vec<Forbidden> = forbidden_cells
-        .iter()
-        .map(|&c| Forbidden::single(grid, c))
-        .collect();
-    let mut verifiers = Vec::with_capacity(zones.len());
-    for f in &zones {
-        let p = Problem {
-            grid,
-            plan,
-            schedule,
-            forbidden: f,
-            sensor,
-            horizon,
-        };
-        verifiers.push(Verifier::new(p, engine)?);
-    }
-    let mut out: Vec<ScenarioOutcome> = Vec::with_capacity(zones.len() * attackers.len());
-    for &c in forbidden_cells {
-        for &a in attackers {
-            if a >= plan.num_robots() {
-                return Err(Error::OutOfRange {
-                    attacker: a,
-                    s: 0,
-                    what: "no such robot",
-                });
-            }
-            out.push(ScenarioOutcome {
-                attacker: a,
-                forbidden: c,
-                secure: true,
-                decisions: 0,
-                first_unknown: None,
-                elapsed_ns: 0,
-            });
-        }
-    }
-    let Some(first) = verifiers.first() else {
-        return Ok(out);
+    how: impl Into<Verification<'e>>,
+) -> Result<Vec<ScenarioVerdict>, VerifyError> {
+    let sc = Scenarios {
+        grid,
+        plan,
+        schedule,
+        forbidden_cells,
+        attackers,
+        sensor,
+        horizon,
     };
-    let mut ws = first.workspace();
-    for s in first.decision_times() {
-        let mut slab = first.slab(s);
-        let mut any = false;
-        for (fi, v) in verifiers.iter().enumerate() {
-            for (ai, &a) in attackers.iter().enumerate() {
-                let o = &mut out[fi * attackers.len() + ai];
-                if !o.secure {
-                    continue;
-                }
-                any = true;
-                let d = v.decide_in(a, &mut slab, &mut ws);
-                o.decisions += 1;
-                o.elapsed_ns += d.elapsed_ns;
-                if !d.is_secure() {
-                    o.secure = false;
-                    o.first_unknown = Some(d);
-                }
-            }
-        }
-        if !any {
-            break;
-        }
-    }
-    Ok(out)
+    Ok(match how.into() {
+        Verification::Paper(engine) => sc.paper(engine)?,
+        Verification::Engine(engine) => sc.with_engine(engine)?,
+    })
 }
 
-/// The outcome of one scenario (attacker, forbidden cell) under any engine of the
-/// workspace ([`instances::Engine`]).
-#[derive(Clone, Debug, PartialEq)]
-pub struct EngineOutcome {
-    /// The attacker (robot index).
-    pub attacker: usize,
-    /// The forbidden cell (opened to the attacker).
-    pub forbidden: Cell,
-    /// Whether every decision time was answered `Secure`; with an engine of guarantee
-    /// [`instances::Guarantee::Certified`] every one of them passed the trusted checker.
-    pub secure: bool,
-    /// Decisions computed (all of them when secure; up to the first non-`Secure` otherwise).
-    pub decisions: usize,
-    /// The first decision that is not `Secure`, if any.
-    pub first_not_secure: Option<instances::Decision>,
-    /// Continuations in the largest certificate (0 for engines without certificates).
-    pub max_continuations: usize,
-    /// Sum of the decisions' engine times in nanoseconds (diagnostic only).
-    pub engine_ns: u64,
-    /// Sum of the trusted checker's times in nanoseconds (diagnostic only).
-    pub check_ns: u64,
-}
-
-/// [`run_scenarios`] with any engine (e.g. [`crate::CertifiedEngine`]): every scenario
-/// `attackers × forbidden_cells`, each cell always forbidden and opened to the attacker
-/// (`G_a`, SEMANTICS §1), co-observation detection, decided time by time until the first
-/// answer that is not `Secure`. Sequential; parallelize over instances outside.
-#[allow(clippy::too_many_arguments)]
-pub fn run_scenarios_with(
-    engine: &dyn instances::Engine,
-    grid: &Grid,
-    plan: &Plan,
-    schedule: &Schedule,
-    forbidden_cells: &[Cell],
-    attackers: &[usize],
-    sensor: SensorModel,
-    horizon: usize,
-) -> Result<Vec<EngineOutcome>, instances::EngineError> {
-    let mut out = Vec::with_capacity(forbidden_cells.len() * attackers.len());
-    for &c in forbidden_cells {
-        let f = Forbidden::single(grid, c);
-        let view = instances::ProblemView {
-            grid,
-            plan,
-            schedule,
-            forbidden: &f,
-            sensor,
-            horizon,
+impl<'a> Scenarios<'a> {
+    /// The problem of one forbidden zone (SEMANTICS §1–§5), co-observation detection (§4).
+    fn view<'v>(&self, forbidden: &'v Forbidden) -> Problem<'v>
+    where
+        'a: 'v,
+    {
+        Problem {
+            grid: self.grid,
+            plan: self.plan,
+            schedule: self.schedule,
+            forbidden,
+            sensor: self.sensor,
+            horizon: self.horizon,
             detection: instances::Detection::CoObservation,
-        };
-        let session = engine.prepare(view)?;
-        for &a in attackers {
-            let mut o = EngineOutcome {
-                attacker: a,
-                forbidden: c,
-                secure: true,
-                decisions: 0,
-                first_not_secure: None,
-                max_continuations: 0,
-                engine_ns: 0,
-                check_ns: 0,
-            };
-            for s in view.decision_times() {
-                let d = session.decide(a, s)?;
-                o.decisions += 1;
-                o.engine_ns += d.effort.engine_ns;
-                o.check_ns += d.effort.check_ns;
-                if let instances::Outcome::Secure {
-                    certificate: Some(cert),
-                } = &d.outcome
-                {
-                    o.max_continuations = o.max_continuations.max(cert.len());
-                }
-                if !d.is_secure() {
-                    o.secure = false;
-                    o.first_not_secure = Some(d);
-                    break;
-                }
-            }
-            out.push(o);
         }
     }
-    Ok(out)
+
+    /// The paper's Alg. 1, one slab per decision time shared by every scenario.
+    fn paper(&self, engine: Engine) -> Result<Vec<ScenarioVerdict>, Error> {
+        let zones: Vec<Forbidden> = self
+            .forbidden_cells
+            .iter()
+            .map(|&c| Forbidden::single(self.grid, c))
+            .collect();
+        let mut verifiers = Vec::with_capacity(zones.len());
+        for f in &zones {
+            verifiers.push(Verifier::new(self.view(f), engine)?);
+        }
+        let attackers = self.attackers;
+        let mut out = Vec::with_capacity(verifiers.len() * attackers.len());
+        for &c in self.forbidden_cells {
+            for &a in attackers {
+                if a >= self.plan.num_robots() {
+                    return Err(Error::OutOfRange {
+                        attacker: a,
+                        s: 0,
+                        what: "no such robot",
+                    });
+                }
+                out.push(ScenarioVerdict::new(a, c));
+            }
+        }
+        let Some(first) = verifiers.first() else {
+            return Ok(out);
+        };
+        let mut ws = first.workspace();
+        for s in first.decision_times() {
+            let mut slab = first.slab(s);
+            let mut any = false;
+            for (fi, v) in verifiers.iter().enumerate() {
+                for (ai, &a) in attackers.iter().enumerate() {
+                    let o = &mut out[fi * attackers.len() + ai];
+                    if !o.secure {
+                        continue;
+                    }
+                    any = true;
+                    let d = v.decide_in(a, &mut slab, &mut ws);
+                    let not_secure =
+                        (!d.is_secure()).then(|| (d.branch.name().to_string(), d.u_star));
+                    o.record(d.s, d.elapsed_ns, not_secure);
+                }
+            }
+            if !any {
+                break;
+            }
+        }
+        Ok(out)
+    }
+
+    /// Any engine: one session per forbidden cell, decided time by time.
+    fn with_engine(
+        &self,
+        engine: &dyn instances::Engine,
+    ) -> Result<Vec<ScenarioVerdict>, EngineError> {
+        let mut out = Vec::with_capacity(self.forbidden_cells.len() * self.attackers.len());
+        for &c in self.forbidden_cells {
+            let f = Forbidden::single(self.grid, c);
+            let view = self.view(&f);
+            let session = engine.prepare(view)?;
+            for &a in self.attackers {
+                let mut o = ScenarioVerdict::new(a, c);
+                for s in view.decision_times() {
+                    let d = session.decide(a, s)?;
+                    let not_secure = (!d.is_secure()).then(|| {
+                        let reason = match &d.outcome {
+                            instances::Outcome::Unknown { reason } => reason.kind().to_string(),
+                            _ => "attack".to_string(),
+                        };
+                        (reason, None)
+                    });
+                    o.record(d.s, d.effort.engine_ns + d.effort.check_ns, not_secure);
+                    if !o.secure {
+                        break;
+                    }
+                }
+                out.push(o);
+            }
+        }
+        Ok(out)
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    #[test]
-    fn scenario_is_secure_only_if_every_decision_is() {
-        // Two robots side by side in a corridor, always watching each other, and one that
-        // walks alone next to an opened obstacle.
+    /// Robots 0 and 1 walk side by side in a corridor (always watching each other); robot 2
+    /// walks alone next to an opened obstacle `f` and can slip into it unobserved.
+    fn watched_pair_and_lonely_robot() -> (Grid, Plan, Schedule, Cell) {
         let mut grid = Grid::new(6, 3);
         let f = grid.cell(5, 0).unwrap();
         grid.set_blocked(f, true);
@@ -213,33 +257,51 @@ mod tests {
                 vec![c(4, 0), c(4, 0), c(3, 0), c(4, 0)],
             ],
         };
-        let sched = Schedule::pk(1, 5, 3, 3);
-        let out = run_scenarios(
-            &grid,
-            &plan,
-            &sched,
-            &[f],
-            &[0, 1, 2],
-            SensorModel::VonNeumann,
-            3,
-            Engine::Paper,
-        )
-        .unwrap();
-        assert_eq!(out.len(), 3);
-        for o in &out {
-            let p = Problem {
-                grid: &grid,
-                plan: &plan,
-                schedule: &sched,
-                forbidden: &Forbidden::single(&grid, f),
-                sensor: SensorModel::VonNeumann,
-                horizon: 3,
-            };
-            let v = Verifier::new(p, Engine::Paper).unwrap();
-            let all = (0..3).all(|s| v.decide(o.attacker, s).unwrap().is_secure());
-            assert_eq!(o.secure, all, "{o:?}");
+        (grid, plan, Schedule::pk(1, 5, 3, 3), f)
+    }
+
+    #[test]
+    fn scenario_is_secure_only_if_every_decision_is_with_either_verifier() {
+        let (grid, plan, sched, f) = watched_pair_and_lonely_robot();
+        let certified = crate::CertifiedEngine::default();
+        let zone = Forbidden::single(&grid, f);
+        let sc = Scenarios {
+            grid: &grid,
+            plan: &plan,
+            schedule: &sched,
+            forbidden_cells: &[f],
+            attackers: &[0, 1, 2],
+            sensor: SensorModel::VonNeumann,
+            horizon: 3,
+        };
+        let alg1 = Verifier::new(sc.view(&zone), Engine::Paper).unwrap();
+        for how in [
+            Verification::Paper(Engine::Paper),
+            Verification::Engine(&certified),
+        ] {
+            let out = run_scenarios(
+                sc.grid,
+                sc.plan,
+                sc.schedule,
+                sc.forbidden_cells,
+                sc.attackers,
+                sc.sensor,
+                sc.horizon,
+                how,
+            )
+            .unwrap();
+            assert_eq!(out.len(), 3);
+            for o in &out {
+                let all = (0..3).all(|s| alg1.decide(o.attacker, s).unwrap().is_secure());
+                assert_eq!(o.secure, all, "{o:?}");
+            }
+            assert!(out[0].secure && out[1].secure, "{out:?}");
+            assert!(!out[2].secure, "{:?}", out[2]);
+            assert!(out[2].reason.is_some() && out[2].first_not_secure.is_some());
+            assert_eq!(
+                out[0].decisions, 3,
+                "every decision time of a secure scenario"
+            );
         }
-        assert!(out[0].secure && out[1].secure, "{out:?}");
-        assert!(!out[2].secure, "{:?}", out[2]);
     }
 }

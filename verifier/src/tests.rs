@@ -76,6 +76,25 @@ pub(crate) fn schedule(looks: &[Option<usize>], horizon: usize, times: usize) ->
     }
 }
 
+/// The problem of a test world with that plan, schedule, sensor and horizon.
+fn problem<'a>(
+    w: &'a World,
+    plan: &'a Plan,
+    schedule: &'a Schedule,
+    sensor: SensorModel,
+    horizon: usize,
+) -> Problem<'a> {
+    Problem {
+        grid: &w.grid,
+        plan,
+        schedule,
+        forbidden: &w.forbidden,
+        sensor,
+        horizon,
+        detection: instances::Detection::CoObservation,
+    }
+}
+
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn decide_with(
     w: &World,
@@ -87,14 +106,7 @@ pub(crate) fn decide_with(
     a: usize,
     s: usize,
 ) -> Decision {
-    let p = Problem {
-        grid: &w.grid,
-        plan,
-        schedule: sched,
-        forbidden: &w.forbidden,
-        sensor,
-        horizon,
-    };
+    let p = problem(w, plan, sched, sensor, horizon);
     let v = Verifier::with_rules(p, Engine::Paper, rules).unwrap();
     let mut slab = v.slab(s);
     let mut ws = v.workspace();
@@ -395,9 +407,16 @@ impl Case {
         (self.decide(faithful(), a, s), self.decide(other, a, s))
     }
 
-    /// Asserts the verdicts at `(a, s)`: `want[0]` under the faithful rules, `want[1]` under
-    /// `other`.
-    fn expect_verdicts(&self, other: Rules, a: usize, s: usize, want: [Verdict; 2]) {
+    /// Asserts the verdicts at `(a, s)`: `want[0]` under the faithful rules, `want[1]` with
+    /// the one switch that `off` turns off ([`switched`]).
+    fn expect_verdicts(
+        &self,
+        off: impl FnOnce(&mut Rules),
+        a: usize,
+        s: usize,
+        want: [Verdict; 2],
+    ) {
+        let other = switched(off);
         let (f, p) = self.compare(other, a, s);
         assert_eq!(f.verdict, want[0], "faithful: {f:?}");
         assert_eq!(p.verdict, want[1], "{other:?}: {p:?}");
@@ -417,14 +436,13 @@ impl Case {
     }
 
     fn trace(&self, rules: Rules, a: usize, s: usize) -> crate::engine::Trace {
-        let p = Problem {
-            grid: &self.world.grid,
-            plan: &self.plan,
-            schedule: &self.sched,
-            forbidden: &self.world.forbidden,
-            sensor: SensorModel::VonNeumann,
-            horizon: self.horizon,
-        };
+        let p = problem(
+            &self.world,
+            &self.plan,
+            &self.sched,
+            SensorModel::VonNeumann,
+            self.horizon,
+        );
         Verifier::with_rules(p, Engine::Paper, rules)
             .unwrap()
             .trace(a, s)
@@ -502,9 +520,22 @@ fn conflict_restart_path_is_exercised() {
     assert!(p.attacker[o].contains(cell) || p.defenders[o].contains(cell));
 }
 
-#[test]
-fn rule3_vertex_conflicts_with_announced_robots() {
-    let c = case(
+/// Tests that turning off one rule (`off`, see [`switched`]) changes the verdict at `(a, s)`
+/// of a case: `want[0]` under the faithful rules, `want[1]` with the rule off. One row per
+/// test: `name: case, off |r| switch, at (a, s), want;`.
+macro_rules! rule_matters {
+    ($($name:ident: $case:expr, off $off:expr, at ($a:expr, $s:expr), $want:expr;)*) => {
+        $(
+            #[test]
+            fn $name() {
+                $case.expect_verdicts($off, $a, $s, $want);
+            }
+        )*
+    };
+}
+
+rule_matters! {
+    rule3_vertex_conflicts_with_announced_robots: case(
         5,
         4,
         &[(1, 0), (3, 0), (3, 2), (0, 3), (4, 3)],
@@ -517,59 +548,25 @@ fn rule3_vertex_conflicts_with_announced_robots() {
             &[(3, 3), (2, 3), (2, 2), (2, 1), (2, 0)],
         ],
         &[1, 3, 1, 3, 2],
-    );
-    c.expect_verdicts(
-        switched(|r| r.rule3_vertex = false),
-        0,
-        1,
-        [Verdict::Unknown, Verdict::Secure],
-    );
-}
+    ), off |r| r.rule3_vertex = false, at (0, 1), [Verdict::Unknown, Verdict::Secure];
 
-#[test]
-fn rule3_edge_conflicts_with_announced_moves() {
-    let c = case(
+    rule3_edge_conflicts_with_announced_moves: case(
         4,
         4,
         &[(2, 0), (1, 1), (2, 3)],
         (2, 0),
         &[
-            &[
-                (1, 2),
-                (1, 2),
-                (1, 2),
-                (1, 3),
-                (1, 3),
-                (1, 2),
-                (2, 2),
-                (2, 1),
-                (3, 1),
-                (3, 0),
-            ],
+            &[(1, 2), (1, 2), (1, 2), (1, 3), (1, 3), (1, 2), (2, 2), (2, 1), (3, 1), (3, 0)],
             &[(0, 2), (0, 3), (0, 2), (0, 3), (0, 3), (1, 3)],
             &[(3, 0), (3, 1), (3, 2), (2, 2), (1, 2), (0, 2)],
             &[(3, 3), (3, 2), (2, 2), (1, 2), (0, 2), (0, 1)],
             &[(3, 2), (2, 2), (2, 1), (3, 1), (3, 2)],
         ],
         &[3, 3, 3, 1, 3],
-    );
-    c.expect_verdicts(
-        switched(|r| r.rule3_edge = false),
-        4,
-        2,
-        [Verdict::Unknown, Verdict::Secure],
-    );
-}
+    ), off |r| r.rule3_edge = false, at (4, 2), [Verdict::Unknown, Verdict::Secure];
 
-#[test]
-fn rule5_others_avoid_the_attackers_cells() {
-    let c = rule5_case();
-    c.expect_verdicts(
-        switched(|r| r.rule5 = false),
-        1,
-        2,
-        [Verdict::Secure, Verdict::Unknown],
-    );
+    rule5_others_avoid_the_attackers_cells:
+        rule5_case(), off |r| r.rule5 = false, at (1, 2), [Verdict::Secure, Verdict::Unknown];
 }
 
 fn rule5_case() -> Case {
@@ -681,14 +678,7 @@ fn decide_engine(
     a: usize,
     s: usize,
 ) -> Decision {
-    let p = Problem {
-        grid: &w.grid,
-        plan,
-        schedule: sched,
-        forbidden: &w.forbidden,
-        sensor: SensorModel::VonNeumann,
-        horizon,
-    };
+    let p = problem(w, plan, sched, SensorModel::VonNeumann, horizon);
     Verifier::new(p, engine).unwrap().decide(a, s).unwrap()
 }
 

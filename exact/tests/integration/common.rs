@@ -33,19 +33,9 @@ pub fn brute_limits() -> exact::brute::Limits {
 /// forbidden, `(1,1)`, `H = T`, co-observation: 64 cells, above the brute-force bound.
 pub fn beyond_brute() -> Problem {
     let (inst, plan) = instances::generate::random_instance_with_plan(8, 8, 6, 3, 1).unwrap();
-    let g = &inst.grid;
-    let cell = g.blocked().iter().next().unwrap();
+    let cell = inst.grid.blocked().iter().next().unwrap();
     let h = plan.makespan().max(1);
-    Problem::new(
-        g.clone(),
-        plan.clone(),
-        SensorModel::VonNeumann,
-        Forbidden::single(g, cell),
-        Schedule::pk(1, 1, plan.num_robots(), h),
-        h,
-        Detection::CoObservation,
-    )
-    .unwrap()
+    Problem::one_forbidden_cell(&inst.grid, &plan, cell, 1, h, Detection::CoObservation).unwrap()
 }
 
 /// The raw choices a tiny problem is built from.

@@ -95,7 +95,6 @@ fn exact_agrees_with_brute_on_generated_tiny_scenarios() {
 #[test]
 fn certificates_of_generated_6x6_scenarios_are_accepted() {
     use exact::{write_proof, Detection, Problem};
-    use instances::{Forbidden, Schedule, SensorModel};
     let rate = cert::find_rate();
     if rate.is_none() {
         eprintln!("skipped the DRAT part: `rate` is not installed");
@@ -105,24 +104,10 @@ fn certificates_of_generated_6x6_scenarios_are_accepted() {
     for seed in 1..=2u64 {
         let (inst, plan) =
             instances::generate::random_instance_with_plan(6, 6, 4, 4, seed).unwrap();
-        let g = &inst.grid;
-        let cell = g
-            .blocked()
-            .iter()
-            .find(|&c| g.neighbours4(c).any(|d| g.is_free(d)))
-            .unwrap();
+        let cell = exact::problem::obstacle_next_to_free(&inst.grid).unwrap();
         for mode in [Detection::CoObservation, Detection::LocalizationOnly] {
             let h = plan.makespan().max(1) + 2;
-            let p = Problem::new(
-                g.clone(),
-                plan.clone(),
-                SensorModel::VonNeumann,
-                Forbidden::single(g, cell),
-                Schedule::pk(1, 2, plan.num_robots(), h),
-                h,
-                mode,
-            )
-            .unwrap();
+            let p = Problem::one_forbidden_cell(&inst.grid, &plan, cell, 2, h, mode).unwrap();
             for s in 0..plan.makespan().min(h) {
                 for a in 0..p.robots() {
                     let out = decide(&p, a, s, &Budget::default()).unwrap();

@@ -414,30 +414,21 @@ pub fn plan_doc_to_named(doc: &PlanDoc) -> NamedPlan {
 /// [`Plan::sum_of_costs`]) and `makespan`, and every listed step `t = 0..len` of every
 /// robot (robots beyond `instance.agents` are not written).
 pub fn plan_to_doc(instance: &Instance, plan: &Plan) -> PlanDoc {
-    let g = &instance.grid;
     PlanDoc {
         statistics: StatisticsDoc {
             cost: Some(plan.sum_of_costs() as u64),
             makespan: Some(plan.makespan() as u64),
             ..Default::default()
         },
-        schedule: instance
-            .agents
-            .iter()
-            .zip(&plan.paths)
-            .map(|(a, p)| PathDoc {
-                name: a.name.clone(),
+        schedule: NamedPlan::from_plan(instance, plan)
+            .paths
+            .into_iter()
+            .map(|p| PathDoc {
+                name: p.name,
                 steps: p
-                    .iter()
-                    .enumerate()
-                    .map(|(t, &c)| {
-                        let (x, y) = g.xy(c);
-                        StepDoc {
-                            x: x.into(),
-                            y: y.into(),
-                            t: t as i64,
-                        }
-                    })
+                    .steps
+                    .into_iter()
+                    .map(|Step { x, y, t }| StepDoc { x, y, t })
                     .collect(),
             })
             .collect(),

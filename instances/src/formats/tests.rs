@@ -209,6 +209,24 @@ fn err_text<T: std::fmt::Debug>(r: crate::Result<T>, label: &str) -> String {
     s
 }
 
+/// Asserts that `r` is an error whose text contains every one of `parts`.
+fn assert_err_contains<T: std::fmt::Debug>(r: crate::Result<T>, parts: &[&str]) {
+    let s = r.expect_err("expected an error").to_string();
+    for p in parts {
+        assert!(s.contains(p), "error does not contain `{p}`: {s}");
+    }
+}
+
+/// The error of reading [`SMALL`] with `from` replaced by `to`, as file `label`.
+fn small_error(from: &str, to: &str, label: &str) -> Error {
+    lmrp::read_instance(&SMALL.replace(from, to), label).unwrap_err()
+}
+
+/// [`err_text`] of reading [`SMALL`] with `from` replaced by `to`, as file `label`.
+fn small_err_text(from: &str, to: &str, label: &str) -> String {
+    err_text(lmrp::read_instance(&SMALL.replace(from, to), label), label)
+}
+
 fn line_of(e: &Error) -> Option<usize> {
     match e {
         Error::Parse { place, .. } => place.line,
@@ -335,8 +353,7 @@ fn lmrp_malformed_yaml_names_line() {
 
 #[test]
 fn lmrp_wrong_type_names_line_and_column() {
-    let text = SMALL.replace("dimensions: [4, 3]", "dimensions: [four, 3]");
-    let e = lmrp::read_instance(&text, "wt.yaml").unwrap_err();
+    let e = small_error("dimensions: [4, 3]", "dimensions: [four, 3]", "wt.yaml");
     assert_eq!(line_of(&e), Some(2), "{e}");
     assert!(e.to_string().contains("wt.yaml:2:"), "{e}");
 }
@@ -358,55 +375,48 @@ fn lmrp_truncated_file_is_an_error_with_line() {
 
 #[test]
 fn lmrp_negative_coordinate_names_line() {
-    let text = SMALL.replace("start: [3, 0]", "start: [-1, 0]");
-    let e = lmrp::read_instance(&text, "neg.yaml").unwrap_err();
+    let e = small_error("start: [3, 0]", "start: [-1, 0]", "neg.yaml");
     assert_eq!(line_of(&e), Some(11), "{e}");
-    let text = SMALL.replace("- [2, 1]", "- [2, -1]");
-    let e = lmrp::read_instance(&text, "neg.yaml").unwrap_err();
+    let e = small_error("- [2, 1]", "- [2, -1]", "neg.yaml");
     assert_eq!(line_of(&e), Some(5), "{e}");
 }
 
 #[test]
 fn lmrp_out_of_range_coordinates_name_line_and_robot() {
-    let text = SMALL.replace("goal: [0, 2]", "goal: [0, 3]");
-    let s = err_text(lmrp::read_instance(&text, "oor.yaml"), "oor.yaml");
+    let s = small_err_text("goal: [0, 2]", "goal: [0, 3]", "oor.yaml");
     assert!(
         s.contains("line 10: robot `agent1`: goal (0,3) is outside the 4x3 grid"),
         "{s}"
     );
-    let text = SMALL.replace("- [2, 1]", "- [4, 1]");
-    let s = err_text(lmrp::read_instance(&text, "oor.yaml"), "oor.yaml");
+    let s = small_err_text("- [2, 1]", "- [4, 1]", "oor.yaml");
     assert!(s.contains("line 5: obstacle #1 (4,1)"), "{s}");
-    let text = SMALL.replace("start: [3, 0]", "start: [99999999999999999999, 0]");
-    let e = lmrp::read_instance(&text, "big.yaml").unwrap_err();
+    let e = small_error(
+        "start: [3, 0]",
+        "start: [99999999999999999999, 0]",
+        "big.yaml",
+    );
     assert_eq!(line_of(&e), Some(11), "{e}");
 }
 
 #[test]
 fn lmrp_empty_map_rejected() {
-    let text = SMALL.replace("dimensions: [4, 3]", "dimensions: [0, 3]");
-    let s = err_text(lmrp::read_instance(&text, "empty.yaml"), "empty.yaml");
+    let s = small_err_text("dimensions: [4, 3]", "dimensions: [0, 3]", "empty.yaml");
     assert!(s.contains("line 2:") && s.contains("empty"), "{s}");
-    let text = SMALL.replace("dimensions: [4, 3]", "dimensions: [4097, 3]");
-    let s = err_text(lmrp::read_instance(&text, "huge.yaml"), "huge.yaml");
+    let s = small_err_text("dimensions: [4, 3]", "dimensions: [4097, 3]", "huge.yaml");
     assert!(s.contains("4096"), "{s}");
-    let text = SMALL.replace("dimensions: [4, 3]", "dimensions: [4]");
-    err_text(lmrp::read_instance(&text, "short.yaml"), "short.yaml");
+    small_err_text("dimensions: [4, 3]", "dimensions: [4]", "short.yaml");
 }
 
 #[test]
 fn lmrp_duplicate_starts_goals_names_rejected() {
-    let text = SMALL.replace("start: [3, 0]", "start: [0, 0]");
-    let s = err_text(lmrp::read_instance(&text, "dup.yaml"), "dup.yaml");
+    let s = small_err_text("start: [3, 0]", "start: [0, 0]", "dup.yaml");
     assert!(
         s.contains("line 10: robot `agent1`") && s.contains("agent0"),
         "{s}"
     );
-    let text = SMALL.replace("goal: [0, 2]", "goal: [3, 2]");
-    let s = err_text(lmrp::read_instance(&text, "dup.yaml"), "dup.yaml");
+    let s = small_err_text("goal: [0, 2]", "goal: [3, 2]", "dup.yaml");
     assert!(s.contains("goal (3,2)"), "{s}");
-    let text = SMALL.replace("name: agent1", "name: agent0");
-    let s = err_text(lmrp::read_instance(&text, "dupname.yaml"), "dupname.yaml");
+    let s = small_err_text("name: agent1", "name: agent0", "dupname.yaml");
     assert!(
         s.contains("line 10:") && s.contains("duplicate robot name"),
         "{s}"
@@ -415,8 +425,7 @@ fn lmrp_duplicate_starts_goals_names_rejected() {
 
 #[test]
 fn lmrp_start_on_obstacle_rejected() {
-    let text = SMALL.replace("start: [3, 0]", "start: [1, 1]");
-    let s = err_text(lmrp::read_instance(&text, "obst.yaml"), "obst.yaml");
+    let s = small_err_text("start: [3, 0]", "start: [1, 1]", "obst.yaml");
     assert!(s.contains("obstacle") && s.contains("agent1"), "{s}");
 }
 
@@ -424,12 +433,9 @@ fn lmrp_start_on_obstacle_rejected() {
 fn lmrp_instance_from_doc_without_text_has_no_lines_but_names_robot() {
     let mut doc = lmrp::instance_to_doc(&lmrp::read_instance(SMALL, "s").unwrap());
     doc.agents[0].goal = [9, 9];
-    let s = lmrp::instance_from_doc(&doc, "scenario.yaml")
-        .unwrap_err()
-        .to_string();
-    assert!(
-        s.contains("scenario.yaml") && s.contains("robot `agent0`: goal (9,9)"),
-        "{s}"
+    assert_err_contains(
+        lmrp::instance_from_doc(&doc, "scenario.yaml"),
+        &["scenario.yaml", "robot `agent0`: goal (9,9)"],
     );
 }
 
@@ -563,12 +569,9 @@ fn movingai_scen_mismatch_rejected() {
     assert!(s.contains("line 3:") && s.contains("agent0"), "{s}");
     // Too few agents.
     let e = movingai::read_scen(SMALL_SCEN, "few.scen").unwrap();
-    let s = movingai::instance_from_scen(&g, &e, 3, "few.scen")
-        .unwrap_err()
-        .to_string();
-    assert!(
-        s.contains("few.scen") && s.contains("2 agents, 3 requested"),
-        "{s}"
+    assert_err_contains(
+        movingai::instance_from_scen(&g, &e, 3, "few.scen"),
+        &["few.scen", "2 agents, 3 requested"],
     );
 }
 

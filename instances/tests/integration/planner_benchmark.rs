@@ -9,17 +9,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 /// `$HOLA_BENCH_8X8`, else `../shared/benchmark-8x8` beside the workspace.
-pub fn bench8x8() -> Option<PathBuf> {
-    let p = std::env::var_os("HOLA_BENCH_8X8")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(concat!(
-                env!("CARGO_MANIFEST_DIR"),
-                "/../../shared/benchmark-8x8"
-            ))
-        });
-    p.is_dir().then_some(p)
-}
+pub use instances::families::bench8x8_dir as bench8x8;
 
 #[test]
 fn all_400_benchmark_8x8_instances_are_planned_and_valid() {

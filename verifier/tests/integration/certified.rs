@@ -138,17 +138,7 @@ fn plan_alone_reuse_agrees_with_fresh_checks() {
     let mut accepted = 0;
     for sc in scenarios(20) {
         let v = ProblemView::from_scenario(&sc);
-        let new = || {
-            SecureChecker::new(
-                v.grid,
-                v.plan,
-                v.sensor,
-                v.forbidden,
-                v.detection,
-                v.horizon,
-            )
-            .unwrap()
-        };
+        let new = || SecureChecker::new(&v.statement(0, 0)).unwrap();
         let shared = new();
         for a in 0..v.robots() {
             for s in v.decision_times() {

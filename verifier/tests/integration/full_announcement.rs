@@ -93,7 +93,7 @@ proptest! {
         let t = plan.makespan();
         let h = t.max(1) + extra;
         let sched = Schedule::full(plan.num_robots(), h + 1, h);
-        let p = Problem { grid, plan: &plan, schedule: &sched, forbidden: &forbidden, sensor, horizon: h };
+        let p = Problem { grid, plan: &plan, schedule: &sched, forbidden: &forbidden, sensor, horizon: h, detection: instances::Detection::CoObservation };
         for engine in [Engine::Paper, Engine::PaperReach] {
             let v = Verifier::new(p, engine).unwrap();
             for a in 0..plan.num_robots() {

@@ -177,7 +177,7 @@ proptest! {
                 row.push(last.max(s + 2));
             }
         }
-        let p = Problem { grid: g, plan: &plan, schedule: &sched, forbidden: &forbidden, sensor, horizon: h };
+        let p = Problem { grid: g, plan: &plan, schedule: &sched, forbidden: &forbidden, sensor, horizon: h, detection: instances::Detection::CoObservation };
         let v = Verifier::new(p, Engine::Paper).unwrap();
         for s in v.decision_times() {
             let naive = Naive {
@@ -201,14 +201,7 @@ proptest! {
 
 /// Compares every `(a, s)` of one scenario; returns the number of restarts seen.
 fn compare_all(g: &Grid, plan: &Plan, sched: &Schedule, f: &Forbidden, h: usize) -> u32 {
-    let p = Problem {
-        grid: g,
-        plan,
-        schedule: sched,
-        forbidden: f,
-        sensor: SensorModel::VonNeumann,
-        horizon: h,
-    };
+    let p = Problem::paper_setting(g, plan, sched, f, h);
     let v = Verifier::new(p, Engine::Paper).unwrap();
     let mut restarts = 0;
     for s in v.decision_times() {
