@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output};
 use std::time::{Duration, Instant};
 
-use instances::formats::lmrp;
+use formats::lmrp;
 use instances::Plan;
 
 #[path = "cli/regression.rs"]
@@ -139,7 +139,7 @@ fn validate_names_injected_vertex_conflict_and_swap() {
     let map = dir.join("maps").join(format!("{name}.yaml"));
     let inst = lmrp::load_instance(&map).unwrap();
     let named = lmrp::load_plan(dir.join("plans").join(format!("{name}.yaml"))).unwrap();
-    let plan = instances::validate::validate(&inst, &named, "plan").unwrap();
+    let plan = hola_core::validate::validate(&inst, &named, "plan").unwrap();
     let len = plan.makespan() + 1;
     let mut bad: Plan = plan.padded(len);
     let g = &inst.grid;
@@ -390,7 +390,7 @@ fn bad_input_exits_2_naming_the_file() {
 fn exact_on_the_default_5x5_writes_certificates_that_check_and_tampering_is_rejected() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path().to_str().unwrap();
-    let have_rate = instances::certificate::find_rate().is_some();
+    let have_rate = checker::find_rate().is_some();
     if !have_rate {
         eprintln!("partly skipped: `rate` is not installed, attack proofs are not checked");
     }

@@ -1,9 +1,9 @@
-//! Drawings of shrunk cases (SVG, via `instances::render`).
+//! Drawings of shrunk cases (SVG, via `render`).
 
-use instances::families::Case;
+use families::Case;
 use instances::problem::ProblemView;
-use instances::render::{render_attack_frames_svg, AttackFrames};
 use instances::Engine;
+use render::{render_attack_frames_svg, AttackFrames};
 
 /// The attack of the exact engine for attacker `a` of `case`, step by step (see
 /// [`render_attack_frames_svg`]); without an attack, the plan alone.

@@ -1,14 +1,14 @@
 //! The cross-check run: generate cases, run every engine on every `(a, s)` (rayon over
 //! cases), stream JSON Lines, summarize, shrink and draw what was found.
 
-use crate::engines::default_engines;
 use crate::run::{run_case, shows_exact_brute, shows_violation, CaseResult, Class, FindingKind};
 use crate::shrink::{mechanism, neighbours, shrink, size, window_needed};
 use crate::stats::rate;
+use engines::registry::default_engines;
+use families::{generate, mix_family, Case, Family};
 use instances::decision::{Guarantee, Verdict};
-use instances::families::{generate, mix_family, Case, Family};
-use instances::rng::Rng;
 use instances::Engine;
+use planner::rng::Rng;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -330,7 +330,7 @@ pub fn announced(mut case: Case, seed: u64) -> Result<Case, String> {
         engine,
     )
     .map_err(|e| format!("announce: {e}"))?;
-    case.sched = instances::families::Sched::Custom {
+    case.sched = families::Sched::Custom {
         label: format!("announce-{engine}"),
         horizons: a.schedule.horizons,
     };

@@ -12,8 +12,13 @@
 //! renumbering; each canonical pair is counted once and its orbit size is reported.
 
 use crate::run::{run_case, Class, FindingKind};
-use instances::families::{Case, Sched, Zone};
-use instances::{Cell, Detection, Engine, Grid, SensorModel};
+use families::{Case, Sched, Zone};
+use instances::Cell;
+use instances::Detection;
+use instances::Engine;
+use instances::Grid;
+use instances::SensorModel;
+use planner::generate::free_connected;
 use rayon::prelude::*;
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
@@ -219,7 +224,7 @@ fn obstacle_sets(w: u32, h: u32, max: usize) -> Vec<Grid> {
         for k in 0..w * h {
             let mut g = Grid::new(w, h);
             g.set_blocked(Cell(k), true);
-            if g.free_connected() {
+            if free_connected(&g) {
                 out.push(g);
             }
         }
@@ -286,7 +291,7 @@ pub fn run(b: &Bound, engines: &[Box<dyn Engine>]) -> Result<Outcome, String> {
                     let zone = Zone {
                         cell,
                         from,
-                        until: instances::families::UNBOUNDED,
+                        until: families::UNBOUNDED,
                     };
                     for ks in &schedules {
                         for &sensor in &b.sensors {

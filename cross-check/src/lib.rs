@@ -1,9 +1,8 @@
 //! Differential testing of every engine of hola (SEMANTICS §6): the paper's verifier
 //! (`paper`, `paper-reach`), the certified verifier (when present), the exact SAT engine
 //! and the brute-force oracle, on the seeded scenario families of
-//! [`instances::families`].
+//! [`families`]. The engines come from the one registry of crate `engines`.
 //!
-//! - [`engines`]: the engine list;
 //! - [`run`]: one case through every engine, classified per SEMANTICS §6 (agreement,
 //!   soundness violation per attacker, per-`(a, s)` disagreement inside an uncertified
 //!   schedule, incompleteness gap, false attack, exact/brute disagreement, `Unknown` from a
@@ -11,8 +10,6 @@
 //! - [`driver`]: the run over many cases (rayon), JSON Lines, summary tables with 95% Wilson
 //!   intervals, shrinking and drawing of findings;
 //! - [`shrink`]: delta debugging, local search, mechanism signatures;
-//! - [`staged`]: the staged exact pipeline (certified engine first, SAT on surviving
-//!   candidates), [`staged::StagedEngine`];
 //! - [`exhaustive`]: the exhaustive small-scope mode with symmetry reduction;
 //! - [`plots`]: gap vs `k`, gap vs density, announcement-loss histogram (plotters), and
 //!   the announcement loss per plan.
@@ -21,11 +18,9 @@
 
 pub mod draw;
 pub mod driver;
-pub mod engines;
 pub mod exhaustive;
 pub mod plots;
 pub mod progress;
 pub mod run;
 pub mod shrink;
-pub mod staged;
 pub mod stats;

@@ -5,7 +5,7 @@
 
 use crate::driver::{counts, Report};
 use crate::run::{run_case, Class};
-use instances::families::{Case, Sched};
+use families::{Case, Sched};
 use instances::Engine;
 use plotters::prelude::*;
 use std::collections::BTreeMap;

@@ -8,15 +8,17 @@
 //! guarantee is per `(a, s)` ([`Guarantee::Certified`], [`Guarantee::Exact`]) a single
 //! `Secure` against a reference `Attack` is already a violation. Exact and brute are
 //! compared where both are final, and every certificate that an exact or certified engine
-//! attaches is checked with [`instances::certificate`] (code that shares nothing with the
+//! attaches is checked with [`checker`] (code that shares nothing with the
 //! engines' search).
 
-use instances::certificate::{continuation_problem, surviving_walk, walk_problem, World};
+use checker::{continuation_problem, surviving_walk, walk_problem, World};
+use families::Case;
 use instances::decision::{Decision, Guarantee, Outcome, Verdict};
-use instances::families::Case;
 use instances::problem::ProblemView;
 use instances::scenario::Scenario;
-use instances::{Cell, Detection, Engine};
+use instances::Cell;
+use instances::Detection;
+use instances::Engine;
 use serde::Serialize;
 
 /// The class of one engine's answer at one `(a, s)` (SEMANTICS §6).

@@ -8,9 +8,11 @@
 //! `(p,k)` or full, or one robot's row to the minimum `s + 2`), and make a robot wait where
 //! it moved. Every candidate is a valid scenario (SEMANTICS §1–§3) or is skipped.
 
-use instances::families::{extend_rows, Case, Sched, Zone, UNBOUNDED};
-use instances::rng::Rng;
-use instances::{Cell, Grid, SensorModel};
+use families::{extend_rows, Case, Sched, Zone, UNBOUNDED};
+use instances::Cell;
+use instances::Grid;
+use instances::SensorModel;
+use planner::rng::Rng;
 
 /// A predicate on a case and an attacker index.
 pub trait Shows: Fn(&Case, usize) -> bool {}

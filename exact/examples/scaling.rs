@@ -9,14 +9,15 @@
 //! Three tables: co-observation with `(1,2)` and `(1,5)` announcements, and
 //! localization-only with `(1,2)`. Every row: von Neumann sensing, the first obstacle
 //! (cell order) next to a free cell opened as the only forbidden cell, every robot an attacker, every decision time `s < min(T, H)`. 4x4 and
-//! 6x6 instances are generated (`instances::generate::random_instance_with_plan`, seeds
+//! 6x6 instances are generated (`planner::generate::random_instance_with_plan`, seeds
 //! 1..=3); 8x8 instances are libMultiRobotPlanning's `8x8_obst12` (`ex0..ex2` for each
 //! robot count) from `../shared/benchmark-8x8` (or `$HOLA_BENCHMARK_8X8`), planned with the
 //! built-in planner. Budgets: 30 s per SAT call, 60 s per `(a, s)`.
 
 use exact::{decide_with_stats, Budget, Detection, Problem};
+use instances::Instance;
+use instances::Plan;
 use instances::Verdict;
-use instances::{Instance, Plan};
 use std::time::Duration;
 
 fn problem(
@@ -33,7 +34,7 @@ fn problem(
 fn generated(side: u32, obstacles: usize, robots: usize, seeds: u64) -> Vec<(Instance, Plan)> {
     (1..=seeds)
         .filter_map(|seed| {
-            instances::generate::random_instance_with_plan(side, side, obstacles, robots, seed).ok()
+            planner::generate::random_instance_with_plan(side, side, obstacles, robots, seed).ok()
         })
         .collect()
 }
@@ -49,9 +50,10 @@ fn benchmark_8x8(robots: usize, count: usize) -> Option<Vec<(Instance, Plan)>> {
     let mut out = Vec::new();
     for ex in 0..count {
         let path = dir.join(format!("map_8by8_obst12_agents{robots}_ex{ex}.yaml"));
-        let inst = instances::formats::lmrp::load_instance(&path).ok()?;
+        let inst = formats::lmrp::load_instance(&path).ok()?;
         let plan =
-            instances::planner::plan(&inst, &instances::planner::PlannerConfig::default()).ok()?;
+            planner::prioritized::plan(&inst, &planner::prioritized::PlannerConfig::default())
+                .ok()?;
         out.push((inst, plan));
     }
     Some(out)

@@ -10,7 +10,8 @@
 
 use crate::cegar::{decide, Budget};
 use crate::problem::{ExactError, Problem};
-use instances::{Schedule, Verdict};
+use instances::Schedule;
+use instances::Verdict;
 use serde::Serialize;
 
 /// Outcome of one schedule or column: all secure, some attack, or undecided.

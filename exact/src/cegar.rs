@@ -22,9 +22,9 @@ use crate::encode::{ContinuationQuery, QueryAnswer};
 use crate::problem::{ExactError, Problem};
 use crate::search::Survivors;
 use crate::size::{BuildLimits, Stop};
-use instances::certificate::{Certificate, ProofFiles};
+use checker::{Certificate, ProofFiles};
+use hola_core::limits::MemoryLimit;
 use instances::decision::{Decision, Effort, Outcome, UnknownReason};
-use instances::limits::MemoryLimit;
 use instances::Cell;
 use serde::Serialize;
 use std::path::Path;
@@ -309,7 +309,7 @@ pub fn certificate_from(
 
 /// Writes the DRAT proof that no continuation refutes `walk` at `(a, s)`.
 ///
-/// The query is rebuilt as the trusted CNF ([`instances::certificate::continuation_cnf`])
+/// The query is rebuilt as the trusted CNF ([`checker::continuation_cnf`])
 /// in a fresh varisat solver with every clause added before the single `solve` (varisat's
 /// DRAT output supports neither incremental clauses nor assumptions). The CNF is written
 /// in DIMACS to `cnf`, the proof to `drat`. Fails if the trusted CNF is satisfiable: then
@@ -374,7 +374,7 @@ impl ProofOutput<'_> {
             .statement(a, s)
             .resolve()
             .map_err(ExactError::Invalid)?;
-        let formula = instances::certificate::continuation_cnf(&world, walk);
+        let formula = checker::continuation_cnf(&world, walk);
         let io = |p: &Path, e: std::io::Error| ExactError::Io {
             path: p.display().to_string(),
             message: e.to_string(),

@@ -45,8 +45,9 @@
 use crate::problem::Problem;
 use crate::sat::{Formula, Solved};
 use crate::size::{BuildLimits, FormulaSize, Stop};
+use instances::Cell;
+use instances::CellSet;
 use instances::Detection;
-use instances::{Cell, CellSet};
 use std::time::Duration;
 use varisat::Lit;
 

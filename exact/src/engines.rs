@@ -13,7 +13,7 @@
 //!   [`UnknownReason::TooLarge`].
 //!
 //! Both engines back every final answer with a certificate and run the trusted checker
-//! ([`instances::certificate::check`], which shares no code with either engine) on it
+//! ([`checker::check`], which shares no code with either engine) on it
 //! before the answer leaves the engine: `Secure` carries `certificate: Some(continuations)`
 //! (SEMANTICS §6), `Attack` the walk `p_s..p_e` (checked on `G_a`, through `F`, and
 //! undetected under the announced plan; the UNSAT part of an attack is the engine's own
@@ -24,7 +24,7 @@
 use crate::brute::{self, BruteVerdict, Limits};
 use crate::cegar::{self, Budget};
 use crate::problem::{ExactError, Problem};
-use instances::certificate::{self, CheckError};
+use checker::CheckError;
 use instances::decision::{Decision, Effort, Guarantee, Outcome, UnknownReason};
 use instances::engine::{EngineError, Session};
 use instances::problem::ProblemView;
@@ -99,7 +99,7 @@ fn certify(problem: &Problem, engine: &str, mut d: Decision) -> Result<Decision,
             })
         }
     };
-    match certificate::check(&cert, Path::new("."), None) {
+    match checker::check(&cert, Path::new("."), None) {
         Ok(_) => {}
         Err(CheckError::Rejected(reason)) => {
             return Err(EngineError::CertificateRejected {

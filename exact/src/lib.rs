@@ -2,7 +2,7 @@
 //! ([`encode`], [`decide`]) suits small instances (up to about 8x8 grids, 8 robots, horizons
 //! of 20); the reduced continuation query ([`reduce`], [`decide_reduced`], [`SatRefuter`])
 //! encodes only what can matter for one candidate walk and, behind the certified engine's
-//! cheap stages (`cross_check::staged`), decides the paper's 32x32 benchmark
+//! cheap stages (`engines::staged`), decides the paper's 32x32 benchmark
 //! (`docs/exact-at-scale.md`).
 //!
 //! - [`problem`]: the problem, stated once ([`Problem`], an owned
@@ -23,7 +23,7 @@
 //!
 //! Every decision is the workspace's shared [`instances::Decision`] (SEMANTICS §6).
 //!
-//! Certificates and their checker live in [`instances::certificate`], the trusted base.
+//! Certificates and their checker live in [`checker`], the trusted base.
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
 // Index loops over robots, times and cells follow the encodings' formulas one to one.

@@ -20,13 +20,19 @@
 //!
 //! [`Problem`] holds the world (an owned [`ProblemView`]); engines take `(problem, a, s)`. Every engine of this
 //! crate ([`crate::brute`], [`crate::cegar`]) and the certificate checker
-//! ([`instances::certificate`]) implement this same definition independently.
+//! ([`checker`]) implement this same definition independently.
 
-use instances::certificate::Statement;
+use checker::Statement;
 use instances::problem::{ProblemError, ProblemView};
 use instances::scenario::Scenario;
+use instances::Cell;
 use instances::Detection;
-use instances::{Cell, Forbidden, Grid, Instance, Plan, Schedule, SensorModel};
+use instances::Forbidden;
+use instances::Grid;
+use instances::Instance;
+use instances::Plan;
+use instances::Schedule;
+use instances::SensorModel;
 use std::ops::Range;
 
 /// Errors of the `exact` crate.
@@ -55,7 +61,7 @@ pub enum ExactError {
     #[error(
         "{what} would need about {} (estimate), more than the memory limit {limit}: raise \
          the limit with --max-memory",
-        instances::limits::bytes(*estimate)
+        hola_core::limits::bytes(*estimate)
     )]
     MemoryLimit {
         /// What would need the memory.
@@ -63,7 +69,7 @@ pub enum ExactError {
         /// The estimate in bytes.
         estimate: u64,
         /// The limit.
-        limit: instances::limits::MemoryLimit,
+        limit: hola_core::limits::MemoryLimit,
     },
     /// A file could not be written or read.
     #[error("{path}: {message}")]

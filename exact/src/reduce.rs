@@ -93,12 +93,15 @@
 
 use crate::sat::{Formula, Solved};
 use crate::size::{BuildLimits, FormulaSize, Stop};
+use hola_core::limits::MemoryLimit;
 use instances::decision::Continuation;
 use instances::engine::{Refutation, Refuter};
-use instances::limits::MemoryLimit;
 use instances::problem::ProblemView;
+use instances::Cell;
+use instances::CellSet;
+use instances::Detection;
+use instances::Grid;
 use instances::UnknownReason;
-use instances::{Cell, CellSet, Detection, Grid};
 use std::cell::{Cell as StdCell, RefCell};
 use std::hash::{Hash, Hasher};
 use std::time::{Duration, Instant};

@@ -12,8 +12,9 @@
 //! forbidden time. It is exact: a surviving walk exists iff an accepting state is reached.
 
 use crate::problem::Problem;
+use instances::Cell;
 use instances::Detection;
-use instances::{Cell, Grid};
+use instances::Grid;
 
 /// The set of continuations found so far, compiled for the search.
 pub struct Survivors {

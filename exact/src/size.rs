@@ -5,7 +5,7 @@
 //! The continuation query of SEMANTICS §5 (2)–(3) is a time-expanded MAPF over the robots'
 //! domains `D_i(t)` ([`crate::encode`], [`crate::reduce`]). Its size is a function of the
 //! domains alone, so a builder first computes the domains as cell bitsets (a bit per robot,
-//! step and cell, the state that [`instances::limits::check_horizon`] already bounds),
+//! step and cell, the state that [`hola_core::limits::check_horizon`] already bounds),
 //! counts the variables, clauses and literals the encoding will add ([`mapf_size`]) and
 //! compares the memory that takes ([`FormulaSize::bytes`]) with [`BuildLimits::max_memory`]
 //! *before* it allocates the formula. An input above the limit is refused with
@@ -26,8 +26,10 @@
 //! clauses. At the plan's own horizon `H = 48` the estimate is 22.3 GiB (the run that issue
 //! 10 reports at 5.1 GB after 198 s, still building).
 
-use instances::limits::MemoryLimit;
-use instances::{CellSet, Grid, UnknownReason};
+use hola_core::limits::MemoryLimit;
+use instances::CellSet;
+use instances::Grid;
+use instances::UnknownReason;
 use std::time::{Duration, Instant};
 
 /// Bytes per SAT variable: varisat's per-variable state (assignment, level, reason, VSIDS
@@ -352,7 +354,7 @@ pub(crate) fn robot_domains(
 }
 
 /// An upper bound of the size of the trusted continuation CNF
-/// ([`instances::certificate::continuation_cnf`], the one a DRAT proof is written for) of
+/// ([`checker::continuation_cnf`], the one a DRAT proof is written for) of
 /// `robots` robots over `t = 0..=horizon` on a grid with `free` free cells, `zones`
 /// forbidden zones and a walk of `walk` cells: one variable per robot, step and free cell,
 /// pairwise at-most-one constraints, a move clause per free cell, vertex and swap clauses per
@@ -437,7 +439,7 @@ mod tests {
     /// A generated 6x6 world with 5 robots, its first obstacle next to a free cell opened
     /// as the forbidden cell, `(1,2)` announcements.
     fn world(seed: u64) -> Problem {
-        let (inst, plan) = instances::generate::random_instance_with_plan(6, 6, 4, 5, seed)
+        let (inst, plan) = planner::generate::random_instance_with_plan(6, 6, 4, 5, seed)
             .expect("a generated instance");
         let cell = crate::problem::obstacle_next_to_free(&inst.grid).expect("an open obstacle");
         let h = plan.makespan().max(2);
@@ -467,7 +469,7 @@ mod tests {
             let p = world(seed);
             let walk = [p.plan.at(0, 0), p.plan.at(0, 1)];
             let world = p.statement(0, 0).resolve().expect("a valid statement");
-            let cnf = instances::certificate::continuation_cnf(&world, &walk);
+            let cnf = checker::continuation_cnf(&world, &walk);
             let literals: u64 = cnf.clauses.iter().map(|c| c.len() as u64).sum();
             let bound = trusted_cnf_size(
                 p.robots(),

@@ -12,7 +12,8 @@
 //! interval ([`instances::stats::wilson`]).
 
 use crate::record::{BoldResult, BoldRun, Record};
-use instances::{Detection, ScheduleSpec};
+use instances::Detection;
+use instances::ScheduleSpec;
 use std::collections::BTreeMap;
 
 /// `k` of `n`.

@@ -8,8 +8,10 @@
 //! to the attacker as the single forbidden cell (SEMANTICS §1, §7).
 
 use crate::error::{Error, Result};
-use instances::formats::lmrp::{self, InstanceDoc, StatisticsDoc};
-use instances::{Cell, Instance, Plan};
+use formats::lmrp::{self, InstanceDoc, StatisticsDoc};
+use instances::Cell;
+use instances::Instance;
+use instances::Plan;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -128,11 +130,11 @@ impl Benchmark {
         let plan_label = plan_path.display().to_string();
         let plan_text = read(&plan_path)?;
         let named = lmrp::read_plan(&plan_text, &plan_label)?;
-        let plan = instances::validate::validate(&instance, &named, &plan_label)
-            .map_err(|v| instances::validate::validation_error(&plan_label, &v))?;
-        let v = instances::validate::validate_plan(&instance, &plan);
+        let plan = hola_core::validate::validate(&instance, &named, &plan_label)
+            .map_err(|v| hola_core::validate::validation_error(&plan_label, &v))?;
+        let v = hola_core::validate::validate_plan(&instance, &plan);
         if !v.is_empty() {
-            return Err(instances::validate::validation_error(&plan_label, &v).into());
+            return Err(hola_core::validate::validation_error(&plan_label, &v).into());
         }
         let planner_runtime_s = serde_yaml_ng::from_str::<StatisticsOnly>(&plan_text)
             .ok()

@@ -1,10 +1,17 @@
 //! The one place where the experiments call the bold attacker of the paper's §4.1
-//! ([`instances::bold`]; its policy is written down in `docs/bold-attacker.md`): everything
+//! ([`simulation::bold`]; its policy is written down in `docs/bold-attacker.md`): everything
 //! else goes through [`simulate_scenarios`].
 
 use crate::record::BoldResult;
-use instances::bold::BoldSimulator;
-use instances::{Cell, Detection, Forbidden, Grid, Plan, ProblemView, Schedule, SensorModel};
+use instances::Cell;
+use instances::Detection;
+use instances::Forbidden;
+use instances::Grid;
+use instances::Plan;
+use instances::ProblemView;
+use instances::Schedule;
+use instances::SensorModel;
+use simulation::bold::BoldSimulator;
 
 /// Simulates the bold attacker on every scenario `(forbidden cell, attacker)` of `pairs`
 /// under one plan, schedule, sensor model, horizon `H` and detection mode (which the

@@ -14,7 +14,8 @@
 //! resume or a merge may mix runs of different `--rq`.
 
 use crate::config::{Config, Rq, Shard};
-use instances::{ScheduleSpec, SensorModel};
+use instances::ScheduleSpec;
+use instances::SensorModel;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 

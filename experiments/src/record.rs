@@ -18,7 +18,7 @@ pub struct Scenario {
     /// The forbidden cell `[x, y]` (an obstacle opened to the attacker).
     pub forbidden: [u32; 2],
     /// The attacker's maximum inter-observation time under the plan over `t = 0..=T`
-    /// (`instances::coobs`, SEMANTICS §7): the longest run of steps in which no other robot
+    /// (`simulation::coobs`, SEMANTICS §7): the longest run of steps in which no other robot
     /// observes it.
     pub max_gap: usize,
     /// Whether the attacker can reach the forbidden cell at all by the bold attacker's

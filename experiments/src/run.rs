@@ -15,7 +15,11 @@ use crate::record::{
     ZoneAnnouncement,
 };
 use crate::stealthy::{run_scenarios, Verification};
-use instances::{Cell, Detection, Forbidden, Schedule, SensorModel};
+use instances::Cell;
+use instances::Detection;
+use instances::Forbidden;
+use instances::Schedule;
+use instances::SensorModel;
 use std::collections::HashSet;
 use verifier::announce::Mode;
 use verifier::{CertifiedEngine, EngineKind};
@@ -92,7 +96,7 @@ fn scenarios(
     let plan = &inst.plan;
     let cells = inst.forbidden_cells(config.forbidden).to_vec();
     let attackers = inst.attackers(config.attackers);
-    let co = instances::coobs::co_observations(g, plan, sensor, plan.makespan());
+    let co = simulation::coobs::co_observations(g, plan, sensor, plan.makespan());
     let mut out = Vec::with_capacity(cells.len() * attackers.len());
     for &f in &cells {
         let mut allowed = g.free().clone();
@@ -417,7 +421,7 @@ mod tests {
 
     /// A benchmark folder of `n` generated instances (12x12, 18 obstacles, 5 robots).
     fn bench(dir: &std::path::Path, n: usize) -> (Benchmark, Vec<String>) {
-        use instances::formats::lmrp;
+        use formats::lmrp;
         std::fs::create_dir_all(dir.join("maps")).unwrap();
         std::fs::create_dir_all(dir.join("plans")).unwrap();
         let mut names = Vec::new();
@@ -425,7 +429,7 @@ mod tests {
         while names.len() < n {
             seed += 1;
             let Ok((inst, plan)) =
-                instances::generate::random_instance_with_plan(12, 12, 18, 5, seed)
+                planner::generate::random_instance_with_plan(12, 12, 18, 5, seed)
             else {
                 continue;
             };

@@ -5,9 +5,9 @@
 //! typed [`UnknownReason`]. What a `Secure` promises depends on the engine and is stated by
 //! its [`Guarantee`]: only [`Guarantee::Certified`] and [`Guarantee::Exact`] engines back
 //! every `Secure` with continuations that the trusted checker
-//! ([`crate::certificate::check_secure`]) accepted.
+//! ([`checker::check_secure`]) accepted.
 
-use crate::Cell;
+use hola_core::cell::Cell;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
@@ -106,7 +106,7 @@ pub enum UnknownReason {
     },
     /// What the engine would build (a SAT encoding) is estimated, before anything is
     /// allocated, to need more memory than the budget (`--max-memory`,
-    /// [`crate::limits::MemoryLimit`]); nothing was built.
+    /// [`hola_core::limits::MemoryLimit`]); nothing was built.
     MemoryLimit {
         /// What would need the memory, e.g. `the SAT encoding of (a = 0, s = 0)`.
         what: String,
@@ -166,8 +166,8 @@ impl fmt::Display for UnknownReason {
                 f,
                 "{what} would need about {} (estimate), more than the memory limit {}: \
                  refused before building; raise the limit with --max-memory",
-                crate::limits::bytes(*estimate),
-                crate::limits::bytes(*limit)
+                hola_core::limits::bytes(*estimate),
+                hola_core::limits::bytes(*limit)
             ),
         }
     }
@@ -205,7 +205,11 @@ impl SecureCertificate {
     }
 
     /// Every continuation, the plan (padded to `t = 0..=horizon`) first if included.
-    pub fn continuations(&self, plan: &crate::Plan, horizon: usize) -> Vec<Continuation> {
+    pub fn continuations(
+        &self,
+        plan: &hola_core::model::Plan,
+        horizon: usize,
+    ) -> Vec<Continuation> {
         let mut out = Vec::with_capacity(self.len());
         if self.plan {
             out.push(

@@ -114,6 +114,6 @@ pub trait Refuter: Send + Sync {
         problem: &ProblemView<'_>,
         attacker: usize,
         s: usize,
-        walk: &[crate::Cell],
+        walk: &[hola_core::cell::Cell],
     ) -> Refutation;
 }

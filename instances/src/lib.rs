@@ -1,79 +1,36 @@
-//! Core types of hola: the vocabulary of `SEMANTICS.md` §1–§4.
+//! The problem layer of hola: what every engine decides (SEMANTICS §3–§6).
 //!
-//! - [`Grid`], [`Cell`] and the bitset [`CellSet`] (§1), with word-level dilation;
-//! - [`SensorModel`] (§1);
-//! - [`Instance`] and [`Plan`] (§2), their file [`formats`] and [`validate`]-ion;
-//! - announcement [`schedule`]s (§3) and forbidden [`zones`] (§1);
-//! - [`problem`]: the one borrowed problem view that every engine decides (§1–§5);
-//!   [`decision`]: the one decision type per `(a, s)` (§6); [`engine`]: the engine trait;
-//! - [`scenario`]: everything one verification run needs, in one replayable file;
-//! - [`coobs`]: co-observation schedules and inter-observation times (§4, §7);
-//! - [`monitor`]: the central entity's detection monitor over robot reports (§4);
-//! - [`bold`]: the simulated bold attacker of the paper's §4.1, driven through the monitor (§7);
-//! - [`render`]: SVG drawings of maps, plans and cell sets;
-//! - [`generate`]: seeded generators of maps and instances, and [`planner`], a prioritized
-//!   space-time A* with the complete [`lacam`] search as its fallback, so that generated and
-//!   given instances come with plans.
+//! - announcement [`schedule`]s (§3);
+//! - [`scenario`]: everything one verification run needs, in one replayable file, validated
+//!   once when it is built;
+//! - [`problem`]: the one borrowed problem view that every engine decides (§1–§5), and the
+//!   certificate statement of an `(a, s)` (§8);
+//! - [`decision`]: the one decision type per `(a, s)` (§6); [`engine`]: the engine trait;
+//! - [`stats`]: Wilson intervals for the tables that report rates.
 //!
-//! This crate depends on no other crate of the workspace.
+//! Below it: `hola_core` (grids, sensors, zones, instances, plans, validation), `checker`
+//! (the trusted certificate checker) and `formats` (file formats). For the engines above,
+//! the crate root re-exports the core vocabulary (grid, cells, sensor models, zones,
+//! instances and plans) together with this crate's own main types, so that an engine names
+//! one crate for its inputs and outputs.
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
 
-/// Implements `TryFrom<String>` (through [`std::str::FromStr`], error `String`) and
-/// `From<T> for String` (through [`std::fmt::Display`]) for a type that serde reads and
-/// writes as its text form (`#[serde(try_from = "String", into = "String")]`).
-macro_rules! serde_via_string {
-    ($t:ty) => {
-        impl TryFrom<String> for $t {
-            type Error = String;
-            fn try_from(s: String) -> ::std::result::Result<Self, String> {
-                s.parse()
-            }
-        }
-
-        impl From<$t> for String {
-            fn from(v: $t) -> String {
-                v.to_string()
-            }
-        }
-    };
-}
-
-pub mod bitset;
-pub mod bold;
-pub mod certificate;
-pub mod coobs;
 pub mod decision;
 pub mod engine;
-pub mod error;
-pub mod families;
-pub mod formats;
-pub mod generate;
-pub mod grid;
-pub mod lacam;
-pub mod limits;
-pub mod model;
-pub mod monitor;
-pub mod planner;
 pub mod problem;
-pub mod render;
-pub mod rng;
 pub mod scenario;
 pub mod schedule;
-pub mod sensor;
 pub mod stats;
-#[cfg(any(test, feature = "proptest-strategies"))]
-pub mod strategies;
-pub mod validate;
-pub mod zones;
 
-pub use bitset::CellSet;
 pub use decision::{Decision, Guarantee, Outcome, SecureCertificate, UnknownReason, Verdict};
 pub use engine::{Engine, EngineError, Refutation, Refuter, Session};
-pub use error::{Error, Place, Result};
-pub use grid::{Cell, Grid};
-pub use model::{Agent, Detection, Instance, Plan};
+pub use hola_core::bitset::CellSet;
+pub use hola_core::cell::Cell;
+pub use hola_core::error::{Error, Place, Result};
+pub use hola_core::grid::Grid;
+pub use hola_core::model::{Agent, Detection, Instance, Plan};
+pub use hola_core::sensor::SensorModel;
+pub use hola_core::zones::{CellXy, Forbidden, ForbiddenZone};
 pub use problem::{ProblemError, ProblemView};
 pub use schedule::{Schedule, ScheduleSpec, ScheduleViolation};
-pub use sensor::SensorModel;
-pub use zones::{CellXy, Forbidden, ForbiddenZone};

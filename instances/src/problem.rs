@@ -7,12 +7,18 @@
 //! from the same view ([`ProblemView::statement`]). What "decision time" means is defined
 //! here once ([`ProblemView::decision_times`]).
 
-use crate::certificate::{Certificate, CertifiedVerdict, ProofFiles, Statement, Xy, FORMAT};
 use crate::decision::{Decision, Outcome};
-use crate::model::Detection;
 use crate::scenario::Scenario;
-use crate::validate::{check_forbidden, validate_plan};
-use crate::{Cell, Forbidden, Grid, Instance, Plan, Schedule, SensorModel};
+use crate::schedule::Schedule;
+use checker::{Certificate, CertifiedVerdict, ProofFiles, Statement, Xy, FORMAT};
+use hola_core::cell::Cell;
+use hola_core::grid::Grid;
+use hola_core::model::Detection;
+use hola_core::model::Instance;
+use hola_core::model::Plan;
+use hola_core::sensor::SensorModel;
+use hola_core::validate::{check_forbidden, validate_plan};
+use hola_core::zones::Forbidden;
 use std::ops::Range;
 
 /// Why a [`ProblemView`] is not a problem of SEMANTICS §5.

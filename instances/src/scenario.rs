@@ -31,29 +31,37 @@
 //! its materialized table, so that a replay is exact.
 //!
 //! Loading checks (each failure an [`Error`] naming the file): the instance
-//! ([`instance_from_doc`]); the plan ([`crate::validate::validate`], all violations); the
+//! ([`instance_from_doc`]); the plan ([`hola_core::validate::validate`], all violations); the
 //! forbidden zones (inside the grid, non-empty windows) and that the plan never stands on a
 //! forbidden cell at a forbidden time in `0..=H` (SEMANTICS §1); the schedule (every robot,
 //! at least `H` decision times, [`Schedule::violations`]); `H ≥ 1`; attackers known and
 //! distinct. The scenario-level rules are typed ([`ScenarioViolation`], robots by index and
 //! name); an [`Error::Invalid`] lists their messages under the scenario's file.
 
-use crate::formats::lmrp::{
+use crate::schedule::Schedule;
+use crate::schedule::ScheduleSpec;
+use crate::schedule::{CustomSchedule, ScheduleViolation};
+use formats::lmrp::{
     instance_from_doc, instance_to_doc, load_instance, load_plan, plan_doc_to_named, plan_to_doc,
     InstanceDoc, PlanDoc,
 };
-use crate::formats::{read_text, yaml_error, yaml_name};
-use crate::schedule::{CustomSchedule, ScheduleViolation};
-use crate::validate::{check_forbidden, validate, validate_plan, validation_error, Violation};
-use crate::{Error, Forbidden, ForbiddenZone, Instance, Place, Plan, Result, Schedule};
-use crate::{ScheduleSpec, SensorModel};
+use formats::{read_text, yaml_error, yaml_name};
+use hola_core::error::Error;
+use hola_core::error::Place;
+use hola_core::error::Result;
+use hola_core::model::Instance;
+use hola_core::model::Plan;
+use hola_core::sensor::SensorModel;
+use hola_core::validate::{check_forbidden, validate, validate_plan, validation_error, Violation};
+use hola_core::zones::Forbidden;
+use hola_core::zones::ForbiddenZone;
 use serde::de::{self, MapAccess, Visitor};
 use serde::{Deserialize, Deserializer, Serialize};
 use std::fmt;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
-pub use crate::model::Detection;
+pub use hola_core::model::Detection;
 
 /// The `schedule` entry of a scenario file: a spec string or an inline table.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize)]
@@ -789,8 +797,10 @@ pub fn doc_to_yaml(doc: &ScenarioDoc) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::formats::lmrp::{write_instance, write_plan};
-    use crate::{Agent, Cell, Grid};
+    use formats::lmrp::{write_instance, write_plan};
+    use hola_core::cell::Cell;
+    use hola_core::grid::Grid;
+    use hola_core::model::Agent;
 
     /// The example of the module docs.
     const DOC_EXAMPLE: &str = "\
@@ -1248,22 +1258,12 @@ schedule: (1,1)
             .collect();
         assert_eq!(names.len(), 100);
         let start = std::time::Instant::now();
-        let mut coobs_time = std::time::Duration::ZERO;
         for (k, name) in names.iter().enumerate() {
             let instance = load_instance(dir.join(format!("maps/{name}.yaml"))).unwrap();
             let plan_file = dir.join(format!("plans/{name}.yaml"));
             let named = load_plan(&plan_file).unwrap();
             let plan = validate(&instance, &named, &plan_file.display().to_string())
                 .unwrap_or_else(|v| panic!("{}", validation_error(name, &v)));
-            let t0 = std::time::Instant::now();
-            let co = crate::coobs::co_observations(
-                &instance.grid,
-                &plan,
-                SensorModel::VonNeumann,
-                plan.makespan(),
-            );
-            coobs_time += t0.elapsed();
-            assert!(co.stats().max_gap_max <= plan.makespan() + 1);
             if k % 10 == 0 {
                 // the paper's setup: first obstacle forbidden (opened to the attacker), robust
                 let (ox, oy) = instance.grid.obstacles()[0];
@@ -1280,7 +1280,7 @@ schedule: (1,1)
             }
         }
         eprintln!(
-            "100 benchmark plans loaded and validated in {:?}, co-observations (von-neumann) in {coobs_time:?}",
+            "100 benchmark plans loaded and validated in {:?}",
             start.elapsed()
         );
     }

@@ -7,7 +7,7 @@
 //! A [`Schedule`] is materialized as a table over the decision times `s = 0..n` it was built
 //! for (`n` is normally the horizon `H`); engines only query those times.
 
-use crate::Plan;
+use hola_core::model::Plan;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::str::FromStr;
@@ -84,7 +84,7 @@ impl FromStr for ScheduleSpec {
     }
 }
 
-serde_via_string!(ScheduleSpec);
+hola_core::serde_via_string!(ScheduleSpec);
 
 /// The custom schedule file format (YAML or JSON):
 ///
@@ -375,7 +375,7 @@ pub fn robust_horizons(plan: &Plan, num_times: usize) -> Vec<Vec<usize>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::Cell;
+    use hola_core::cell::Cell;
 
     #[test]
     fn spec_parsing() {

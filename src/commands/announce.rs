@@ -13,7 +13,12 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
-use instances::{Forbidden, Grid, Plan, Schedule, ScheduleSpec, SensorModel};
+use instances::Forbidden;
+use instances::Grid;
+use instances::Plan;
+use instances::Schedule;
+use instances::ScheduleSpec;
+use instances::SensorModel;
 use verifier::announce::{synthesize, synthesize_certified, Announcement, Mode};
 use verifier::{CertifiedEngine, EngineKind};
 

@@ -19,7 +19,11 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use instances::scenario::Scenario;
-use instances::{Forbidden, Plan, ProblemView, Schedule, SensorModel};
+use instances::Forbidden;
+use instances::Plan;
+use instances::ProblemView;
+use instances::Schedule;
+use instances::SensorModel;
 use verifier::announce::Mode;
 use verifier::EngineKind;
 
@@ -110,9 +114,9 @@ fn peak_rss_mb() -> Option<f64> {
 }
 
 fn load_bench(dir: &std::path::Path, name: &str) -> Result<(instances::Instance, Plan)> {
-    let inst = instances::formats::lmrp::load_instance(dir.join("maps").join(name))?;
-    let named = instances::formats::lmrp::load_plan(dir.join("plans").join(name))?;
-    let plan = instances::validate::validate(&inst, &named, name)
+    let inst = formats::lmrp::load_instance(dir.join("maps").join(name))?;
+    let named = formats::lmrp::load_plan(dir.join("plans").join(name))?;
+    let plan = hola_core::validate::validate(&inst, &named, name)
         .map_err(|v| anyhow::anyhow!("{name}: invalid plan ({} violations)", v.len()))?;
     Ok((inst, plan))
 }
@@ -202,19 +206,19 @@ pub fn run(args: Args) -> Result<ExitCode> {
             (64, 400, &[1, 5, 9][..]),
             (128, 1000, &[5][..]),
         ] {
-            let grid = instances::generate::warehouse(
+            let grid = planner::generate::warehouse(
                 side,
                 side,
-                &instances::generate::WarehouseLayout::default(),
+                &planner::generate::WarehouseLayout::default(),
             )?;
-            let mut rng = instances::rng::Rng::new(7);
-            let agents = instances::generate::random_agents(&grid, robots, &mut rng)?;
+            let mut rng = planner::rng::Rng::new(7);
+            let agents = planner::generate::random_agents(&grid, robots, &mut rng)?;
             let inst = instances::Instance { grid, agents };
-            let cfg = instances::planner::PlannerConfig {
+            let cfg = planner::prioritized::PlannerConfig {
                 seed: 7,
                 ..Default::default()
             };
-            let plan = instances::planner::plan(&inst, &cfg)?;
+            let plan = planner::prioritized::plan(&inst, &cfg)?;
             let g = &inst.grid;
             let h = Scenario::default_horizon(&plan);
             let cell = super::verify::default_forbidden_cell(g).context("no obstacle")?;

@@ -1,7 +1,7 @@
 //! `hola bold`: the paper's bold-attacker scenarios (§4.1; SEMANTICS §7) on one benchmark
 //! instance: the first `--attackers` robots × the first `--forbidden` obstacles in file order
 //! (the single forbidden cell, opened to the attacker), simulated by
-//! [`instances::bold`] through the CE's [`instances::monitor::Monitor`]. The policy is
+//! [`simulation::bold`] through the CE's [`simulation::monitor::Monitor`]. The policy is
 //! written down in `docs/bold-attacker.md`.
 //!
 //! Prints a summary (bold attack success, detection miss, mean detection time), per-scenario
@@ -12,9 +12,15 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
-use instances::bold::{summarize, BoldOutcome, BoldSimulator, BoldSummary};
-use instances::{Cell, Detection, Forbidden, ProblemView, Schedule, ScheduleSpec, SensorModel};
+use instances::Cell;
+use instances::Detection;
+use instances::Forbidden;
+use instances::ProblemView;
+use instances::Schedule;
+use instances::ScheduleSpec;
+use instances::SensorModel;
 use serde::Serialize;
+use simulation::bold::{summarize, BoldOutcome, BoldSimulator, BoldSummary};
 
 /// Arguments of `hola bold`.
 #[derive(clap::Args, Debug)]
@@ -136,7 +142,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let name = resolve_instance(folder, &args.instance)?;
     let map = folder.join("maps").join(format!("{name}.yaml"));
     let plan_path = folder.join("plans").join(format!("{name}.yaml"));
-    let inst = instances::formats::lmrp::load_instance(&map)?;
+    let inst = formats::lmrp::load_instance(&map)?;
     let plan = super::load_plan(&plan_path, &inst)?;
     let g = &inst.grid;
     let cells: Vec<Cell> = super::stealthy::obstacles_in_file_order(&map, args.forbidden)?

@@ -1,5 +1,5 @@
 //! `hola check-certificate FILE`: checks an exact verdict's certificate with the trusted
-//! checker of `instances::certificate` (SEMANTICS §6).
+//! checker of `checker` (SEMANTICS §6).
 //!
 //! Exit code 0 when accepted, 1 when rejected (the reason is printed), 2 when the check
 //! could not be done (unreadable file, a proof attached but no `rate` checker found).
@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{Context, Result};
-use instances::certificate::{check, find_rate, Certificate, CheckError};
+use checker::{check, find_rate, Certificate, CheckError};
 
 /// Arguments of `hola check-certificate`.
 #[derive(clap::Args, Debug)]
@@ -38,12 +38,12 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let rate = args.rate.clone().or_else(find_rate);
     // A statement's horizon bounds the checker's work (one search layer per step): refuse
     // what no machine could check before starting (issue 10, item 5).
-    if cert.statement.horizon > instances::limits::MAX_HORIZON {
+    if cert.statement.horizon > hola_core::limits::MAX_HORIZON {
         return Err(super::Finding::new(format!(
             "{}: rejected: the statement's horizon H = {} exceeds the largest horizon hola checks ({})",
             args.file.display(),
             cert.statement.horizon,
-            instances::limits::MAX_HORIZON
+            hola_core::limits::MAX_HORIZON
         ))
         .into());
     }

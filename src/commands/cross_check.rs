@@ -6,7 +6,7 @@ use std::process::ExitCode;
 
 use anyhow::{bail, Result};
 use cross_check::driver::{ci_failures, run as run_check, summary, Config};
-use instances::families::Family;
+use families::Family;
 
 /// Arguments of `hola cross-check`.
 #[derive(clap::Args, Debug)]
@@ -95,8 +95,8 @@ fn mix_label(mix: &[Family]) -> String {
 /// Runs the command.
 pub fn run(args: Args) -> Result<ExitCode> {
     let engines = match &args.engines {
-        Some(list) => cross_check::engines::engines_by_names(list).map_err(anyhow::Error::msg)?,
-        None => cross_check::engines::default_engines(),
+        Some(list) => engines::registry::engines_by_names(list).map_err(anyhow::Error::msg)?,
+        None => engines::registry::default_engines(),
     };
     if let Some(bound) = &args.exhaustive {
         let out =

@@ -8,7 +8,7 @@
 //! forbidden cell), because exact is meant for small instances.
 //!
 //! **Engines** (`--engine`, issue 9):
-//! - `staged` (default): the staged pipeline of `cross_check::staged` — the certified
+//! - `staged` (default): the staged pipeline of `engines::staged` — the certified
 //!   verifier's candidate search under `{x}` and its cheap single-robot witnesses decide what
 //!   they can, and only a candidate walk that survives every witness goes to SAT, as the
 //!   reduced continuation query of `exact::reduce` (`exact::SatRefuter`). The staging lives
@@ -47,11 +47,14 @@ use std::process::ExitCode;
 use std::time::Duration;
 
 use anyhow::{Context, Result};
+use checker::ProofFiles;
 use exact::{Budget, Problem};
-use instances::certificate::ProofFiles;
-use instances::limits::MemoryLimit;
+use hola_core::limits::MemoryLimit;
 use instances::scenario::{Detection, Scenario};
-use instances::{Decision, Outcome, UnknownReason, Verdict};
+use instances::Decision;
+use instances::Outcome;
+use instances::UnknownReason;
+use instances::Verdict;
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -164,7 +167,7 @@ impl Args {
 /// The built-in small scenario (see the module docs), with the `(1,2)` schedule it is
 /// built with.
 pub fn default_builtin() -> Result<BuiltIn> {
-    let (inst, plan) = instances::generate::random_instance_with_plan(5, 5, 3, 4, 7)?;
+    let (inst, plan) = planner::generate::random_instance_with_plan(5, 5, 3, 4, 7)?;
     BuiltIn::of(inst, plan, 2, "<built-in exact default>", |x, y| {
         format!(
             "built-in exact default: generated 5x5, 3 obstacles, 4 robots (seed 7), (1,2), forbidden cell ({x},{y})"
@@ -275,7 +278,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let engine_label = args.engine.label();
     let outcomes: Vec<(Decision, Row)> = match args.engine {
         ExactEngine::Staged => {
-            let mut engine = cross_check::staged::StagedEngine::with(budget.query_time, reductions);
+            let mut engine = engines::staged::StagedEngine::with(budget.query_time, reductions);
             engine.refuter.max_memory = budget.max_memory;
             engine.time_limit = budget.total_time;
             let session = engine.session(problem.view())?;

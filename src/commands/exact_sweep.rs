@@ -8,7 +8,7 @@
 //! always-forbidden cell; `H = T`, co-observation, the sensor of `--sensor` (default
 //! von Neumann). Per (instance, schedule, forbidden cell) the engines `paper`,
 //! `paper-reach`, `certified` (default configuration, no refuter) and `exact-staged`
-//! (`cross_check::staged`) decide every `(a, s)`, `s < min(T, H)`; one JSON line per
+//! (`engines::staged`) decide every `(a, s)`, `s < min(T, H)`; one JSON line per
 //! scenario (attacker × forbidden cell) is appended when its cell is done. A rerun with
 //! the same output skips the (instance, schedule, cell) triples whose records are all there;
 //! `--shard i/n` takes every `n`-th (instance, schedule) job.
@@ -29,12 +29,18 @@ use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use anyhow::{bail, Context, Result};
-use instances::formats::lmrp::InstanceDoc;
-use instances::{Decision, Engine, Outcome, ProblemView, Schedule, ScheduleSpec, Verdict};
+use formats::lmrp::InstanceDoc;
+use instances::Decision;
+use instances::Engine;
+use instances::Outcome;
+use instances::ProblemView;
+use instances::Schedule;
+use instances::ScheduleSpec;
+use instances::Verdict;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use cross_check::staged::{Stage, StagedEngine};
+use engines::staged::{Stage, StagedEngine};
 
 use super::super::batch::ScenarioId;
 
@@ -117,7 +123,7 @@ pub struct Record {
     /// Exact: largest reduced formula (variables) of a decision.
     pub max_vars: usize,
     /// Sampled certificates of this scenario: written, accepted by the trusted checker
-    /// (`instances::certificate::check`, the code of `hola check-certificate`).
+    /// (`checker::check`, the code of `hola check-certificate`).
     #[serde(default)]
     pub certificates: (usize, usize),
 }
@@ -206,7 +212,7 @@ fn run_job(ctx: &Ctx<'_>, job: &super::super::batch::Job) -> Result<()> {
     let sw = &args.sweep;
     let map = ctx.folder.join("maps").join(format!("{}.yaml", job.name));
     let plan_path = ctx.folder.join("plans").join(format!("{}.yaml", job.name));
-    let inst = instances::formats::lmrp::load_instance(&map)?;
+    let inst = formats::lmrp::load_instance(&map)?;
     let plan = super::super::load_plan(&plan_path, &inst)?;
     let g = &inst.grid;
     let obst = obstacles_in_file_order(&map, sw.sweep_forbidden)?;
@@ -374,8 +380,8 @@ fn write_sample(
     let text = serde_json::to_string(&c)?;
     super::super::write_file(&dir.join(format!("{stem}.json")), &text)?;
     // Read back and check as `hola check-certificate` does.
-    let back: instances::certificate::Certificate = serde_json::from_str(&text)?;
-    let ok = instances::certificate::check(&back, dir, None).is_ok();
+    let back: checker::Certificate = serde_json::from_str(&text)?;
+    let ok = checker::check(&back, dir, None).is_ok();
     if !ok {
         eprintln!("exact sweep: certificate {stem} REJECTED");
     }
@@ -673,7 +679,7 @@ pub fn render_report(records: &[Record], runs: &[Run], output: &Path) -> String 
          attackers × the first 10 obstacles in file order, each opened as the single always-forbidden cell; `H = T`; \
          co-observation, von Neumann sensor. A scenario is *secure stealthy* for an engine iff it answers `Secure` at \
          every decision time `s < T` of the attacker (SEMANTICS §6). `exact` is the staged pipeline `exact-staged` \
-         (`cross_check::staged`): the certified engine's candidate search and cheap witnesses, then the reduced SAT \
+         (`engines::staged`): the certified engine's candidate search and cheap witnesses, then the reduced SAT \
          continuation query (`exact::reduce`) on surviving candidates only; its `Secure` and `Attack` are final and \
          certified (SEMANTICS §6). `paper` is the paper's Alg. 1, `paper-reach` it with the reachability shortcut, \
          `certified` the certified verifier without a SAT stage.\n"
@@ -710,7 +716,7 @@ pub fn render_report(records: &[Record], runs: &[Run], output: &Path) -> String 
             out,
             "Certificates: {cw} exact verdicts sampled (one in `--sample-certificates` by a hash of \
              the key), written to `--certificate DIR` and checked by the trusted checker \
-             (`instances::certificate::check`, the code of `hola check-certificate`): {ca} accepted, \
+             (`checker::check`, the code of `hola check-certificate`): {ca} accepted, \
              {} rejected. Attack certificates are accepted *partially*: the checker verifies the walk \
              (on `G_a`, through the forbidden cell, undetected under the plan); the claim that no \
              continuation detects it is the UNSAT answer of the reduced query, without a DRAT proof at \
@@ -868,7 +874,7 @@ pub fn render_report(records: &[Record], runs: &[Run], output: &Path) -> String 
     let _ = writeln!(out, "## Exact: time per (a, s) by stage\n");
     let _ = writeln!(
         out,
-        "Stages of `exact-staged` (`cross_check::staged`): `trivial` (forbidden cell out of reach), `plan` (no candidate \
+        "Stages of `exact-staged` (`engines::staged`): `trivial` (forbidden cell out of reach), `plan` (no candidate \
          walk under `x`), `witnesses` (cheap single-robot witnesses refute every candidate), `sat` (the reduced SAT query \
          was asked). Wall-clock per decision (engine + trusted checker), on the sweep's threads.\n"
     );

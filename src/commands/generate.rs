@@ -5,11 +5,11 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{bail, Result};
-use instances::formats::{lmrp, movingai, plaintext};
-use instances::generate::{random_agents, random_grid, warehouse, WarehouseLayout};
-use instances::planner::{plan, PlannerConfig};
-use instances::rng::Rng;
+use formats::{lmrp, movingai, plaintext};
 use instances::Instance;
+use planner::generate::{random_agents, random_grid, warehouse, WarehouseLayout};
+use planner::prioritized::{plan, PlannerConfig};
+use planner::rng::Rng;
 
 /// Output formats of `hola generate`.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -95,7 +95,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         ..PlannerConfig::default()
     };
     let p = plan(&instance, &cfg)?;
-    let v = instances::validate::validate_plan(&instance, &p);
+    let v = hola_core::validate::validate_plan(&instance, &p);
     if !v.is_empty() {
         bail!("internal error: the planner's plan is invalid: {}", v[0]);
     }

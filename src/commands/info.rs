@@ -3,9 +3,9 @@
 use std::process::ExitCode;
 
 use anyhow::Result;
-use instances::coobs::co_observations;
 use instances::SensorModel;
 use serde::Serialize;
+use simulation::coobs::co_observations;
 
 /// Output formats of `hola info`.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -37,7 +37,7 @@ pub struct Args {
     /// Memory limit of the statistics (e.g. 512M, 2G); a horizon that would need more is
     /// refused up front. Default: a quarter of the machine's memory, at most 4 GiB.
     #[arg(long, value_name = "SIZE")]
-    max_memory: Option<instances::limits::MemoryLimit>,
+    max_memory: Option<hola_core::limits::MemoryLimit>,
 }
 
 #[derive(Serialize)]
@@ -61,7 +61,7 @@ struct Info {
     makespan: usize,
     sum_of_costs: usize,
     horizon: usize,
-    co_observation: instances::coobs::CoObsStats,
+    co_observation: simulation::coobs::CoObsStats,
     per_robot: Vec<RobotInfo>,
 }
 
@@ -70,7 +70,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let (inst, plan, source) = args.input.load_or_default()?;
     let g = &inst.grid;
     let horizon = args.horizon.unwrap_or_else(|| plan.makespan());
-    instances::limits::check_horizon(
+    hola_core::limits::check_horizon(
         "co-observation statistics",
         inst.agents.len(),
         g.num_cells(),

@@ -25,8 +25,9 @@ pub mod verify;
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
-use instances::formats::{lmrp, movingai, plaintext};
-use instances::{Instance, Plan};
+use formats::{lmrp, movingai, plaintext};
+use instances::Instance;
+use instances::Plan;
 
 /// A *finding*: the inputs were read and understood, and the command found a problem in
 /// what it checks (an invalid plan, no plan for an instance). `main` exits 1 for an error
@@ -109,14 +110,14 @@ pub fn load_plan(path: &Path, instance: &Instance) -> Result<Plan> {
         plaintext::load_plan(path, instance)?
     } else {
         let named = lmrp::load_plan(path)?;
-        instances::validate::validate(instance, &named, &label).map_err(|v| {
-            Finding::new(instances::validate::validation_error(&label, &v).to_string())
+        hola_core::validate::validate(instance, &named, &label).map_err(|v| {
+            Finding::new(hola_core::validate::validation_error(&label, &v).to_string())
         })?
     };
-    let v = instances::validate::validate_plan(instance, &plan);
+    let v = hola_core::validate::validate_plan(instance, &plan);
     if !v.is_empty() {
         return Err(
-            Finding::new(instances::validate::validation_error(&label, &v).to_string()).into(),
+            Finding::new(hola_core::validate::validation_error(&label, &v).to_string()).into(),
         );
     }
     Ok(plan)
@@ -128,7 +129,7 @@ impl InstanceArgs {
     pub fn load_or_default(&self) -> Result<(Instance, Plan, String)> {
         match (&self.instance, &self.plan) {
             (None, None) => {
-                let (i, p) = instances::generate::default_instance_with_plan();
+                let (i, p) = planner::generate::default_instance_with_plan();
                 Ok((
                     i,
                     p,
@@ -142,8 +143,8 @@ impl InstanceArgs {
             }
             (Some(ip), None) => {
                 let inst = load_instance(ip, self.scen.as_deref(), self.agents)?;
-                let cfg = instances::planner::PlannerConfig::default();
-                let plan = instances::planner::plan(&inst, &cfg).map_err(|e| {
+                let cfg = planner::prioritized::PlannerConfig::default();
+                let plan = planner::prioritized::plan(&inst, &cfg).map_err(|e| {
                     Finding::new(format!(
                         "{}: no plan given, and planning failed: {e}",
                         ip.display()

@@ -1,6 +1,6 @@
 //! `hola plan`: plans an instance file with the built-in planner and writes the plan.
 //!
-//! The planner is [`instances::planner::plan`]: prioritized space-time A* first, then many
+//! The planner is [`planner::prioritized::plan`]: prioritized space-time A* first, then many
 //! more priority orders, then the complete LaCAM search. Every plan written is validated
 //! (SEMANTICS §2) before it is written.
 
@@ -9,8 +9,8 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
-use instances::formats::{lmrp, plaintext};
-use instances::planner::{plan, PlannerConfig};
+use formats::{lmrp, plaintext};
+use planner::prioritized::{plan, PlannerConfig};
 
 /// Arguments of `hola plan`.
 #[derive(clap::Args, Debug)]
@@ -52,7 +52,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let p = plan(&inst, &cfg)
         .map_err(|e| super::Finding::new(format!("{}: {e}", args.instance.display())))?;
     let secs = started.elapsed().as_secs_f64();
-    let v = instances::validate::validate_plan(&inst, &p);
+    let v = hola_core::validate::validate_plan(&inst, &p);
     anyhow::ensure!(
         v.is_empty(),
         "internal error: the planner's plan is invalid: {v:?}"

@@ -7,11 +7,11 @@ use std::path::{Path, PathBuf};
 use std::process::{ExitCode, Stdio};
 
 use anyhow::{bail, Result};
-use instances::render::{
-    render_attack_frames_svg, render_svg, AttackFrames, Overlay, RenderOptions,
-};
 use instances::scenario::Scenario;
-use instances::{CellSet, Forbidden, ForbiddenZone};
+use instances::CellSet;
+use instances::Forbidden;
+use instances::ForbiddenZone;
+use render::{render_attack_frames_svg, render_svg, AttackFrames, Overlay, RenderOptions};
 use verifier::{Engine, Problem, Verifier};
 
 /// Arguments of `hola render`.

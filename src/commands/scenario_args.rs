@@ -6,15 +6,19 @@
 //! one the built-in planner plans it, and the label says so), or nothing: the built-in
 //! default scenario (or the command's own built-in scenario, [`ScenarioArgs::load_or`]).
 //! Flags given with `--scenario` override the file's entries, and the built-in scenario's
-//! too. The horizon is bounded ([`instances::limits`]): a run whose state would exceed
+//! too. The horizon is bounded ([`hola_core::limits`]): a run whose state would exceed
 //! `--max-memory` is refused up front.
 
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
-use instances::limits::{check_horizon, MemoryLimit, MAX_HORIZON};
+use hola_core::limits::{check_horizon, MemoryLimit, MAX_HORIZON};
 use instances::scenario::{Detection, Scenario, ScenarioDoc, ScheduleDoc};
-use instances::{Cell, ForbiddenZone, Grid, ScheduleSpec, SensorModel};
+use instances::Cell;
+use instances::ForbiddenZone;
+use instances::Grid;
+use instances::ScheduleSpec;
+use instances::SensorModel;
 
 /// A command's built-in scenario, used when no input file is given.
 pub struct BuiltIn {
@@ -118,11 +122,11 @@ impl BuiltIn {
 /// warehouse instance with its plan, `(1,5)` announcements, and the first obstacle next to
 /// a free cell opened as the forbidden cell.
 pub(crate) fn default_builtin() -> Result<BuiltIn> {
-    let (inst, plan) = instances::generate::default_instance_with_plan();
+    let (inst, plan) = planner::generate::default_instance_with_plan();
     BuiltIn::of(inst, plan, 5, "<built-in default>", |x, y| {
         format!(
             "built-in default: 32x32 warehouse, 20 robots (seed {}), forbidden cell ({x},{y})",
-            instances::generate::DEFAULT_SEED
+            planner::generate::DEFAULT_SEED
         )
     })
 }
@@ -150,7 +154,7 @@ impl ScenarioArgs {
                 .unwrap_or_else(|| cwd.clone());
             (doc, file.clone(), base, file)
         } else if let Some(ip) = &self.instance {
-            let inst = instances::formats::lmrp::load_instance(ip)?;
+            let inst = formats::lmrp::load_instance(ip)?;
             let (plan, plan_file, planned) = match &self.plan {
                 Some(pp) => {
                     // Validated here so that an invalid plan is a finding (exit 1).
@@ -158,8 +162,8 @@ impl ScenarioArgs {
                     (None, Some(absolute(pp)?), String::new())
                 }
                 None => {
-                    let cfg = instances::planner::PlannerConfig::default();
-                    let p = instances::planner::plan(&inst, &cfg).map_err(|e| {
+                    let cfg = planner::prioritized::PlannerConfig::default();
+                    let p = planner::prioritized::plan(&inst, &cfg).map_err(|e| {
                         super::Finding::new(format!(
                             "{}: no plan given, and planning failed: {e}",
                             ip.display()
@@ -170,7 +174,7 @@ impl ScenarioArgs {
                         ip.display(),
                         p.makespan()
                     );
-                    let doc = instances::formats::lmrp::plan_to_doc(&inst, &p);
+                    let doc = formats::lmrp::plan_to_doc(&inst, &p);
                     (Some(doc), None, " + built-in planner".to_string())
                 }
             };

@@ -27,7 +27,10 @@ use std::sync::Mutex;
 use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
-use instances::{Cell, Schedule, ScheduleSpec, SensorModel};
+use instances::Cell;
+use instances::Schedule;
+use instances::ScheduleSpec;
+use instances::SensorModel;
 
 use super::batch::ScenarioId;
 use crate::jsonl::Settings;

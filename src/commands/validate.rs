@@ -4,8 +4,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{bail, Result};
-use instances::formats::lmrp;
-use instances::validate::{validate, validate_plan, Violation};
+use formats::lmrp;
+use hola_core::validate::{validate, validate_plan, Violation};
 
 /// Arguments of `hola validate`.
 #[derive(clap::Args, Debug)]
@@ -55,7 +55,7 @@ fn check_pair(inst: &instances::Instance, plan_path: &std::path::Path) -> Result
     let label = plan_path.display().to_string();
     let ext = plan_path.extension().and_then(|e| e.to_str()).unwrap_or("");
     if ext == "txt" {
-        let plan = instances::formats::plaintext::load_plan(plan_path, inst)?;
+        let plan = formats::plaintext::load_plan(plan_path, inst)?;
         return Ok(validate_plan(inst, &plan));
     }
     let named = lmrp::load_plan(plan_path)?;
@@ -65,9 +65,9 @@ fn check_pair(inst: &instances::Instance, plan_path: &std::path::Path) -> Result
     })
 }
 
-/// Prints the violations: the first [`instances::error::MAX_LISTED`] and a count of the rest.
+/// Prints the violations: the first [`hola_core::error::MAX_LISTED`] and a count of the rest.
 fn report(label: &str, violations: &[Violation]) {
-    let max = instances::error::MAX_LISTED;
+    let max = hola_core::error::MAX_LISTED;
     println!("invalid: {label}: {} violation(s)", violations.len());
     for v in violations.iter().take(max) {
         println!("  {v}");

@@ -17,10 +17,13 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
-use instances::limits::MemoryLimit;
+use hola_core::limits::MemoryLimit;
 use instances::scenario::{Detection, Scenario};
-use instances::{Cell, Grid};
-use instances::{Outcome, ProblemView, UnknownReason};
+use instances::Cell;
+use instances::Grid;
+use instances::Outcome;
+use instances::ProblemView;
+use instances::UnknownReason;
 use serde::Serialize;
 use verifier::{
     Branch, CertifiedEngine, Decision, EngineKind, Problem, Verdict, Verifier, Witness,

@@ -637,7 +637,7 @@ fn detection_was_a_string_and_debug_names_leaked() {
     // announce prints its mode by name.
     let tmp = tempfile::tempdir().unwrap();
     let (inst, plan) = super::generate(&tmp.path().join("g"), 5, 3, 3, 7);
-    let grid = instances::formats::lmrp::load_instance(&inst).unwrap().grid;
+    let grid = formats::lmrp::load_instance(&inst).unwrap().grid;
     let (x, y) = grid.obstacles()[0];
     let cell = format!("{x},{y}");
     let out = tmp.path().join("a.yaml");

@@ -21,9 +21,15 @@
 //! Run: `cargo bench -p verifier --bench verify -- --warm-up-time 1 --measurement-time 3`.
 
 use criterion::{criterion_group, Criterion};
-use instances::formats::lmrp;
-use instances::generate::random_instance_with_plan;
-use instances::{Cell, Forbidden, Grid, Instance, Plan, Schedule, SensorModel};
+use formats::lmrp;
+use instances::Cell;
+use instances::Forbidden;
+use instances::Grid;
+use instances::Instance;
+use instances::Plan;
+use instances::Schedule;
+use instances::SensorModel;
+use planner::generate::random_instance_with_plan;
 use rayon::prelude::*;
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
@@ -110,7 +116,7 @@ fn load(dir: &Path, name: &str) -> (Instance, Plan, Vec<Cell>) {
     let map = dir.join("maps").join(format!("{name}.yaml"));
     let inst = lmrp::load_instance(&map).expect("instance");
     let named = lmrp::load_plan(dir.join("plans").join(format!("{name}.yaml"))).expect("plan");
-    let plan = instances::validate::validate(&inst, &named, name).expect("valid plan");
+    let plan = hola_core::validate::validate(&inst, &named, name).expect("valid plan");
     // The first obstacles in file order (SEMANTICS §7).
     let text = std::fs::read_to_string(&map).expect("map");
     let doc: lmrp::InstanceDoc = serde_yaml_ng::from_str(&text).expect("yaml");

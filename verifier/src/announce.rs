@@ -28,7 +28,11 @@
 //! the per-robot pass is a greedy improvement, not a global optimum.
 
 use crate::engine::{Decision, Engine, Error, Slab, Verifier, Workspace};
-use instances::{Forbidden, Grid, Plan, Schedule, SensorModel};
+use instances::Forbidden;
+use instances::Grid;
+use instances::Plan;
+use instances::Schedule;
+use instances::SensorModel;
 use serde::{Deserialize, Serialize};
 
 /// How horizons are chosen per decision time.
@@ -498,7 +502,7 @@ fn synthesize_in(
 mod tests {
     use super::*;
     use crate::engine::{secure_per_attacker, Problem};
-    use instances::generate::random_instance_with_plan;
+    use planner::generate::random_instance_with_plan;
 
     fn check_result(grid: &Grid, plan: &Plan, zones: &[Forbidden], ann: &Announcement) {
         assert!(

@@ -3,7 +3,7 @@
 //! # What a verdict guarantees (SEMANTICS §6)
 //!
 //! [`CertifiedEngine`] answers `Secure` at `(a, s)` **only after the trusted checker
-//! ([`instances::certificate::SecureChecker`]) accepted its certificate**: a set `W ⊆ Y(s)`
+//! ([`checker::SecureChecker`]) accepted its certificate**: a set `W ⊆ Y(s)`
 //! of continuations under which no walk satisfies SEMANTICS §5 (1)–(3). That is a proof
 //! that no stealthy attack exists at `(a, s)` itself — stronger than the paper's verifier,
 //! whose single `Secure` promises only part of that and whose per-attacker claim the
@@ -46,13 +46,16 @@
 // Index loops over robots and times follow the definitions of SEMANTICS §3–§5.
 #![allow(clippy::needless_range_loop)]
 
-use instances::certificate::SecureChecker;
+use checker::SecureChecker;
 use instances::decision::{
     Continuation, Decision, Effort, Guarantee, Outcome, SecureCertificate, UnknownReason,
 };
 use instances::engine::{EngineError, Refutation, Refuter, Session};
 use instances::problem::ProblemView;
-use instances::{Cell, CellSet, Detection, Grid};
+use instances::Cell;
+use instances::CellSet;
+use instances::Detection;
+use instances::Grid;
 use rayon::prelude::*;
 use std::sync::Arc;
 use std::time::Instant;

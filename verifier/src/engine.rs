@@ -15,7 +15,9 @@
 //!   (private `conclude`) turns `u*`, `Q` and the attack search into a [`Decision`].
 //!   [`Engine`] selects the variant of the steps that differ; today only [`Engine::Paper`].
 
-use instances::{Cell, CellSet, Grid};
+use instances::Cell;
+use instances::CellSet;
+use instances::Grid;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::fmt;

@@ -12,7 +12,13 @@
 //! ([`instances::Engine`], e.g. [`crate::CertifiedEngine`]), one session per forbidden cell.
 
 use crate::engine::{Engine, Error, Problem, Verifier};
-use instances::{Cell, EngineError, Forbidden, Grid, Plan, Schedule, SensorModel};
+use instances::Cell;
+use instances::EngineError;
+use instances::Forbidden;
+use instances::Grid;
+use instances::Plan;
+use instances::Schedule;
+use instances::SensorModel;
 
 /// Which verifier decides.
 #[derive(Clone, Copy)]

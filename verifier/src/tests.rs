@@ -3,7 +3,13 @@
 //! other reading) and expects different answers, so that removing the rule fails the test.
 
 use crate::engine::{Branch, Decision, Engine, Problem, Rules, Verdict, Verifier};
-use instances::{Cell, Forbidden, ForbiddenZone, Grid, Plan, Schedule, SensorModel};
+use instances::Cell;
+use instances::Forbidden;
+use instances::ForbiddenZone;
+use instances::Grid;
+use instances::Plan;
+use instances::Schedule;
+use instances::SensorModel;
 
 /// A small world from ASCII art: `.` free, `#` obstacle, `F` obstacle that is forbidden
 /// (opened to the attacker only), `f` free forbidden cell.
@@ -620,7 +626,7 @@ fn rules_4_and_6_are_no_ops_after_the_others() {
 #[test]
 #[ignore]
 fn search_distinguishing_cases() {
-    use instances::generate::lookahead_case;
+    use families::lookahead::lookahead_case;
     let variants = [
         ("conflicts", switched(|r| r.conflicts = false)),
         ("rule5", switched(|r| r.rule5 = false)),

@@ -2,9 +2,9 @@
 //! cross-check has teeth), the run is deterministic, and shards partition it.
 
 use cross_check::driver::{run, summary, Config};
-use cross_check::engines::{brute_limits, exact_budget};
 use cross_check::run::FindingKind;
-use instances::families::Family;
+use engines::registry::{brute_limits, exact_budget};
+use families::Family;
 use instances::Engine;
 use verifier::mutants::{Mutant, MutantEngine};
 
@@ -90,7 +90,7 @@ fn same_seed_same_output() {
             shrink_per_engine: 0,
             ..Config::default()
         };
-        let rep = run(&cfg, &cross_check::engines::default_engines()).expect("run");
+        let rep = run(&cfg, &engines::registry::default_engines()).expect("run");
         outs.push((
             summary(&rep),
             std::fs::read_to_string(&jsonl).expect("jsonl"),

@@ -1,10 +1,8 @@
 //! The one integration-test binary of the `cross-check` crate (after ripgrep's `tests/`):
 //! - [`driver`]: the mutants of the verifier are caught and shrunk, runs are deterministic
 //!   and shards partition them;
-//! - [`staged`]: the staged exact pipeline against the SAT-only engine;
 //! - [`regression`]: replays of the committed counterexamples (`tests/regressions/`), one
 //!   test per bug, named after it.
 
 mod driver;
 mod regression;
-mod staged;

@@ -5,9 +5,10 @@
 //! catching). The unsound engine still shows each one; no engine that claims soundness does.
 
 use cross_check::run::shows_violation;
-use instances::families::Case;
+use families::Case;
 use instances::scenario::Scenario;
-use instances::{Engine, Guarantee};
+use instances::Engine;
+use instances::Guarantee;
 use std::path::PathBuf;
 use verifier::mutants::{Mutant, MutantEngine};
 
@@ -26,7 +27,7 @@ fn load(name: &str) -> (Case, usize) {
 fn replay(name: &str, engine: &dyn Engine) {
     let (case, a) = load(name);
     let exact = exact::SatEngine {
-        budget: cross_check::engines::exact_budget(),
+        budget: engines::registry::exact_budget(),
     };
     assert!(
         shows_violation(&case, engine, &exact, a),
@@ -35,7 +36,7 @@ fn replay(name: &str, engine: &dyn Engine) {
     );
     let svg = dir().join(name).with_extension("svg");
     assert!(svg.is_file(), "{}: drawing missing", svg.display());
-    for e in cross_check::engines::default_engines() {
+    for e in engines::registry::default_engines() {
         if e.guarantee() != Guarantee::Unchecked && e.name() != "exact" {
             assert!(
                 !shows_violation(&case, e.as_ref(), &exact, a),

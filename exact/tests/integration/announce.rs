@@ -2,7 +2,11 @@
 
 use exact::announce::{per_decision_time, uniform_k, Status};
 use exact::{Budget, Detection, Problem};
-use instances::{Forbidden, Grid, Plan, Schedule, SensorModel};
+use instances::Forbidden;
+use instances::Grid;
+use instances::Plan;
+use instances::Schedule;
+use instances::SensorModel;
 
 /// A 6x2 map, row 1 obstacles; the obstacle (0,1) is forbidden (opened to the attacker).
 /// Robot 0 waits on (0,0); robot 1 patrols (1,0) (2,0) (3,0) (2,0) (1,0), so it watches

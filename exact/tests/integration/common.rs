@@ -2,7 +2,13 @@
 //! and the other problems and settings that several modules share.
 
 use exact::{Detection, Problem};
-use instances::{Cell, Forbidden, ForbiddenZone, Grid, Plan, Schedule, SensorModel};
+use instances::Cell;
+use instances::Forbidden;
+use instances::ForbiddenZone;
+use instances::Grid;
+use instances::Plan;
+use instances::Schedule;
+use instances::SensorModel;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 
@@ -32,7 +38,7 @@ pub fn brute_limits() -> exact::brute::Limits {
 /// A generated 8x8 map with 6 obstacles and 3 robots (seed 1), its first obstacle
 /// forbidden, `(1,1)`, `H = T`, co-observation: 64 cells, above the brute-force bound.
 pub fn beyond_brute() -> Problem {
-    let (inst, plan) = instances::generate::random_instance_with_plan(8, 8, 6, 3, 1).unwrap();
+    let (inst, plan) = planner::generate::random_instance_with_plan(8, 8, 6, 3, 1).unwrap();
     let cell = inst.grid.blocked().iter().next().unwrap();
     let h = plan.makespan().max(1);
     Problem::one_forbidden_cell(&inst.grid, &plan, cell, 1, h, Detection::CoObservation).unwrap()

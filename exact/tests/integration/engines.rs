@@ -4,10 +4,16 @@
 
 use crate::common;
 
+use checker as cert;
 use exact::{BruteEngine, SatEngine};
-use instances::certificate as cert;
-use instances::{Decision, Engine, EngineError, Guarantee, Outcome, ProblemView};
-use instances::{UnknownReason, Verdict};
+use instances::Decision;
+use instances::Engine;
+use instances::EngineError;
+use instances::Guarantee;
+use instances::Outcome;
+use instances::ProblemView;
+use instances::UnknownReason;
+use instances::Verdict;
 use std::path::Path;
 
 /// Checks the certificate of a `Secure` decision (if it is one) with the trusted checker.

@@ -1,11 +1,20 @@
 //! Instances whose answer is known by construction, their certificates, tampering, and
 //! DRAT proofs checked by `rate`.
 
+use checker as cert;
+use checker::{CertifiedVerdict, ProofFiles};
 use exact::brute::{self, BruteVerdict, Limits};
 use exact::{certificate, decide, write_proof, Budget, Detection, Problem};
-use instances::certificate::{self as cert, CertifiedVerdict, ProofFiles};
-use instances::{Cell, Decision, Forbidden, Grid, Outcome, Plan, Schedule, SensorModel};
-use instances::{UnknownReason, Verdict};
+use instances::Cell;
+use instances::Decision;
+use instances::Forbidden;
+use instances::Grid;
+use instances::Outcome;
+use instances::Plan;
+use instances::Schedule;
+use instances::SensorModel;
+use instances::UnknownReason;
+use instances::Verdict;
 use std::path::Path;
 
 /// A 6x2 map: row 0 free, row 1 obstacles; the obstacle (0,1) is forbidden (opened to the

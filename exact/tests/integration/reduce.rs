@@ -5,9 +5,17 @@
 
 use exact::reduce::{reduction_of, QueryCache, Reductions};
 use exact::{Budget, Problem};
-use instances::families::{generate, Family};
-use instances::{Cell, Detection, Forbidden, Grid, Plan, ProblemView, Schedule, SensorModel};
-use instances::{Outcome, Verdict};
+use families::{generate, Family};
+use instances::Cell;
+use instances::Detection;
+use instances::Forbidden;
+use instances::Grid;
+use instances::Outcome;
+use instances::Plan;
+use instances::ProblemView;
+use instances::Schedule;
+use instances::SensorModel;
+use instances::Verdict;
 use std::time::Duration;
 
 fn budget() -> Budget {

@@ -9,12 +9,13 @@
 //! oracle agreeing, and the walk that `docs/soundness.md` checks by hand unrefuted by every
 //! continuation.
 
+use checker as cert;
 use exact::brute::{self, BruteVerdict};
 use exact::encode::{ContinuationQuery, QueryAnswer};
 use exact::{certificate, decide, Budget, Problem};
-use instances::certificate as cert;
 use instances::scenario::Scenario;
-use instances::{Cell, Verdict};
+use instances::Cell;
+use instances::Verdict;
 use std::path::{Path, PathBuf};
 
 /// Decides the committed counterexample `name` at `(its attacker, s = 0)` and checks

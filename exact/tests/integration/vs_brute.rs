@@ -3,10 +3,11 @@
 
 use crate::common;
 
+use checker as cert;
 use exact::brute::{self, BruteVerdict, Limits};
 use exact::{certificate, decide, Budget, ExactError};
-use instances::certificate as cert;
-use instances::{Outcome, Verdict};
+use instances::Outcome;
+use instances::Verdict;
 use proptest::test_runner::TestCaseError;
 use std::path::Path;
 
@@ -102,8 +103,7 @@ fn certificates_of_generated_6x6_scenarios_are_accepted() {
     let dir = tempfile::tempdir().unwrap();
     let (mut secure, mut attack) = (0, 0);
     for seed in 1..=2u64 {
-        let (inst, plan) =
-            instances::generate::random_instance_with_plan(6, 6, 4, 4, seed).unwrap();
+        let (inst, plan) = planner::generate::random_instance_with_plan(6, 6, 4, 4, seed).unwrap();
         let cell = exact::problem::obstacle_next_to_free(&inst.grid).unwrap();
         for mode in [Detection::CoObservation, Detection::LocalizationOnly] {
             let h = plan.makespan().max(1) + 2;

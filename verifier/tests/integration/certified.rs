@@ -7,11 +7,14 @@
 //!   that needed a witness must then come out as an internal error (never `Secure`).
 //! - `secure_certificates_pass_the_file_checker`: every `Secure` of the engine, written as a
 //!   certificate file's statement and continuations, is accepted by
-//!   `instances::certificate::check` (the checker of `hola check-certificate`).
+//!   `checker::check` (the checker of `hola check-certificate`).
 
-use instances::certificate::check;
-use instances::families::{generate, Family};
-use instances::{Engine, EngineError, Outcome, ProblemView};
+use checker::check;
+use families::{generate, Family};
+use instances::Engine;
+use instances::EngineError;
+use instances::Outcome;
+use instances::ProblemView;
 use std::path::Path;
 use verifier::{CertifiedEngine, Fault};
 
@@ -133,7 +136,7 @@ fn secure_certificates_pass_the_file_checker() {
 /// `SecureChecker::check`) accepts exactly what a fresh checker accepts.
 #[test]
 fn plan_alone_reuse_agrees_with_fresh_checks() {
-    use instances::certificate::SecureChecker;
+    use checker::SecureChecker;
     let mut compared = 0;
     let mut accepted = 0;
     for sc in scenarios(20) {

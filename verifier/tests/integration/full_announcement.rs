@@ -9,8 +9,13 @@
 //! `Secure` at `(a, s)` may coexist with an attack there that passes the first observation
 //! on plan; the paper gives no monotonicity in the announcement length).
 
-use instances::strategies::{forbidden_off_plan, instance_with_plan};
-use instances::{Cell, Forbidden, Grid, Plan, Schedule, SensorModel};
+use families::strategies::{forbidden_off_plan, instance_with_plan};
+use instances::Cell;
+use instances::Forbidden;
+use instances::Grid;
+use instances::Plan;
+use instances::Schedule;
+use instances::SensorModel;
 use proptest::prelude::*;
 use verifier::{Engine, Problem, Verifier};
 

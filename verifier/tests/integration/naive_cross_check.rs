@@ -6,9 +6,14 @@
 //! shortcuts documented as exact (union of the others' sets, resuming restarts, shared
 //! per-`s` data) are exact.
 
-use instances::generate::lookahead_case;
-use instances::strategies::scenario_parts;
-use instances::{Cell, Forbidden, Grid, Plan, Schedule, SensorModel};
+use families::lookahead::lookahead_case;
+use families::strategies::scenario_parts;
+use instances::Cell;
+use instances::Forbidden;
+use instances::Grid;
+use instances::Plan;
+use instances::Schedule;
+use instances::SensorModel;
 use proptest::prelude::*;
 use std::collections::{BTreeSet, HashSet};
 use verifier::{Engine, Problem, Verdict, Verifier};

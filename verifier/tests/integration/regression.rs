@@ -8,7 +8,8 @@
 //! replays also prove the attacks with the exact engine.
 
 use instances::scenario::Scenario;
-use instances::{Engine, ProblemView};
+use instances::Engine;
+use instances::ProblemView;
 use std::path::PathBuf;
 use verifier::{CertifiedEngine, PaperEngine};
 
