@@ -9,7 +9,7 @@
 //!   (cells outside the domain cannot be occupied by any `y ∈ Y(s)`, so dropping them keeps
 //!   the set of models projected on `y` unchanged — tested against enumeration);
 //! - exactly one cell per `(i, t)`: an at-least-one clause, and at-most-one as
-//!   **pairwise** clauses for domains of at most [`PAIRWISE_MAX`] literals and the
+//!   **pairwise** clauses for domains of at most [`crate::size::PAIRWISE_MAX`] literals and the
 //!   **sequential counter** (Sinz 2005: `n - 1` auxiliary variables, `3n - 4` clauses)
 //!   above;
 //! - the announced prefixes as unit clauses `X(i, u, x_u^i)`;
@@ -50,9 +50,6 @@ use instances::CellSet;
 use instances::Detection;
 use std::time::Duration;
 use varisat::Lit;
-
-/// Largest at-most-one group encoded pairwise; larger groups use the sequential counter.
-pub const PAIRWISE_MAX: usize = 4;
 
 /// The answer of one continuation query.
 #[derive(Clone, Debug, PartialEq, Eq)]

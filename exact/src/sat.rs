@@ -15,7 +15,7 @@
 //! ([`Formula::broken`]). The [`Guard`] keeps the tally of what is added and the build
 //! limits ([`crate::size`]).
 
-use crate::encode::PAIRWISE_MAX;
+use crate::size::PAIRWISE_MAX;
 use crate::size::{BuildLimits, Guard};
 use std::cell::Cell as StdCell;
 use std::rc::Rc;

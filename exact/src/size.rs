@@ -32,6 +32,11 @@ use instances::Grid;
 use instances::UnknownReason;
 use std::time::{Duration, Instant};
 
+/// Largest at-most-one group encoded pairwise; larger groups use the sequential counter
+/// (the same rule in the SAT formula builder and in this estimate, so that the estimate
+/// is exact).
+pub const PAIRWISE_MAX: usize = 4;
+
 /// Bytes per SAT variable: varisat's per-variable state (assignment, level, reason, VSIDS
 /// activity and heap slot, two watch lists and two binary-clause lists) plus the builders'
 /// tables of literals.
@@ -204,13 +209,13 @@ impl FormulaSize {
     }
 
     /// Counts an at-most-one constraint over `k` literals as the builders encode it:
-    /// pairwise for `k ≤` [`crate::encode::PAIRWISE_MAX`], else the sequential counter
+    /// pairwise for `k ≤` [`PAIRWISE_MAX`], else the sequential counter
     /// (`k - 1` auxiliary variables, `3k - 4` binary clauses).
     pub fn at_most_one(&mut self, k: u64) {
         if k <= 1 {
             return;
         }
-        if k <= crate::encode::PAIRWISE_MAX as u64 {
+        if k <= PAIRWISE_MAX as u64 {
             let pairs = k * (k - 1) / 2;
             self.clauses += pairs;
             self.literals += 2 * pairs;
