@@ -124,3 +124,26 @@ pub fn list_problems(file: &str, messages: &[String]) -> String {
 
 /// Result alias of this crate.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// A value given as text (a command-line flag, or a scalar in a file) that does not parse:
+/// what kind of value it was meant to be, and the message that names the text and the rule
+/// it breaks. Its `Display` is the message alone, so that a caller can add the place.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{message}")]
+pub struct ValueError {
+    /// What the text was meant to be: `"sensor model"`, `"cell"`, `"forbidden zone"`,
+    /// `"schedule"`, ...
+    pub kind: &'static str,
+    /// The text and the rule it breaks.
+    pub message: String,
+}
+
+impl ValueError {
+    /// The error of a `kind` value with this message.
+    pub fn new(kind: &'static str, message: impl Into<String>) -> ValueError {
+        ValueError {
+            kind,
+            message: message.into(),
+        }
+    }
+}

@@ -5,6 +5,7 @@
 
 use crate::bitset::CellSet;
 use crate::cell::Cell;
+use crate::error::ValueError;
 use crate::grid::Grid;
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -88,16 +89,20 @@ impl fmt::Display for SensorModel {
 }
 
 impl FromStr for SensorModel {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
+    type Err = ValueError;
+    fn from_str(s: &str) -> Result<Self, ValueError> {
         let s = s.trim();
-        let radius = |r: &str| -> Result<u32, String> {
-            let r: u32 = r
-                .parse()
-                .map_err(|_| format!("sensor radius `{r}` is not a non-negative integer"))?;
+        let radius = |r: &str| -> Result<u32, ValueError> {
+            let r: u32 = r.parse().map_err(|_| {
+                ValueError::new(
+                    "sensor model",
+                    format!("sensor radius `{r}` is not a non-negative integer"),
+                )
+            })?;
             if r > MAX_RADIUS {
-                return Err(format!(
-                    "sensor radius {r} exceeds the maximum {MAX_RADIUS}"
+                return Err(ValueError::new(
+                    "sensor model",
+                    format!("sensor radius {r} exceeds the maximum {MAX_RADIUS}"),
                 ));
             }
             Ok(r)
@@ -111,9 +116,9 @@ impl FromStr for SensorModel {
                 } else if let Some(r) = s.strip_prefix("chebyshev:") {
                     Ok(SensorModel::Chebyshev(radius(r)?))
                 } else {
-                    Err(format!(
+                    Err(ValueError::new("sensor model", format!(
                         "unknown sensor model `{s}` (expected von-neumann, moore, manhattan:R or chebyshev:R)"
-                    ))
+                    )))
                 }
             }
         }

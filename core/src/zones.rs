@@ -5,6 +5,7 @@
 
 use crate::bitset::CellSet;
 use crate::cell::Cell;
+use crate::error::ValueError;
 use crate::grid::Grid;
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -23,21 +24,27 @@ pub struct CellXy {
 }
 
 impl FromStr for CellXy {
-    type Err = String;
+    type Err = ValueError;
 
-    fn from_str(s: &str) -> Result<Self, String> {
+    fn from_str(s: &str) -> Result<Self, ValueError> {
         let t = s.trim();
         let inner = t
             .strip_prefix('(')
             .and_then(|r| r.strip_suffix(')'))
             .unwrap_or(t);
         let Some((x, y)) = inner.split_once(',') else {
-            return Err(format!("`{s}`: expected a cell X,Y (two integers)"));
+            return Err(ValueError::new(
+                "cell",
+                format!("`{s}`: expected a cell X,Y (two integers)"),
+            ));
         };
-        let num = |v: &str, what: &str| -> Result<i64, String> {
-            v.trim()
-                .parse::<i64>()
-                .map_err(|_| format!("`{s}`: {what} `{}` is not an integer", v.trim()))
+        let num = |v: &str, what: &str| -> Result<i64, ValueError> {
+            v.trim().parse::<i64>().map_err(|_| {
+                ValueError::new(
+                    "cell",
+                    format!("`{s}`: {what} `{}` is not an integer", v.trim()),
+                )
+            })
         };
         Ok(CellXy {
             x: num(x, "X")?,
@@ -80,33 +87,40 @@ impl ForbiddenZone {
 }
 
 impl FromStr for ForbiddenZone {
-    type Err = String;
+    type Err = ValueError;
 
     /// `X,Y` (forbidden at every time) or `X,Y@FROM-UNTIL` (inclusive; either bound may be
     /// empty: `3,4@5-` is forbidden from `t = 5` on), the cell as [`CellXy`] parses it.
-    fn from_str(s: &str) -> Result<Self, String> {
+    fn from_str(s: &str) -> Result<Self, ValueError> {
         let (xy, window) = match s.split_once('@') {
             Some((a, b)) => (a, Some(b)),
             None => (s, None),
         };
-        let cell: CellXy = xy
-            .parse()
-            .map_err(|e| format!("{e}; a forbidden zone is X,Y or X,Y@FROM-UNTIL"))?;
+        let cell: CellXy = xy.parse().map_err(|e| {
+            ValueError::new(
+                "forbidden zone",
+                format!("{e}; a forbidden zone is X,Y or X,Y@FROM-UNTIL"),
+            )
+        })?;
         let (mut from, mut until) = (None, None);
         if let Some(w) = window {
             let Some((f, u)) = w.split_once('-') else {
-                return Err(format!(
-                    "`{s}`: the window must be FROM-UNTIL (either bound may be empty)"
+                return Err(ValueError::new(
+                    "forbidden zone",
+                    format!("`{s}`: the window must be FROM-UNTIL (either bound may be empty)"),
                 ));
             };
-            let bound = |v: &str, what: &str| -> Result<Option<usize>, String> {
+            let bound = |v: &str, what: &str| -> Result<Option<usize>, ValueError> {
                 let v = v.trim();
                 if v.is_empty() {
                     return Ok(None);
                 }
-                v.parse::<usize>()
-                    .map(Some)
-                    .map_err(|_| format!("`{s}`: {what} `{v}` is not a non-negative integer"))
+                v.parse::<usize>().map(Some).map_err(|_| {
+                    ValueError::new(
+                        "forbidden zone",
+                        format!("`{s}`: {what} `{v}` is not a non-negative integer"),
+                    )
+                })
             };
             from = bound(f, "FROM")?;
             until = bound(u, "UNTIL")?;
@@ -284,7 +298,10 @@ mod tests {
         assert_eq!((z.from, z.until), (None, Some(7)));
         for bad in ["3", "3,x", "3,4@5", "3,4@a-2", "3,4@1--2"] {
             let e = bad.parse::<ForbiddenZone>().unwrap_err();
-            assert!(e.contains(bad.split('@').next().unwrap()), "{bad}: {e}");
+            assert!(
+                e.message.contains(bad.split('@').next().unwrap()),
+                "{bad}: {e}"
+            );
         }
         // Display is what the parser reads back.
         for t in ["3,4", "3,4@2-9", "3,4@5-", "0,0@-7"] {

@@ -112,7 +112,9 @@ impl FromStr for VerifierConfig {
     /// `ENGINE@T` or `ENGINE@T+X` (`paper@T+100`, `certified@T`); `ENGINE` alone is `@T`.
     fn from_str(s: &str) -> std::result::Result<VerifierConfig, String> {
         let (e, h) = s.trim().split_once('@').unwrap_or((s.trim(), "T"));
-        let engine: EngineKind = e.parse()?;
+        let engine: EngineKind = e
+            .parse()
+            .map_err(|e: hola_core::error::ValueError| e.to_string())?;
         let h = h.trim();
         let extra = if h == "T" {
             0

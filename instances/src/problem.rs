@@ -10,6 +10,7 @@
 use crate::decision::{Decision, Outcome};
 use crate::scenario::Scenario;
 use crate::schedule::Schedule;
+use crate::schedule::ScheduleViolation;
 use checker::{Certificate, CertifiedVerdict, ProofFiles, Statement, Xy, FORMAT};
 use hola_core::cell::Cell;
 use hola_core::grid::Grid;
@@ -17,9 +18,18 @@ use hola_core::model::Detection;
 use hola_core::model::Instance;
 use hola_core::model::Plan;
 use hola_core::sensor::SensorModel;
-use hola_core::validate::{check_forbidden, validate_plan};
+use hola_core::validate::{check_forbidden, validate_plan, Violation};
 use hola_core::zones::Forbidden;
 use std::ops::Range;
+
+/// The items' messages joined by `; `, for error messages that list violations.
+fn joined<T: std::fmt::Display>(items: &[T]) -> String {
+    items
+        .iter()
+        .map(ToString::to_string)
+        .collect::<Vec<_>>()
+        .join("; ")
+}
 
 /// Why a [`ProblemView`] is not a problem of SEMANTICS §5.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
@@ -32,8 +42,8 @@ pub enum ProblemError {
     ZeroHorizon,
     /// The plan breaks SEMANTICS §2 or enters `F(t)` (§1): one message per violation,
     /// each naming robot, time and cell.
-    #[error("invalid plan: {}", .0.join("; "))]
-    InvalidPlan(Vec<String>),
+    #[error("invalid plan: {}", joined(.0))]
+    InvalidPlan(Vec<Violation>),
     /// The schedule has another number of rows than the plan has robots.
     #[error("the schedule has {schedule} robot rows, the plan {plan} robots")]
     RobotCount {
@@ -51,8 +61,15 @@ pub enum ProblemError {
         horizon: usize,
     },
     /// The schedule breaks SEMANTICS §3 (messages name robot, time and rule).
-    #[error("invalid schedule: {}", .0.join("; "))]
-    InvalidSchedule(Vec<String>),
+    #[error("invalid schedule: {}", joined(.0))]
+    InvalidSchedule(Vec<ScheduleViolation>),
+    /// A row of announced horizons given to an engine at `s` has another length than the
+    /// robot count, or an entry below `s + 2` (SEMANTICS §3).
+    #[error("invalid schedule: a row of horizons at s = {s} needs one entry ≥ s + 2 per robot")]
+    AnnouncedRow {
+        /// The decision time of the row.
+        s: usize,
+    },
     /// An `(a, s)` outside the problem was asked for.
     #[error("no decision at (attacker #{attacker}, s = {s}): {why}")]
     OutOfRange {
@@ -236,16 +253,9 @@ impl<'a> ProblemView<'a> {
             return Err(ProblemError::ZeroHorizon);
         }
         let inst = self.instance();
-        let mut bad: Vec<String> = validate_plan(&inst, self.plan)
-            .iter()
-            .map(ToString::to_string)
-            .collect();
+        let mut bad = validate_plan(&inst, self.plan);
         if bad.is_empty() {
-            bad.extend(
-                check_forbidden(&inst, self.plan, self.forbidden, self.horizon)
-                    .iter()
-                    .map(ToString::to_string),
-            );
+            bad = check_forbidden(&inst, self.plan, self.forbidden, self.horizon);
         }
         if !bad.is_empty() {
             return Err(ProblemError::InvalidPlan(bad));
@@ -263,7 +273,7 @@ impl<'a> ProblemView<'a> {
                 horizon: self.horizon,
             });
         }
-        let errs = self.schedule.check();
+        let errs = self.schedule.violations();
         if !errs.is_empty() {
             return Err(ProblemError::InvalidSchedule(errs));
         }

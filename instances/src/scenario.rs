@@ -644,8 +644,9 @@ impl Scenario {
                 })
             }
             ScheduleDoc::Spec(spec) => {
-                let s = Schedule::from_spec(spec, plan, horizon)
-                    .map_err(|m| ScheduleError::Entry(entry(&spec.to_string(), vec![m])))?;
+                let s = Schedule::from_spec(spec, plan, horizon).map_err(|m| {
+                    ScheduleError::Entry(entry(&spec.to_string(), vec![m.to_string()]))
+                })?;
                 let bad: Vec<ScenarioViolation> = schedule_violations(&s, instance, 0);
                 if bad.is_empty() {
                     Ok(s)

@@ -7,6 +7,7 @@
 //! A [`Schedule`] is materialized as a table over the decision times `s = 0..n` it was built
 //! for (`n` is normally the horizon `H`); engines only query those times.
 
+use hola_core::error::ValueError;
 use hola_core::model::Plan;
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -42,17 +43,23 @@ impl fmt::Display for ScheduleSpec {
 }
 
 impl FromStr for ScheduleSpec {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
+    type Err = ValueError;
+    fn from_str(s: &str) -> Result<Self, ValueError> {
         let t = s.trim();
-        let num = |v: &str, what: &str| -> Result<usize, String> {
-            v.trim()
-                .parse::<usize>()
-                .map_err(|_| format!("schedule `{s}`: {what} `{v}` is not a non-negative integer"))
+        let num = |v: &str, what: &str| -> Result<usize, ValueError> {
+            v.trim().parse::<usize>().map_err(|_| {
+                ValueError::new(
+                    "schedule",
+                    format!("schedule `{s}`: {what} `{v}` is not a non-negative integer"),
+                )
+            })
         };
-        let pk = |p: usize, k: usize| -> Result<ScheduleSpec, String> {
+        let pk = |p: usize, k: usize| -> Result<ScheduleSpec, ValueError> {
             if p == 0 || k == 0 || p > k {
-                Err(format!("schedule `{s}`: (p,k) needs 1 ≤ p ≤ k"))
+                Err(ValueError::new(
+                    "schedule",
+                    format!("schedule `{s}`: (p,k) needs 1 ≤ p ≤ k"),
+                ))
             } else {
                 Ok(ScheduleSpec::PK { p, k })
             }
@@ -76,9 +83,9 @@ impl FromStr for ScheduleSpec {
             let inner = t.trim_start_matches('(').trim_end_matches(')');
             match inner.split_once(',') {
                 Some((p, k)) => pk(num(p, "p")?, num(k, "k")?),
-                None => Err(format!(
+                None => Err(ValueError::new("schedule", format!(
                     "unknown schedule `{s}` (expected (p,k), k-ahead:K, k-grouped:K, robust or custom:FILE)"
-                )),
+                ))),
             }
         }
     }
@@ -203,15 +210,16 @@ impl Schedule {
         spec: &ScheduleSpec,
         plan: &Plan,
         num_times: usize,
-    ) -> Result<Schedule, String> {
+    ) -> Result<Schedule, ValueError> {
         match spec {
             ScheduleSpec::PK { p, k } => Ok(Schedule::pk(*p, *k, plan.num_robots(), num_times)),
             ScheduleSpec::Robust => Ok(Schedule {
                 label: "robust".into(),
                 horizons: robust_horizons(plan, num_times),
             }),
-            ScheduleSpec::Custom(path) => Err(format!(
-                "custom schedule `{path}` must be loaded from its file"
+            ScheduleSpec::Custom(path) => Err(ValueError::new(
+                "schedule",
+                format!("custom schedule `{path}` must be loaded from its file"),
             )),
         }
     }

@@ -454,9 +454,7 @@ pub(crate) fn check_plan(grid: &Grid, plan: &Plan) -> Result<(), ProblemError> {
     if bad.is_empty() {
         Ok(())
     } else {
-        Err(ProblemError::InvalidPlan(
-            bad.iter().map(ToString::to_string).collect(),
-        ))
+        Err(ProblemError::InvalidPlan(bad))
     }
 }
 

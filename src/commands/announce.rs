@@ -13,6 +13,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
+use engines::registry::{EngineConfig, SatRefuterMode};
 use instances::Forbidden;
 use instances::Grid;
 use instances::Plan;
@@ -20,7 +21,7 @@ use instances::Schedule;
 use instances::ScheduleSpec;
 use instances::SensorModel;
 use verifier::announce::{synthesize, synthesize_certified, Announcement, Mode};
-use verifier::{CertifiedEngine, EngineKind};
+use verifier::EngineKind;
 
 /// Arguments of `hola announce`.
 #[derive(clap::Args, Debug)]
@@ -38,9 +39,9 @@ pub struct Args {
     /// time) or `per-robot` (the uniform row, then per-robot horizons grown greedily).
     #[arg(long, default_value = "per-robot")]
     pub mode: Mode,
-    /// The custom schedule file to write.
-    #[arg(long, short, default_value = "announce.yaml")]
-    pub output: PathBuf,
+    /// The custom schedule file to write (without it, nothing is written).
+    #[arg(long, short)]
+    pub output: Option<PathBuf>,
     /// Largest k of the (1,k) and (k,k) schedules compared against [default: H].
     #[arg(long)]
     pub max_k: Option<usize>,
@@ -50,6 +51,10 @@ pub struct Args {
     /// docs/soundness.md).
     #[arg(long, default_value = "certified")]
     pub engine: EngineKind,
+    /// With the certified engine: when the exact engine's SAT continuation query is asked
+    /// for candidate walks that no cheap witness refutes (see `hola verify --sat-refuter`).
+    #[arg(long, value_enum, default_value = "auto")]
+    pub sat_refuter: SatRefuterMode,
     /// Worker threads for the comparison runs [default: all cores].
     #[arg(long)]
     pub threads: Option<usize>,
@@ -68,11 +73,11 @@ pub(crate) struct Synthesis<'a> {
 }
 
 impl Synthesis<'_> {
-    /// Synthesizes with `engine`: the paper's Alg. 1 for `paper` and `paper-reach`, the
-    /// certified engine in its default configuration for `certified`.
-    pub(crate) fn run(&self, engine: EngineKind) -> Result<Announcement> {
+    /// Synthesizes with the engine of `config`: the paper's Alg. 1 for `paper` and
+    /// `paper-reach`, the certified engine as the registry configures it for `certified`.
+    pub(crate) fn run(&self, config: &EngineConfig) -> Result<Announcement> {
         let s = self;
-        Ok(match engine.paper_variant() {
+        Ok(match config.kind.paper_variant() {
             Some(e) => synthesize(
                 s.grid,
                 s.plan,
@@ -84,7 +89,7 @@ impl Synthesis<'_> {
                 e,
             )?,
             None => synthesize_certified(
-                &CertifiedEngine::default(),
+                &config.certified(s.plan.num_robots(), s.grid.num_cells()),
                 s.grid,
                 s.plan,
                 s.zones,
@@ -117,11 +122,11 @@ fn verify_schedule(
     zones: &[Forbidden],
     sched: &Schedule,
     attackers: &[usize],
-    engine: EngineKind,
+    config: &EngineConfig,
 ) -> Result<(usize, usize)> {
     let mut ok = 0;
     let mut n = 0;
-    let eng = engine.build();
+    let eng = config.build(sc.plan.num_robots(), sc.instance.grid.num_cells());
     for f in zones {
         let view = instances::ProblemView {
             schedule: sched,
@@ -153,6 +158,11 @@ pub fn run(args: Args) -> Result<ExitCode> {
         bail!("no forbidden zone given: an announcement is horizon-limiting with respect to forbidden cells (--forbidden X,Y)");
     }
     let mode = args.mode;
+    let pool = super::verify::pool(args.threads)?;
+    let config = EngineConfig::new(args.engine)
+        .with_sat_refuter(args.sat_refuter)
+        .with_memory(args.input.max_memory.unwrap_or_default())
+        .with_workers(pool.current_num_threads());
     let start = Instant::now();
     if args.engine.paper_variant().is_some() {
         eprintln!(
@@ -170,7 +180,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         horizon: sc.horizon,
         mode,
     }
-    .run(args.engine)?;
+    .run(&config)?;
     let took = start.elapsed();
     // Re-verification with certificates before the file is written: every decision time
     // marked verified must have every (a, s) of every zone Secure under the certified
@@ -178,7 +188,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let recheck = Instant::now();
     let mut rechecked = 0usize;
     if args.engine == EngineKind::Certified {
-        let eng = CertifiedEngine::default();
+        let eng = config.certified(sc.plan.num_robots(), sc.instance.grid.num_cells());
         for f in &zones {
             let view = instances::ProblemView {
                 schedule: &ann.schedule,
@@ -217,7 +227,9 @@ pub fn run(args: Args) -> Result<ExitCode> {
     );
     let custom = ann.schedule.to_custom(&names, Some(desc));
     let yaml = serde_yaml_ng::to_string(&custom).context("cannot write the schedule as YAML")?;
-    super::write_file(&args.output, &yaml)?;
+    if let Some(output) = &args.output {
+        super::write_file(output, &yaml)?;
+    }
     let times = sc.decision_times().len();
     let t = sc.plan.makespan();
     println!("scenario: {label}");
@@ -240,14 +252,18 @@ pub fn run(args: Args) -> Result<ExitCode> {
             recheck.as_secs_f64()
         );
     }
-    let abs = std::fs::canonicalize(&args.output).unwrap_or(args.output.clone());
-    println!(
-        "wrote {} (check with: hola verify <same scenario> --schedule custom:{})",
-        args.output.display(),
-        abs.display()
-    );
+    match &args.output {
+        Some(output) => {
+            let abs = std::fs::canonicalize(output).unwrap_or(output.clone());
+            println!(
+                "wrote {} (check with: hola verify <same scenario> --schedule custom:{})",
+                output.display(),
+                abs.display()
+            );
+        }
+        None => println!("not written (give -o FILE to write the custom schedule)"),
+    }
     // Comparison.
-    let pool = super::verify::pool(args.threads)?;
     let k_max = args.max_k.unwrap_or(sc.horizon).max(1);
     let robots = sc.plan.num_robots();
     let n_times = sc.horizon.max(1);
@@ -259,8 +275,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
             } else {
                 Schedule::pk(1, k, robots, n_times)
             };
-            let (ok, n) =
-                pool.install(|| verify_schedule(&sc, &zones, &s, &attackers, args.engine))?;
+            let (ok, n) = pool.install(|| verify_schedule(&sc, &zones, &s, &attackers, &config))?;
             if ok == n {
                 best = Some((k, s));
             }
@@ -272,7 +287,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         "schedule", "avg lookahead", "verified (a, s)"
     );
     let (ok, n) =
-        pool.install(|| verify_schedule(&sc, &zones, &ann.schedule, &attackers, args.engine))?;
+        pool.install(|| verify_schedule(&sc, &zones, &ann.schedule, &attackers, &config))?;
     println!(
         "{:<28}  {:>14.2}  {:>22}",
         format!("synthesized ({})", args.mode),
@@ -297,8 +312,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     }
     let robust = Schedule::from_spec(&ScheduleSpec::Robust, &sc.plan, n_times)
         .map_err(|e| anyhow::anyhow!(e))?;
-    let (ok, n) =
-        pool.install(|| verify_schedule(&sc, &zones, &robust, &attackers, args.engine))?;
+    let (ok, n) = pool.install(|| verify_schedule(&sc, &zones, &robust, &attackers, &config))?;
     println!(
         "{:<28}  {:>14.2}  {:>22}",
         "robust",

@@ -13,7 +13,7 @@ use anyhow::Result;
 use instances::ScheduleSpec;
 use serde::{Deserialize, Serialize};
 
-use super::verify::SatRefuterMode;
+use engines::registry::SatRefuterMode;
 
 /// How many scenarios per instance (SEMANTICS §7): attackers × forbidden cells.
 #[derive(clap::Args, Debug, Clone, Copy)]

@@ -18,6 +18,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
+use engines::registry::EngineConfig;
 use instances::scenario::Scenario;
 use instances::Forbidden;
 use instances::Plan;
@@ -61,7 +62,7 @@ fn run_engines(view: ProblemView<'_>, engines: &[EngineKind]) -> Result<Vec<Row>
     let attackers: Vec<usize> = (0..view.robots()).collect();
     let mut rows = Vec::new();
     for &kind in engines {
-        let e = kind.build();
+        let e = EngineConfig::new(kind).build(view.robots(), view.grid.num_cells());
         let start = Instant::now();
         let ds = pool.install(|| -> Result<_> {
             let session = e.prepare(view)?;
@@ -168,7 +169,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
                         horizon: h,
                         mode,
                     }
-                    .run(kind)?;
+                    .run(&EngineConfig::new(kind))?;
                     let secs = start.elapsed().as_secs_f64();
                     let times = ann.verified.len();
                     println!(

@@ -225,7 +225,11 @@ fn run_job(ctx: &Ctx<'_>, job: &super::super::batch::Job) -> Result<()> {
     let sensor = args.input.sensor.unwrap_or_default();
     let paper = verifier::PaperEngine::new(verifier::Engine::Paper);
     let reach = verifier::PaperEngine::new(verifier::Engine::PaperReach);
-    let certified = verifier::CertifiedEngine::default();
+    // `certified` as every command builds it (crate `engines`): SAT refuter `auto`, the
+    // default memory limit split over the sweep's workers.
+    let certified = engines::registry::EngineConfig::new(verifier::EngineKind::Certified)
+        .with_workers(rayon::current_num_threads())
+        .certified(plan.num_robots(), g.num_cells());
     for &[x, y] in &obst {
         let cell = g
             .cell(x as i64, y as i64)

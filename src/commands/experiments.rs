@@ -18,13 +18,14 @@ use std::sync::Mutex;
 use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
+use engines::registry::EngineConfig;
 use experiments::benchmark::Benchmark;
 use experiments::config::{paper_k_grid, Config, Rq, Shard, VerifierConfig};
 use experiments::jobs::{job_list, JobKey};
 use experiments::record::{Outcome, Record};
 use instances::SensorModel;
 use serde::{Deserialize, Serialize};
-use verifier::CertifiedEngine;
+use verifier::{CertifiedEngine, EngineKind};
 
 use crate::jsonl::Settings;
 
@@ -264,15 +265,13 @@ pub fn run(args: Args) -> Result<ExitCode> {
         jobs.len() - todo,
         path.display()
     );
-    let sat = args.run.sat_refuter;
+    // `certified` as every command builds it (crate `engines`), the memory limit split over
+    // the workers.
+    let engine_config = EngineConfig::new(EngineKind::Certified)
+        .with_sat_refuter(args.run.sat_refuter)
+        .with_workers(args.run.workers.count());
     let certified = move |robots: usize, cells: usize| -> CertifiedEngine {
-        CertifiedEngine {
-            refuter: sat.asks(robots, cells).then(|| {
-                std::sync::Arc::new(exact::SatRefuter::default())
-                    as std::sync::Arc<dyn instances::Refuter>
-            }),
-            ..CertifiedEngine::default()
-        }
+        engine_config.certified(robots, cells)
     };
     let progress = cross_check::progress::Progress::counting(todo as u64, true, "jobs", "failed");
     let failures = super::batch::Failures::new(args.run.fail_fast);

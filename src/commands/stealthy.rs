@@ -229,12 +229,10 @@ fn run_job(
     let engine;
     let how = match args.engine.paper_variant() {
         None => {
-            engine = super::verify::engine_of(
-                args.engine,
-                args.run.sat_refuter,
-                plan.num_robots(),
-                g.num_cells(),
-            );
+            engine = engines::registry::EngineConfig::new(args.engine)
+                .with_sat_refuter(args.run.sat_refuter)
+                .with_workers(rayon::current_num_threads())
+                .build(plan.num_robots(), g.num_cells());
             experiments::stealthy::Verification::Engine(engine.as_ref())
         }
         Some(variant) => experiments::stealthy::Verification::Paper(variant),

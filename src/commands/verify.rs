@@ -17,7 +17,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
-use hola_core::limits::MemoryLimit;
+use engines::registry::{EngineConfig, SatRefuterMode};
 use instances::scenario::{Detection, Scenario};
 use instances::Cell;
 use instances::Grid;
@@ -26,7 +26,7 @@ use instances::ProblemView;
 use instances::UnknownReason;
 use serde::Serialize;
 use verifier::{
-    Branch, CertifiedEngine, Decision, EngineKind, Problem, Verdict, Verifier, Witness,
+    Branch, Decision, EngineKind, PaperEngine, Problem, Round, Verdict, Verifier, Witness,
 };
 
 // The scenario inputs and their helpers live in `scenario_args` (one loader for every
@@ -197,9 +197,17 @@ fn explain_paper(v: &Verifier<'_>, sc: &Scenario, a: usize, s: usize) -> Result<
     Ok(out)
 }
 
-fn explain_certified(view: ProblemView<'_>, sc: &Scenario, a: usize, s: usize) -> Result<String> {
+/// What came with a decision besides it: the paper engines' Alg. 1 decision (branch, u*),
+/// or the certified engine's refinement rounds when explained.
+enum Detail {
+    None,
+    Paper(Decision),
+    Rounds(Vec<Round>),
+}
+
+fn explain_certified(sc: &Scenario, d: &instances::Decision, rounds: &[Round]) -> String {
+    let (a, s) = (d.attacker, d.s);
     let g = &sc.instance.grid;
-    let (d, rounds) = CertifiedEngine::default().explain(view, a, s)?;
     let name = &sc.instance.agents[a].name;
     let (px, py) = g.xy(sc.plan.at(a, s));
     let mut out = format!("{name} at s = {s} (at ({px},{py})): ");
@@ -251,7 +259,7 @@ fn explain_certified(view: ProblemView<'_>, sc: &Scenario, a: usize, s: usize) -
     if rounds.is_empty() && d.is_secure() && d.effort.continuations > 0 {
         out.push_str("  the announced plan alone refutes every walk\n");
     }
-    Ok(out)
+    out
 }
 
 /// Writes the certificate of one decision into `dir` as `cert-a<A>-s<S>.json`, the format
@@ -270,77 +278,6 @@ pub(crate) fn write_certificate(
     std::fs::write(&path, serde_json::to_string_pretty(&cert)?)
         .with_context(|| format!("{}: cannot write", path.display()))?;
     Ok(Some(name))
-}
-
-/// When the certified engine asks the exact engine's SAT continuation query.
-#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum SatRefuterMode {
-    /// On for at most 200 robots and 4 096 cells (`AUTO_MAX_ROBOTS`, `AUTO_MAX_CELLS`), off above.
-    #[default]
-    Auto,
-    /// Always.
-    On,
-    /// Never: cheap witnesses only.
-    Off,
-}
-
-impl std::fmt::Display for SatRefuterMode {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            SatRefuterMode::Auto => "auto",
-            SatRefuterMode::On => "on",
-            SatRefuterMode::Off => "off",
-        })
-    }
-}
-
-impl SatRefuterMode {
-    /// Whether the SAT refuter is asked on a problem of `robots` robots and `cells` cells.
-    pub(crate) fn asks(self, robots: usize, cells: usize) -> bool {
-        match self {
-            SatRefuterMode::On => true,
-            SatRefuterMode::Off => false,
-            SatRefuterMode::Auto => robots <= AUTO_MAX_ROBOTS && cells <= AUTO_MAX_CELLS,
-        }
-    }
-}
-
-/// Largest robot count for which `--sat-refuter auto` asks SAT.
-pub(crate) const AUTO_MAX_ROBOTS: usize = 200;
-/// Largest grid (cells) for which `--sat-refuter auto` asks SAT.
-pub(crate) const AUTO_MAX_CELLS: usize = 4096;
-
-/// The engine of `kind`; the certified one with the exact engine's SAT refuter when `mode`
-/// asks for it on a problem of `robots` robots and `cells` cells.
-pub(crate) fn engine_of(
-    kind: EngineKind,
-    mode: SatRefuterMode,
-    robots: usize,
-    cells: usize,
-) -> Box<dyn instances::Engine> {
-    engine_within(kind, mode, robots, cells, MemoryLimit::default())
-}
-
-/// [`engine_of`] whose SAT refuter refuses, before building, every formula estimated above
-/// `max_memory` (per worker thread).
-pub(crate) fn engine_within(
-    kind: EngineKind,
-    mode: SatRefuterMode,
-    robots: usize,
-    cells: usize,
-    max_memory: MemoryLimit,
-) -> Box<dyn instances::Engine> {
-    if kind == EngineKind::Certified && mode.asks(robots, cells) {
-        Box::new(CertifiedEngine {
-            refuter: Some(std::sync::Arc::new(exact::SatRefuter {
-                max_memory: Some(max_memory),
-                ..exact::SatRefuter::default()
-            })),
-            ..CertifiedEngine::default()
-        })
-    } else {
-        kind.build()
-    }
 }
 
 /// Runs the command.
@@ -366,30 +303,60 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let pool = args.workers.pool()?;
     // Every worker may hold one SAT formula: each gets its share of the memory limit.
     let memory = args.input.max_memory.unwrap_or_default();
-    let workers = pool.current_num_threads().max(1) as u64;
-    let engine = engine_within(
-        args.engine,
-        args.sat_refuter,
-        view.robots(),
-        view.grid.num_cells(),
-        MemoryLimit(memory.0 / workers),
-    );
+    let workers = pool.current_num_threads();
+    let config = EngineConfig::new(args.engine)
+        .with_sat_refuter(args.sat_refuter)
+        .with_memory(memory)
+        .with_workers(workers);
+    let engine = config.build(view.robots(), view.grid.num_cells());
     let start = Instant::now();
-    let session = engine.prepare(view)?;
     let range = match (times.first(), times.last()) {
         (Some(&a), Some(&b)) => a..b + 1,
         _ => 0..0,
     };
-    let decisions: Vec<instances::Decision> =
-        pool.install(|| session.decide_all(&attackers, range))?;
-    let wall = start.elapsed();
+    // Every pair is decided once, by the engine of `config`; the records, the table and the
+    // explanations all show those decisions (the paper engines' branch and u*, the certified
+    // engine's rounds when explained, come with them).
     let paper_v = match paper {
         Some(e) => Some(Verifier::new(Problem::from_scenario(&sc), e)?),
         None => None,
     };
-    let paper_d = |a: usize, s: usize| -> Option<Decision> {
-        paper_v.as_ref().and_then(|v| v.decide(a, s).ok())
+    let (decisions, details): (Vec<instances::Decision>, Vec<Detail>) = match &paper_v {
+        Some(v) => {
+            let ts: Vec<usize> = range.clone().collect();
+            let mut alg = pool.install(|| v.decide_many(&attackers, &ts))?;
+            let rank = |a: usize| attackers.iter().position(|&b| b == a).unwrap_or(usize::MAX);
+            alg.sort_by_key(|d| (rank(d.attacker), d.s));
+            alg.into_iter()
+                .map(|d| (PaperEngine::decision_of(&d), Detail::Paper(d)))
+                .unzip()
+        }
+        None if args.explain => {
+            let certified = config.certified(view.robots(), view.grid.num_cells());
+            let pairs: Vec<(usize, usize)> = attackers
+                .iter()
+                .flat_map(|&a| range.clone().map(move |s| (a, s)))
+                .collect();
+            let explained: Vec<(instances::Decision, Vec<Round>)> = pool.install(|| {
+                use rayon::prelude::*;
+                pairs
+                    .par_iter()
+                    .map(|&(a, s)| certified.explain(view, a, s))
+                    .collect::<std::result::Result<_, _>>()
+            })?;
+            explained
+                .into_iter()
+                .map(|(d, rounds)| (d, Detail::Rounds(rounds)))
+                .unzip()
+        }
+        None => {
+            let session = engine.prepare(view)?;
+            let ds = pool.install(|| session.decide_all(&attackers, range))?;
+            let n = ds.len();
+            (ds, (0..n).map(|_| Detail::None).collect())
+        }
     };
+    let wall = start.elapsed();
     if paper.is_some() {
         eprintln!(
             "hola verify: engine {}: {}",
@@ -418,8 +385,11 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let checked = engine.guarantee() != instances::Guarantee::Unchecked;
     match args.format {
         Format::Jsonl => {
-            for d in &decisions {
-                let pd = paper_d(d.attacker, d.s);
+            for (d, detail) in decisions.iter().zip(&details) {
+                let pd = match detail {
+                    Detail::Paper(p) => Some(p),
+                    _ => None,
+                };
                 let walk = match &d.outcome {
                     Outcome::Attack { walk }
                     | Outcome::Unknown {
@@ -488,14 +458,18 @@ pub fn run(args: Args) -> Result<ExitCode> {
                 .max(5);
             writeln!(
                 out,
-                "{:<name_w$}  {:>9}  {:>6}  {:>7}  {:>9}  first not secure",
-                "robot", "decisions", "secure", "unknown", "certified"
+                "{:<name_w$}  {:>9}  {:>6}  {:>6}  {:>7}  {:>9}  first not secure",
+                "robot", "decisions", "secure", "attack", "unknown", "certified"
             )?;
             let mut certified = 0;
             for &a in &attackers {
                 let ds: Vec<&instances::Decision> =
                     decisions.iter().filter(|d| d.attacker == a).collect();
                 let secure = ds.iter().filter(|d| d.is_secure()).count();
+                let attack = ds
+                    .iter()
+                    .filter(|d| matches!(d.outcome, Outcome::Attack { .. }))
+                    .count();
                 let first = ds.iter().find(|d| !d.is_secure());
                 let ok = first.is_none() && !ds.is_empty();
                 certified += ok as usize;
@@ -517,11 +491,12 @@ pub fn run(args: Args) -> Result<ExitCode> {
                 };
                 writeln!(
                     out,
-                    "{:<name_w$}  {:>9}  {:>6}  {:>7}  {:>9}  {first}",
+                    "{:<name_w$}  {:>9}  {:>6}  {:>6}  {:>7}  {:>9}  {first}",
                     sc.instance.agents[a].name,
                     ds.len(),
                     secure,
-                    ds.len() - secure,
+                    attack,
+                    ds.len() - secure - attack,
                     if ok { "yes" } else { "no" }
                 )?;
             }
@@ -561,10 +536,11 @@ pub fn run(args: Args) -> Result<ExitCode> {
         }
     }
     if args.explain {
-        for d in &decisions {
-            let text = match &paper_v {
-                Some(v) => explain_paper(v, &sc, d.attacker, d.s)?,
-                None => explain_certified(view, &sc, d.attacker, d.s)?,
+        for (d, detail) in decisions.iter().zip(&details) {
+            let text = match (&paper_v, detail) {
+                (Some(v), _) => explain_paper(v, &sc, d.attacker, d.s)?,
+                (None, Detail::Rounds(rounds)) => explain_certified(&sc, d, rounds),
+                (None, _) => unreachable!("explained decisions carry their rounds"),
             };
             write!(out, "{text}")?;
         }

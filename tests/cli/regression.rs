@@ -712,3 +712,48 @@ fn exact_and_check_certificate_ran_with_unbounded_horizons() {
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
     assert!(text(&o).contains("exceeds"), "{}", text(&o));
 }
+
+/// Issue 17: the verify table's "unknown" column also counted the decisions that are
+/// attacks. On the built-in default, `agent1` has 7 `Attack` decisions and no `Unknown`
+/// (its JSON Lines say so); the table now shows them under "attack", and "unknown" counts
+/// only `Unknown`, so that the columns add up to the decisions.
+#[test]
+fn verify_table_counted_attacks_as_unknown() {
+    let jsonl = run(&["verify", "--attackers", "agent1", "--format", "jsonl"]);
+    let verdicts: Vec<String> = String::from_utf8_lossy(&jsonl.stdout)
+        .lines()
+        .map(|l| {
+            let v: serde_json::Value = serde_json::from_str(l).expect("JSON line");
+            v["verdict"].as_str().expect("verdict").to_string()
+        })
+        .collect();
+    let count = |w: &str| verdicts.iter().filter(|v| *v == w).count();
+    let (secure, attack, unknown) = (count("secure"), count("attack"), count("unknown"));
+    assert!(attack > 0, "the default scenario has attacks by agent1");
+    let table = run(&["verify", "--attackers", "agent1"]);
+    let out = String::from_utf8_lossy(&table.stdout).to_string();
+    let header = out
+        .lines()
+        .find(|l| l.starts_with("robot"))
+        .expect("header");
+    assert!(
+        header.contains("attack") && header.contains("unknown"),
+        "{out}"
+    );
+    let row: Vec<&str> = out
+        .lines()
+        .find(|l| l.starts_with("agent1"))
+        .expect("agent1's row")
+        .split_whitespace()
+        .collect();
+    assert_eq!(
+        row[1..5],
+        [
+            verdicts.len().to_string(),
+            secure.to_string(),
+            attack.to_string(),
+            unknown.to_string()
+        ],
+        "{out}"
+    );
+}

@@ -926,9 +926,7 @@ impl<'p> Prepared<'p> {
         let start = Instant::now();
         if announced.len() != self.n || announced.iter().any(|&h| h < s + 2) {
             return Err(EngineError::Problem(
-                instances::ProblemError::InvalidSchedule(vec![format!(
-                    "a row of horizons at s = {s} needs one entry ≥ s + 2 per robot"
-                )]),
+                instances::ProblemError::AnnouncedRow { s },
             ));
         }
         let fixed: Vec<usize> = announced.iter().map(|&h| h.min(self.h + 1)).collect();

@@ -226,8 +226,8 @@ pub enum Error {
         makespan: usize,
     },
     /// The schedule breaks SEMANTICS §3 (the messages name robot, time and rule).
-    #[error("invalid schedule: {}", .0.join("; "))]
-    BadSchedule(Vec<String>),
+    #[error("invalid schedule: {}", .0.iter().map(ToString::to_string).collect::<Vec<_>>().join("; "))]
+    BadSchedule(Vec<instances::ScheduleViolation>),
     /// A plan cell is outside the grid or on an obstacle.
     #[error("robot #{robot} at time {t}: cell {cell} is {what}")]
     BadPlanCell {
@@ -503,7 +503,7 @@ impl<'a> Verifier<'a> {
                 makespan,
             });
         }
-        let bad = p.schedule.check();
+        let bad = p.schedule.violations();
         if !bad.is_empty() {
             return Err(Error::BadSchedule(bad));
         }

@@ -25,6 +25,13 @@ impl PaperEngine {
     pub fn new(engine: Engine) -> PaperEngine {
         PaperEngine { engine }
     }
+
+    /// The workspace's decision of one Alg. 1 decision (the one every session of this engine
+    /// returns), for callers that decide with [`Verifier`] directly to keep the branch and
+    /// `u*` and must not decide twice.
+    pub fn decision_of(d: &AlgDecision) -> Decision {
+        to_decision(d)
+    }
 }
 
 /// The shared decision of one Alg. 1 decision.

@@ -159,11 +159,11 @@ macro_rules! named_enum {
         }
 
         impl std::str::FromStr for $t {
-            type Err = String;
-            fn from_str(s: &str) -> Result<Self, String> {
+            type Err = hola_core::error::ValueError;
+            fn from_str(s: &str) -> Result<Self, Self::Err> {
                 match s.trim() {
                     $($name => Ok($t::$v),)+
-                    $other => Err($err),
+                    $other => Err(hola_core::error::ValueError::new(stringify!($t), $err)),
                 }
             }
         }
