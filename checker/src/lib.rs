@@ -280,7 +280,12 @@ impl Statement {
             paths.push(path_of(&grid, p, &format!("plan, robot #{i}"))?);
         }
         let plan = Plan { paths };
-        let forbidden = Forbidden::new(&grid, &self.forbidden).map_err(|e| e.join("; "))?;
+        let forbidden = Forbidden::new(&grid, &self.forbidden).map_err(|e| {
+            e.iter()
+                .map(ToString::to_string)
+                .collect::<Vec<_>>()
+                .join("; ")
+        })?;
         let h = self.horizon;
         let s = self.decision_time;
         if s >= h {

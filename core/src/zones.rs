@@ -157,10 +157,39 @@ pub struct Forbidden {
     always: bool,
 }
 
+/// Why a [`ForbiddenZone`] cannot be resolved against a grid (SEMANTICS §1).
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum ZoneViolation {
+    /// The zone's cell is not a cell of the grid.
+    #[error("forbidden zone #{zone}: cell ({x},{y}) is outside the {width}x{height} grid")]
+    OutsideGrid {
+        /// The zone's position in its list (0-based).
+        zone: usize,
+        /// Column.
+        x: i64,
+        /// Row.
+        y: i64,
+        /// The grid's width.
+        width: u32,
+        /// The grid's height.
+        height: u32,
+    },
+    /// The zone's window `[from, until]` holds no time step.
+    #[error("forbidden zone #{zone}: window [{from}, {until}] is empty")]
+    EmptyWindow {
+        /// The zone's position in its list (0-based).
+        zone: usize,
+        /// First step.
+        from: usize,
+        /// Last step.
+        until: usize,
+    },
+}
+
 impl Forbidden {
-    /// Resolves zones against `grid`; one message per zone outside the grid or with an
+    /// Resolves zones against `grid`; one violation per zone outside the grid or with an
     /// empty window.
-    pub fn new(grid: &Grid, zones: &[ForbiddenZone]) -> Result<Forbidden, Vec<String>> {
+    pub fn new(grid: &Grid, zones: &[ForbiddenZone]) -> Result<Forbidden, Vec<ZoneViolation>> {
         let mut errs = Vec::new();
         let mut out = Vec::new();
         let mut ever = grid.empty_set();
@@ -168,16 +197,18 @@ impl Forbidden {
             let from = z.from.unwrap_or(0);
             let until = z.until.unwrap_or(usize::MAX);
             match grid.cell(z.x, z.y) {
-                None => errs.push(format!(
-                    "forbidden zone #{k}: cell ({},{}) is outside the {}x{} grid",
-                    z.x,
-                    z.y,
-                    grid.width(),
-                    grid.height()
-                )),
-                Some(_) if from > until => errs.push(format!(
-                    "forbidden zone #{k}: window [{from}, {until}] is empty"
-                )),
+                None => errs.push(ZoneViolation::OutsideGrid {
+                    zone: k,
+                    x: z.x,
+                    y: z.y,
+                    width: grid.width(),
+                    height: grid.height(),
+                }),
+                Some(_) if from > until => errs.push(ZoneViolation::EmptyWindow {
+                    zone: k,
+                    from,
+                    until,
+                }),
                 Some(c) => {
                     ever.insert(c);
                     out.push((c, from, until));

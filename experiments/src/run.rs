@@ -306,8 +306,19 @@ fn verifier_run(
         other => Verification::Paper(other.paper_variant().expect("a paper engine")),
     };
     let watch = Stopwatch::start();
-    let out = run_scenarios(g, plan, sched, cells, attackers, job.sensor, h, how)
-        .map_err(|e| job_error(job, format!("{vc}: {e}")))?;
+    let out = run_scenarios(
+        &verifier::stealthy::Scenarios {
+            grid: g,
+            plan,
+            schedule: sched,
+            forbidden_cells: cells,
+            attackers,
+            sensor: job.sensor,
+            horizon: h,
+        },
+        how,
+    )
+    .map_err(|e| job_error(job, format!("{vc}: {e}")))?;
     let cpu_ms = watch.cpu_ms();
     Ok(VerifierRun {
         verifier: vc.to_string(),

@@ -200,7 +200,7 @@ pub enum ScenarioViolation {
     /// The plan breaks SEMANTICS §2.
     Plan(Violation),
     /// A forbidden zone is outside the grid or has an empty window ([`Forbidden::new`]).
-    Zone(String),
+    Zone(hola_core::zones::ZoneViolation),
     /// Planned motion on a forbidden cell at a forbidden time (SEMANTICS §1).
     Forbidden(Violation),
     /// The schedule table does not have one row per robot.
@@ -270,7 +270,7 @@ impl fmt::Display for ScenarioViolation {
         match self {
             ScenarioViolation::Instance(m) => write!(f, "instance: {m}"),
             ScenarioViolation::Plan(v) => write!(f, "plan: {}", v.message()),
-            ScenarioViolation::Zone(m) => f.write_str(m),
+            ScenarioViolation::Zone(m) => write!(f, "{m}"),
             ScenarioViolation::Forbidden(v) => write!(f, "forbidden: {}", v.message()),
             ScenarioViolation::ScheduleRows {
                 label,
@@ -524,6 +524,26 @@ impl Scenario {
         };
         let plan = validate(&instance, &named, &plan_label)
             .map_err(|v| validation_error(&plan_label, &v))?;
+        Scenario::assemble(instance, plan, doc, file, base_dir)
+    }
+
+    /// The scenario of `instance` and its `plan` with the other entries of `doc` (schedule,
+    /// forbidden zones, sensor, horizon, detection, attackers, seed, description; its
+    /// `instance` and `plan` entries are not read): the one constructor that every scenario
+    /// passes, from a file ([`Scenario::from_doc`]) or built in code.
+    ///
+    /// Precondition: `plan` is valid for `instance` (SEMANTICS §2: [`validate`] or
+    /// [`validate_plan`] found nothing); the caller established it, and it is not checked
+    /// again. Everything else is checked here, once: the horizon (`H ≥ 1`), the zones and
+    /// the plan's cells at forbidden times (§1), the attackers, the schedule (§3). `file`
+    /// labels the violations, `base_dir` resolves a `custom:FILE` schedule.
+    pub fn assemble(
+        instance: Instance,
+        plan: Plan,
+        doc: &ScenarioDoc,
+        file: &str,
+        base_dir: &Path,
+    ) -> Result<Scenario> {
         let mut errs: Vec<ScenarioViolation> = Vec::new();
         // horizon
         let horizon = doc

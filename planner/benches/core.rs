@@ -6,7 +6,7 @@
 //! (c) loading (parsing + validating) the largest 100-robot plan of the shared benchmark,
 //!     skipped with a message when the folder is absent.
 //!
-//! Run: `cargo bench -p instances --bench core -- --warm-up-time 1 --measurement-time 3`.
+//! Run: `cargo bench -p planner --bench core -- --warm-up-time 1 --measurement-time 3`.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use formats::lmrp;

@@ -151,7 +151,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         .to_zones(g)
         .iter()
         .map(|z| {
-            Forbidden::new(g, std::slice::from_ref(z)).map_err(|m| anyhow::anyhow!(m.join("; ")))
+            Forbidden::new(g, std::slice::from_ref(z)).map_err(|m| anyhow::anyhow!(joined(&m)))
         })
         .collect::<Result<_>>()?;
     if zones.is_empty() {
@@ -324,4 +324,12 @@ pub fn run(args: Args) -> Result<ExitCode> {
     } else {
         ExitCode::from(1)
     })
+}
+
+/// The violations' messages joined by `; `.
+fn joined(v: &[hola_core::zones::ZoneViolation]) -> String {
+    v.iter()
+        .map(ToString::to_string)
+        .collect::<Vec<_>>()
+        .join("; ")
 }

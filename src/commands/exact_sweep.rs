@@ -400,7 +400,10 @@ pub fn run(args: &super::Args) -> Result<ExitCode> {
     };
     let start = Instant::now();
     let command = sw.report_command.clone().unwrap_or_else(|| {
-        std::env::args()
+        // The program as `hola`, not the local path it was started from, so that the
+        // report names a command that anyone can run.
+        std::iter::once("hola".to_string())
+            .chain(std::env::args().skip(1))
             .map(|a| {
                 if a.contains(' ') || a.contains('(') {
                     format!("'{a}'")

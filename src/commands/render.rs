@@ -272,8 +272,10 @@ pub fn run(args: Args) -> Result<ExitCode> {
         None => args.input.load_or_default()?,
     };
     let zones = &args.forbidden;
-    let mut forbidden = Forbidden::new(&inst.grid, zones)
-        .map_err(|e| anyhow::anyhow!("--forbidden: {}", e.join("; ")))?;
+    let mut forbidden = Forbidden::new(&inst.grid, zones).map_err(|e| {
+        let msgs: Vec<String> = e.iter().map(ToString::to_string).collect();
+        anyhow::anyhow!("--forbidden: {}", msgs.join("; "))
+    })?;
     if let Some(sc) = &scenario {
         if zones.is_empty() {
             forbidden = sc.forbidden.clone();

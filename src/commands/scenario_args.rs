@@ -20,12 +20,19 @@ use instances::Grid;
 use instances::ScheduleSpec;
 use instances::SensorModel;
 
-/// A command's built-in scenario, used when no input file is given.
+/// A command's built-in scenario, used when no input file is given: its parts, which reach
+/// [`Scenario::assemble`] directly (no document round trip) and are checked there once.
 pub struct BuiltIn {
-    /// The scenario (its description is the run's label).
-    pub scenario: Scenario,
-    /// The named schedule its table was built from, so that `--horizon` rebuilds it.
+    /// The instance.
+    pub instance: instances::Instance,
+    /// Its plan, valid for it (SEMANTICS §2; checked by [`BuiltIn::of`]).
+    pub plan: instances::Plan,
+    /// The named schedule, built for the run's horizon.
     pub schedule: ScheduleSpec,
+    /// The forbidden zone.
+    pub forbidden: ForbiddenZone,
+    /// The description (the run's label).
+    pub description: String,
     /// How errors about it name it, e.g. `<built-in default>`.
     pub source: &'static str,
 }
@@ -72,17 +79,6 @@ pub(crate) fn default_forbidden_cell(grid: &Grid) -> Option<Cell> {
         .find(|&c| grid.neighbours4(c).any(|d| grid.is_free(d)))
 }
 
-fn absolute(p: &Path) -> Result<String> {
-    let abs = if p.is_absolute() {
-        p.to_path_buf()
-    } else {
-        std::env::current_dir()
-            .context("cannot read the current folder")?
-            .join(p)
-    };
-    Ok(abs.display().to_string())
-}
-
 impl BuiltIn {
     /// A built-in scenario of `inst` and its `plan`: `(1,k)` announcements over `H = T`, the
     /// von Neumann sensor, and the first obstacle next to a free cell
@@ -98,21 +94,24 @@ impl BuiltIn {
         let cell = default_forbidden_cell(&inst.grid)
             .with_context(|| format!("{source}: no obstacle next to a free cell"))?;
         let (x, y) = inst.grid.xy(cell);
-        let horizon = Scenario::default_horizon(&plan);
-        let sched = instances::Schedule::pk(1, k, plan.num_robots(), horizon);
-        let forbidden = instances::Forbidden::single(&inst.grid, cell);
-        let mut scenario = Scenario::new(
-            inst,
-            plan,
-            sched,
-            forbidden,
-            SensorModel::VonNeumann,
-            horizon,
-        )?;
-        scenario.description = Some(describe(x, y));
+        let bad = hola_core::validate::validate_plan(&inst, &plan);
+        if !bad.is_empty() {
+            bail!(
+                "internal error: {}",
+                hola_core::validate::validation_error(source, &bad)
+            );
+        }
         Ok(BuiltIn {
-            scenario,
+            instance: inst,
+            plan,
             schedule: ScheduleSpec::PK { p: 1, k },
+            forbidden: ForbiddenZone {
+                x: x as i64,
+                y: y as i64,
+                from: None,
+                until: None,
+            },
+            description: describe(x, y),
             source,
         })
     }
@@ -131,6 +130,31 @@ pub(crate) fn default_builtin() -> Result<BuiltIn> {
     })
 }
 
+/// The entries of a scenario built on the command line or in code, besides its instance
+/// and plan: `schedule`, `forbidden`, the description, and the defaults of a scenario file
+/// for the rest (von Neumann sensor, `H = T`, co-observation detection, every robot an
+/// attacker).
+fn entries(
+    description: Option<String>,
+    schedule: ScheduleSpec,
+    forbidden: Vec<ForbiddenZone>,
+) -> ScenarioDoc {
+    ScenarioDoc {
+        description,
+        seed: None,
+        instance: None,
+        instance_file: None,
+        plan: None,
+        plan_file: None,
+        schedule: ScheduleDoc::Spec(schedule),
+        forbidden,
+        sensor: SensorModel::VonNeumann,
+        horizon: None,
+        detection: Detection::CoObservation,
+        attackers: None,
+    }
+}
+
 impl ScenarioArgs {
     /// Resolves the scenario (see the module docs) and a label of its source; without an
     /// input file, the built-in default ([`default_builtin`]).
@@ -143,6 +167,9 @@ impl ScenarioArgs {
     pub fn load_or(&self, builtin: impl FnOnce() -> Result<BuiltIn>) -> Result<(Scenario, String)> {
         let zones = &self.forbidden;
         let cwd = std::env::current_dir().context("cannot read the current folder")?;
+        // A file's instance and plan are loaded by `Scenario::from_doc`; those given on the
+        // command line or built in are loaded (and validated) here, once, as `parts`.
+        let mut parts: Option<(instances::Instance, instances::Plan)> = None;
         let (mut doc, file, base, label) = if let Some(path) = &self.scenario {
             let text = std::fs::read_to_string(path)
                 .with_context(|| format!("{}: cannot read", path.display()))?;
@@ -155,12 +182,9 @@ impl ScenarioArgs {
             (doc, file.clone(), base, file)
         } else if let Some(ip) = &self.instance {
             let inst = formats::lmrp::load_instance(ip)?;
-            let (plan, plan_file, planned) = match &self.plan {
-                Some(pp) => {
-                    // Validated here so that an invalid plan is a finding (exit 1).
-                    super::load_plan(pp, &inst)?;
-                    (None, Some(absolute(pp)?), String::new())
-                }
+            let (plan, planned) = match &self.plan {
+                // Validated here so that an invalid plan is a finding (exit 1).
+                Some(pp) => (super::load_plan(pp, &inst)?, String::new()),
                 None => {
                     let cfg = planner::prioritized::PlannerConfig::default();
                     let p = planner::prioritized::plan(&inst, &cfg).map_err(|e| {
@@ -174,24 +198,11 @@ impl ScenarioArgs {
                         ip.display(),
                         p.makespan()
                     );
-                    let doc = formats::lmrp::plan_to_doc(&inst, &p);
-                    (Some(doc), None, " + built-in planner".to_string())
+                    (p, " + built-in planner".to_string())
                 }
             };
-            let doc = ScenarioDoc {
-                description: None,
-                seed: None,
-                instance: None,
-                instance_file: Some(absolute(ip)?),
-                plan,
-                plan_file,
-                schedule: ScheduleDoc::Spec(ScheduleSpec::PK { p: 1, k: 5 }),
-                forbidden: Vec::new(),
-                sensor: SensorModel::VonNeumann,
-                horizon: None,
-                detection: Detection::CoObservation,
-                attackers: None,
-            };
+            let doc = entries(None, ScheduleSpec::PK { p: 1, k: 5 }, Vec::new());
+            parts = Some((inst, plan));
             let label = match &self.plan {
                 Some(pp) => format!("{} + {}", ip.display(), pp.display()),
                 None => format!("{}{planned}", ip.display()),
@@ -199,9 +210,9 @@ impl ScenarioArgs {
             (doc, "<command line>".to_string(), cwd.clone(), label)
         } else {
             let b = builtin()?;
-            let mut doc = b.scenario.to_doc();
-            doc.schedule = ScheduleDoc::Spec(b.schedule);
-            let label = b.scenario.description.clone().unwrap_or_default();
+            let label = b.description.clone();
+            let doc = entries(Some(b.description), b.schedule, vec![b.forbidden]);
+            parts = Some((b.instance, b.plan));
             (doc, b.source.to_string(), cwd.clone(), label)
         };
         if let Some(s) = &self.schedule {
@@ -235,7 +246,10 @@ impl ScenarioArgs {
                 }
             }
         }
-        let sc = Scenario::from_doc(&doc, &file, &base)?;
+        let sc = match parts {
+            Some((instance, plan)) => Scenario::assemble(instance, plan, &doc, &file, &base)?,
+            None => Scenario::from_doc(&doc, &file, &base)?,
+        };
         check_horizon(
             "the verification state",
             sc.instance.agents.len(),

@@ -238,13 +238,15 @@ fn run_job(
         Some(variant) => experiments::stealthy::Verification::Paper(variant),
     };
     let outs = experiments::stealthy::run_scenarios(
-        g,
-        plan,
-        &sched,
-        &cells,
-        &attackers,
-        args.sensor,
-        horizon,
+        &verifier::stealthy::Scenarios {
+            grid: g,
+            plan,
+            schedule: &sched,
+            forbidden_cells: &cells,
+            attackers: &attackers,
+            sensor: args.sensor,
+            horizon,
+        },
         how,
     )
     .with_context(|| format!("{}: cannot verify", job.name))?;

@@ -74,13 +74,15 @@ fn bench_generated(c: &mut Criterion) {
     group.bench_function("stealthy/100scenarios/(1,5)", |b| {
         b.iter(|| {
             verifier::stealthy::run_scenarios(
-                g,
-                &plan,
-                &sched,
-                &obst,
-                &attackers,
-                SensorModel::VonNeumann,
-                h,
+                &verifier::stealthy::Scenarios {
+                    grid: g,
+                    plan: &plan,
+                    schedule: &sched,
+                    forbidden_cells: &obst,
+                    attackers: &attackers,
+                    sensor: SensorModel::VonNeumann,
+                    horizon: h,
+                },
                 Engine::Paper,
             )
             .expect("runs")
@@ -192,13 +194,15 @@ fn shared_figures() {
             let sched = Schedule::pk(1, 5, plan.num_robots(), h);
             let attackers: Vec<usize> = (0..10.min(plan.num_robots())).collect();
             verifier::stealthy::run_scenarios(
-                &inst.grid,
-                plan,
-                &sched,
-                obst,
-                &attackers,
-                SensorModel::VonNeumann,
-                h,
+                &verifier::stealthy::Scenarios {
+                    grid: &inst.grid,
+                    plan,
+                    schedule: &sched,
+                    forbidden_cells: obst,
+                    attackers: &attackers,
+                    sensor: SensorModel::VonNeumann,
+                    horizon: h,
+                },
                 Engine::Paper,
             )
             .expect("runs")

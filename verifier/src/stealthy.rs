@@ -101,15 +101,24 @@ impl ScenarioVerdict {
     }
 }
 
-/// The scenarios of one plan and schedule (the arguments of [`run_scenarios`]).
-struct Scenarios<'a> {
-    grid: &'a Grid,
-    plan: &'a Plan,
-    schedule: &'a Schedule,
-    forbidden_cells: &'a [Cell],
-    attackers: &'a [usize],
-    sensor: SensorModel,
-    horizon: usize,
+/// The scenarios of one plan and schedule (SEMANTICS §7): every `forbidden_cells ×
+/// attackers` pair, forbidden-major, with horizon `H = horizon`.
+#[derive(Clone, Copy, Debug)]
+pub struct Scenarios<'a> {
+    /// The map.
+    pub grid: &'a Grid,
+    /// The plan.
+    pub plan: &'a Plan,
+    /// The announcement schedule.
+    pub schedule: &'a Schedule,
+    /// The obstacles opened as forbidden cells, one scenario each.
+    pub forbidden_cells: &'a [Cell],
+    /// The attackers (robot indices).
+    pub attackers: &'a [usize],
+    /// The sensor model.
+    pub sensor: SensorModel,
+    /// The horizon `H`.
+    pub horizon: usize,
 }
 
 /// Verifies every scenario `forbidden_cells × attackers` (forbidden-major order) of one
@@ -117,26 +126,10 @@ struct Scenarios<'a> {
 /// each forbidden cell always forbidden and opened to the attacker (`G_a`, §1), with the
 /// verifier `how` (an [`Engine`] stands for [`Verification::Paper`]). Sequential;
 /// parallelize over instances and schedules outside.
-#[allow(clippy::too_many_arguments)]
 pub fn run_scenarios<'e>(
-    grid: &Grid,
-    plan: &Plan,
-    schedule: &Schedule,
-    forbidden_cells: &[Cell],
-    attackers: &[usize],
-    sensor: SensorModel,
-    horizon: usize,
+    sc: &Scenarios<'_>,
     how: impl Into<Verification<'e>>,
 ) -> Result<Vec<ScenarioVerdict>, VerifyError> {
-    let sc = Scenarios {
-        grid,
-        plan,
-        schedule,
-        forbidden_cells,
-        attackers,
-        sensor,
-        horizon,
-    };
     Ok(match how.into() {
         Verification::Paper(engine) => sc.paper(engine)?,
         Verification::Engine(engine) => sc.with_engine(engine)?,
@@ -285,17 +278,7 @@ mod tests {
             Verification::Paper(Engine::Paper),
             Verification::Engine(&certified),
         ] {
-            let out = run_scenarios(
-                sc.grid,
-                sc.plan,
-                sc.schedule,
-                sc.forbidden_cells,
-                sc.attackers,
-                sc.sensor,
-                sc.horizon,
-                how,
-            )
-            .unwrap();
+            let out = run_scenarios(&sc, how).unwrap();
             assert_eq!(out.len(), 3);
             for o in &out {
                 let all = (0..3).all(|s| alg1.decide(o.attacker, s).unwrap().is_secure());

@@ -101,18 +101,8 @@ fn problem<'a>(
     }
 }
 
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn decide_with(
-    w: &World,
-    plan: &Plan,
-    sched: &Schedule,
-    sensor: SensorModel,
-    horizon: usize,
-    rules: Rules,
-    a: usize,
-    s: usize,
-) -> Decision {
-    let p = problem(w, plan, sched, sensor, horizon);
+/// Decides `(a, s)` of `p` under `rules` (the paper engine).
+pub(crate) fn decide_with(p: Problem<'_>, rules: Rules, a: usize, s: usize) -> Decision {
     let v = Verifier::with_rules(p, Engine::Paper, rules).unwrap();
     let mut slab = v.slab(s);
     let mut ws = v.workspace();
@@ -134,11 +124,7 @@ fn switched(off: impl FnOnce(&mut Rules)) -> Rules {
 /// The decision at `(a = 0, s)` under the faithful rules and a von Neumann sensor.
 fn faithful_vn(w: &World, plan: &Plan, sched: &Schedule, horizon: usize, s: usize) -> Decision {
     decide_with(
-        w,
-        plan,
-        sched,
-        SensorModel::VonNeumann,
-        horizon,
+        problem(w, plan, sched, SensorModel::VonNeumann, horizon),
         faithful(),
         0,
         s,
@@ -155,8 +141,8 @@ fn faithful_vs(
     horizon: usize,
     other: Rules,
 ) -> (Decision, Decision) {
-    let f = decide_with(w, plan, sched, sensor, horizon, faithful(), 0, 0);
-    let p = decide_with(w, plan, sched, sensor, horizon, other, 0, 0);
+    let f = decide_with(problem(w, plan, sched, sensor, horizon), faithful(), 0, 0);
+    let p = decide_with(problem(w, plan, sched, sensor, horizon), other, 0, 0);
     (f, p)
 }
 
@@ -430,11 +416,13 @@ impl Case {
 
     fn decide(&self, rules: Rules, a: usize, s: usize) -> Decision {
         decide_with(
-            &self.world,
-            &self.plan,
-            &self.sched,
-            SensorModel::VonNeumann,
-            self.horizon,
+            problem(
+                &self.world,
+                &self.plan,
+                &self.sched,
+                SensorModel::VonNeumann,
+                self.horizon,
+            ),
             rules,
             a,
             s,
@@ -649,11 +637,7 @@ fn search_distinguishing_cases() {
         for a in 0..inst.agents.len() {
             for s in 0..t {
                 let base = decide_with(
-                    &wd,
-                    plan,
-                    sched,
-                    SensorModel::VonNeumann,
-                    hz,
+                    problem(&wd, plan, sched, SensorModel::VonNeumann, hz),
                     faithful(),
                     a,
                     s,
@@ -663,7 +647,12 @@ fn search_distinguishing_cases() {
                     println!("RESTART seed {seed} a {a} s {s}: {base:?}\n grid {w}x{h} {:?}\n plan {:?}\n sched {:?}\n forb {:?}", inst.grid.obstacles(), plan.paths.iter().map(|p| p.iter().map(|&c| inst.grid.xy(c)).collect::<Vec<_>>()).collect::<Vec<_>>(), sched.horizons.iter().map(|r| r[0]).collect::<Vec<_>>(), wd.forbidden.zones());
                 }
                 for (k, (name, r)) in variants.iter().enumerate() {
-                    let d = decide_with(&wd, plan, sched, SensorModel::VonNeumann, hz, *r, a, s);
+                    let d = decide_with(
+                        problem(&wd, plan, sched, SensorModel::VonNeumann, hz),
+                        *r,
+                        a,
+                        s,
+                    );
                     if d.verdict != base.verdict && found[k] < 2 {
                         found[k] += 1;
                         println!("{name} seed {seed} a {a} s {s}: {base:?} vs {d:?}\n grid {w}x{h} {:?}\n plan {:?}\n sched {:?}\n forb {:?}", inst.grid.obstacles(), plan.paths.iter().map(|p| p.iter().map(|&c| inst.grid.xy(c)).collect::<Vec<_>>()).collect::<Vec<_>>(), sched.horizons.iter().map(|r| r[0]).collect::<Vec<_>>(), wd.forbidden.zones());

@@ -1,0 +1,6 @@
+//! The one integration-test binary of the `engines` crate (after ripgrep's `tests/`):
+//! - [`registry`]: each engine name stands for one configuration;
+//! - [`staged`]: the staged exact pipeline against the SAT-only engine.
+
+mod registry;
+mod staged;
