@@ -319,16 +319,16 @@ pub fn announced(mut case: Case, seed: u64) -> Result<Case, String> {
     };
     let plan = case.plan();
     let attackers: Vec<usize> = (0..case.robots()).collect();
-    let a = verifier::announce::synthesize(
-        &case.grid,
-        &plan,
-        &[case.forbidden()],
-        &attackers,
-        case.sensor,
-        case.horizon,
-        verifier::announce::Mode::PerRobot,
-        engine,
-    )
+    let a = verifier::announce::Synthesis {
+        grid: &case.grid,
+        plan: &plan,
+        zones: &[case.forbidden()],
+        attackers: &attackers,
+        sensor: case.sensor,
+        horizon: case.horizon,
+        mode: verifier::announce::Mode::PerRobot,
+    }
+    .run(verifier::announce::Prover::Paper(engine))
     .map_err(|e| format!("announce: {e}"))?;
     case.sched = families::Sched::Custom {
         label: format!("announce-{engine}"),

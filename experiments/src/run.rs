@@ -195,16 +195,16 @@ pub fn run_job(
                     let watch = Stopwatch::start();
                     let (ann, cpu_ms) = match vc.engine.paper_variant() {
                         Some(variant) => {
-                            let ann = verifier::announce::synthesize(
-                                g,
+                            let ann = verifier::announce::Synthesis {
+                                grid: g,
                                 plan,
-                                &zone,
-                                &attackers,
-                                job.sensor,
-                                h,
-                                Mode::Uniform,
-                                variant,
-                            )
+                                zones: &zone,
+                                attackers: &attackers,
+                                sensor: job.sensor,
+                                horizon: h,
+                                mode: Mode::Uniform,
+                            }
+                            .run(verifier::announce::Prover::Paper(variant))
                             .map_err(|e| job_error(job, format!("{vc}: synthesis: {e}")))?;
                             (ann, watch.cpu_ms())
                         }
@@ -214,15 +214,20 @@ pub fn run_job(
                         None => {
                             let (ann, cpu) = one_thread(job)?.install(|| {
                                 let w = Stopwatch::start();
-                                let ann = verifier::announce::synthesize_certified(
-                                    &certified(robots, g.num_cells()),
-                                    g,
+                                let ann = verifier::announce::Synthesis {
+                                    grid: g,
                                     plan,
-                                    &zone,
-                                    &attackers,
-                                    job.sensor,
-                                    h,
-                                    Mode::Uniform,
+                                    zones: &zone,
+                                    attackers: &attackers,
+                                    sensor: job.sensor,
+                                    horizon: h,
+                                    mode: Mode::Uniform,
+                                }
+                                .run(
+                                    verifier::announce::Prover::Certified(&certified(
+                                        robots,
+                                        g.num_cells(),
+                                    )),
                                 );
                                 (ann, w.cpu_ms())
                             });

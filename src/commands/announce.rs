@@ -15,12 +15,9 @@ use std::time::Instant;
 use anyhow::{bail, Context, Result};
 use engines::registry::{EngineConfig, SatRefuterMode};
 use instances::Forbidden;
-use instances::Grid;
-use instances::Plan;
 use instances::Schedule;
 use instances::ScheduleSpec;
-use instances::SensorModel;
-use verifier::announce::{synthesize, synthesize_certified, Announcement, Mode};
+use verifier::announce::{Announcement, Mode, Prover, Synthesis};
 use verifier::EngineKind;
 
 /// Arguments of `hola announce`.
@@ -60,46 +57,16 @@ pub struct Args {
     pub threads: Option<usize>,
 }
 
-/// A synthesis problem of `verifier::announce`: the plan on its grid, the forbidden zones
-/// (each checked separately), the attackers, the sensor, `H` and the mode.
-pub(crate) struct Synthesis<'a> {
-    pub grid: &'a Grid,
-    pub plan: &'a Plan,
-    pub zones: &'a [Forbidden],
-    pub attackers: &'a [usize],
-    pub sensor: SensorModel,
-    pub horizon: usize,
-    pub mode: Mode,
-}
-
-impl Synthesis<'_> {
-    /// Synthesizes with the engine of `config`: the paper's Alg. 1 for `paper` and
-    /// `paper-reach`, the certified engine as the registry configures it for `certified`.
-    pub(crate) fn run(&self, config: &EngineConfig) -> Result<Announcement> {
-        let s = self;
-        Ok(match config.kind.paper_variant() {
-            Some(e) => synthesize(
-                s.grid,
-                s.plan,
-                s.zones,
-                s.attackers,
-                s.sensor,
-                s.horizon,
-                s.mode,
-                e,
-            )?,
-            None => synthesize_certified(
-                &config.certified(s.plan.num_robots(), s.grid.num_cells()),
-                s.grid,
-                s.plan,
-                s.zones,
-                s.attackers,
-                s.sensor,
-                s.horizon,
-                s.mode,
-            )?,
-        })
-    }
+/// Synthesizes with the engine of `config`: the paper's Alg. 1 for `paper` and
+/// `paper-reach`, the certified engine as the registry configures it for `certified`.
+pub(crate) fn synthesize(p: &Synthesis<'_>, config: &EngineConfig) -> Result<Announcement> {
+    Ok(match config.kind.paper_variant() {
+        Some(e) => p.run(Prover::Paper(e))?,
+        None => {
+            let engine = config.certified(p.plan.num_robots(), p.grid.num_cells());
+            p.run(Prover::Certified(&engine))?
+        }
+    })
 }
 
 /// Average of `h_i(s) - s - 1` over robots and decision times `s < times`, each capped at
@@ -171,16 +138,18 @@ pub fn run(args: Args) -> Result<ExitCode> {
             verifier::UNCHECKED_NOTE
         );
     }
-    let ann = Synthesis {
-        grid: g,
-        plan: &sc.plan,
-        zones: &zones,
-        attackers: &attackers,
-        sensor: sc.sensor,
-        horizon: sc.horizon,
-        mode,
-    }
-    .run(&config)?;
+    let ann = synthesize(
+        &Synthesis {
+            grid: g,
+            plan: &sc.plan,
+            zones: &zones,
+            attackers: &attackers,
+            sensor: sc.sensor,
+            horizon: sc.horizon,
+            mode,
+        },
+        &config,
+    )?;
     let took = start.elapsed();
     // Re-verification with certificates before the file is written: every decision time
     // marked verified must have every (a, s) of every zone Secure under the certified

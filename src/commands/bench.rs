@@ -160,16 +160,18 @@ pub fn run(args: Args) -> Result<ExitCode> {
             for mode in [Mode::Uniform, Mode::PerRobot] {
                 for kind in [EngineKind::PaperReach, EngineKind::Certified] {
                     let start = Instant::now();
-                    let ann = super::announce::Synthesis {
-                        grid: g,
-                        plan: &plan,
-                        zones: &zones,
-                        attackers: &attackers,
-                        sensor: SensorModel::VonNeumann,
-                        horizon: h,
-                        mode,
-                    }
-                    .run(&EngineConfig::new(kind))?;
+                    let ann = super::announce::synthesize(
+                        &verifier::announce::Synthesis {
+                            grid: g,
+                            plan: &plan,
+                            zones: &zones,
+                            attackers: &attackers,
+                            sensor: SensorModel::VonNeumann,
+                            horizon: h,
+                            mode,
+                        },
+                        &EngineConfig::new(kind),
+                    )?;
                     let secs = start.elapsed().as_secs_f64();
                     let times = ann.verified.len();
                     println!(

@@ -34,7 +34,7 @@ use rayon::prelude::*;
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-use verifier::announce::{synthesize, Mode};
+use verifier::announce::{Mode, Prover, Synthesis};
 use verifier::{Engine, Problem, Verifier};
 
 fn generated() -> (Instance, Plan) {
@@ -91,16 +91,16 @@ fn bench_generated(c: &mut Criterion) {
     let all: Vec<usize> = (0..plan.num_robots()).collect();
     group.bench_function("announce/uniform/100robots", |b| {
         b.iter(|| {
-            synthesize(
-                g,
-                &plan,
-                std::slice::from_ref(&f),
-                &all,
-                SensorModel::VonNeumann,
-                h,
-                Mode::Uniform,
-                Engine::Paper,
-            )
+            Synthesis {
+                grid: g,
+                plan: &plan,
+                zones: std::slice::from_ref(&f),
+                attackers: &all,
+                sensor: SensorModel::VonNeumann,
+                horizon: h,
+                mode: Mode::Uniform,
+            }
+            .run(Prover::Paper(Engine::Paper))
             .expect("runs")
         })
     });
@@ -222,16 +222,16 @@ fn shared_figures() {
         let f = Forbidden::single(&inst.grid, obst[0]);
         let all: Vec<usize> = (0..plan.num_robots()).collect();
         let t = Instant::now();
-        let ann = synthesize(
-            &inst.grid,
+        let ann = Synthesis {
+            grid: &inst.grid,
             plan,
-            std::slice::from_ref(&f),
-            &all,
-            SensorModel::VonNeumann,
-            plan.makespan(),
-            Mode::PerRobot,
-            Engine::Paper,
-        )
+            zones: std::slice::from_ref(&f),
+            attackers: &all,
+            sensor: SensorModel::VonNeumann,
+            horizon: plan.makespan(),
+            mode: Mode::PerRobot,
+        }
+        .run(Prover::Paper(Engine::Paper))
         .expect("runs");
         println!(
             "[3] announce (per-robot) on {name}: {:.2} s, {} decisions, {}/{} decision times verified",

@@ -247,78 +247,100 @@ fn views<'a>(
     })
 }
 
-/// [`synthesize`] with the certified engine: every decision time marked verified has every
-/// `(a, s)` of every zone `Secure` with a certificate that the trusted checker accepted, so
-/// a fully verified result is horizon-limiting (SEMANTICS §5). Because `Y(s)` only grows
-/// when horizons shrink, a certificate for a row stays valid for every smaller row: the
-/// feasible uniform lookaheads at `s` are `1..=k*(s)`, found by binary search.
-#[allow(clippy::too_many_arguments)]
-pub fn synthesize_certified(
-    engine: &crate::CertifiedEngine,
-    grid: &Grid,
-    plan: &Plan,
-    zones: &[Forbidden],
-    attackers: &[usize],
-    sensor: SensorModel,
-    horizon: usize,
-    mode: Mode,
-) -> Result<Announcement, instances::EngineError> {
-    let robots = plan.num_robots();
-    let (zones, dummy) = setup(grid, plan, zones, attackers, horizon)
-        .map_err(|e| crate::engines::engine_error("certified", e))?;
-    let deciders = views(grid, plan, &dummy, &zones, sensor, horizon)
-        .map(|view| engine.prepare_rows(view))
-        .collect::<Result<Vec<_>, _>>()?;
-    let times = 0..plan.makespan().min(horizon);
-    let mut oracle = Oracle::Certified(CertifiedChecker {
-        deciders: &deciders,
-        attackers,
-        computed: 0,
-        error: None,
-    });
-    let out = synthesize_in(&mut oracle, times, robots, horizon, mode, true);
-    if let Oracle::Certified(c) = &mut oracle {
-        if let Some(e) = c.error.take() {
-            return Err(e);
-        }
-    }
-    Ok(out)
+/// A synthesis problem (module docs): the plan on its grid, the forbidden zones (each its
+/// own scenario, SEMANTICS §7), the attackers to guard against, the sensor, `H` and the
+/// mode. Decisions use co-observation detection (§4).
+#[derive(Clone, Copy, Debug)]
+pub struct Synthesis<'a> {
+    /// The map.
+    pub grid: &'a Grid,
+    /// The plan whose announcements are synthesized.
+    pub plan: &'a Plan,
+    /// The forbidden zones, each checked separately.
+    pub zones: &'a [Forbidden],
+    /// The attackers (robot indices).
+    pub attackers: &'a [usize],
+    /// The sensor model.
+    pub sensor: SensorModel,
+    /// The horizon `H`.
+    pub horizon: usize,
+    /// How horizons are chosen.
+    pub mode: Mode,
 }
 
-/// Synthesizes the schedule for `plan` (see the module docs). `zones` are the forbidden
-/// scenarios (each checked separately); `attackers` the robots to guard against.
-#[allow(clippy::too_many_arguments)]
-pub fn synthesize(
-    grid: &Grid,
-    plan: &Plan,
-    zones: &[Forbidden],
-    attackers: &[usize],
-    sensor: SensorModel,
-    horizon: usize,
-    mode: Mode,
-    engine: Engine,
-) -> Result<Announcement, Error> {
-    let robots = plan.num_robots();
-    let (zones, dummy) = setup(grid, plan, zones, attackers, horizon)?;
-    let verifiers = views(grid, plan, &dummy, &zones, sensor, horizon)
-        .map(|view| Verifier::new(view, engine))
-        .collect::<Result<Vec<_>, _>>()?;
-    let times = verifiers[0].decision_times();
-    let mut oracle = Oracle::Paper(Box::new(Checker {
-        verifiers: &verifiers,
-        attackers,
-        ws: verifiers[0].workspace(),
-        cache: vec![None; zones.len() * attackers.len()],
-        computed: 0,
-    }));
-    Ok(synthesize_in(
-        &mut oracle,
-        times,
-        robots,
-        horizon,
-        mode,
-        false,
-    ))
+/// The engine that proves the rows of a [`Synthesis`].
+#[derive(Clone, Copy, Debug)]
+pub enum Prover<'e> {
+    /// The paper's Alg. 1 (unchecked, not sound on some inputs: `docs/soundness.md`).
+    Paper(Engine),
+    /// The certified engine: every decision time marked verified has every `(a, s)` of
+    /// every zone `Secure` with a certificate that the trusted checker accepted, so a fully
+    /// verified result is horizon-limiting (SEMANTICS §5). Because `Y(s)` only grows when
+    /// horizons shrink, a certificate for a row stays valid for every smaller row: the
+    /// feasible uniform lookaheads at `s` are `1..=k*(s)`, found by binary search.
+    Certified(&'e crate::CertifiedEngine),
+}
+
+impl Synthesis<'_> {
+    /// Synthesizes the schedule (see the module docs) with `prover`.
+    ///
+    /// # Errors
+    /// An invalid problem (plan, zones, attackers, `H`) or an engine's internal error, as
+    /// the engine error of the prover's name.
+    pub fn run(&self, prover: Prover<'_>) -> Result<Announcement, instances::EngineError> {
+        let p = self;
+        let robots = p.plan.num_robots();
+        let name = match prover {
+            Prover::Paper(e) => e.to_string(),
+            Prover::Certified(_) => "certified".to_string(),
+        };
+        let err = |e| crate::engines::engine_error(&name, e);
+        let (zones, dummy) = setup(p.grid, p.plan, p.zones, p.attackers, p.horizon).map_err(err)?;
+        let views = || views(p.grid, p.plan, &dummy, &zones, p.sensor, p.horizon);
+        match prover {
+            Prover::Paper(engine) => {
+                let verifiers = views()
+                    .map(|view| Verifier::new(view, engine))
+                    .collect::<Result<Vec<_>, _>>()
+                    .map_err(err)?;
+                let times = verifiers[0].decision_times();
+                let mut oracle = Oracle::Paper(Box::new(Checker {
+                    verifiers: &verifiers,
+                    attackers: p.attackers,
+                    ws: verifiers[0].workspace(),
+                    cache: vec![None; zones.len() * p.attackers.len()],
+                    computed: 0,
+                }));
+                Ok(synthesize_in(
+                    &mut oracle,
+                    times,
+                    robots,
+                    p.horizon,
+                    p.mode,
+                    false,
+                ))
+            }
+            Prover::Certified(engine) => {
+                let deciders = views()
+                    .map(|view| engine.prepare_rows(view))
+                    .collect::<Result<Vec<_>, _>>()?;
+                let times = 0..p.plan.makespan().min(p.horizon);
+                let mut oracle = Oracle::Certified(CertifiedChecker {
+                    deciders: &deciders,
+                    attackers: p.attackers,
+                    computed: 0,
+                    error: None,
+                });
+                let out = synthesize_in(&mut oracle, times, robots, p.horizon, p.mode, true);
+                if let Oracle::Certified(c) = &mut oracle {
+                    if let Some(e) = c.error.take() {
+                        return Err(e);
+                    }
+                }
+                Ok(out)
+            }
+        }
+    }
 }
 
 /// The two passes of the module docs over the rows that `oracle` proves. `downward`: the
@@ -546,29 +568,29 @@ mod tests {
             let zones: Vec<Forbidden> = obst.iter().map(|&c| Forbidden::single(grid, c)).collect();
             let all: Vec<usize> = (0..plan.num_robots()).collect();
             for mode in [Mode::Uniform, Mode::PerRobot] {
-                let ann = synthesize(
+                let ann = Synthesis {
                     grid,
-                    &plan,
-                    &zones,
-                    &all,
-                    SensorModel::VonNeumann,
-                    t,
+                    plan: &plan,
+                    zones: &zones,
+                    attackers: &all,
+                    sensor: SensorModel::VonNeumann,
+                    horizon: t,
                     mode,
-                    Engine::Paper,
-                )
+                }
+                .run(Prover::Paper(Engine::Paper))
                 .unwrap();
                 check_result(grid, &plan, &zones, &ann);
                 if mode == Mode::PerRobot {
-                    let uni = synthesize(
+                    let uni = Synthesis {
                         grid,
-                        &plan,
-                        &zones,
-                        &all,
-                        SensorModel::VonNeumann,
-                        t,
-                        Mode::Uniform,
-                        Engine::Paper,
-                    )
+                        plan: &plan,
+                        zones: &zones,
+                        attackers: &all,
+                        sensor: SensorModel::VonNeumann,
+                        horizon: t,
+                        mode: Mode::Uniform,
+                    }
+                    .run(Prover::Paper(Engine::Paper))
                     .unwrap();
                     // Per-robot growth starts from the uniform row at s = 0.
                     for i in 0..plan.num_robots() {
