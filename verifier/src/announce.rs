@@ -567,31 +567,22 @@ mod tests {
             let obst: Vec<_> = grid.blocked().iter().take(2).collect();
             let zones: Vec<Forbidden> = obst.iter().map(|&c| Forbidden::single(grid, c)).collect();
             let all: Vec<usize> = (0..plan.num_robots()).collect();
+            let synthesis = Synthesis {
+                grid,
+                plan: &plan,
+                zones: &zones,
+                attackers: &all,
+                sensor: SensorModel::VonNeumann,
+                horizon: t,
+                mode: Mode::Uniform,
+            };
             for mode in [Mode::Uniform, Mode::PerRobot] {
-                let ann = Synthesis {
-                    grid,
-                    plan: &plan,
-                    zones: &zones,
-                    attackers: &all,
-                    sensor: SensorModel::VonNeumann,
-                    horizon: t,
-                    mode,
-                }
-                .run(Prover::Paper(Engine::Paper))
-                .unwrap();
-                check_result(grid, &plan, &zones, &ann);
-                if mode == Mode::PerRobot {
-                    let uni = Synthesis {
-                        grid,
-                        plan: &plan,
-                        zones: &zones,
-                        attackers: &all,
-                        sensor: SensorModel::VonNeumann,
-                        horizon: t,
-                        mode: Mode::Uniform,
-                    }
+                let ann = Synthesis { mode, ..synthesis }
                     .run(Prover::Paper(Engine::Paper))
                     .unwrap();
+                check_result(grid, &plan, &zones, &ann);
+                if mode == Mode::PerRobot {
+                    let uni = synthesis.run(Prover::Paper(Engine::Paper)).unwrap();
                     // Per-robot growth starts from the uniform row at s = 0.
                     for i in 0..plan.num_robots() {
                         assert!(ann.schedule.horizons[i][0] >= uni.schedule.horizons[i][0]);
