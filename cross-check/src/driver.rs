@@ -1,6 +1,7 @@
 //! The cross-check run: generate cases, run every engine on every `(a, s)` (rayon over
 //! cases), stream JSON Lines, summarize, shrink and draw what was found.
 
+use crate::error::{Error, Result};
 use crate::run::{run_case, shows_exact_brute, shows_violation, CaseResult, Class, FindingKind};
 use crate::shrink::{mechanism, neighbours, shrink, size, window_needed};
 use crate::stats::rate;
@@ -17,29 +18,6 @@ use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::Instant;
-
-/// Errors of a run.
-#[derive(Debug, thiserror::Error)]
-pub enum RunError {
-    /// A file could not be written.
-    #[error("{path}: {message}")]
-    Io {
-        /// The file.
-        path: String,
-        /// What went wrong.
-        message: String,
-    },
-    /// Bad settings.
-    #[error("{0}")]
-    Config(String),
-}
-
-fn io_err(path: &Path, e: impl std::fmt::Display) -> RunError {
-    RunError::Io {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    }
-}
 
 /// Settings of a run.
 #[derive(Clone, Debug)]
@@ -221,8 +199,9 @@ pub struct Shrunk {
 pub struct Report {
     /// Per case, in index order.
     pub results: Vec<CaseResult>,
-    /// Seeds that gave no case, with the reason.
-    pub skipped: Vec<String>,
+    /// Seeds that gave no case ([`Error::Skip`]), or cases that could not be run, with the
+    /// reason.
+    pub skipped: Vec<Error>,
     /// Shrunk findings.
     pub shrunk: Vec<Shrunk>,
     /// Wall-clock seconds.
@@ -230,14 +209,21 @@ pub struct Report {
 }
 
 /// Runs the cross-check with `engines` (see the module docs).
-pub fn run(cfg: &Config, engines: &[Box<dyn Engine>]) -> Result<Report, RunError> {
+///
+/// # Errors
+/// [`Error::NoFamily`], [`Error::BadShard`] for bad settings, [`Error::Io`] and
+/// [`Error::Save`] when an output cannot be written.
+pub fn run(cfg: &Config, engines: &[Box<dyn Engine>]) -> Result<Report> {
     let start = Instant::now();
     if cfg.families.is_empty() {
-        return Err(RunError::Config("no family selected".into()));
+        return Err(Error::NoFamily);
     }
     let (si, sn) = cfg.shard;
     if sn == 0 || si >= sn {
-        return Err(RunError::Config(format!("bad shard {si}/{sn}")));
+        return Err(Error::BadShard {
+            index: si,
+            count: sn,
+        });
     }
     let indices: Vec<u64> = if cfg.only.is_some() {
         vec![0]
@@ -246,7 +232,7 @@ pub fn run(cfg: &Config, engines: &[Box<dyn Engine>]) -> Result<Report, RunError
     };
     let file = match &cfg.jsonl {
         Some(p) => Some(std::io::BufWriter::new(
-            std::fs::File::create(p).map_err(|e| io_err(p, e))?,
+            std::fs::File::create(p).map_err(Error::io(p))?,
         )),
         None => None,
     };
@@ -261,7 +247,7 @@ pub fn run(cfg: &Config, engines: &[Box<dyn Engine>]) -> Result<Report, RunError
         .map(|e| e.name())
         .collect::<Vec<_>>()
         .join(",");
-    let outcomes: Vec<Result<CaseResult, String>> = indices
+    let outcomes: Vec<Result<CaseResult>> = indices
         .par_iter()
         .enumerate()
         .map(|(pos, &i)| {
@@ -269,7 +255,7 @@ pub fn run(cfg: &Config, engines: &[Box<dyn Engine>]) -> Result<Report, RunError
                 .only
                 .unwrap_or_else(|| (mix_family(&cfg.families, i), case_seed(cfg.seed, i)));
             let r = generate(family, seed)
-                .map_err(|e| e.to_string())
+                .map_err(Error::from)
                 .and_then(|case| announced(case, seed))
                 .and_then(|case| run_case(i, &case, engines));
             let lines = r
@@ -292,7 +278,7 @@ pub fn run(cfg: &Config, engines: &[Box<dyn Engine>]) -> Result<Report, RunError
     }
     let shrunk = shrink_findings(cfg, engines, &results);
     if let Some(dir) = &cfg.out {
-        std::fs::create_dir_all(dir).map_err(|e| io_err(dir, e))?;
+        std::fs::create_dir_all(dir).map_err(Error::io(dir))?;
         for (k, sh) in shrunk.iter().enumerate() {
             write_shrunk(dir, k, sh, engines)?;
         }
@@ -308,7 +294,10 @@ pub fn run(cfg: &Config, engines: &[Box<dyn Engine>]) -> Result<Report, RunError
 /// For [`Family::Announce`] cases: the per-robot schedule that `hola announce` synthesizes
 /// from the paper's verifier (`paper` for even seeds, `paper-reach` for odd ones), over the
 /// case's forbidden cells and every attacker. Other cases pass unchanged.
-pub fn announced(mut case: Case, seed: u64) -> Result<Case, String> {
+///
+/// # Errors
+/// [`Error::Announce`] when the synthesis fails.
+pub fn announced(mut case: Case, seed: u64) -> Result<Case> {
     if case.family != Family::Announce.name() {
         return Ok(case);
     }
@@ -329,7 +318,7 @@ pub fn announced(mut case: Case, seed: u64) -> Result<Case, String> {
         verifier::announce::Mode::PerRobot,
         engine,
     )
-    .map_err(|e| format!("announce: {e}"))?;
+    .map_err(Error::Announce)?;
     case.sched = families::Sched::Custom {
         label: format!("announce-{engine}"),
         horizons: a.schedule.horizons,
@@ -474,17 +463,18 @@ pub fn stem(k: usize, sh: &Shrunk) -> String {
 
 /// Writes a shrunk finding as a scenario YAML (replayable with `hola verify --scenario` /
 /// `hola exact --scenario`) and an SVG drawing of the attack.
+///
+/// # Errors
+/// [`Error::ShrunkInvalid`] when the shrunk case is not a scenario, [`Error::Save`] and
+/// [`Error::Io`] when a file cannot be written.
 pub fn write_shrunk(
     dir: &Path,
     k: usize,
     sh: &Shrunk,
     engines: &[Box<dyn Engine>],
-) -> Result<PathBuf, RunError> {
+) -> Result<PathBuf> {
     let base = dir.join(stem(k, sh));
-    let mut sc = sh
-        .case
-        .scenario()
-        .map_err(|e| RunError::Config(format!("shrunk case invalid: {e}")))?;
+    let mut sc = sh.case.scenario().map_err(Error::ShrunkInvalid)?;
     sc.attackers = vec![sh.attacker];
     sc.description = Some(format!(
         "cross-check: {:?} of engine `{}` for robot r{} (mechanism {}), shrunk from {} seed {} by: {}. {}",
@@ -498,10 +488,10 @@ pub fn write_shrunk(
         sh.case.summary()
     ));
     let yaml = base.with_extension("yaml");
-    sc.save(&yaml).map_err(|e| io_err(&yaml, e))?;
+    sc.save(&yaml).map_err(Error::Save)?;
     let svg = base.with_extension("svg");
     let drawing = crate::draw::draw_case(&sh.case, sh.attacker, find(engines, "exact"), &sh.engine);
-    std::fs::write(&svg, drawing).map_err(|e| io_err(&svg, e))?;
+    std::fs::write(&svg, drawing).map_err(Error::io(&svg))?;
     Ok(yaml)
 }
 

@@ -11,6 +11,7 @@
 //! (the dihedral group of the rectangle: 8 for a square, 4 otherwise) and robot
 //! renumbering; each canonical pair is counted once and its orbit size is reported.
 
+use crate::error::{Error, Result};
 use crate::run::{run_case, Class, FindingKind};
 use families::{Case, Sched, Zone};
 use instances::Cell;
@@ -233,16 +234,19 @@ fn obstacle_sets(w: u32, h: u32, max: usize) -> Vec<Grid> {
 }
 
 /// Runs the bound called `name` with `engines`; returns the printed counts.
-pub fn run_bound(name: &str, engines: &[Box<dyn Engine>]) -> Result<Outcome, String> {
+///
+/// # Errors
+/// [`Error::UnknownBound`] when no bound of [`bounds`] has this name.
+pub fn run_bound(name: &str, engines: &[Box<dyn Engine>]) -> Result<Outcome> {
     let b = bounds()
         .into_iter()
         .find(|b| b.name == name)
-        .ok_or_else(|| format!("unknown bound `{name}` (known: tiny, small, three, medium)"))?;
-    run(&b, engines)
+        .ok_or_else(|| Error::UnknownBound(name.to_string()))?;
+    Ok(run(&b, engines))
 }
 
 /// Runs a bound (see the module docs).
-pub fn run(b: &Bound, engines: &[Box<dyn Engine>]) -> Result<Outcome, String> {
+pub fn run(b: &Bound, engines: &[Box<dyn Engine>]) -> Outcome {
     let start = std::time::Instant::now();
     let syms = symmetries(b.w, b.h);
     let mut canon: BTreeMap<Key, (Grid, Vec<Vec<Cell>>, usize)> = BTreeMap::new();
@@ -410,5 +414,5 @@ pub fn run(b: &Bound, engines: &[Box<dyn Engine>]) -> Result<Outcome, String> {
         let _ = writeln!(text, "    {f}");
     }
     let _ = writeln!(text, "  {:.1} s", start.elapsed().as_secs_f64());
-    Ok(Outcome { text, failures })
+    Outcome { text, failures }
 }

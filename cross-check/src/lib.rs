@@ -18,9 +18,12 @@
 
 pub mod draw;
 pub mod driver;
+mod error;
 pub mod exhaustive;
 pub mod plots;
 pub mod progress;
 pub mod run;
 pub mod shrink;
 pub mod stats;
+
+pub use error::{Error, Result};

@@ -4,6 +4,7 @@
 //! horizon-limiting minus the largest that the verifier proves).
 
 use crate::driver::{counts, Report};
+use crate::error::{Error, Result};
 use crate::run::{run_case, Class};
 use families::{Case, Sched};
 use instances::Engine;
@@ -64,16 +65,20 @@ fn font_ok() -> bool {
 
 type Series = Vec<(String, Vec<(f64, f64)>)>;
 
+/// The result of drawing one plot: the drawing backend's error, boxed (its type depends on
+/// the backend).
+type Drawn = std::result::Result<(), Box<dyn std::error::Error + Send + Sync>>;
+
 fn line_chart<DB: DrawingBackend>(
     root: DrawingArea<DB, plotters::coord::Shift>,
     title: &str,
     xlabel: &str,
     series: &Series,
-) -> Result<(), String>
+) -> Drawn
 where
     DB::ErrorType: 'static,
 {
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    root.fill(&WHITE)?;
     let xmax = series
         .iter()
         .flat_map(|(_, v)| v.iter().map(|p| p.0))
@@ -83,43 +88,37 @@ where
         .margin(10)
         .x_label_area_size(35)
         .y_label_area_size(45)
-        .build_cartesian_2d(0f64..xmax * 1.05, 0f64..1.0f64)
-        .map_err(|e| e.to_string())?;
+        .build_cartesian_2d(0f64..xmax * 1.05, 0f64..1.0f64)?;
     chart
         .configure_mesh()
         .x_desc(xlabel)
         .y_desc("gap per (a, s)")
-        .draw()
-        .map_err(|e| e.to_string())?;
+        .draw()?;
     for (k, (name, pts)) in series.iter().enumerate() {
         let color = Palette99::pick(k).to_rgba();
         chart
-            .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))
-            .map_err(|e| e.to_string())?
+            .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))?
             .label(name.clone())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], color));
-        chart
-            .draw_series(pts.iter().map(|&p| Circle::new(p, 3, color.filled())))
-            .map_err(|e| e.to_string())?;
+        chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, color.filled())))?;
     }
     chart
         .configure_series_labels()
         .background_style(WHITE.mix(0.8))
         .border_style(BLACK)
-        .draw()
-        .map_err(|e| e.to_string())?;
-    root.present().map_err(|e| e.to_string())
+        .draw()?;
+    Ok(root.present()?)
 }
 
 fn histogram<DB: DrawingBackend>(
     root: DrawingArea<DB, plotters::coord::Shift>,
     title: &str,
     data: &BTreeMap<i64, usize>,
-) -> Result<(), String>
+) -> Drawn
 where
     DB::ErrorType: 'static,
 {
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    root.fill(&WHITE)?;
     let lo = data.keys().next().copied().unwrap_or(0).min(0);
     let hi = data.keys().last().copied().unwrap_or(0).max(1);
     let ymax = data.values().copied().max().unwrap_or(1) as u32 + 1;
@@ -128,22 +127,18 @@ where
         .margin(10)
         .x_label_area_size(35)
         .y_label_area_size(45)
-        .build_cartesian_2d((lo..hi + 1).into_segmented(), 0u32..ymax)
-        .map_err(|e| e.to_string())?;
+        .build_cartesian_2d((lo..hi + 1).into_segmented(), 0u32..ymax)?;
     chart
         .configure_mesh()
         .x_desc("announcement loss (k_exact - k_verifier)")
         .y_desc("plans")
-        .draw()
-        .map_err(|e| e.to_string())?;
-    chart
-        .draw_series(
-            Histogram::vertical(&chart)
-                .style(BLUE.filled())
-                .data(data.iter().map(|(&k, &v)| (k, v as u32))),
-        )
-        .map_err(|e| e.to_string())?;
-    root.present().map_err(|e| e.to_string())
+        .draw()?;
+    chart.draw_series(
+        Histogram::vertical(&chart)
+            .style(BLUE.filled())
+            .data(data.iter().map(|(&k, &v)| (k, v as u32))),
+    )?;
+    Ok(root.present()?)
 }
 
 /// Writes the three plots into `dir` (SVG always, PNG when a TrueType font is found);
@@ -153,8 +148,8 @@ pub fn write_plots(
     rep: &Report,
     engines: &[Box<dyn Engine>],
     loss_plans: usize,
-) -> Result<Vec<PathBuf>, String> {
-    std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
+) -> Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(dir).map_err(Error::io(dir))?;
     let names: Vec<String> = ["paper", "paper-reach", "certified"]
         .iter()
         .filter(|n| engines.iter().any(|e| e.name() == **n))
@@ -221,7 +216,7 @@ pub fn write_plots(
             stem: &str,
             (title, xlabel): (&str, &str),
             (sk, sd, loss): (&Series, &Series, &BTreeMap<i64, usize>),
-        ) -> Result<(), String>
+        ) -> Drawn
         where
             DB::ErrorType: 'static,
         {
@@ -237,7 +232,11 @@ pub fn write_plots(
             stem,
             (&title, xlabel),
             data,
-        )?;
+        )
+        .map_err(|source| Error::Plot {
+            path: svg.clone(),
+            source,
+        })?;
         out.push(svg);
         if png {
             let p = dir.join(format!("{stem}.png"));
@@ -246,7 +245,11 @@ pub fn write_plots(
                 stem,
                 (&title, xlabel),
                 data,
-            )?;
+            )
+            .map_err(|source| Error::Plot {
+                path: p.clone(),
+                source,
+            })?;
             out.push(p);
         }
     }

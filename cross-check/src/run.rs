@@ -11,9 +11,11 @@
 //! attaches is checked with [`checker`] (code that shares nothing with the
 //! engines' search).
 
+use crate::error::{Error, Result};
 use checker::{continuation_problem, surviving_walk, walk_problem, World};
 use families::Case;
 use instances::decision::{Decision, Guarantee, Outcome, Verdict};
+use instances::engine::EngineError;
 use instances::problem::ProblemView;
 use instances::scenario::Scenario;
 use instances::Cell;
@@ -51,12 +53,24 @@ pub struct EngineRun {
     /// Its guarantee.
     pub guarantee: Guarantee,
     /// Why it did not run (refused, out of model), if so.
-    pub skipped: Option<String>,
+    pub skipped: Option<NotRun>,
     /// Its decisions, attacker-major (`a * times + s`), empty if skipped; `None` where
     /// the engine returned an error (listed in `errors`).
     pub decisions: Vec<Option<Decision>>,
-    /// Errors per `(a, s)`: `(a, s, message)`.
-    pub errors: Vec<(usize, usize, String)>,
+    /// Errors per `(a, s)`: `(a, s, error)`.
+    pub errors: Vec<(usize, usize, EngineError)>,
+}
+
+/// Why an engine did not run on a case.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum NotRun {
+    /// The case has localization-only detection, which the unchecked engines (the paper's
+    /// Alg. 1) do not model.
+    #[error("Alg. 1 models co-observation detection only (SEMANTICS §4)")]
+    CoObservationOnly,
+    /// The engine refused the problem ([`Engine::prepare`] failed).
+    #[error(transparent)]
+    Refused(#[from] EngineError),
 }
 
 impl EngineRun {
@@ -150,10 +164,19 @@ impl CaseResult {
     }
 }
 
-/// Checks a certificate-carrying decision with the trusted checker: `Ok` when it has no
-/// certificate, or when the certificate is accepted.
-pub fn check_certificate(view: &ProblemView<'_>, d: &Decision) -> Result<bool, String> {
-    let world: World = view.statement(d.attacker, d.s).resolve()?;
+/// Checks a certificate-carrying decision with the trusted checker: `Ok(true)` when the
+/// certificate (a `Secure` certificate or an attack walk) is accepted, `Ok(false)` when
+/// the decision carries none.
+///
+/// # Errors
+/// Why the certificate is rejected: [`Error::Statement`], [`Error::NotAContinuation`],
+/// [`Error::WalkSurvives`], [`Error::BadWalk`], [`Error::DetectedByPlan`],
+/// [`Error::EndsOffPlan`].
+pub fn check_certificate(view: &ProblemView<'_>, d: &Decision) -> Result<bool> {
+    let world: World = view
+        .statement(d.attacker, d.s)
+        .resolve()
+        .map_err(Error::Statement)?;
     match &d.outcome {
         Outcome::Secure {
             certificate: Some(cert),
@@ -161,30 +184,28 @@ pub fn check_certificate(view: &ProblemView<'_>, d: &Decision) -> Result<bool, S
             let ys = cert.continuations(view.plan, view.horizon);
             for (k, y) in ys.iter().enumerate() {
                 if let Some(why) = continuation_problem(&world, y) {
-                    return Err(format!("continuation #{k} not in Y(s): {why}"));
+                    return Err(Error::NotAContinuation { index: k, why });
                 }
             }
             if let Some(w) = surviving_walk(&world, &ys) {
-                return Err(format!("a walk of {} steps survives", w.len() - 1));
+                return Err(Error::WalkSurvives { steps: w.len() - 1 });
             }
             Ok(true)
         }
         Outcome::Attack { walk } => {
             if let Some(why) = walk_problem(&world, walk) {
-                return Err(format!("attack walk: {why}"));
+                return Err(Error::BadWalk(why));
             }
             let x = view.padded_plan();
             let s = d.s;
             for t in s + 1..s + walk.len() {
                 if world.detected(&x, t, walk[t - s - 1], walk[t - s]) {
-                    return Err(format!(
-                        "the plan itself detects the attack walk at t = {t}"
-                    ));
+                    return Err(Error::DetectedByPlan { t });
                 }
             }
             let e = s + walk.len() - 1;
             if e < view.horizon && x[d.attacker][e] != walk[e - s] {
-                return Err("the walk ends early off the plan".into());
+                return Err(Error::EndsOffPlan);
             }
             Ok(true)
         }
@@ -197,7 +218,7 @@ pub fn run_engine(engine: &dyn Engine, sc: &Scenario) -> EngineRun {
     let view = ProblemView::from_scenario(sc);
     let name = engine.name();
     let guarantee = engine.guarantee();
-    let skip = |why: String| EngineRun {
+    let skip = |why: NotRun| EngineRun {
         name: name.clone(),
         guarantee,
         skipped: Some(why),
@@ -205,11 +226,11 @@ pub fn run_engine(engine: &dyn Engine, sc: &Scenario) -> EngineRun {
         errors: Vec::new(),
     };
     if guarantee == Guarantee::Unchecked && sc.detection == Detection::LocalizationOnly {
-        return skip("Alg. 1 models co-observation detection only (SEMANTICS §4)".into());
+        return skip(NotRun::CoObservationOnly);
     }
     let session = match engine.prepare(view) {
         Ok(s) => s,
-        Err(e) => return skip(e.to_string()),
+        Err(e) => return skip(NotRun::Refused(e)),
     };
     let mut decisions = Vec::new();
     let mut errors = Vec::new();
@@ -219,7 +240,7 @@ pub fn run_engine(engine: &dyn Engine, sc: &Scenario) -> EngineRun {
                 Ok(d) => decisions.push(Some(d)),
                 Err(e) => {
                     decisions.push(None);
-                    errors.push((a, s, e.to_string()));
+                    errors.push((a, s, e));
                 }
             }
         }
@@ -235,11 +256,10 @@ pub fn run_engine(engine: &dyn Engine, sc: &Scenario) -> EngineRun {
 
 /// Runs every engine on a case and classifies (see the module docs). Engines named
 /// `exact` and `brute` are the reference.
-pub fn run_case(
-    index: u64,
-    case: &Case,
-    engines: &[Box<dyn Engine>],
-) -> Result<CaseResult, String> {
+///
+/// # Errors
+/// [`Error::Case`] when the case is not a valid scenario.
+pub fn run_case(index: u64, case: &Case, engines: &[Box<dyn Engine>]) -> Result<CaseResult> {
     let start = std::time::Instant::now();
     let sc = case.scenario()?;
     let view = ProblemView::from_scenario(&sc);
@@ -321,7 +341,7 @@ fn classify(
                     engine: r.name.clone(),
                     attacker: d.attacker,
                     s: Some(d.s),
-                    note: why,
+                    note: why.to_string(),
                 }),
             }
         }

@@ -242,12 +242,17 @@ impl Case {
 
     /// The checked scenario (SEMANTICS §1–§3), every robot an attacker, the seed and a
     /// description naming the family.
-    pub fn scenario(&self) -> Result<Scenario, String> {
+    ///
+    /// # Errors
+    /// [`FamilyError::NoRobots`] without a robot or with an empty path,
+    /// [`FamilyError::EmptyWindow`] for a zone with `from > until`, and
+    /// [`FamilyError::Scenario`] when the scenario breaks SEMANTICS §1–§3.
+    pub fn scenario(&self) -> Result<Scenario, FamilyError> {
         if self.paths.is_empty() || self.paths.iter().any(Vec::is_empty) {
-            return Err("no robots".into());
+            return Err(FamilyError::NoRobots);
         }
         if self.zones.iter().any(|z| z.from > z.until) {
-            return Err("an empty window".into());
+            return Err(FamilyError::EmptyWindow);
         }
         let mut sc = Scenario::new(
             self.instance(),
@@ -256,8 +261,7 @@ impl Case {
             self.forbidden(),
             self.sensor,
             self.horizon,
-        )
-        .map_err(|e| e.to_string())?;
+        )?;
         sc.detection = self.detection;
         sc.seed = Some(self.seed);
         sc.description = Some(format!(
@@ -470,8 +474,63 @@ impl fmt::Display for Family {
     }
 }
 
+/// Why a case is not a scenario ([`Case::scenario`]), or why a family's draw gave no case
+/// ([`Skip::reason`]). The messages are the reasons that the cross-check prints.
+#[derive(Debug, thiserror::Error)]
+pub enum FamilyError {
+    /// The case has no robot, or a robot with an empty path.
+    #[error("no robots")]
+    NoRobots,
+    /// A zone's window is empty (`from > until`).
+    #[error("an empty window")]
+    EmptyWindow,
+    /// The scenario breaks SEMANTICS §1–§3 ([`Scenario::new`]'s checks).
+    #[error(transparent)]
+    Scenario(#[from] hola_core::error::Error),
+    /// A drawn case is not a valid scenario (a generator broke its own contract).
+    #[error("invalid: {0}")]
+    Invalid(#[source] Box<FamilyError>),
+    /// The random grid could not be drawn.
+    #[error(transparent)]
+    Grid(hola_core::error::Error),
+    /// The random instance and its plan could not be generated.
+    #[error("generation: {0}")]
+    Generation(#[source] hola_core::error::Error),
+    /// The 8x8 benchmark folder was not found ([`bench8x8_dir`]).
+    #[error("../shared/benchmark-8x8 is absent")]
+    BenchAbsent,
+    /// A benchmark instance could not be read.
+    #[error(transparent)]
+    Load(hola_core::error::Error),
+    /// The planner found no plan for a benchmark instance.
+    #[error("planning: {0}")]
+    Planning(#[source] hola_core::error::Error),
+    /// The random walks of the robots blocked each other.
+    #[error("random walks blocked")]
+    WalksBlocked,
+    /// No corridor map was drawn.
+    #[error("corridor not drawn")]
+    NoCorridor,
+    /// The pushed family found no push next to an attacker.
+    #[error("no push next to an attacker in 40 draws")]
+    NoPush,
+    /// Every path has length 0.
+    #[error("makespan 0")]
+    ZeroMakespan,
+    /// No forbidden cell was found that the plan respects (SEMANTICS §1).
+    #[error("no forbidden cell respects the plan")]
+    NoForbiddenCell,
+}
+
+impl FamilyError {
+    /// [`FamilyError::Invalid`] of `e`.
+    fn invalid(e: FamilyError) -> FamilyError {
+        FamilyError::Invalid(Box::new(e))
+    }
+}
+
 /// Why a seed gave no case.
-#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[derive(Debug, thiserror::Error)]
 #[error("{family} seed {seed}: skipped ({reason})")]
 pub struct Skip {
     /// The family.
@@ -479,7 +538,8 @@ pub struct Skip {
     /// The seed.
     pub seed: u64,
     /// Why.
-    pub reason: String,
+    #[source]
+    pub reason: FamilyError,
 }
 
 /// Every sensor model named in SEMANTICS §1 with radius ≤ 2.
@@ -784,9 +844,9 @@ fn planned(
     obstacles: usize,
     robots: usize,
     seed: u64,
-) -> Result<(Grid, Vec<Vec<Cell>>), String> {
+) -> Result<(Grid, Vec<Vec<Cell>>), FamilyError> {
     let (inst, plan) = planner::generate::random_instance_with_plan(w, h, obstacles, robots, seed)
-        .map_err(|e| format!("generation: {e}"))?;
+        .map_err(FamilyError::Generation)?;
     Ok((inst.grid, plan.paths))
 }
 
@@ -809,16 +869,16 @@ pub fn bench8x8_dir() -> Option<PathBuf> {
 }
 
 /// The 8x8 benchmark instance `ex{k}` with `n` robots, planned by the planner.
-fn bench(n: usize, k: usize, seed: u64) -> Result<(Grid, Vec<Vec<Cell>>), String> {
-    let dir = bench8x8_dir().ok_or("../shared/benchmark-8x8 is absent")?;
+fn bench(n: usize, k: usize, seed: u64) -> Result<(Grid, Vec<Vec<Cell>>), FamilyError> {
+    let dir = bench8x8_dir().ok_or(FamilyError::BenchAbsent)?;
     let path = dir.join(format!("map_8by8_obst12_agents{n}_ex{k}.yaml"));
-    let inst = formats::lmrp::load_instance(&path).map_err(|e| e.to_string())?;
+    let inst = formats::lmrp::load_instance(&path).map_err(FamilyError::Load)?;
     let cfg = PlannerConfig {
         seed,
         max_restarts: 20,
         max_time: None,
     };
-    let plan = plan_instance(&inst, &cfg).map_err(|e| format!("planning: {e}"))?;
+    let plan = plan_instance(&inst, &cfg).map_err(FamilyError::Planning)?;
     Ok((inst.grid, plan.paths))
 }
 
@@ -940,7 +1000,7 @@ fn pushes(g: &Grid, paths: &[Vec<Cell>]) -> Vec<Push> {
 ///   grid is 2x2..4x4, mostly 2x2..3x3, and has no window.
 ///
 /// Everything is drawn from `rng`; nothing is hand-placed beyond this shape.
-fn pushed(seed: u64, rng: &mut Rng) -> Result<Case, String> {
+fn pushed(seed: u64, rng: &mut Rng) -> Result<Case, FamilyError> {
     for _ in 0..40 {
         // Small rooms force most (measured: 2x3..3x3 show the most violations of the paper's
         // engine), 4 columns or rows now and then; a window is drawn on larger rooms, where
@@ -1049,10 +1109,10 @@ fn pushed(seed: u64, rng: &mut Rng) -> Result<Case, String> {
             sensor,
             detection: Detection::CoObservation,
         };
-        case.scenario().map_err(|e| format!("invalid: {e}"))?;
+        case.scenario().map_err(FamilyError::invalid)?;
         return Ok(case);
     }
-    Err("no push next to an attacker in 40 draws".into())
+    Err(FamilyError::NoPush)
 }
 
 /// How a random-walk family draws its case: sides `base + index(range)` (width, then
@@ -1070,25 +1130,24 @@ struct WalkDraw {
 
 impl WalkDraw {
     /// A random grid and a random-walk plan on it, drawn as the type docs say.
-    fn draw(&self, rng: &mut Rng) -> Result<(Grid, Vec<Vec<Cell>>), String> {
+    fn draw(&self, rng: &mut Rng) -> Result<(Grid, Vec<Vec<Cell>>), FamilyError> {
         let [(bw, rw), (bh, rh)] = self.sides;
         let w = bw + rng.index(rw) as u32;
         let h = bh + rng.index(rh) as u32;
         let obstacles = (self.obstacles)(rng, (w * h) as usize);
-        let g = random_grid(w, h, obstacles, rng).map_err(|e| e.to_string())?;
+        let g = random_grid(w, h, obstacles, rng).map_err(FamilyError::Grid)?;
         let (base, range, spare) = self.robots;
         let robots = (base + rng.index(range)).min(g.free().count().saturating_sub(spare));
         let t = 2 + rng.index(self.t_range);
         let wait = (self.wait)(rng);
-        let paths = random_walk_plan(rng, &g, robots, t, wait)
-            .ok_or_else(|| "random walks blocked".to_string())?;
+        let paths = random_walk_plan(rng, &g, robots, t, wait).ok_or(FamilyError::WalksBlocked)?;
         Ok((g, paths))
     }
 }
 
 /// Draws the case of `family` and `seed` (deterministic).
 pub fn generate(family: Family, seed: u64) -> Result<Case, Skip> {
-    let skip = |reason: String| Skip {
+    let skip = |reason: FamilyError| Skip {
         family,
         seed,
         reason,
@@ -1135,7 +1194,7 @@ pub fn generate(family: Family, seed: u64) -> Result<Case, Skip> {
         }
         .draw(&mut rng)
         .map_err(skip)?,
-        Family::Corridor => corridor(&mut rng).ok_or_else(|| skip("corridor not drawn".into()))?,
+        Family::Corridor => corridor(&mut rng).ok_or_else(|| skip(FamilyError::NoCorridor))?,
         Family::Bench8x8 => {
             let n = 2 + rng.index(7);
             let k = rng.index(20);
@@ -1148,7 +1207,7 @@ pub fn generate(family: Family, seed: u64) -> Result<Case, Skip> {
     };
     let t = paths.iter().map(|p| p.len() - 1).max().unwrap_or(0);
     if t == 0 {
-        return Err(skip("makespan 0".into()));
+        return Err(skip(FamilyError::ZeroMakespan));
     }
     let horizon = match family {
         Family::Gap6x6 | Family::GapBench | Family::Squeeze => t,
@@ -1220,7 +1279,7 @@ pub fn generate(family: Family, seed: u64) -> Result<Case, Skip> {
         _ => random_zones(&mut rng, &grid, &paths, horizon, 3),
     };
     if zones.is_empty() {
-        return Err(skip("no forbidden cell respects the plan".into()));
+        return Err(skip(FamilyError::NoForbiddenCell));
     }
     let detection = if family == Family::Localization {
         Detection::LocalizationOnly
@@ -1238,7 +1297,7 @@ pub fn generate(family: Family, seed: u64) -> Result<Case, Skip> {
         sensor,
         detection,
     };
-    case.scenario().map_err(|e| skip(format!("invalid: {e}")))?;
+    case.scenario().map_err(|e| skip(FamilyError::invalid(e)))?;
     Ok(case)
 }
 
@@ -1259,7 +1318,12 @@ mod tests {
             for seed in 0..30 {
                 let a = generate(f, seed);
                 let b = generate(f, seed);
-                assert_eq!(a, b, "{f} seed {seed} is not deterministic");
+                let same = match (&a, &b) {
+                    (Ok(x), Ok(y)) => x == y,
+                    (Err(x), Err(y)) => x.to_string() == y.to_string(),
+                    _ => false,
+                };
+                assert!(same, "{f} seed {seed} is not deterministic");
                 if let Ok(c) = a {
                     assert!(c.valid(), "{f} seed {seed}: {}", c.summary());
                     assert_eq!(c.family, f.name());

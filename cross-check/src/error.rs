@@ -1,0 +1,101 @@
+//! The error type of the cross-check: every variant says what went wrong and wraps the
+//! typed error underneath (the display includes the source's text, as everywhere in hola).
+
+use std::path::PathBuf;
+
+/// An error of the cross-check library: a run that cannot start or write its output, a seed
+/// that gave no case, a case that cannot be run, or a certificate that the trusted checker
+/// rejects ([`crate::run::check_certificate`]).
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A file or folder could not be created or written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// The I/O error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A shrunk scenario could not be saved (the error names the file).
+    #[error(transparent)]
+    Save(hola_core::error::Error),
+    /// No family was selected.
+    #[error("no family selected")]
+    NoFamily,
+    /// A shard `i/n` with `n = 0` or `i ≥ n` (shards are numbered from 0 here).
+    #[error("bad shard {index}/{count}")]
+    BadShard {
+        /// `i`.
+        index: u64,
+        /// `n`.
+        count: u64,
+    },
+    /// No exhaustive bound has this name.
+    #[error("unknown bound `{0}` (known: tiny, small, three, medium)")]
+    UnknownBound(String),
+    /// A seed gave no case.
+    #[error(transparent)]
+    Skip(#[from] families::Skip),
+    /// A case is not a valid scenario.
+    #[error(transparent)]
+    Case(#[from] families::FamilyError),
+    /// A shrunk case is not a valid scenario (the shrinker keeps only valid ones).
+    #[error("shrunk case invalid: {0}")]
+    ShrunkInvalid(#[source] families::FamilyError),
+    /// The announcement synthesis of an [`families::Family::Announce`] case failed.
+    #[error("announce: {0}")]
+    Announce(#[source] verifier::Error),
+    /// A plot could not be drawn.
+    #[error("plot {}: {source}", path.display())]
+    Plot {
+        /// The output file.
+        path: PathBuf,
+        /// The drawing backend's error.
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
+    /// The statement of a decision does not resolve against its grid (the checker's
+    /// message).
+    #[error("{0}")]
+    Statement(String),
+    /// A continuation of a `Secure` certificate is not in `Y(s)` (SEMANTICS §5).
+    #[error("continuation #{index} not in Y(s): {why}")]
+    NotAContinuation {
+        /// Its position in the certificate.
+        index: usize,
+        /// The checker's reason.
+        why: String,
+    },
+    /// A walk survives every continuation of a `Secure` certificate.
+    #[error("a walk of {steps} steps survives")]
+    WalkSurvives {
+        /// The walk's steps.
+        steps: usize,
+    },
+    /// The walk of an `Attack` is not a walk of the attacker (the checker's reason).
+    #[error("attack walk: {0}")]
+    BadWalk(String),
+    /// The announced plan itself detects the walk of an `Attack`.
+    #[error("the plan itself detects the attack walk at t = {t}")]
+    DetectedByPlan {
+        /// The time of the detection.
+        t: usize,
+    },
+    /// The walk of an `Attack` ends before `H` off the attacker's plan.
+    #[error("the walk ends early off the plan")]
+    EndsOffPlan,
+}
+
+impl Error {
+    /// [`Error::Io`] of `path`.
+    pub(crate) fn io(path: &std::path::Path) -> impl FnOnce(std::io::Error) -> Error + '_ {
+        move |source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        }
+    }
+}
+
+/// The result type of this crate.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
