@@ -51,14 +51,14 @@ impl fmt::Display for Rq {
 }
 
 impl FromStr for Rq {
-    type Err = String;
-    /// `1`..`6`, or `rq1`..`rq6` (any case).
-    fn from_str(s: &str) -> std::result::Result<Rq, String> {
+    type Err = Error;
+    /// `1`..`6`, or `rq1`..`rq6` (any case); else [`Error::UnknownRq`].
+    fn from_str(s: &str) -> Result<Rq> {
         let t = s.trim().to_ascii_lowercase();
         let t = t.strip_prefix("rq").unwrap_or(&t);
         match t.parse::<usize>() {
             Ok(n @ 1..=6) => Ok(Rq::ALL[n - 1]),
-            _ => Err(format!("unknown research question `{s}` (expected 1..6)")),
+            _ => Err(Error::UnknownRq(s.to_string())),
         }
     }
 }
@@ -108,22 +108,25 @@ impl fmt::Display for VerifierConfig {
 }
 
 impl FromStr for VerifierConfig {
-    type Err = String;
+    type Err = Error;
     /// `ENGINE@T` or `ENGINE@T+X` (`paper@T+100`, `certified@T`); `ENGINE` alone is `@T`.
-    fn from_str(s: &str) -> std::result::Result<VerifierConfig, String> {
+    /// Errors: [`Error::UnknownEngine`], [`Error::HorizonExtra`], [`Error::HorizonForm`].
+    fn from_str(s: &str) -> Result<VerifierConfig> {
         let (e, h) = s.trim().split_once('@').unwrap_or((s.trim(), "T"));
-        let engine: EngineKind = e.parse()?;
+        let engine: EngineKind = e.parse().map_err(Error::UnknownEngine)?;
         let h = h.trim();
         let extra = if h == "T" {
             0
         } else if let Some(x) = h.strip_prefix("T+") {
             x.trim()
                 .parse::<usize>()
-                .map_err(|_| format!("verifier `{s}`: `{x}` is not a non-negative integer"))?
+                .map_err(|source| Error::HorizonExtra {
+                    spec: s.to_string(),
+                    extra: x.to_string(),
+                    source,
+                })?
         } else {
-            return Err(format!(
-                "verifier `{s}`: the horizon must be `T` or `T+X` (e.g. paper@T+100)"
-            ));
+            return Err(Error::HorizonForm(s.to_string()));
         };
         Ok(VerifierConfig::new(engine, extra))
     }
@@ -288,21 +291,25 @@ impl fmt::Display for Shard {
 }
 
 impl FromStr for Shard {
-    type Err = String;
-    fn from_str(s: &str) -> std::result::Result<Shard, String> {
+    type Err = Error;
+    /// `i/n` with `1 ≤ i ≤ n`; errors: [`Error::ShardForm`], [`Error::ShardNumber`],
+    /// [`Error::ShardRange`].
+    fn from_str(s: &str) -> Result<Shard> {
         let (i, n) = s
             .split_once('/')
-            .ok_or_else(|| format!("--shard `{s}`: expected i/n (1 ≤ i ≤ n)"))?;
+            .ok_or_else(|| Error::ShardForm(s.to_string()))?;
         let num = |v: &str| {
             v.trim()
                 .parse::<usize>()
-                .map_err(|_| format!("--shard `{s}`: `{v}` is not an integer"))
+                .map_err(|source| Error::ShardNumber {
+                    spec: s.to_string(),
+                    part: v.to_string(),
+                    source,
+                })
         };
         let (i, n) = (num(i)?, num(n)?);
         if n == 0 || i == 0 || i > n {
-            return Err(format!(
-                "--shard `{s}`: need 1 ≤ i ≤ n (shards are numbered from 1)"
-            ));
+            return Err(Error::ShardRange(s.to_string()));
         }
         Ok(Shard { index: i, count: n })
     }

@@ -1,6 +1,10 @@
 //! The errors of the experiments: each names the file, instance or setting it is about.
 
+use crate::config::VerifierConfig;
+use instances::Detection;
+use std::num::ParseIntError;
 use std::path::PathBuf;
+use std::sync::Arc;
 
 /// An error of the experiments library.
 #[derive(Debug, thiserror::Error)]
@@ -26,15 +30,112 @@ pub enum Error {
     #[error(transparent)]
     Instances(#[from] instances::Error),
     /// A verification, synthesis or simulation failed on one instance.
-    #[error("{instance} / {task}: {message}")]
+    #[error("{instance} / {task}: {source}")]
     Job {
         /// The instance.
         instance: String,
         /// The job's task (a schedule or `announce`).
         task: String,
-        /// What failed.
-        message: String,
+        /// What failed (one of the job's errors below).
+        #[source]
+        source: Box<Error>,
     },
+    /// The error of loading an instance, shared by every job of the instance.
+    #[error(transparent)]
+    Shared(Arc<Error>),
+    /// A job's schedule could not be built from its spec (the message of
+    /// `Schedule::from_spec`).
+    #[error("{0}")]
+    Schedule(String),
+    /// A job's one-thread pool could not be started.
+    #[error("cannot start a worker thread: {0}")]
+    Thread(#[source] rayon::ThreadPoolBuildError),
+    /// The bold attacker's simulator refused the problem.
+    #[error("bold attacker ({detection:?}): {source}")]
+    Bold {
+        /// The detection mode simulated.
+        detection: Detection,
+        /// The simulator's error.
+        #[source]
+        source: simulation::bold::BoldError,
+    },
+    /// The bold attacker could not be simulated on one scenario.
+    #[error("bold attacker ({detection:?}): attacker #{attacker}, forbidden cell ({},{}): {source}", cell.0, cell.1)]
+    BoldScenario {
+        /// The detection mode simulated.
+        detection: Detection,
+        /// The attacker.
+        attacker: usize,
+        /// The forbidden cell `(x, y)`.
+        cell: (u32, u32),
+        /// The simulator's error.
+        #[source]
+        source: simulation::bold::BoldError,
+    },
+    /// A verifier could not verify the scenarios of a schedule.
+    #[error("{verifier}: {source}")]
+    Verification {
+        /// The verifier configuration.
+        verifier: VerifierConfig,
+        /// The verification's error.
+        #[source]
+        source: verifier::stealthy::VerifyError,
+    },
+    /// The announcement synthesis with a paper engine failed.
+    #[error("{verifier}: synthesis: {source}")]
+    PaperSynthesis {
+        /// The verifier configuration.
+        verifier: VerifierConfig,
+        /// The synthesis' error.
+        #[source]
+        source: verifier::Error,
+    },
+    /// The announcement synthesis with the certified engine failed.
+    #[error("{verifier}: synthesis: {source}")]
+    CertifiedSynthesis {
+        /// The verifier configuration.
+        verifier: VerifierConfig,
+        /// The engine's error.
+        #[source]
+        source: instances::EngineError,
+    },
+    /// Not a research question (`1`..`6` or `rq1`..`rq6`).
+    #[error("unknown research question `{0}` (expected 1..6)")]
+    UnknownRq(String),
+    /// Not an engine of `verifier::EngineKind` (its message).
+    #[error("{0}")]
+    UnknownEngine(String),
+    /// The `X` of a verifier's horizon `T+X` is not a non-negative integer.
+    #[error("verifier `{spec}`: `{extra}` is not a non-negative integer")]
+    HorizonExtra {
+        /// The verifier as given.
+        spec: String,
+        /// The `X` as given.
+        extra: String,
+        /// The parse error.
+        #[source]
+        source: ParseIntError,
+    },
+    /// A verifier's horizon is neither `T` nor `T+X`.
+    #[error("verifier `{0}`: the horizon must be `T` or `T+X` (e.g. paper@T+100)")]
+    HorizonForm(String),
+    /// A `--shard` without `/`.
+    #[error("--shard `{0}`: expected i/n (1 ≤ i ≤ n)")]
+    ShardForm(String),
+    /// A number of a `--shard i/n` is not an integer.
+    #[error("--shard `{spec}`: `{part}` is not an integer")]
+    ShardNumber {
+        /// The shard as given.
+        spec: String,
+        /// The part that is not an integer.
+        part: String,
+        /// The parse error.
+        #[source]
+        source: ParseIntError,
+    },
+    /// A `--shard i/n` with `i = 0`, `n = 0` or `i > n`.
+    #[error("--shard `{0}`: need 1 ≤ i ≤ n (shards are numbered from 1)")]
+    ShardRange(String),
     /// A setting that cannot be used (a bad `--shard`, an unknown RQ, an empty grid of `k`).
     #[error("{0}")]
     Usage(String),

@@ -18,6 +18,7 @@ use crate::stealthy::{run_scenarios, Verification};
 use instances::Cell;
 use instances::Detection;
 use instances::Forbidden;
+use instances::ProblemView;
 use instances::Schedule;
 use instances::SensorModel;
 use std::collections::HashSet;
@@ -73,14 +74,15 @@ fn one_thread(job: &Job) -> Result<rayon::ThreadPool> {
     rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
-        .map_err(|e| job_error(job, format!("cannot start a worker thread: {e}")))
+        .map_err(|e| job_error(job, Error::Thread(e)))
 }
 
-fn job_error(job: &Job, message: impl ToString) -> Error {
+/// `source` as the error of `job` ([`Error::Job`]).
+fn job_error(job: &Job, source: Error) -> Error {
     Error::Job {
         instance: job.instance.clone(),
         task: job.task.to_string(),
-        message: message.to_string(),
+        source: Box::new(source),
     }
 }
 
@@ -114,35 +116,54 @@ fn scenarios(
     (cells, attackers, out)
 }
 
-/// The bold attacker on `pairs` (forbidden cell, attacker) under one schedule.
-#[allow(clippy::too_many_arguments)]
-fn bold_run(
-    job: &Job,
-    inst: &LoadedInstance,
-    schedule: &Schedule,
-    pairs: &[(Cell, usize)],
-    sensor: SensorModel,
+/// The bold attacker's runs of one job: on the job's instance, with the job's sensor model
+/// and the bold horizon `H`; each run names its schedule, detection mode and scenarios.
+struct BoldRuns<'a> {
+    job: &'a Job,
+    inst: &'a LoadedInstance,
+    /// No forbidden cell: each scenario names its own.
+    none: Forbidden,
     horizon: usize,
-    detection: Detection,
-) -> Result<BoldRun> {
-    let watch = Stopwatch::start();
-    let outcomes = crate::bold::simulate_scenarios(
-        &inst.instance.grid,
-        &inst.plan,
-        schedule,
-        sensor,
-        horizon,
-        detection,
-        pairs,
-    )
-    .map_err(|e| job_error(job, format!("bold attacker ({detection:?}): {e}")))?;
-    Ok(BoldRun {
-        detection,
-        horizon,
-        outcomes,
-        elapsed_ms: watch.wall_ms(),
-        cpu_ms: watch.cpu_ms(),
-    })
+}
+
+impl<'a> BoldRuns<'a> {
+    fn new(job: &'a Job, inst: &'a LoadedInstance, horizon: usize) -> BoldRuns<'a> {
+        BoldRuns {
+            job,
+            inst,
+            none: Forbidden::none(&inst.instance.grid),
+            horizon,
+        }
+    }
+
+    /// The bold attacker on `pairs` (forbidden cell, attacker) under `schedule` and
+    /// `detection`.
+    fn run(
+        &self,
+        schedule: &Schedule,
+        detection: Detection,
+        pairs: &[(Cell, usize)],
+    ) -> Result<BoldRun> {
+        let watch = Stopwatch::start();
+        let problem = ProblemView {
+            grid: &self.inst.instance.grid,
+            plan: &self.inst.plan,
+            schedule,
+            forbidden: &self.none,
+            sensor: self.job.sensor,
+            horizon: self.horizon,
+            detection,
+        };
+        let outcomes =
+            crate::bold::simulate_scenarios(&problem, pairs).map_err(|e| job_error(self.job, e))?;
+        Ok(BoldRun {
+            detection,
+            horizon: self.horizon,
+            outcomes,
+            elapsed_ms: watch.wall_ms(),
+            cpu_ms: watch.cpu_ms(),
+        })
+    }
 }
 
 /// Runs one job on its loaded instance.
@@ -160,13 +181,15 @@ pub fn run_job(
     // Every schedule covers every decision time any part of the job asks for.
     let n_times = t.max(1) + config.max_extra_horizon() + 1;
     let (cells, attackers, scen) = scenarios(inst, config, job.sensor, bold_h);
+    let bold_runs = BoldRuns::new(job, inst, bold_h);
     let pairs: Vec<(Cell, usize)> = cells
         .iter()
         .flat_map(|&f| attackers.iter().map(move |&a| (f, a)))
         .collect();
     let outcome = match &job.task {
         Task::Schedule(spec) => {
-            let sched = Schedule::from_spec(spec, plan, n_times).map_err(|e| job_error(job, e))?;
+            let sched = Schedule::from_spec(spec, plan, n_times)
+                .map_err(|e| job_error(job, Error::Schedule(e)))?;
             let mut verifiers = Vec::with_capacity(config.verifiers.len());
             for vc in &config.verifiers {
                 verifiers.push(verifier_run(
@@ -175,9 +198,7 @@ pub fn run_job(
             }
             let mut bold = Vec::with_capacity(2);
             for det in [Detection::CoObservation, Detection::LocalizationOnly] {
-                bold.push(bold_run(
-                    job, inst, &sched, &pairs, job.sensor, bold_h, det,
-                )?);
+                bold.push(bold_runs.run(&sched, det, &pairs)?);
             }
             Outcome::Schedule(ScheduleResult {
                 average_lookahead: average_lookahead(&sched, t),
@@ -205,7 +226,15 @@ pub fn run_job(
                                 Mode::Uniform,
                                 variant,
                             )
-                            .map_err(|e| job_error(job, format!("{vc}: synthesis: {e}")))?;
+                            .map_err(|source| {
+                                job_error(
+                                    job,
+                                    Error::PaperSynthesis {
+                                        verifier: *vc,
+                                        source,
+                                    },
+                                )
+                            })?;
                             (ann, watch.cpu_ms())
                         }
                         // Its row checks run in parallel: in a one-thread pool the whole
@@ -226,8 +255,15 @@ pub fn run_job(
                                 );
                                 (ann, w.cpu_ms())
                             });
-                            let ann =
-                                ann.map_err(|e| job_error(job, format!("{vc}: synthesis: {e}")))?;
+                            let ann = ann.map_err(|source| {
+                                job_error(
+                                    job,
+                                    Error::CertifiedSynthesis {
+                                        verifier: *vc,
+                                        source,
+                                    },
+                                )
+                            })?;
                             (ann, cpu)
                         }
                     };
@@ -235,15 +271,7 @@ pub fn run_job(
                     let sched = extend_schedule(&ann.schedule, n_times);
                     let zone_pairs: Vec<(Cell, usize)> =
                         attackers.iter().map(|&a| (f, a)).collect();
-                    let bold = bold_run(
-                        job,
-                        inst,
-                        &sched,
-                        &zone_pairs,
-                        job.sensor,
-                        bold_h,
-                        Detection::CoObservation,
-                    )?;
+                    let bold = bold_runs.run(&sched, Detection::CoObservation, &zone_pairs)?;
                     zones.push(ZoneAnnouncement {
                         forbidden: inst.xy(f),
                         decision_times: ann.verified.len(),
@@ -265,7 +293,7 @@ pub fn run_job(
             let full = Schedule::full(robots, n_times, n_times);
             let mut full_plan = Vec::with_capacity(2);
             for det in [Detection::LocalizationOnly, Detection::CoObservation] {
-                full_plan.push(bold_run(job, inst, &full, &pairs, job.sensor, bold_h, det)?);
+                full_plan.push(bold_runs.run(&full, det, &pairs)?);
             }
             Outcome::Announce(AnnounceResult {
                 planner_runtime_s: inst.planner_runtime_s,
@@ -306,8 +334,16 @@ fn verifier_run(
         other => Verification::Paper(other.paper_variant().expect("a paper engine")),
     };
     let watch = Stopwatch::start();
-    let out = run_scenarios(g, plan, sched, cells, attackers, job.sensor, h, how)
-        .map_err(|e| job_error(job, format!("{vc}: {e}")))?;
+    let out =
+        run_scenarios(g, plan, sched, cells, attackers, job.sensor, h, how).map_err(|source| {
+            job_error(
+                job,
+                Error::Verification {
+                    verifier: *vc,
+                    source,
+                },
+            )
+        })?;
     let cpu_ms = watch.cpu_ms();
     Ok(VerifierRun {
         verifier: vc.to_string(),
@@ -321,9 +357,21 @@ fn verifier_run(
     })
 }
 
-/// Runs `jobs` (skipping those whose key is in `skip`) on `threads` worker threads and
-/// hands each result to `sink` as soon as it is there, in completion order (the call
-/// returns when every job is done).
+/// What the jobs of a run share: the benchmark they are about, the run's settings and the
+/// maker of the certified engine.
+#[derive(Clone, Copy)]
+pub struct Experiment<'a> {
+    /// The benchmark folder (instances are loaded from it).
+    pub bench: &'a Benchmark,
+    /// The run's settings.
+    pub config: &'a Config,
+    /// Builds the certified engine of each problem.
+    pub certified: CertifiedFactory<'a>,
+}
+
+/// Runs `jobs` of `experiment` (skipping those whose key is in `skip`) on `threads` worker
+/// threads and hands each result to `sink` as soon as it is there, in completion order (the
+/// call returns when every job is done).
 ///
 /// The workers are plain threads that take jobs in list order, one job at a time: a job
 /// runs on one thread from start to end, so its CPU times are its own (the certified
@@ -332,17 +380,19 @@ fn verifier_run(
 /// one instance share one load of it, dropped when its last job is done; a load error is
 /// the result of each of its jobs. Workers stop taking jobs once `stop()` is true or `sink`
 /// returned an error (the first such error is returned).
-#[allow(clippy::too_many_arguments)]
 pub fn run_jobs<E: Send>(
-    bench: &Benchmark,
+    experiment: Experiment<'_>,
     jobs: &[Job],
-    config: &Config,
-    certified: CertifiedFactory<'_>,
     skip: &HashSet<JobKey>,
     threads: usize,
     stop: &(dyn Fn() -> bool + Sync),
     sink: Sink<'_, E>,
 ) -> std::result::Result<(), E> {
+    let Experiment {
+        bench,
+        config,
+        certified,
+    } = experiment;
     use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
     use std::sync::{Arc, Mutex};
     // Instance-major order, as in the job list.
@@ -359,7 +409,7 @@ pub fn run_jobs<E: Send>(
         todo.push((gi, j));
     }
     todo.sort_by_key(|&(gi, _)| gi);
-    type Loaded = std::result::Result<Arc<LoadedInstance>, String>;
+    type Loaded = std::result::Result<Arc<LoadedInstance>, Arc<Error>>;
     let cache: Vec<Mutex<Option<Loaded>>> = names.iter().map(|_| Mutex::new(None)).collect();
     let left: Vec<AtomicUsize> = names
         .iter()
@@ -379,17 +429,12 @@ pub fn run_jobs<E: Send>(
         };
         let inst: Loaded = {
             let mut slot = cache[gi].lock().unwrap_or_else(|e| e.into_inner());
-            slot.get_or_insert_with(|| {
-                bench
-                    .load(names[gi])
-                    .map(Arc::new)
-                    .map_err(|e| e.to_string())
-            })
-            .clone()
+            slot.get_or_insert_with(|| bench.load(names[gi]).map(Arc::new).map_err(Arc::new))
+                .clone()
         };
         let res = match &inst {
             Ok(inst) => run_job(inst, job, config, certified),
-            Err(msg) => Err(job_error(job, msg)),
+            Err(e) => Err(job_error(job, Error::Shared(Arc::clone(e)))),
         };
         drop(inst);
         if left[gi].fetch_sub(1, Ordering::SeqCst) == 1 {
@@ -458,19 +503,15 @@ mod tests {
     ) -> Vec<Record> {
         let out = std::sync::Mutex::new(Vec::new());
         let certified = |_: usize, _: usize| CertifiedEngine::default();
-        run_jobs::<String>(
-            b,
-            jobs,
+        let experiment = Experiment {
+            bench: b,
             config,
-            &certified,
-            skip,
-            threads,
-            &|| false,
-            &|_, r| {
-                out.lock().unwrap().push(r.map_err(|e| e.to_string())?);
-                Ok(())
-            },
-        )
+            certified: &certified,
+        };
+        run_jobs::<Error>(experiment, jobs, skip, threads, &|| false, &|_, r| {
+            out.lock().unwrap().push(r?);
+            Ok(())
+        })
         .unwrap();
         let mut v = out.into_inner().unwrap();
         v.sort_by_key(Record::key);
@@ -554,24 +595,20 @@ mod tests {
         let jobs = crate::jobs::job_list(&names, &config, crate::config::Shard::ALL);
         let errors = std::sync::Mutex::new(Vec::new());
         let certified = |_: usize, _: usize| CertifiedEngine::default();
-        run_jobs::<String>(
-            &b,
-            &jobs,
-            &config,
-            &certified,
-            &HashSet::new(),
-            2,
-            &|| false,
-            &|j, r| {
-                if let Err(e) = r {
-                    errors
-                        .lock()
-                        .unwrap()
-                        .push((j.instance.clone(), e.to_string()));
-                }
-                Ok(())
-            },
-        )
+        let experiment = Experiment {
+            bench: &b,
+            config: &config,
+            certified: &certified,
+        };
+        run_jobs::<Error>(experiment, &jobs, &HashSet::new(), 2, &|| false, &|j, r| {
+            if let Err(e) = r {
+                errors
+                    .lock()
+                    .unwrap()
+                    .push((j.instance.clone(), e.to_string()));
+            }
+            Ok(())
+        })
         .unwrap();
         let errors = errors.into_inner().unwrap();
         assert_eq!(errors.len(), 1, "{errors:?}");

@@ -280,10 +280,12 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let start = Instant::now();
     let result: Result<()> = {
         experiments::run::run_jobs(
-            &bench,
+            experiments::run::Experiment {
+                bench: &bench,
+                config: &config,
+                certified: &certified,
+            },
             &jobs,
-            &config,
-            &certified,
             &done,
             args.run.workers.count(),
             &crate::jsonl::interrupted,
