@@ -364,22 +364,43 @@ fn reduced_estimate(
     (size, size.bytes().saturating_add(tables))
 }
 
+/// The continuation query of one `(a, s)` as [`QueryCache::ask`] asks it: the problem,
+/// attacker `a`, decision time `s`, the reductions, and the budget (each SAT call's
+/// `time_limit` and the build `limits`).
+#[derive(Clone, Copy)]
+pub(crate) struct QueryAt<'v, 'p> {
+    /// The problem.
+    pub(crate) view: &'v ProblemView<'p>,
+    /// The attacker.
+    pub(crate) a: usize,
+    /// The decision time.
+    pub(crate) s: usize,
+    /// The reductions used.
+    pub(crate) reductions: Reductions,
+    /// The time limit of each SAT call.
+    pub(crate) time_limit: Option<Duration>,
+    /// The memory limit and deadline of building and solving.
+    pub(crate) limits: BuildLimits,
+}
+
 impl ReducedQuery {
-    /// The formula for attacker `a`, decision time `s`, robots `rel` (a superset of the
-    /// relevant robots of some walk; `rel[a]` must hold) and last time `end`, built under
-    /// `limits`: refused before anything is built when the estimate is above the memory
-    /// limit, interrupted at the deadline.
-    #[allow(clippy::too_many_arguments)]
+    /// The formula of `query` for robots `rel` (a superset of the relevant robots of some
+    /// walk; `rel[query.a]` must hold) and last time `end`, built under `query.limits`:
+    /// refused before anything is built when the estimate is above the memory limit,
+    /// interrupted at the deadline.
     pub(crate) fn build(
-        view: &ProblemView<'_>,
-        a: usize,
-        s: usize,
+        query: &QueryAt<'_, '_>,
         rel: Vec<bool>,
         end: usize,
-        reductions: Reductions,
-        time_limit: Option<Duration>,
-        limits: BuildLimits,
     ) -> Result<ReducedQuery, Stop> {
+        let QueryAt {
+            view,
+            a,
+            s,
+            reductions,
+            time_limit,
+            limits,
+        } = *query;
         let g = view.grid;
         let n = view.robots();
         let nc = g.num_cells();
@@ -798,7 +819,15 @@ impl QueryCache {
                 continue; // nothing truncated: ask the whole walk at once
             }
             let rel = relevant_robots(view, a, s, &walk[..=u - s], &plain, end, red.relevance);
-            let ans = self.ask_window(view, a, s, walk, u, rel, end, red, time_limit, limits);
+            let query = QueryAt {
+                view,
+                a,
+                s,
+                reductions: red,
+                time_limit,
+                limits,
+            };
+            let ans = self.ask_window(&query, walk, u, rel, end);
             match ans {
                 Answer::Unrefuted if u < e => continue,
                 Answer::Refuted(y) => {
@@ -815,21 +844,15 @@ impl QueryCache {
         unreachable!("the last window is the whole walk")
     }
 
-    /// One window: detection at `t ≤ u` (and the end condition when `u = e`), in a cached
-    /// formula that covers `rel` and `end`, or a new one.
-    #[allow(clippy::too_many_arguments)]
+    /// One window of `query`: detection at `t ≤ u` (and the end condition when `u = e`), in
+    /// a cached formula that covers `rel` and `end`, or a new one.
     fn ask_window(
         &mut self,
-        view: &ProblemView<'_>,
-        a: usize,
-        s: usize,
+        query: &QueryAt<'_, '_>,
         walk: &[Cell],
         u: usize,
         rel: Vec<bool>,
         end: usize,
-        red: Reductions,
-        time_limit: Option<Duration>,
-        limits: BuildLimits,
     ) -> Answer {
         let reuse = self
             .query
@@ -850,9 +873,7 @@ impl QueryCache {
                 None => (rel.clone(), end),
             };
             let widened = union != rel || union_end != end;
-            let build = |rel: Vec<bool>, end: usize| {
-                ReducedQuery::build(view, a, s, rel, end, red, time_limit, limits)
-            };
+            let build = |rel: Vec<bool>, end: usize| ReducedQuery::build(query, rel, end);
             let built = match build(union, union_end) {
                 // The union of both robot sets is too large: the walk's own set may fit.
                 Err(Stop::Memory { .. }) if widened => build(rel, end),
@@ -864,7 +885,7 @@ impl QueryCache {
             }
         }
         let q = self.query.as_mut().expect("built above");
-        q.sat.guard.limits = limits;
+        q.sat.guard.limits = query.limits;
         q.query(walk, u)
     }
 

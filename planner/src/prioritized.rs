@@ -198,7 +198,6 @@ impl Search {
 
     /// A conflict-free path `start → goal` reaching the goal at some `t ≤ max_t` after which
     /// no planned robot visits the goal; `None` if there is none.
-    #[allow(clippy::too_many_arguments)]
     fn run(
         &mut self,
         grid: &Grid,
@@ -393,27 +392,54 @@ mod tests {
     use super::*;
     use crate::generate::{random_agents, random_grid, random_instance};
     use hola_core::model::Agent;
-    use hola_core::validate::validate_plan;
+    use hola_core::validate::{validate_plan, Violation};
     use proptest::prelude::*;
 
+    /// How a plan breaks what [`plan`] promises.
+    #[derive(Debug)]
+    enum Broken {
+        /// The plan breaks SEMANTICS §2 (the validator's violations).
+        Invalid(Vec<Violation>),
+        /// Not one path per robot.
+        PathCount,
+        /// The robot's path does not go from its start to its goal.
+        StartGoal(String, Vec<Cell>),
+        /// The robot's path ends with a wait.
+        TrailingWait(String),
+        /// The robot's path is longer than the time bound.
+        TooLong(String),
+    }
+
+    impl std::fmt::Display for Broken {
+        fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            match self {
+                Broken::Invalid(v) => write!(f, "invalid plan: {v:?}"),
+                Broken::PathCount => write!(f, "wrong number of paths"),
+                Broken::StartGoal(a, p) => write!(f, "{a}: path {p:?} does not go start→goal"),
+                Broken::TrailingWait(a) => write!(f, "{a}: trailing wait"),
+                Broken::TooLong(a) => write!(f, "{a}: path longer than max time"),
+            }
+        }
+    }
+
     /// Checks what [`plan`] promises: validity (SEMANTICS §2), start/goal, no trailing waits.
-    fn check_plan(inst: &Instance, plan: &Plan, max_t: usize) -> std::result::Result<(), String> {
+    fn check_plan(inst: &Instance, plan: &Plan, max_t: usize) -> std::result::Result<(), Broken> {
         let v = validate_plan(inst, plan);
         if !v.is_empty() {
-            return Err(format!("invalid plan: {v:?}"));
+            return Err(Broken::Invalid(v));
         }
         if plan.paths.len() != inst.agents.len() {
-            return Err("wrong number of paths".into());
+            return Err(Broken::PathCount);
         }
         for (a, p) in inst.agents.iter().zip(&plan.paths) {
             if p.first() != Some(&a.start) || p.last() != Some(&a.goal) {
-                return Err(format!("{}: path {p:?} does not go start→goal", a.name));
+                return Err(Broken::StartGoal(a.name.clone(), p.clone()));
             }
             if p.len() >= 2 && p[p.len() - 1] == p[p.len() - 2] {
-                return Err(format!("{}: trailing wait", a.name));
+                return Err(Broken::TrailingWait(a.name.clone()));
             }
             if p.len() > max_t + 1 {
-                return Err(format!("{}: path longer than max time", a.name));
+                return Err(Broken::TooLong(a.name.clone()));
             }
         }
         Ok(())
@@ -432,7 +458,7 @@ mod tests {
             match plan(&inst, &cfg) {
                 Ok(p) => {
                     if let Err(e) = check_plan(&inst, &p, default_max_time(&inst)) {
-                        return Err(TestCaseError::fail(e));
+                        return Err(TestCaseError::fail(e.to_string()));
                     }
                 }
                 // Prioritized planning is incomplete; failing is allowed but must say who.

@@ -1027,7 +1027,7 @@ pub fn summarize(outcomes: &[BoldOutcome]) -> BoldSummary {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::monitor::tests::{detections, reference_detects, sensors, small_scenario};
+    use crate::monitor::tests::{detections, reference_detects, sensors, small_scenario, Move};
     use proptest::prelude::*;
 
     fn c(g: &Grid, x: i64, y: i64) -> Cell {
@@ -1353,24 +1353,23 @@ mod tests {
     }
 
     /// Brute force: is there a walk from `x_0^a` that stands on `F` at some `1 ≤ t ≤ H` and
-    /// that SEMANTICS §4 detects at no `t ∈ 1..=H`, with everybody else on the plan?
-    #[allow(clippy::too_many_arguments)]
-    fn undetected_attack_exists(
-        g: &Grid,
-        plan: &Plan,
-        sensor: SensorModel,
-        detection: Detection,
-        a: usize,
-        f: &Forbidden,
-        horizon: usize,
-    ) -> bool {
+    /// that SEMANTICS §4 detects at no `t ∈ 1..=H`, with everybody else on the plan (the
+    /// schedule of `v` plays no part)?
+    fn undetected_attack_exists(v: &ProblemView<'_>, a: usize) -> bool {
+        let (g, plan, f) = (v.grid, v.plan, v.forbidden);
         let mut states = std::collections::BTreeSet::new();
         states.insert((plan.at(a, 0), false));
-        for t in 1..=horizon {
+        for t in 1..=v.horizon {
             let mut next = std::collections::BTreeSet::new();
             for &(p, reached) in &states {
                 for q in moves(g, f, p) {
-                    if !reference_detects(g, plan, sensor, detection, a, p, q, t) {
+                    let m = Move {
+                        a,
+                        prev: p,
+                        cur: q,
+                        t,
+                    };
+                    if !reference_detects(g, plan, v.sensor, v.detection, m) {
                         next.insert((q, reached || f.contains(q, t)));
                     }
                 }
@@ -1406,8 +1405,9 @@ mod tests {
                 return Ok(());
             };
             let s = Schedule::full(plan.num_robots(), h, h);
-            let o = simulate(&view(&g, &plan, &s, &f, sensor, h, detection), a).unwrap();
-            let exists = undetected_attack_exists(&g, &plan, sensor, detection, a, &f, h);
+            let v = view(&g, &plan, &s, &f, sensor, h, detection);
+            let o = simulate(&v, a).unwrap();
+            let exists = undetected_attack_exists(&v, a);
             prop_assert_eq!(o.missed(), exists, "{:?}", o);
             prop_assert!(o.doomed.is_empty() || !exists);
         }
@@ -1437,7 +1437,8 @@ mod tests {
             prop_assert_eq!(o.reached_at, first_f);
             prop_assert_eq!(o.reached, first_f.is_some());
             let first_detection = (1..=h).find(|&t| {
-                reference_detects(&g, &plan, sensor, detection, a, o.walk[t - 1], o.walk[t], t)
+                let m = Move { a, prev: o.walk[t - 1], cur: o.walk[t], t };
+                reference_detects(&g, &plan, sensor, detection, m)
             });
             prop_assert_eq!(o.detected_at, first_detection);
             if let Some(d) = o.detected_at {

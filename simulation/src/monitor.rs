@@ -762,20 +762,26 @@ pub(crate) mod tests {
     use planner::rng::Rng;
     use proptest::prelude::*;
 
-    /// SEMANTICS §4 written out directly: does the CE detect attacker `a` moving from
-    /// `prev = p_{t-1}` to `cur = p_t` at step `t ≥ 1` while every other robot follows `x`?
-    /// (The reference of the tests.)
-    #[allow(clippy::too_many_arguments)]
+    /// One step of an attacker's walk: attacker `a` moves from `prev = p_{t-1}` to
+    /// `cur = p_t` at step `t ≥ 1`.
+    #[derive(Clone, Copy, Debug)]
+    pub(crate) struct Move {
+        pub(crate) a: usize,
+        pub(crate) prev: Cell,
+        pub(crate) cur: Cell,
+        pub(crate) t: usize,
+    }
+
+    /// SEMANTICS §4 written out directly: does the CE detect the attacker's move `m` while
+    /// every other robot follows `x`? (The reference of the tests.)
     pub(crate) fn reference_detects(
         grid: &Grid,
         x: &Plan,
         sensor: SensorModel,
         detection: Detection,
-        a: usize,
-        prev: Cell,
-        cur: Cell,
-        t: usize,
+        m: Move,
     ) -> bool {
+        let Move { a, prev, cur, t } = m;
         let others = || (0..x.num_robots()).filter(|&j| j != a);
         let collision =
             others().any(|j| cur == x.at(j, t) || (prev == x.at(j, t) && cur == x.at(j, t - 1)));
@@ -1371,7 +1377,7 @@ pub(crate) mod tests {
             for t in 0..=len {
                 let reports = reports_of_walk(&g, &plan, sensor, a, &p, t);
                 let anomalies = m.step(&reports).unwrap();
-                let expect = t >= 1 && reference_detects(&g, &plan, sensor, detection, a, p[t - 1], p[t], t);
+                let expect = t >= 1 && reference_detects(&g, &plan, sensor, detection, Move { a, prev: p[t - 1], cur: p[t], t });
                 prop_assert_eq!(!anomalies.is_empty(), expect, "t = {}, walk {:?}, {:?}", t, p, anomalies);
                 // rule by rule
                 let others = || (0..plan.num_robots()).filter(|&j| j != a);
