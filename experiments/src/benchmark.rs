@@ -70,10 +70,7 @@ impl Benchmark {
     /// The folder `root`; an error unless it has `maps/` and `plans/`.
     pub fn open(root: &Path) -> Result<Benchmark> {
         if !root.join("maps").is_dir() || !root.join("plans").is_dir() {
-            return Err(Error::Input {
-                path: root.to_path_buf(),
-                message: "not a benchmark folder (needs maps/ and plans/)".into(),
-            });
+            return Err(Error::NotABenchmark(root.to_path_buf()));
         }
         Ok(Benchmark {
             root: root.to_path_buf(),
@@ -111,20 +108,23 @@ impl Benchmark {
         // `read_instance` names the line of a broken rule; the serde form keeps the
         // obstacles' file order.
         let instance = lmrp::read_instance(&text, &map_label)?;
-        let doc: InstanceDoc = serde_yaml_ng::from_str(&text).map_err(|e| Error::Input {
-            path: map.clone(),
-            message: format!("not an instance file: {e}"),
-        })?;
+        let doc: InstanceDoc =
+            serde_yaml_ng::from_str(&text).map_err(|source| Error::NotAnInstance {
+                path: map.clone(),
+                source,
+            })?;
         let g = &instance.grid;
         let obstacles = doc
             .map
             .obstacles
             .iter()
             .map(|&[x, y]| {
-                g.cell(x as i64, y as i64).ok_or_else(|| Error::Input {
-                    path: map.clone(),
-                    message: format!("obstacle ({x},{y}) is outside the grid"),
-                })
+                g.cell(x as i64, y as i64)
+                    .ok_or_else(|| Error::ObstacleOutside {
+                        path: map.clone(),
+                        x,
+                        y,
+                    })
             })
             .collect::<Result<Vec<Cell>>>()?;
         let plan_label = plan_path.display().to_string();
@@ -170,9 +170,9 @@ pub fn instance_names(root: &Path) -> Result<Vec<String>> {
 pub fn map_names(root: &Path) -> Result<Vec<String>> {
     let maps = root.join("maps");
     let mut names: Vec<String> = std::fs::read_dir(&maps)
-        .map_err(|e| Error::Input {
+        .map_err(|source| Error::ListMaps {
             path: maps.clone(),
-            message: format!("cannot list the benchmark's maps: {e}"),
+            source,
         })?
         .filter_map(|e| e.ok())
         .map(|e| e.path())
@@ -187,16 +187,17 @@ pub fn map_names(root: &Path) -> Result<Vec<String>> {
 /// forbidden cells are the first ten, SEMANTICS §7).
 pub fn obstacles_in_file_order(map: &Path) -> Result<Vec<[u32; 2]>> {
     let text = read(map)?;
-    let doc: InstanceDoc = serde_yaml_ng::from_str(&text).map_err(|e| Error::Input {
-        path: map.to_path_buf(),
-        message: format!("not an instance file: {e}"),
-    })?;
+    let doc: InstanceDoc =
+        serde_yaml_ng::from_str(&text).map_err(|source| Error::NotAnInstance {
+            path: map.to_path_buf(),
+            source,
+        })?;
     Ok(doc.map.obstacles)
 }
 
 fn read(path: &Path) -> Result<String> {
-    std::fs::read_to_string(path).map_err(|e| Error::Input {
+    std::fs::read_to_string(path).map_err(|source| Error::Read {
         path: path.to_path_buf(),
-        message: format!("cannot read: {e}"),
+        source,
     })
 }

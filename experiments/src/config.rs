@@ -212,23 +212,19 @@ impl Config {
     /// verifier, at least one attacker and one forbidden cell.
     pub fn check(&self) -> Result<()> {
         if self.ks.is_empty() || self.ks.contains(&0) {
-            return Err(Error::Usage(
-                "the grid of k must be non-empty and every k at least 1 (--k 1,5,9)".into(),
-            ));
+            return Err(Error::BadKGrid);
         }
         if self.sensors.is_empty() {
-            return Err(Error::Usage("no sensor model given".into()));
+            return Err(Error::NoSensor);
         }
         if self.verifiers.is_empty() {
-            return Err(Error::Usage("no verifier given".into()));
+            return Err(Error::NoVerifier);
         }
         if self.attackers == 0 || self.forbidden == 0 {
-            return Err(Error::Usage(
-                "at least one attacker and one forbidden cell per instance".into(),
-            ));
+            return Err(Error::NoScenario);
         }
         if self.rqs.is_empty() {
-            return Err(Error::Usage("no research question selected".into()));
+            return Err(Error::NoRq);
         }
         Ok(())
     }

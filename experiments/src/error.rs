@@ -9,13 +9,45 @@ use std::sync::Arc;
 /// An error of the experiments library.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
-    /// A file could not be read, or it is not what it should be.
-    #[error("{}: {message}", path.display())]
-    Input {
-        /// The file or folder.
+    /// A file could not be read.
+    #[error("{}: cannot read: {source}", path.display())]
+    Read {
+        /// The file.
         path: PathBuf,
-        /// What is wrong with it.
-        message: String,
+        /// The I/O error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A map file is not a libMultiRobotPlanning instance.
+    #[error("{}: not an instance file: {source}", path.display())]
+    NotAnInstance {
+        /// The file.
+        path: PathBuf,
+        /// The YAML error.
+        #[source]
+        source: serde_yaml_ng::Error,
+    },
+    /// An obstacle of a map file is outside its grid.
+    #[error("{}: obstacle ({x},{y}) is outside the grid", path.display())]
+    ObstacleOutside {
+        /// The map file.
+        path: PathBuf,
+        /// Its column.
+        x: u32,
+        /// Its row.
+        y: u32,
+    },
+    /// A folder without `maps/` and `plans/`.
+    #[error("{}: not a benchmark folder (needs maps/ and plans/)", .0.display())]
+    NotABenchmark(PathBuf),
+    /// The benchmark's `maps/` folder could not be listed.
+    #[error("{}: cannot list the benchmark's maps: {source}", path.display())]
+    ListMaps {
+        /// The folder.
+        path: PathBuf,
+        /// The I/O error.
+        #[source]
+        source: std::io::Error,
     },
     /// A file could not be written.
     #[error("{}: cannot write: {source}", path.display())]
@@ -136,17 +168,33 @@ pub enum Error {
     /// A `--shard i/n` with `i = 0`, `n = 0` or `i > n`.
     #[error("--shard `{0}`: need 1 ≤ i ≤ n (shards are numbered from 1)")]
     ShardRange(String),
-    /// A setting that cannot be used (a bad `--shard`, an unknown RQ, an empty grid of `k`).
-    #[error("{0}")]
-    Usage(String),
+    /// An empty grid of `k`, or a `k = 0` in it.
+    #[error("the grid of k must be non-empty and every k at least 1 (--k 1,5,9)")]
+    BadKGrid,
+    /// No sensor model.
+    #[error("no sensor model given")]
+    NoSensor,
+    /// No verifier configuration.
+    #[error("no verifier given")]
+    NoVerifier,
+    /// No attacker or no forbidden cell per instance.
+    #[error("at least one attacker and one forbidden cell per instance")]
+    NoScenario,
+    /// No research question.
+    #[error("no research question selected")]
+    NoRq,
     /// A plot could not be drawn.
-    #[error("plot {}: {message}", path.display())]
+    #[error("plot {}: {source}", path.display())]
     Plot {
         /// The output file.
         path: PathBuf,
-        /// The drawing backend's message.
-        message: String,
+        /// The drawing backend's error (its type depends on the backend).
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync>,
     },
+    /// No TrueType font was found for the text of the plot.
+    #[error("plot {}: no TrueType font found for the plots' text (install DejaVu Sans, or set HOLA_FONT=FILE.ttf)", .0.display())]
+    NoFont(PathBuf),
 }
 
 /// The result type of this crate.

@@ -127,10 +127,11 @@ fn font_loaded() -> bool {
     })
 }
 
-fn err(path: &Path, e: impl ToString) -> Error {
-    Error::Plot {
+/// The drawing backend's error as an [`Error::Plot`] of `path`.
+fn err<E: std::error::Error + Send + Sync + 'static>(path: &Path) -> impl Fn(E) -> Error + '_ {
+    move |e| Error::Plot {
         path: path.to_path_buf(),
-        message: e.to_string(),
+        source: Box::new(e),
     }
 }
 
@@ -142,7 +143,6 @@ fn draw_panel<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    let e = |x: &dyn std::fmt::Display| err(path, x);
     let (w, h) = area.dim_in_pixel();
     let legend_h = legend_height(p);
     let (chart_area, legend_area) = area.split_vertically(h.saturating_sub(legend_h));
@@ -152,7 +152,7 @@ where
         .x_label_area_size(52)
         .y_label_area_size(70)
         .build_cartesian_2d(p.x_range.0..p.x_range.1, p.y_range.0..p.y_range.1)
-        .map_err(|x| e(&x))?;
+        .map_err(err(path))?;
     let log = p.log_y;
     let y_fmt = move |v: &f64| -> String {
         if log {
@@ -186,7 +186,7 @@ where
         .x_label_formatter(&|v: &f64| format!("{v:.0}"))
         .light_line_style(WHITE)
         .draw()
-        .map_err(|x| e(&x))?;
+        .map_err(err(path))?;
     for s in &p.series {
         let pts: Vec<(f64, f64)> = s
             .points
@@ -199,22 +199,22 @@ where
         match s.line {
             Line::Solid => chart
                 .draw_series(LineSeries::new(pts.clone(), style))
-                .map_err(|x| e(&x))?,
+                .map_err(err(path))?,
             Line::Dashed => chart
                 .draw_series(DashedLineSeries::new(pts.clone(), 9, 6, style))
-                .map_err(|x| e(&x))?,
+                .map_err(err(path))?,
             Line::Dotted => chart
                 .draw_series(DashedLineSeries::new(pts.clone(), 3, 4, style))
-                .map_err(|x| e(&x))?,
+                .map_err(err(path))?,
             Line::None => chart
                 .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
-                .map_err(|x| e(&x))?,
+                .map_err(err(path))?,
         };
         match s.marker {
             Marker::Circle => {
                 chart
                     .draw_series(pts.iter().map(|&q| Circle::new(q, 4, color.filled())))
-                    .map_err(|x| e(&x))?;
+                    .map_err(err(path))?;
             }
             Marker::Triangle => {
                 chart
@@ -222,19 +222,19 @@ where
                         pts.iter()
                             .map(|&q| TriangleMarker::new(q, 6, color.filled())),
                     )
-                    .map_err(|x| e(&x))?;
+                    .map_err(err(path))?;
             }
             Marker::Cross => {
                 chart
                     .draw_series(pts.iter().map(|&q| Cross::new(q, 5, style)))
-                    .map_err(|x| e(&x))?;
+                    .map_err(err(path))?;
             }
             Marker::Square => {
                 chart
                     .draw_series(pts.iter().map(|&q| {
                         EmptyElement::at(q) + Rectangle::new([(-6, -6), (6, 6)], color.filled())
                     }))
-                    .map_err(|x| e(&x))?;
+                    .map_err(err(path))?;
             }
             Marker::None => {}
         }
@@ -254,10 +254,10 @@ where
                 color: s.color,
                 width: if s.line == Line::Dotted { 2 } else { 3 },
             })
-            .map_err(|x| e(&x))?;
+            .map_err(err(path))?;
         legend_area
             .draw_text(&s.label, &font, (x + 32, y - 8))
-            .map_err(|x| e(&x))?;
+            .map_err(err(path))?;
     }
     Ok(())
 }
@@ -341,7 +341,7 @@ fn draw_figure<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    root.fill(&WHITE).map_err(|x| err(path, x))?;
+    root.fill(&WHITE).map_err(err(path))?;
     let (w, _) = root.dim_in_pixel();
     let (head, body) = root.split_vertically(if f.subtitle.is_empty() { 40 } else { 62 });
     let centre = |size: u32| {
@@ -354,16 +354,16 @@ where
             ))
     };
     head.draw_text(&f.title, &centre(22), (w as i32 / 2, 8))
-        .map_err(|x| err(path, x))?;
+        .map_err(err(path))?;
     if !f.subtitle.is_empty() {
         head.draw_text(&f.subtitle, &centre(15), (w as i32 / 2, 38))
-            .map_err(|x| err(path, x))?;
+            .map_err(err(path))?;
     }
     let areas = body.split_evenly((1, f.panels.len().max(1)));
     for (a, p) in areas.iter().zip(&f.panels) {
         draw_panel(a, p, path)?;
     }
-    root.present().map_err(|x| err(path, x))
+    root.present().map_err(err(path))
 }
 
 /// The pixel size of a figure: 760 pixels wide per panel; 560 high plus the tallest
@@ -381,10 +381,7 @@ pub fn write_figure(f: &Figure, dir: &Path) -> Result<Vec<PathBuf>> {
     })?;
     let svg = dir.join(format!("{}.svg", f.id));
     if !font_loaded() {
-        return Err(err(
-            &svg,
-            "no TrueType font found for the plots' text (install DejaVu Sans, or set HOLA_FONT=FILE.ttf)",
-        ));
+        return Err(Error::NoFont(svg));
     }
     let size = size_of(f);
     draw_figure(SVGBackend::new(&svg, size).into_drawing_area(), f, &svg)?;
