@@ -375,9 +375,9 @@ impl ProofOutput<'_> {
             .resolve()
             .map_err(ExactError::Invalid)?;
         let formula = checker::continuation_cnf(&world, walk);
-        let io = |p: &Path, e: std::io::Error| ExactError::Io {
-            path: p.display().to_string(),
-            message: e.to_string(),
+        let io = |p: &Path, source: std::io::Error| ExactError::Io {
+            path: p.to_path_buf(),
+            source,
         };
         std::fs::write(cnf, formula.to_dimacs()).map_err(|e| io(cnf, e))?;
         let file = std::fs::File::create(drat).map_err(|e| io(drat, e))?;
@@ -385,13 +385,13 @@ impl ProofOutput<'_> {
         solver.write_proof(std::io::BufWriter::new(file), varisat::ProofFormat::Drat);
         solver
             .add_dimacs_cnf(formula.to_dimacs().as_bytes())
-            .map_err(|e| ExactError::Solver(e.to_string()))?;
+            .map_err(|e| ExactError::Varisat(e.into()))?;
         let sat = solver
             .solve()
-            .map_err(|e| ExactError::Solver(e.to_string()))?;
+            .map_err(|e| ExactError::Varisat(Box::new(e)))?;
         solver
             .close_proof()
-            .map_err(|e| ExactError::Solver(e.to_string()))?;
+            .map_err(|e| ExactError::Varisat(Box::new(e)))?;
         if sat {
             return Err(ExactError::Solver(format!(
             "the trusted continuation CNF of (a = {a}, s = {s}) is satisfiable although the engine found no refuting continuation"

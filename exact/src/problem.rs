@@ -72,16 +72,21 @@ pub enum ExactError {
         limit: hola_core::limits::MemoryLimit,
     },
     /// A file could not be written or read.
-    #[error("{path}: {message}")]
+    #[error("{}: {source}", path.display())]
     Io {
         /// The file.
-        path: String,
-        /// What went wrong.
-        message: String,
+        path: std::path::PathBuf,
+        /// The I/O error.
+        #[source]
+        source: std::io::Error,
     },
-    /// The SAT solver failed in a way that is not a budget (a bug or a broken proof run).
+    /// The SAT solver broke its contract (an internal error of the engine; the message
+    /// says which).
     #[error("SAT solver: {0}")]
     Solver(String),
+    /// The SAT solver failed while reading the formula, solving, or writing the proof.
+    #[error("SAT solver: {0}")]
+    Varisat(#[source] Box<dyn std::error::Error + Send + Sync>),
 }
 
 /// The world of the exact problem (see the module docs): an owned copy of a workspace
