@@ -211,8 +211,8 @@ pub struct Report {
 /// Runs the cross-check with `engines` (see the module docs).
 ///
 /// # Errors
-/// [`Error::NoFamily`], [`Error::BadShard`] for bad settings, [`Error::Io`] and
-/// [`Error::Save`] when an output cannot be written.
+/// [`Error::NoFamily`], [`Error::BadShard`] for bad settings, [`Error::Write`] when an
+/// output cannot be written.
 pub fn run(cfg: &Config, engines: &[Box<dyn Engine>]) -> Result<Report> {
     let start = Instant::now();
     if cfg.families.is_empty() {
@@ -465,8 +465,8 @@ pub fn stem(k: usize, sh: &Shrunk) -> String {
 /// `hola exact --scenario`) and an SVG drawing of the attack.
 ///
 /// # Errors
-/// [`Error::ShrunkInvalid`] when the shrunk case is not a scenario, [`Error::Save`] and
-/// [`Error::Io`] when a file cannot be written.
+/// [`Error::ShrunkInvalid`] when the shrunk case is not a scenario, [`Error::Write`] when a
+/// file cannot be written.
 pub fn write_shrunk(
     dir: &Path,
     k: usize,
@@ -488,7 +488,7 @@ pub fn write_shrunk(
         sh.case.summary()
     ));
     let yaml = base.with_extension("yaml");
-    sc.save(&yaml).map_err(Error::Save)?;
+    sc.save(&yaml).map_err(Error::Write)?;
     let svg = base.with_extension("svg");
     let drawing = crate::draw::draw_case(&sh.case, sh.attacker, find(engines, "exact"), &sh.engine);
     std::fs::write(&svg, drawing).map_err(Error::io(&svg))?;

@@ -8,18 +8,10 @@ use std::path::PathBuf;
 /// rejects ([`crate::run::check_certificate`]).
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
-    /// A file or folder could not be created or written.
-    #[error("{}: {source}", path.display())]
-    Io {
-        /// The file or folder.
-        path: PathBuf,
-        /// The I/O error.
-        #[source]
-        source: std::io::Error,
-    },
-    /// A shrunk scenario could not be saved (the error names the file).
+    /// A file or folder could not be created or written ([`hola_core::error::Error::Io`]),
+    /// or a shrunk scenario could not be saved; the error names the file.
     #[error(transparent)]
-    Save(hola_core::error::Error),
+    Write(hola_core::error::Error),
     /// No family was selected.
     #[error("no family selected")]
     NoFamily,
@@ -88,11 +80,13 @@ pub enum Error {
 }
 
 impl Error {
-    /// [`Error::Io`] of `path`.
+    /// [`Error::Write`] of an I/O error on `path`.
     pub(crate) fn io(path: &std::path::Path) -> impl FnOnce(std::io::Error) -> Error + '_ {
-        move |source| Error::Io {
-            path: path.to_path_buf(),
-            source,
+        move |source| {
+            Error::Write(hola_core::error::Error::Io {
+                path: path.to_path_buf(),
+                source,
+            })
         }
     }
 }

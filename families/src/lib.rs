@@ -246,7 +246,7 @@ impl Case {
     /// # Errors
     /// [`FamilyError::NoRobots`] without a robot or with an empty path,
     /// [`FamilyError::EmptyWindow`] for a zone with `from > until`, and
-    /// [`FamilyError::Scenario`] when the scenario breaks SEMANTICS §1–§3.
+    /// [`FamilyError::Core`] when the scenario breaks SEMANTICS §1–§3.
     pub fn scenario(&self) -> Result<Scenario, FamilyError> {
         if self.paths.is_empty() || self.paths.iter().any(Vec::is_empty) {
             return Err(FamilyError::NoRobots);
@@ -484,24 +484,20 @@ pub enum FamilyError {
     /// A zone's window is empty (`from > until`).
     #[error("an empty window")]
     EmptyWindow,
-    /// The scenario breaks SEMANTICS §1–§3 ([`Scenario::new`]'s checks).
+    /// `hola-core` refused the case: the scenario breaks SEMANTICS §1–§3
+    /// ([`Scenario::new`]'s checks), the random grid could not be drawn, or a benchmark
+    /// instance could not be read.
     #[error(transparent)]
-    Scenario(#[from] hola_core::error::Error),
+    Core(#[from] hola_core::error::Error),
     /// A drawn case is not a valid scenario (a generator broke its own contract).
     #[error("invalid: {0}")]
     Invalid(#[source] Box<FamilyError>),
-    /// The random grid could not be drawn.
-    #[error(transparent)]
-    Grid(hola_core::error::Error),
     /// The random instance and its plan could not be generated.
     #[error("generation: {0}")]
     Generation(#[source] hola_core::error::Error),
     /// The 8x8 benchmark folder was not found ([`bench8x8_dir`]).
     #[error("../shared/benchmark-8x8 is absent")]
     BenchAbsent,
-    /// A benchmark instance could not be read.
-    #[error(transparent)]
-    Load(hola_core::error::Error),
     /// The planner found no plan for a benchmark instance.
     #[error("planning: {0}")]
     Planning(#[source] hola_core::error::Error),
@@ -872,7 +868,7 @@ pub fn bench8x8_dir() -> Option<PathBuf> {
 fn bench(n: usize, k: usize, seed: u64) -> Result<(Grid, Vec<Vec<Cell>>), FamilyError> {
     let dir = bench8x8_dir().ok_or(FamilyError::BenchAbsent)?;
     let path = dir.join(format!("map_8by8_obst12_agents{n}_ex{k}.yaml"));
-    let inst = formats::lmrp::load_instance(&path).map_err(FamilyError::Load)?;
+    let inst = formats::lmrp::load_instance(&path)?;
     let cfg = PlannerConfig {
         seed,
         max_restarts: 20,
@@ -1135,7 +1131,7 @@ impl WalkDraw {
         let w = bw + rng.index(rw) as u32;
         let h = bh + rng.index(rh) as u32;
         let obstacles = (self.obstacles)(rng, (w * h) as usize);
-        let g = random_grid(w, h, obstacles, rng).map_err(FamilyError::Grid)?;
+        let g = random_grid(w, h, obstacles, rng)?;
         let (base, range, spare) = self.robots;
         let robots = (base + rng.index(range)).min(g.free().count().saturating_sub(spare));
         let t = 2 + rng.index(self.t_range);
