@@ -921,6 +921,18 @@ fn per_verifier(names: &[String], f: impl Fn(usize) -> String) -> String {
         .join("; ")
 }
 
+/// Per verifier, the secure-scenario rate over the RQ3 bins (maximum inter-observation
+/// times) that `keep` selects.
+fn rq3_secure(a: &Aggregates, keep: fn(usize) -> bool) -> String {
+    per_verifier(&a.verifiers, |i| {
+        let mut r = Rate::default();
+        for (_, x) in a.rq3.iter().filter(|(b, _)| keep(**b)) {
+            r.merge(x.secure.get(i).copied().unwrap_or_default());
+        }
+        wl(r)
+    })
+}
+
 /// One number the paper states in §4, with ours per sensor model.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Claim {
@@ -1056,29 +1068,13 @@ pub fn claims(aggs: &[Aggregates]) -> Vec<Claim> {
             "RQ3",
             "secure scenarios, attackers observed at least every 10 steps",
             "100%",
-            |a| {
-                per_verifier(&a.verifiers, |i| {
-                    let mut r = Rate::default();
-                    for (_, x) in a.rq3.iter().filter(|(b, _)| **b < 10) {
-                        r.merge(x.secure.get(i).copied().unwrap_or_default());
-                    }
-                    wl(r)
-                })
-            },
+            |a| rq3_secure(a, |bin| bin < 10),
         ),
         (
             "RQ3",
             "secure scenarios, least-observed attackers (max inter-observation time >= 40)",
             "81%",
-            |a| {
-                per_verifier(&a.verifiers, |i| {
-                    let mut r = Rate::default();
-                    for (_, x) in a.rq3.iter().filter(|(b, _)| **b >= 40) {
-                        r.merge(x.secure.get(i).copied().unwrap_or_default());
-                    }
-                    wl(r)
-                })
-            },
+            |a| rq3_secure(a, |bin| bin >= 40),
         ),
         ("RQ4", "k = 1: miss without co-observations", "80%", |a| {
             a.rq4
