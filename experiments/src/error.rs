@@ -113,18 +113,10 @@ pub enum Error {
         #[source]
         source: verifier::stealthy::VerifyError,
     },
-    /// The announcement synthesis with a paper engine failed.
+    /// The announcement synthesis failed (an invalid problem or an engine's internal
+    /// error).
     #[error("{verifier}: synthesis: {source}")]
-    PaperSynthesis {
-        /// The verifier configuration.
-        verifier: VerifierConfig,
-        /// The synthesis' error.
-        #[source]
-        source: instances::EngineError,
-    },
-    /// The announcement synthesis with the certified engine failed.
-    #[error("{verifier}: synthesis: {source}")]
-    CertifiedSynthesis {
+    Synthesis {
         /// The verifier configuration.
         verifier: VerifierConfig,
         /// The engine's error.

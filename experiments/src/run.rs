@@ -214,62 +214,43 @@ pub fn run_job(
                 for &f in &cells {
                     let zone = [Forbidden::single(g, f)];
                     let watch = Stopwatch::start();
+                    let synthesis = verifier::announce::Synthesis {
+                        grid: g,
+                        plan,
+                        zones: &zone,
+                        attackers: &attackers,
+                        sensor: job.sensor,
+                        horizon: h,
+                        mode: Mode::Uniform,
+                    };
+                    let failed = |source| {
+                        job_error(
+                            job,
+                            Error::Synthesis {
+                                verifier: *vc,
+                                source,
+                            },
+                        )
+                    };
                     let (ann, cpu_ms) = match vc.engine.paper_variant() {
                         Some(variant) => {
-                            let ann = verifier::announce::Synthesis {
-                                grid: g,
-                                plan,
-                                zones: &zone,
-                                attackers: &attackers,
-                                sensor: job.sensor,
-                                horizon: h,
-                                mode: Mode::Uniform,
-                            }
-                            .run(verifier::announce::Prover::Paper(variant))
-                            .map_err(|source| {
-                                job_error(
-                                    job,
-                                    Error::PaperSynthesis {
-                                        verifier: *vc,
-                                        source,
-                                    },
-                                )
-                            })?;
+                            let ann = synthesis
+                                .run(verifier::announce::Prover::Paper(variant))
+                                .map_err(failed)?;
                             (ann, watch.cpu_ms())
                         }
                         // Its row checks run in parallel: in a one-thread pool the whole
                         // synthesis is on one thread's CPU account (the run's parallelism
                         // comes from the jobs).
                         None => {
+                            let engine = certified(robots, g.num_cells());
                             let (ann, cpu) = one_thread(job)?.install(|| {
                                 let w = Stopwatch::start();
-                                let ann = verifier::announce::Synthesis {
-                                    grid: g,
-                                    plan,
-                                    zones: &zone,
-                                    attackers: &attackers,
-                                    sensor: job.sensor,
-                                    horizon: h,
-                                    mode: Mode::Uniform,
-                                }
-                                .run(
-                                    verifier::announce::Prover::Certified(&certified(
-                                        robots,
-                                        g.num_cells(),
-                                    )),
-                                );
+                                let ann =
+                                    synthesis.run(verifier::announce::Prover::Certified(&engine));
                                 (ann, w.cpu_ms())
                             });
-                            let ann = ann.map_err(|source| {
-                                job_error(
-                                    job,
-                                    Error::CertifiedSynthesis {
-                                        verifier: *vc,
-                                        source,
-                                    },
-                                )
-                            })?;
-                            (ann, cpu)
+                            (ann.map_err(failed)?, cpu)
                         }
                     };
                     let elapsed_ms = watch.wall_ms();
