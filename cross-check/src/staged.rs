@@ -125,6 +125,7 @@ impl StagedEngine {
             refuter: Some(Arc::new(self.refuter.clone())),
             fault: None,
             time_limit: self.time_limit,
+            checker: verifier::CheckerKind::default(),
         }
     }
 
@@ -154,7 +155,7 @@ impl StagedSession<'_> {
             Stage::Sat
         } else if d.effort.rounds == 0 {
             Stage::Trivial
-        } else if matches!(&d.outcome, Outcome::Secure { certificate: Some(c) } if c.witnesses.is_empty())
+        } else if matches!(&d.outcome, Outcome::Secure { certificate: Some(c) } if c.num_witnesses() == 0)
         {
             Stage::Plan
         } else {

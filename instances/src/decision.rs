@@ -183,6 +183,11 @@ pub struct SecureCertificate {
     pub plan: bool,
     /// The other continuations, each one path per robot over `t = 0..=H`.
     pub witnesses: Vec<Continuation>,
+    /// More continuations, as deltas against the plan `x` (robot, first step off the plan,
+    /// the rest of its path; [`crate::bitset_checker::DeltaContinuation`]): a few cells each
+    /// instead of `n·(H + 1)`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub deltas: Vec<crate::bitset_checker::DeltaContinuation>,
 }
 
 impl SecureCertificate {
@@ -191,12 +196,18 @@ impl SecureCertificate {
         SecureCertificate {
             plan: false,
             witnesses,
+            deltas: Vec::new(),
         }
     }
 
     /// Number of continuations (the plan included).
     pub fn len(&self) -> usize {
-        usize::from(self.plan) + self.witnesses.len()
+        usize::from(self.plan) + self.witnesses.len() + self.deltas.len()
+    }
+
+    /// Number of continuations besides the plan.
+    pub fn num_witnesses(&self) -> usize {
+        self.witnesses.len() + self.deltas.len()
     }
 
     /// Whether there is no continuation at all.
@@ -215,6 +226,12 @@ impl SecureCertificate {
             );
         }
         out.extend(self.witnesses.iter().cloned());
+        if !self.deltas.is_empty() {
+            let x: Continuation = (0..plan.num_robots())
+                .map(|i| (0..=horizon).map(|t| plan.at(i, t)).collect())
+                .collect();
+            out.extend(self.deltas.iter().map(|d| d.to_full(&x)));
+        }
         out
     }
 }

@@ -40,6 +40,7 @@ macro_rules! serde_via_string {
 }
 
 pub mod bitset;
+pub mod bitset_checker;
 pub mod bold;
 pub mod certificate;
 pub mod coobs;

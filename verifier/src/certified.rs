@@ -46,16 +46,29 @@
 // Index loops over robots and times follow the definitions of SEMANTICS §3–§5.
 #![allow(clippy::needless_range_loop)]
 
+use instances::bitset_checker::{BitsetChecker, DeltaContinuation, Deviation};
 use instances::certificate::SecureChecker;
-use instances::decision::{
-    Continuation, Decision, Effort, Guarantee, Outcome, SecureCertificate, UnknownReason,
-};
+use instances::decision::{Decision, Effort, Guarantee, Outcome, SecureCertificate, UnknownReason};
 use instances::engine::{EngineError, Refutation, Refuter, Session};
 use instances::problem::ProblemView;
 use instances::{Cell, CellSet, Detection, Grid};
 use rayon::prelude::*;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
+
+/// Which trusted checker accepts the engine's certificates (both are in `instances`, share
+/// no code with the engine, and decide the same question; the differential tests compare
+/// them).
+#[derive(Copy, Clone, Debug, Default, PartialEq, Eq)]
+pub enum CheckerKind {
+    /// [`instances::bitset_checker::BitsetChecker`]: cell sets per time step, the plan
+    /// alone answered for every `s` by one backward pass per attacker. The default.
+    #[default]
+    Bitset,
+    /// [`instances::certificate::SecureChecker`]: the reference, one `(t, cell, hit)`
+    /// state at a time, every witness expanded to a full plan.
+    Reference,
+}
 
 /// A fault injected into the engine, for tests that show that a wrong certificate never
 /// becomes a `Secure` (SEMANTICS §6). Never set outside tests.
@@ -85,6 +98,8 @@ pub struct CertifiedEngine {
     /// in progress finishes; a refuter call is bounded by the refuter's own limit); then
     /// `Unknown` ([`UnknownReason::TimeLimit`]). `None`: rounds only.
     pub time_limit: Option<std::time::Duration>,
+    /// The trusted checker that accepts every `Secure` (see [`CheckerKind`]).
+    pub checker: CheckerKind,
 }
 
 impl Default for CertifiedEngine {
@@ -96,6 +111,7 @@ impl Default for CertifiedEngine {
             refuter: None,
             fault: None,
             time_limit: None,
+            checker: CheckerKind::Bitset,
         }
     }
 }
@@ -108,6 +124,7 @@ impl std::fmt::Debug for CertifiedEngine {
             .field("refuter", &self.refuter.is_some())
             .field("fault", &self.fault)
             .field("time_limit", &self.time_limit)
+            .field("checker", &self.checker)
             .finish()
     }
 }
@@ -228,12 +245,59 @@ pub(crate) struct Prepared<'p> {
     live: Vec<CellSet>,
     /// Per `t ≥ 1`: `(j, x_t^j, x_{t-1}^j)` of the robots that move at `t` under `x`.
     movers: Vec<Vec<(usize, Cell, Cell)>>,
-    checker: SecureChecker,
+    checker: Checker,
     radius: u32,
+    /// Per attacker: the last certificate the trusted checker accepted for it, carried to
+    /// its later decision times (see [`Carried`]).
+    last: Vec<Mutex<Option<Carried>>>,
     /// Per attacker: the smallest `s` at which the candidate search under `{x}` alone found
     /// nothing (`usize::MAX`: none yet). By the lemma of
     /// [`SecureChecker::check`], no candidate survives `{x}` at any later `s` either.
     plan_alone: Vec<std::sync::atomic::AtomicUsize>,
+}
+
+/// The trusted checker of one problem (see [`CheckerKind`]).
+enum Checker {
+    /// The bitset checker (deltas checked as they are).
+    Bitset(BitsetChecker),
+    /// The reference checker and the padded plan (deltas expanded to full plans).
+    Reference(SecureChecker, Vec<Vec<Cell>>),
+}
+
+impl Checker {
+    /// Checks the certificate `{x} (if plan) ∪ deltas` of `(a, s)` with horizons
+    /// `announced`; the error is the checker's reason.
+    fn check(
+        &self,
+        a: usize,
+        s: usize,
+        announced: &[usize],
+        plan: bool,
+        deltas: &[DeltaContinuation],
+    ) -> Result<(), String> {
+        match self {
+            Checker::Bitset(c) => c
+                .check(a, s, announced, plan, deltas)
+                .map_err(|e| e.to_string()),
+            Checker::Reference(c, x) => {
+                let full: Vec<Vec<Vec<Cell>>> = deltas.iter().map(|d| d.to_full(x)).collect();
+                c.check_with_plan(a, s, announced, plan, &full)
+            }
+        }
+    }
+}
+
+/// A certificate carried from one decision time of an attacker to the next (docs/certified.md,
+/// "Carrying certificates"): the witnesses `W` (with the plan `x`) that the trusted checker
+/// accepted at `(a, s)`. No walk from `(s, x_s^a)` survives them, so if every witness is in
+/// `Y(s')` for some `s' ≥ s` (each deviation starts at or after `L_j(s')`), no walk from
+/// `(s', x_{s'}^a)` survives them either: `{x} ∪ W` certifies `(a, s')` without a search.
+#[derive(Clone)]
+struct Carried {
+    /// The decision time it was accepted at.
+    s: usize,
+    /// The witnesses.
+    witnesses: Vec<DeltaContinuation>,
 }
 
 /// Scratch sets of one thread.
@@ -263,8 +327,8 @@ impl Scratch {
 /// per-time sets for attacker `a`, computed lazily for
 /// `t = s, s+1, …` as the candidate search needs them (it usually stops early).
 struct Member {
-    /// The continuation.
-    y: Continuation,
+    /// The continuation, as deltas against `x`.
+    y: DeltaContinuation,
     /// Per `t - s`: the cells where the attacker may stand at `t` undetected by a
     /// collision or sighting (swaps are handled with `swaps`).
     allowed: Vec<CellSet>,
@@ -276,7 +340,7 @@ struct Member {
 }
 
 impl Member {
-    fn new(y: Continuation) -> Member {
+    fn new(y: DeltaContinuation) -> Member {
         Member {
             y,
             allowed: Vec::new(),
@@ -300,11 +364,19 @@ impl<'p> Prepared<'p> {
         let g = view.grid;
         let n = view.robots();
         let h = view.horizon;
-        let checker =
-            SecureChecker::new(&view.statement(0, 0)).map_err(|e| EngineError::Internal {
-                engine: "certified".into(),
-                message: format!("the trusted checker refuses the problem: {e}"),
-            })?;
+        let refused = |e: String| EngineError::Internal {
+            engine: "certified".into(),
+            message: format!("the trusted checker refuses the problem: {e}"),
+        };
+        let checker = match cfg.checker {
+            CheckerKind::Bitset => Checker::Bitset(
+                BitsetChecker::new(&view.statement(0, 0)).map_err(|e| refused(e.to_string()))?,
+            ),
+            CheckerKind::Reference => Checker::Reference(
+                SecureChecker::new(&view.statement(0, 0)).map_err(refused)?,
+                view.padded_plan(),
+            ),
+        };
         let mut ga = g.free().clone();
         ga.union_with(view.forbidden.ever());
         let nf = if view.forbidden.is_static() { 1 } else { h + 1 };
@@ -394,6 +466,7 @@ impl<'p> Prepared<'p> {
             })
             .collect();
         Ok(Prepared {
+            last: (0..n).map(|_| Mutex::new(None)).collect(),
             plan_alone: (0..n)
                 .map(|_| std::sync::atomic::AtomicUsize::new(usize::MAX))
                 .collect(),
@@ -420,6 +493,15 @@ impl<'p> Prepared<'p> {
     #[inline]
     fn at(&self, i: usize, t: usize) -> Cell {
         self.pos[t * self.n + i]
+    }
+
+    /// Robot `i`'s position at `t` in the witness `y` (deltas against `x`).
+    #[inline]
+    fn ypos(&self, y: &DeltaContinuation, i: usize, t: usize) -> Cell {
+        match y.deviation(i) {
+            Some(d) if t >= d.from => d.path[t - d.from],
+            _ => self.at(i, t),
+        }
     }
 
     #[inline]
@@ -470,14 +552,26 @@ impl<'p> Prepared<'p> {
         while m.allowed.len() <= k {
             let t = s + m.allowed.len();
             let y = &m.y;
-            let e = y[a][t];
+            let e = self.ypos(y, a, t);
             let mut sw = Vec::new();
-            let mut others = g.empty_set();
-            for (j, p) in y.iter().enumerate() {
-                if j != a {
-                    others.insert(p[t]);
-                    if t > s && p[t - 1] != p[t] {
-                        sw.push((p[t], p[t - 1]));
+            let mut others = self.occ[t].clone();
+            others.remove(self.at(a, t));
+            for d in &y.deviations {
+                others.remove(self.at(d.robot, t));
+            }
+            for d in y.deviations.iter().filter(|d| d.robot != a) {
+                others.insert(self.ypos(y, d.robot, t));
+            }
+            if t > s {
+                for &(j, cur, old) in &self.movers[t] {
+                    if j != a && y.deviation(j).is_none() {
+                        sw.push((cur, old));
+                    }
+                }
+                for d in y.deviations.iter().filter(|d| d.robot != a) {
+                    let (old, cur) = (self.ypos(y, d.robot, t - 1), self.ypos(y, d.robot, t));
+                    if old != cur {
+                        sw.push((cur, old));
                     }
                 }
             }
@@ -724,7 +818,7 @@ impl<'p> Prepared<'p> {
         t0: usize,
         p: &[Cell],
         sc: &mut Scratch,
-    ) -> Option<(Continuation, usize, Cell)> {
+    ) -> Option<(DeltaContinuation, usize, Cell)> {
         let g = self.view.grid;
         let h = self.h;
         let e = s + p.len() - 1;
@@ -829,69 +923,131 @@ impl<'p> Prepared<'p> {
             }
         }
         let (tt, tc) = target?;
-        // path: backwards from (tt, tc) through alive sets, then forward as a guard
         let mut path = vec![Cell(0); h + 1];
         for u in 0..=t0 {
             path[u] = self.at(j, u);
         }
-        path[tt] = tc;
-        for t in (t0 + 1..=tt).rev() {
-            let c = path[t];
-            let prev = std::iter::once(c).chain(g.neighbours4(c)).find(|&q| {
-                alive[t - 1 - t0].contains(q) && !self.swaps_with_others(j, t - 1, q, c)
-            })?;
-            path[t - 1] = prev;
+        if !self.late_departure(j, t0, tt, tc, &alive, &mut path) {
+            // backwards from (tt, tc) through the alive sets
+            path[tt] = tc;
+            for t in (t0 + 1..=tt).rev() {
+                let c = path[t];
+                let prev = std::iter::once(c).chain(g.neighbours4(c)).find(|&q| {
+                    alive[t - 1 - t0].contains(q) && !self.swaps_with_others(j, t - 1, q, c)
+                })?;
+                path[t - 1] = prev;
+            }
+            if path[t0] != self.at(j, t0) {
+                return None;
+            }
         }
-        if path[t0] != self.at(j, t0) {
-            return None;
-        }
+        // then forward as a guard; the attacker's own expected path stays off the plan as
+        // long as it can, so that no later end time on the plan agrees with it (one witness
+        // for the whole family of ends, instead of one per round)
         for t in tt..h {
             let c = path[t];
-            let mut best: Option<(u32, u8, Cell)> = None;
+            let mut best: Option<(bool, u32, u8, Cell)> = None;
             for q in std::iter::once(c).chain(g.neighbours4(c)) {
                 if !alive[t + 1 - t0].contains(q) || self.swaps_with_others(j, t, c, q) {
                     continue;
                 }
-                let watch = if self.guard_at(t + 1).contains(q) {
-                    0
-                } else {
-                    1
-                };
-                let d = if watch == 0 {
+                let d = if self.guard_at(t + 1).contains(q) {
                     0
                 } else {
                     self.guard_dist[q.index()]
                 };
-                let key = (d, u8::from(q != c), q);
+                let on_plan = j == a && q == self.at(a, t + 1);
+                let key = (on_plan, d, u8::from(q != c), q);
                 if best.is_none_or(|b| key < b) {
                     best = Some(key);
                 }
             }
-            path[t + 1] = best?.2;
+            path[t + 1] = best?.3;
         }
-        let mut y: Continuation = (0..self.n)
-            .map(|i| (0..=h).map(|t| self.at(i, t)).collect())
-            .collect();
-        y[j] = path;
+        let from = (0..=h).find(|&u| path[u] != self.at(j, u))?;
+        let y = DeltaContinuation {
+            deviations: vec![Deviation {
+                robot: j,
+                from,
+                path: path[from..].to_vec(),
+            }],
+        };
         Some((y, tt, tc))
+    }
+
+    /// Writes into `path[t0..=tt]` a walk of robot `j` to `(tt, tc)` through the `alive`
+    /// sets (index `t - t0`) that follows `x^j` as long as it can (so that the witness stays
+    /// in `Y(s')` for as many later decision times as possible); `false` (path untouched
+    /// past `t0`) if the greedy walk gets stuck on a swap.
+    fn late_departure(
+        &self,
+        j: usize,
+        t0: usize,
+        tt: usize,
+        tc: Cell,
+        alive: &[CellSet],
+        path: &mut [Cell],
+    ) -> bool {
+        let g = self.view.grid;
+        let len = tt - t0;
+        let mut back = vec![g.empty_set(); len + 1];
+        back[len].insert(tc);
+        for k in (0..len).rev() {
+            let (lo, hi) = back.split_at_mut(k + 1);
+            g.dilate_von_neumann(&hi[0], &mut lo[k]);
+            lo[k].intersect_with(&alive[k]);
+        }
+        let Some(d) = (t0..=tt).rev().find(|&u| back[u - t0].contains(self.at(j, u))) else {
+            return false;
+        };
+        let mut walk = Vec::with_capacity(tt + 1 - t0);
+        for u in t0..=d {
+            walk.push(self.at(j, u));
+        }
+        for u in d..tt {
+            let c = walk[u - t0];
+            let next = std::iter::once(c)
+                .chain(g.neighbours4(c))
+                .find(|&q| back[u + 1 - t0].contains(q) && !self.swaps_with_others(j, u, c, q));
+            match next {
+                Some(q) => walk.push(q),
+                None => return false,
+            }
+        }
+        path[t0..=tt].copy_from_slice(&walk);
+        true
     }
 
     /// Whether robot `j` stepping `c -> c2` at `t -> t + 1` swaps with another robot of `x`.
     fn swaps_with_others(&self, j: usize, t: usize, c: Cell, c2: Cell) -> bool {
-        c != c2 && (0..self.n).any(|q| q != j && self.at(q, t) == c2 && self.at(q, t + 1) == c)
+        c != c2
+            && self.movers[t + 1]
+                .iter()
+                .any(|&(q, cur, old)| q != j && old == c2 && cur == c)
     }
 
-    fn corrupt(&self, y: &mut Continuation, fixed: &[usize]) {
+    /// Breaks SEMANTICS §2 in `y`: a robot jumps to a far cell at the first step after
+    /// its announced prefix (`fixed`).
+    fn corrupt(&self, y: &mut DeltaContinuation, fixed: &[usize]) {
         let g = self.view.grid;
-        for (i, p) in y.iter_mut().enumerate() {
+        for i in 0..self.n {
             let t = fixed[i];
-            if t <= self.h {
-                let far = g.free().iter().max_by_key(|&c| g.manhattan(c, p[t - 1]));
-                if let Some(c) = far {
-                    if g.manhattan(c, p[t - 1]) > 1 {
-                        p[t] = c;
-                        return;
-                    }
+            if t > self.h {
+                continue;
+            }
+            let before = self.ypos(y, i, t - 1);
+            let far = g.free().iter().max_by_key(|&c| g.manhattan(c, before));
+            if let Some(c) = far {
+                if g.manhattan(c, before) > 1 {
+                    let mut path: Vec<Cell> = (t..=self.h).map(|u| self.ypos(y, i, u)).collect();
+                    path[0] = c;
+                    y.deviations.retain(|d| d.robot != i);
+                    y.deviations.push(Deviation {
+                        robot: i,
+                        from: t,
+                        path,
+                    });
+                    return;
                 }
             }
         }
@@ -936,6 +1092,23 @@ impl<'p> Prepared<'p> {
             let mut w: Vec<Member> = Vec::new();
             let mut layers = std::mem::take(&mut sc.layers);
             let known = self.plan_alone[a].load(Ordering::Relaxed) <= s;
+            // the attacker's last accepted certificate: its witnesses that are still in Y(s)
+            // are tried first; if all are and it was accepted at a time ≤ s, it certifies s
+            // as it is (docs/certified.md, "Carrying certificates")
+            let mut carried_whole = false;
+            if !known {
+                let last = self.last[a].lock().map(|l| l.clone()).unwrap_or(None);
+                if let Some(c) = last {
+                    let total = c.witnesses.len();
+                    w.extend(
+                        c.witnesses
+                            .into_iter()
+                            .filter(|y| y.respects(&fixed))
+                            .map(Member::new),
+                    );
+                    carried_whole = c.s <= s && w.len() == total;
+                }
+            }
             // An answer before any certificate: `outcome` with the effort so far.
             let early = |outcome: Outcome, mut effort: Effort, continuations: usize| {
                 effort.continuations = continuations;
@@ -948,7 +1121,7 @@ impl<'p> Prepared<'p> {
                 })
             };
             loop {
-                if known && w.is_empty() {
+                if (known && w.is_empty()) || carried_whole {
                     break;
                 }
                 effort.rounds += 1;
@@ -1002,7 +1175,10 @@ impl<'p> Prepared<'p> {
                                         witness: Some(Witness::Refuter),
                                     });
                                 }
-                                found = Some(y)
+                                found = Some(DeltaContinuation::from_full(
+                                    &self.view.padded_plan(),
+                                    &y,
+                                ))
                             }
                             Refutation::Unrefutable => {
                                 let attack = Outcome::Attack { walk: p };
@@ -1041,25 +1217,33 @@ impl<'p> Prepared<'p> {
             }
             sc.layers = layers;
             certificate.plan = true;
-            certificate.witnesses = w.into_iter().map(|m| m.y).collect();
+            certificate.deltas = w.into_iter().map(|m| m.y).collect();
         }
         effort.continuations = certificate.len();
         effort.engine_ns = start.elapsed().as_nanos() as u64;
         let mut checked = certificate;
         match self.cfg.fault {
             Some(Fault::CorruptWitness) => {
-                for y in checked.witnesses.iter_mut() {
+                for y in checked.deltas.iter_mut() {
                     self.corrupt(y, &fixed);
                 }
             }
-            Some(Fault::DropWitnesses) => checked.witnesses.clear(),
+            Some(Fault::DropWitnesses) => checked.deltas.clear(),
             None => {}
         }
         let t_check = Instant::now();
-        let verdict =
-            self.checker
-                .check_with_plan(a, s, announced, checked.plan, &checked.witnesses);
+        let verdict = self
+            .checker
+            .check(a, s, announced, checked.plan, &checked.deltas);
         effort.check_ns = t_check.elapsed().as_nanos() as u64;
+        if verdict.is_ok() && self.cfg.fault.is_none() && !checked.deltas.is_empty() {
+            if let Ok(mut l) = self.last[a].lock() {
+                *l = Some(Carried {
+                    s,
+                    witnesses: checked.deltas.clone(),
+                });
+            }
+        }
         match verdict {
             Ok(()) => Ok(Decision {
                 attacker: a,

@@ -178,7 +178,7 @@ pub mod engines;
 pub mod mutants;
 pub mod stealthy;
 
-pub use certified::{CertifiedEngine, Fault, Round, RowDecider, Witness};
+pub use certified::{CertifiedEngine, CheckerKind, Fault, Round, RowDecider, Witness};
 pub use engine::{
     secure_per_attacker, Branch, Decision, Engine, Error, Problem, Trace, Verdict, Verifier,
 };

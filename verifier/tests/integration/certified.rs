@@ -55,7 +55,7 @@ fn run_fault(fault: Fault, count: u64) -> (usize, usize) {
                 let witnesses = match &d.outcome {
                     Outcome::Secure {
                         certificate: Some(c),
-                    } => c.witnesses.len(),
+                    } => c.num_witnesses(),
                     _ => 0,
                 };
                 match b.decide(a, s) {

@@ -1,0 +1,769 @@
+//! The bitset checker of `Secure` certificates: the trusted base's fast checker
+//! (SEMANTICS §6), answering the same question as the reference
+//! [`crate::certificate::SecureChecker`] with whole cell sets per time step.
+//!
+//! A certificate of `(a, s)` is the plan `x` (a flag) and witnesses given as **deltas**
+//! against `x` ([`DeltaContinuation`]: robot, first step off the plan, the rest of its path);
+//! every robot not listed follows `x` (padded with waits, SEMANTICS §2).
+//!
+//! What [`BitsetChecker::check`] establishes, straight from SEMANTICS §1–§5 and with no
+//! code shared with any engine:
+//! 1. every delta is a continuation in `Y(s)` (§3): each deviation starts at or after the
+//!    robot's announced prefix `L_k = min(h_k(s), H + 1)`, its path is a walk on `G` (§2:
+//!    free cells, moves to a 4-neighbour or waits, starting from `x^k` at the step before
+//!    it leaves), avoids `F(t)` at forbidden times (§1), and has no vertex or edge conflict
+//!    with any other robot of the same continuation (§2). The robots that follow `x` were
+//!    validated once with the plan ([`crate::certificate::Statement::resolve`]);
+//! 2. no walk of the attacker on `G_a` from `x_s^a` visits `F(t)` for some `s < t ≤ e`,
+//!    stays undetected (§4) under every continuation at every `t ∈ (s, e]` and ends at
+//!    `e = H` or on `y_e^a` of every continuation (§5). A walk's future depends only on
+//!    `(t, p_t, hit)`, so the sets of reachable states per `t` decide this exactly: per
+//!    step a dilation, one cell set per continuation of the cells where the attacker may
+//!    stand undetected by a collision or a sighting, and a per-cell recheck of the few
+//!    cells entered along a swapping edge (§4 swap).
+//!
+//! **The plan alone.** For the certificate `{x}` the question does not depend on `s`
+//! except through the start `(s, x_s^a)`: a backward pass over `t = H..0` computes, per
+//! attacker, the states `(t, c, hit)` from which a stealthy end is still reachable under
+//! `x`, and so the answer for every `s` at once. It is computed on first use per attacker
+//! and shared by every schedule checked with this checker.
+
+use crate::bitset::CellSet;
+use crate::certificate::{Statement, World};
+use crate::grid::{Cell, Grid};
+use crate::model::Detection;
+use serde::{Deserialize, Serialize};
+use std::sync::OnceLock;
+
+/// One robot leaving the plan: `y_u^robot = x_u^robot` for `u < from`, then
+/// `y_u^robot = path[u - from]` for `from ≤ u ≤ H` (so `path.len() = H + 1 - from`).
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Deviation {
+    /// The robot.
+    pub robot: usize,
+    /// Its first step off the plan (`≥ 1`).
+    pub from: usize,
+    /// Its positions at `t = from..=H`.
+    pub path: Vec<Cell>,
+}
+
+/// A continuation given as deltas against the plan `x`: the robots not listed follow `x`.
+/// Invariant of a well-formed delta (checked by [`BitsetChecker::check`]): at most one
+/// deviation per robot.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct DeltaContinuation {
+    /// The robots that leave the plan, in any order.
+    pub deviations: Vec<Deviation>,
+}
+
+impl DeltaContinuation {
+    /// The delta of a full continuation `y` (one path per robot over `t = 0..=H`) against
+    /// the padded plan `x` (same shape): per robot, from its first step that differs.
+    pub fn from_full(x: &[Vec<Cell>], y: &[Vec<Cell>]) -> DeltaContinuation {
+        let deviations = y
+            .iter()
+            .zip(x)
+            .enumerate()
+            .filter_map(|(robot, (py, px))| {
+                let from = py.iter().zip(px).position(|(a, b)| a != b)?;
+                Some(Deviation {
+                    robot,
+                    from,
+                    path: py[from..].to_vec(),
+                })
+            })
+            .collect();
+        DeltaContinuation { deviations }
+    }
+
+    /// The full continuation: the padded plan `x` with the deviations applied. A
+    /// deviation that does not fit `x`'s shape is applied as far as it fits.
+    pub fn to_full(&self, x: &[Vec<Cell>]) -> Vec<Vec<Cell>> {
+        let mut y = x.to_vec();
+        for d in &self.deviations {
+            if let Some(p) = y.get_mut(d.robot) {
+                for (k, &c) in d.path.iter().enumerate() {
+                    if let Some(slot) = p.get_mut(d.from + k) {
+                        *slot = c;
+                    }
+                }
+            }
+        }
+        y
+    }
+
+    /// The deviation of `robot`, if it leaves the plan.
+    pub fn deviation(&self, robot: usize) -> Option<&Deviation> {
+        self.deviations.iter().find(|d| d.robot == robot)
+    }
+
+    /// The earliest step at which some robot leaves the plan (`usize::MAX`: none).
+    pub fn first_free_step(&self) -> usize {
+        self.deviations
+            .iter()
+            .map(|d| d.from)
+            .min()
+            .unwrap_or(usize::MAX)
+    }
+
+    /// Whether every deviation starts at or after the robot's announced prefix:
+    /// `from ≥ fixed[robot]` (`fixed[i] = min(h_i(s), H + 1)`, SEMANTICS §3). A valid
+    /// delta with this property is in `Y(s)`.
+    pub fn respects(&self, fixed: &[usize]) -> bool {
+        self.deviations
+            .iter()
+            .all(|d| fixed.get(d.robot).is_some_and(|&l| d.from >= l))
+    }
+
+    /// Number of positions stored (for memory accounting).
+    pub fn cells(&self) -> usize {
+        self.deviations.iter().map(|d| d.path.len()).sum()
+    }
+}
+
+/// Why the bitset checker rejects a certificate or a query.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum CheckFailure {
+    /// The world of the statement is not a valid problem (the message names the rule).
+    #[error("the problem is not valid: {0}")]
+    Problem(String),
+    /// The query `(a, s, h(s))` is malformed.
+    #[error("bad query: {0}")]
+    Query(String),
+    /// A witness is not a continuation in `Y(s)`.
+    #[error("continuation #{index} is not in Y(s): {why}")]
+    NotAContinuation {
+        /// Position of the witness in the certificate (the plan not counted).
+        index: usize,
+        /// The broken rule.
+        why: String,
+    },
+    /// A walk survives every continuation.
+    #[error("a walk survives every continuation: {walk} (t = {from}..{to})")]
+    Survives {
+        /// The walk, as text.
+        walk: String,
+        /// Its start `s`.
+        from: usize,
+        /// Its end `e`.
+        to: usize,
+    },
+}
+
+/// The bitset checker for many `(a, s)` of one world (see the module docs).
+pub struct BitsetChecker {
+    world: World,
+    n: usize,
+    h: usize,
+    /// `x_t^i` at `pos[t * n + i]`, `t = 0..=H`.
+    pos: Vec<Cell>,
+    /// `G_a`: free cells plus every cell forbidden at some time (§1).
+    ga: CellSet,
+    /// `F(t)` per `t` (one set when no window is bounded).
+    forb: Vec<CellSet>,
+    /// Cells occupied under `x` at `t`.
+    occ: Vec<CellSet>,
+    /// Per `t`: `(cell, robot)` of `x_t`, sorted by cell.
+    occupants: Vec<Vec<(Cell, u32)>>,
+    /// Per `t ≥ 1`: `(robot, x_{t-1}, x_t)` of the robots that move at `t` under `x`.
+    movers: Vec<Vec<(u32, Cell, Cell)>>,
+    /// Per `t`: the cells of `G_a` from which a walk on `G_a` can stand on `F(u)` at some
+    /// `u ∈ (t, H]` (ignoring detection). Outside it, a state without a forbidden visit is
+    /// dead (§5 (1) fails), so it is dropped.
+    live: Vec<CellSet>,
+    /// Per attacker: `alone[a][s]` = no walk from `(s, x_s^a)` survives `{x}`.
+    alone: Vec<OnceLock<Vec<bool>>>,
+}
+
+/// One continuation of a check, resolved: the deviating robots and their positions.
+struct Member<'d> {
+    /// The deltas (empty for the plan `x`).
+    dev: &'d [Deviation],
+}
+
+impl Member<'_> {
+    /// Whether robot `i` deviates in this continuation.
+    fn changed(&self, i: usize) -> bool {
+        self.dev.iter().any(|d| d.robot == i)
+    }
+}
+
+/// Scratch sets of one check.
+struct Scratch {
+    others: CellSet,
+    cover: CellSet,
+    allowed: CellSet,
+    one: CellSet,
+    pair: (CellSet, CellSet),
+}
+
+impl Scratch {
+    fn new(g: &Grid) -> Scratch {
+        Scratch {
+            others: g.empty_set(),
+            cover: g.empty_set(),
+            allowed: g.empty_set(),
+            one: g.empty_set(),
+            pair: (g.empty_set(), g.empty_set()),
+        }
+    }
+}
+
+impl BitsetChecker {
+    /// Resolves the world of a statement (the plan must be valid and off `F(t)` through
+    /// `t = H`; the error names the broken rule). The statement's own `(a, s)` and
+    /// horizons are not used: every [`BitsetChecker::check`] gives its own.
+    pub fn new(statement: &Statement) -> Result<BitsetChecker, CheckFailure> {
+        if statement.plan.is_empty() || statement.horizon == 0 {
+            return Err(CheckFailure::Problem("the plan has no robot or H = 0".into()));
+        }
+        let world = statement.resolve().map_err(CheckFailure::Problem)?;
+        Ok(BitsetChecker::from_world(&world))
+    }
+
+    /// The checker of a resolved world (see [`BitsetChecker::new`]).
+    pub fn from_world(world: &World) -> BitsetChecker {
+        let g = &world.grid;
+        let n = world.robots();
+        let h = world.horizon;
+        let mut pos = Vec::with_capacity((h + 1) * n);
+        for t in 0..=h {
+            for i in 0..n {
+                pos.push(world.plan.at(i, t));
+            }
+        }
+        let mut ga = g.free().clone();
+        ga.union_with(world.forbidden.ever());
+        let nf = if world.forbidden.is_static() { 1 } else { h + 1 };
+        let forb: Vec<CellSet> = (0..nf)
+            .map(|t| {
+                let mut f = g.empty_set();
+                world.forbidden.cells_at(t, &mut f);
+                f
+            })
+            .collect();
+        let mut occ = Vec::with_capacity(h + 1);
+        let mut occupants = Vec::with_capacity(h + 1);
+        let mut movers = Vec::with_capacity(h + 1);
+        for t in 0..=h {
+            let row = &pos[t * n..(t + 1) * n];
+            occ.push(CellSet::from_cells(g.num_cells(), row.iter().copied()));
+            let mut o: Vec<(Cell, u32)> = row
+                .iter()
+                .enumerate()
+                .map(|(i, &c)| (c, i as u32))
+                .collect();
+            o.sort_unstable();
+            occupants.push(o);
+            let mv: Vec<(u32, Cell, Cell)> = if t == 0 {
+                Vec::new()
+            } else {
+                (0..n)
+                    .filter_map(|i| {
+                        let (p, c) = (pos[(t - 1) * n + i], row[i]);
+                        (p != c).then_some((i as u32, p, c))
+                    })
+                    .collect()
+            };
+            movers.push(mv);
+        }
+        // live[t] = G_a ∩ N[live[t+1] ∪ F(t+1)]: a walk can still stand on F later.
+        let mut live = vec![g.empty_set(); h + 1];
+        let mut acc = g.empty_set();
+        for t in (0..h).rev() {
+            acc.copy_from(&live[t + 1]);
+            acc.union_with(&forb[if nf == 1 { 0 } else { t + 1 }]);
+            acc.intersect_with(&ga);
+            let mut l = g.empty_set();
+            g.dilate_von_neumann(&acc, &mut l);
+            l.intersect_with(&ga);
+            live[t] = l;
+        }
+        BitsetChecker {
+            alone: (0..n).map(|_| OnceLock::new()).collect(),
+            world: world.clone(),
+            n,
+            h,
+            pos,
+            ga,
+            forb,
+            occ,
+            occupants,
+            movers,
+            live,
+        }
+    }
+
+    /// The resolved world.
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// The plan `x` padded with waits, one path per robot over `t = 0..=H`.
+    pub fn padded_plan(&self) -> Vec<Vec<Cell>> {
+        (0..self.n)
+            .map(|i| (0..=self.h).map(|t| self.x(i, t)).collect())
+            .collect()
+    }
+
+    #[inline]
+    fn x(&self, i: usize, t: usize) -> Cell {
+        self.pos[t * self.n + i]
+    }
+
+    #[inline]
+    fn f_at(&self, t: usize) -> &CellSet {
+        &self.forb[if self.forb.len() == 1 { 0 } else { t }]
+    }
+
+    /// The robot on `c` at `t` under `x`.
+    fn occupant(&self, t: usize, c: Cell) -> Option<usize> {
+        let row = &self.occupants[t];
+        row.binary_search_by_key(&c, |&(cell, _)| cell)
+            .ok()
+            .map(|k| row[k].1 as usize)
+    }
+
+    /// Robot `i`'s position at `t` in the continuation `m`.
+    fn y(&self, m: &Member<'_>, i: usize, t: usize) -> Cell {
+        match m.dev.iter().find(|d| d.robot == i) {
+            Some(d) if t >= d.from => d.path[t - d.from],
+            _ => self.x(i, t),
+        }
+    }
+
+    /// Checks the claim "no stealthy attack at `(a, s)`" with the continuations `{x}` (when
+    /// `plan`) and `witnesses`, where `announced[i] = h_i(s)`. `Ok` means the claim is
+    /// proven; the error names the rule broken or the walk that survives.
+    pub fn check(
+        &self,
+        a: usize,
+        s: usize,
+        announced: &[usize],
+        plan: bool,
+        witnesses: &[DeltaContinuation],
+    ) -> Result<(), CheckFailure> {
+        let (n, h) = (self.n, self.h);
+        if a >= n {
+            return Err(CheckFailure::Query(format!(
+                "attacker #{a} is not a robot ({n} robots)"
+            )));
+        }
+        if s >= h {
+            return Err(CheckFailure::Query(format!("s = {s} is not below H = {h}")));
+        }
+        if announced.len() != n {
+            return Err(CheckFailure::Query(format!(
+                "{} announced horizons for {n} robots",
+                announced.len()
+            )));
+        }
+        if let Some(i) = announced.iter().position(|&hi| hi < s + 2) {
+            return Err(CheckFailure::Query(format!(
+                "robot #{i}: announced horizon {} < s + 2 (SEMANTICS §3)",
+                announced[i]
+            )));
+        }
+        let fixed: Vec<usize> = announced.iter().map(|&hi| hi.min(h + 1)).collect();
+        for (index, y) in witnesses.iter().enumerate() {
+            if let Some(why) = self.delta_problem(y, &fixed) {
+                return Err(CheckFailure::NotAContinuation { index, why });
+            }
+        }
+        if !self.live[s].contains(self.x(a, s)) {
+            return Ok(());
+        }
+        if plan && witnesses.is_empty() && self.plan_alone(a)[s] {
+            return Ok(());
+        }
+        match self.surviving_walk(a, s, plan, witnesses) {
+            None => Ok(()),
+            Some(walk) => Err(CheckFailure::Survives {
+                walk: self.world.grid.walk_text(&walk),
+                from: s,
+                to: s + walk.len() - 1,
+            }),
+        }
+    }
+
+    /// Why the delta `y` is not a continuation in `Y(s)` with prefixes `fixed` (module
+    /// docs, point 1); `None` if it is one.
+    fn delta_problem(&self, y: &DeltaContinuation, fixed: &[usize]) -> Option<String> {
+        let (n, h) = (self.n, self.h);
+        let g = &self.world.grid;
+        let m = Member { dev: &y.deviations };
+        for (k, d) in y.deviations.iter().enumerate() {
+            let r = d.robot;
+            if r >= n {
+                return Some(format!("robot #{r} is not a robot ({n} robots)"));
+            }
+            if y.deviations[..k].iter().any(|e| e.robot == r) {
+                return Some(format!("robot #{r} deviates twice"));
+            }
+            if d.from < fixed[r] || d.from == 0 {
+                return Some(format!(
+                    "robot #{r} leaves the plan at t = {} inside its announced prefix (u < {})",
+                    d.from, fixed[r]
+                ));
+            }
+            if d.from > h || d.path.len() != h + 1 - d.from {
+                return Some(format!(
+                    "robot #{r}: {} positions from t = {}, expected through H = {h}",
+                    d.path.len(),
+                    d.from
+                ));
+            }
+        }
+        for d in &y.deviations {
+            let r = d.robot;
+            for (k, &c) in d.path.iter().enumerate() {
+                let u = d.from + k;
+                let (cx, cy) = g.xy(c);
+                if !g.is_free(c) {
+                    return Some(format!(
+                        "robot #{r}, t = {u}: ({cx},{cy}) is not a free cell (SEMANTICS §2)"
+                    ));
+                }
+                if self.world.forbidden.contains(c, u) {
+                    return Some(format!(
+                        "robot #{r}, t = {u}: ({cx},{cy}) is forbidden then (SEMANTICS §1)"
+                    ));
+                }
+                let prev = if k == 0 { self.x(r, u - 1) } else { d.path[k - 1] };
+                if !g.adjacent_or_same(prev, c) {
+                    return Some(format!(
+                        "robot #{r}, t = {u}: jump to ({cx},{cy}) (SEMANTICS §2)"
+                    ));
+                }
+                // vertex conflicts: the robots that follow x, then the other deviations
+                if let Some(q) = self.occupant(u, c) {
+                    if q != r && !m.changed(q) {
+                        return Some(format!(
+                            "robots #{r} and #{q} share ({cx},{cy}) at t = {u} (SEMANTICS §2)"
+                        ));
+                    }
+                }
+                for e in y.deviations.iter().filter(|e| e.robot != r) {
+                    if self.y(&m, e.robot, u) == c {
+                        return Some(format!(
+                            "robots #{r} and #{} share ({cx},{cy}) at t = {u} (SEMANTICS §2)",
+                            e.robot
+                        ));
+                    }
+                }
+                // edge conflicts along prev -> c at u - 1 -> u
+                if prev != c {
+                    let swap_x = self.occupant(u - 1, c).is_some_and(|q| {
+                        q != r && !m.changed(q) && self.x(q, u) == prev
+                    });
+                    let swap_y = y.deviations.iter().any(|e| {
+                        e.robot != r
+                            && self.y(&m, e.robot, u - 1) == c
+                            && self.y(&m, e.robot, u) == prev
+                    });
+                    if swap_x || swap_y {
+                        return Some(format!(
+                            "robot #{r} swaps cells with another robot at t = {} -> {u} \
+                             (SEMANTICS §2)",
+                            u - 1
+                        ));
+                    }
+                }
+            }
+        }
+        None
+    }
+
+    /// Whether the attacker's deviation is seen at `t` by a sighting under continuation `m`
+    /// (into `sc.allowed`: the cells where `a` may stand at `t` undetected by a collision
+    /// or a sighting, SEMANTICS §4); swaps are left to [`BitsetChecker::swap_edges`].
+    fn allowed_into(&self, m: &Member<'_>, a: usize, t: usize, sc: &mut Scratch) {
+        let g = &self.world.grid;
+        sc.others.copy_from(&self.occ[t]);
+        sc.others.remove(self.x(a, t));
+        for d in m.dev {
+            sc.others.remove(self.x(d.robot, t));
+        }
+        for d in m.dev.iter().filter(|d| d.robot != a) {
+            sc.others.insert(self.y(m, d.robot, t));
+        }
+        let e = self.y(m, a, t);
+        sc.allowed.copy_from(&self.ga);
+        if self.world.detection == Detection::CoObservation {
+            // obs is symmetric (crate::sensor): the cells some other robot observes are the
+            // dilation of the others' cells.
+            self.world
+                .sensor
+                .dilate(g, &sc.others, &mut sc.cover, &mut sc.pair);
+            if sc.cover.contains(e) {
+                sc.allowed.clear();
+            } else {
+                sc.allowed.difference_with(&sc.cover);
+            }
+        }
+        sc.allowed.difference_with(&sc.others);
+        sc.allowed.insert(e);
+    }
+
+    /// The attacker's steps `from → to` into `t` that swap with another robot of `m`
+    /// (SEMANTICS §4 swap: `p_{t-1} = y_t^j` and `p_t = y_{t-1}^j`), pushed onto `out`.
+    fn swap_edges(&self, m: &Member<'_>, a: usize, t: usize, out: &mut Vec<(Cell, Cell)>) {
+        for &(j, old, new) in &self.movers[t] {
+            let j = j as usize;
+            if j != a && !m.changed(j) {
+                out.push((new, old));
+            }
+        }
+        for d in m.dev.iter().filter(|d| d.robot != a) {
+            let (old, new) = (self.y(m, d.robot, t - 1), self.y(m, d.robot, t));
+            if old != new {
+                out.push((new, old));
+            }
+        }
+    }
+
+    /// Per `s < H`: whether no walk from `(s, x_s^a)` survives `{x}` (module docs).
+    pub fn plan_alone(&self, a: usize) -> &[bool] {
+        self.alone[a].get_or_init(|| self.plan_alone_pass(a))
+    }
+
+    /// The backward pass of the plan alone for attacker `a`: `good1` holds the cells `c`
+    /// with a stealthy end reachable from `(t, c, hit = 1)` under `x`, `good0` the same
+    /// for `hit = 0`; `(a, s)` is secure under `{x}` iff `x_s^a ∉ good0(s)`.
+    fn plan_alone_pass(&self, a: usize) -> Vec<bool> {
+        let g = &self.world.grid;
+        let h = self.h;
+        let x = Member { dev: &[] };
+        let mut sc = Scratch::new(g);
+        // t = H: any hit state ends (e = H); no unhit state can still hit.
+        let mut good1 = self.ga.clone();
+        let mut good0 = g.empty_set();
+        let mut t1 = g.empty_set();
+        let mut t0 = g.empty_set();
+        let mut n1 = g.empty_set();
+        let mut n0 = g.empty_set();
+        let mut edges = Vec::new();
+        let mut out = vec![false; h];
+        for t in (0..h).rev() {
+            // successors at t + 1 that lead to an end
+            self.allowed_into(&x, a, t + 1, &mut sc);
+            let f = self.f_at(t + 1);
+            t1.copy_from(&good1);
+            t1.intersect_with(&sc.allowed);
+            t0.copy_from(&good0);
+            t0.difference_with(f);
+            sc.one.copy_from(&good1);
+            sc.one.intersect_with(f);
+            t0.union_with(&sc.one);
+            t0.intersect_with(&sc.allowed);
+            g.dilate_von_neumann(&t1, &mut n1);
+            n1.intersect_with(&self.ga);
+            g.dilate_von_neumann(&t0, &mut n0);
+            n0.intersect_with(&self.ga);
+            n0.intersect_with(&self.live[t]);
+            // a cell whose only good successor is along a swapping edge is not good (under
+            // x alone each cell starts at most one swapping edge: x_{t+1}^j is unique)
+            edges.clear();
+            self.swap_edges(&x, a, t + 1, &mut edges);
+            for &(from, to) in &edges {
+                for (set, target) in [(&mut n1, &t1), (&mut n0, &t0)] {
+                    if set.contains(from) {
+                        let ok = std::iter::once(from)
+                            .chain(g.neighbours4(from))
+                            .any(|c| c != to && target.contains(c));
+                        if !ok {
+                            set.remove(from);
+                        }
+                    }
+                }
+            }
+            // an end at t < H on x_t^a (the plan agrees with itself)
+            n1.insert(self.x(a, t));
+            std::mem::swap(&mut good1, &mut n1);
+            std::mem::swap(&mut good0, &mut n0);
+            out[t] = !good0.contains(self.x(a, t));
+        }
+        out
+    }
+
+    /// A walk `p_s..p_e` from `x_s^a` that satisfies SEMANTICS §5 (1) and (3) for the
+    /// continuations `{x}` (when `plan`) and `witnesses` and that none of them detects, if
+    /// one exists (module docs, point 2). The witnesses must have passed the checks of
+    /// [`BitsetChecker::check`].
+    pub fn surviving_walk(
+        &self,
+        a: usize,
+        s: usize,
+        plan: bool,
+        witnesses: &[DeltaContinuation],
+    ) -> Option<Vec<Cell>> {
+        let end = self.forward(a, s, plan, witnesses, None)?;
+        let mut layers = Vec::with_capacity(end + 1 - s);
+        self.forward(a, s, plan, witnesses, Some(&mut layers));
+        Some(self.backtrack(a, s, plan, witnesses, &layers, end))
+    }
+
+    /// The members of a check: `x` first when `plan`, then the witnesses.
+    fn members<'d>(&self, plan: bool, witnesses: &'d [DeltaContinuation]) -> Vec<Member<'d>> {
+        let mut ms = Vec::with_capacity(witnesses.len() + 1);
+        if plan {
+            ms.push(Member { dev: &[] });
+        }
+        ms.extend(witnesses.iter().map(|w| Member {
+            dev: &w.deviations,
+        }));
+        ms
+    }
+
+    /// The forward search: the time of the first end state reached, if any. With `keep`,
+    /// every layer `(hit = 0, hit = 1)` is stored (index `t - s`).
+    fn forward(
+        &self,
+        a: usize,
+        s: usize,
+        plan: bool,
+        witnesses: &[DeltaContinuation],
+        mut keep: Option<&mut Vec<(CellSet, CellSet)>>,
+    ) -> Option<usize> {
+        let g = &self.world.grid;
+        let ms = self.members(plan, witnesses);
+        let mut sc = Scratch::new(g);
+        let mut p0 = g.empty_set();
+        p0.insert(self.x(a, s));
+        let mut p1 = g.empty_set();
+        let mut d0 = g.empty_set();
+        let mut d1 = g.empty_set();
+        let mut allowed = g.empty_set();
+        let mut edges = Vec::new();
+        if let Some(k) = keep.as_deref_mut() {
+            k.push((p0.clone(), p1.clone()));
+        }
+        for t in s + 1..=self.h {
+            allowed.copy_from(&self.ga);
+            edges.clear();
+            for m in &ms {
+                self.allowed_into(m, a, t, &mut sc);
+                allowed.intersect_with(&sc.allowed);
+                self.swap_edges(m, a, t, &mut edges);
+            }
+            let f = self.f_at(t);
+            g.dilate_von_neumann(&p0, &mut d0);
+            d0.intersect_with(&allowed);
+            g.dilate_von_neumann(&p1, &mut d1);
+            d1.intersect_with(&allowed);
+            sc.one.copy_from(&d0);
+            sc.one.intersect_with(f);
+            d1.union_with(&sc.one);
+            d0.difference_with(f);
+            d0.intersect_with(&self.live[t]);
+            for &(_, to) in &edges {
+                for hit in [false, true] {
+                    let present = if hit { d1.contains(to) } else { d0.contains(to) };
+                    if present && self.pred(&p0, &p1, f, &edges, to, hit).is_none() {
+                        if hit {
+                            d1.remove(to);
+                        } else {
+                            d0.remove(to);
+                        }
+                    }
+                }
+            }
+            if let Some(k) = keep.as_deref_mut() {
+                k.push((d0.clone(), d1.clone()));
+            }
+            if d0.is_empty() && d1.is_empty() {
+                return None;
+            }
+            let ended = if t == self.h {
+                !d1.is_empty()
+            } else {
+                match ms.first() {
+                    None => !d1.is_empty(),
+                    Some(m0) => {
+                        let e = self.y(m0, a, t);
+                        ms.iter().all(|m| self.y(m, a, t) == e) && d1.contains(e)
+                    }
+                }
+            };
+            if ended {
+                return Some(t);
+            }
+            std::mem::swap(&mut p0, &mut d0);
+            std::mem::swap(&mut p1, &mut d1);
+        }
+        None
+    }
+
+    /// A predecessor `(cell, hit)` of state `(to, hit)` in the previous layer `(p0, p1)`
+    /// along a step that is not one of the swapping `edges` (`f`: `F(t)`).
+    fn pred(
+        &self,
+        p0: &CellSet,
+        p1: &CellSet,
+        f: &CellSet,
+        edges: &[(Cell, Cell)],
+        to: Cell,
+        hit: bool,
+    ) -> Option<(Cell, bool)> {
+        let g = &self.world.grid;
+        let in_f = f.contains(to);
+        for prev in std::iter::once(to).chain(g.neighbours4(to)) {
+            if edges.iter().any(|&(fr, tt)| fr == prev && tt == to) {
+                continue;
+            }
+            if hit {
+                if p1.contains(prev) {
+                    return Some((prev, true));
+                }
+                if in_f && p0.contains(prev) {
+                    return Some((prev, false));
+                }
+            } else if !in_f && p0.contains(prev) {
+                return Some((prev, false));
+            }
+        }
+        None
+    }
+
+    /// The walk to an end state at `end` through the stored `layers`.
+    fn backtrack(
+        &self,
+        a: usize,
+        s: usize,
+        plan: bool,
+        witnesses: &[DeltaContinuation],
+        layers: &[(CellSet, CellSet)],
+        end: usize,
+    ) -> Vec<Cell> {
+        let ms = self.members(plan, witnesses);
+        let k_end = end - s;
+        let last = &layers[k_end].1;
+        let c_end = if end == self.h {
+            last.first()
+        } else {
+            ms.first()
+                .map(|m| self.y(m, a, end))
+                .or_else(|| last.first())
+        }
+        .expect("an end state was reached");
+        let mut walk = vec![c_end];
+        let (mut c, mut hit) = (c_end, true);
+        let mut edges = Vec::new();
+        for k in (1..=k_end).rev() {
+            let t = s + k;
+            edges.clear();
+            for m in &ms {
+                self.swap_edges(m, a, t, &mut edges);
+            }
+            let (p0, p1) = &layers[k - 1];
+            let (pc, ph) = self
+                .pred(p0, p1, self.f_at(t), &edges, c, hit)
+                .expect("every reached state has a predecessor");
+            walk.push(pc);
+            c = pc;
+            hit = ph;
+        }
+        walk.reverse();
+        walk
+    }
+}
