@@ -767,3 +767,106 @@ impl BitsetChecker {
         walk
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The trusted base stays small: this module uses only the grid, its bitsets, the
+    /// model, the zones, the sensors, the validation and the reference checker's statement
+    /// types, each by its full module path (never an engine or a root re-export).
+    #[test]
+    fn the_bitset_checker_depends_only_on_the_trusted_modules() {
+        let source = include_str!("bitset_checker.rs");
+        let code = source.split("#[cfg(test)]").next().expect("source");
+        let allowed = [
+            "grid",
+            "bitset",
+            "model",
+            "validate",
+            "zones",
+            "sensor",
+            "certificate",
+        ];
+        let mut rest = code;
+        while let Some(k) = rest.find("crate::") {
+            rest = &rest[k + "crate::".len()..];
+            let end = rest
+                .find(|c: char| !(c.is_alphanumeric() || c == '_'))
+                .unwrap_or(rest.len());
+            let name = &rest[..end];
+            assert!(
+                allowed.contains(&name),
+                "the bitset checker uses `crate::{name}`"
+            );
+        }
+    }
+
+    /// A 3x2 grid: robot 0 (attacker) on (0,0), robot 1 parked on `(x1,0)`; the forbidden
+    /// cell (0,1) is an obstacle opened to the attacker.
+    fn statement(x1: u32) -> Statement {
+        Statement {
+            width: 3,
+            height: 2,
+            obstacles: vec![[0, 1], [1, 1], [2, 1]],
+            plan: vec![vec![[0, 0]; 3], vec![[x1, 0]; 3]],
+            sensor: crate::sensor::SensorModel::VonNeumann,
+            forbidden: vec![crate::zones::ForbiddenZone {
+                x: 0,
+                y: 1,
+                from: None,
+                until: None,
+            }],
+            detection: Detection::CoObservation,
+            horizon: 2,
+            attacker: 0,
+            decision_time: 0,
+            announced: vec![2, 2],
+        }
+    }
+
+    #[test]
+    fn the_plan_alone_decides_both_ways() {
+        // robot 1 on (1,0) watches (0,0): every deviation is a mismatch
+        let watched = BitsetChecker::new(&statement(1)).unwrap();
+        assert!(watched.check(0, 0, &[2, 2], true, &[]).is_ok());
+        // robot 1 on (2,0) sees neither (0,0) nor (0,1): the walk up and back survives
+        let lonely = BitsetChecker::new(&statement(2)).unwrap();
+        let e = lonely.check(0, 0, &[2, 2], true, &[]).unwrap_err();
+        assert!(matches!(e, CheckFailure::Survives { .. }), "{e}");
+    }
+
+    #[test]
+    fn deltas_inside_the_prefix_or_with_a_jump_are_rejected() {
+        let c = BitsetChecker::new(&statement(2)).unwrap();
+        let inside = DeltaContinuation {
+            deviations: vec![Deviation {
+                robot: 1,
+                from: 1,
+                path: vec![Cell(1), Cell(1)],
+            }],
+        };
+        let e = c.check(0, 0, &[2, 2], true, &[inside]).unwrap_err();
+        assert!(e.to_string().contains("prefix"), "{e}");
+        let jump = DeltaContinuation {
+            deviations: vec![Deviation {
+                robot: 0,
+                from: 2,
+                path: vec![Cell(2)],
+            }],
+        };
+        let e = c.check(0, 0, &[2, 2], true, &[jump]).unwrap_err();
+        assert!(e.to_string().contains("jump"), "{e}");
+        // robot 1 moving onto (1,0) at t = 2 is a valid continuation that sees (0,0) only
+        // at t = 2: the walk is back on (0,0) by then, so it still survives
+        let step = DeltaContinuation {
+            deviations: vec![Deviation {
+                robot: 1,
+                from: 2,
+                path: vec![Cell(1)],
+            }],
+        };
+        let e = c.check(0, 0, &[2, 2], true, &[step]).unwrap_err();
+        assert!(matches!(e, CheckFailure::Survives { .. }), "{e}");
+    }
+}

@@ -9,6 +9,7 @@
 //!   certificate file's statement and continuations, is accepted by
 //!   `instances::certificate::check` (the checker of `hola check-certificate`).
 
+use instances::bitset_checker::BitsetChecker;
 use instances::certificate::check;
 use instances::families::{generate, Family};
 use instances::{Engine, EngineError, Outcome, ProblemView};
@@ -49,13 +50,21 @@ fn run_fault(fault: Fault, count: u64) -> (usize, usize) {
         let (Ok(g), Ok(b)) = (good.prepare(view), bad.prepare(view)) else {
             continue;
         };
+        let plan_alone = BitsetChecker::new(&view.statement(0, 0)).expect("a valid problem");
         for a in 0..view.robots() {
             for s in view.decision_times() {
                 let d = g.decide(a, s).expect("the unfaulted engine never errs");
+                // A certificate carried from an earlier decision time may hold witnesses
+                // that this one does not need: it needs them only if the plan alone fails.
                 let witnesses = match &d.outcome {
                     Outcome::Secure {
                         certificate: Some(c),
-                    } => c.num_witnesses(),
+                    } if plan_alone
+                        .check(a, s, &view.horizons(s), true, &[])
+                        .is_err() =>
+                    {
+                        c.num_witnesses()
+                    }
                     _ => 0,
                 };
                 match b.decide(a, s) {

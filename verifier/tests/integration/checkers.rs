@@ -1,0 +1,222 @@
+//! Differential tests of the two trusted checkers (issue 16, item 1): the bitset checker
+//! (`instances::bitset_checker`) against the reference (`instances::certificate::SecureChecker`).
+//! They must agree (accept or reject) on every question asked:
+//! - the plan alone and the empty certificate at every `(a, s)`;
+//! - every certificate the certified engine produces, with and without each witness;
+//! - random single-robot deviations after the announced prefix (valid or not), alone and
+//!   with the plan; and corrupted ones.
+//!
+//! On generated problems (several families and seeds) and, when `../shared/benchmark`
+//! exists, on benchmark plans (skipped with a printed reason otherwise).
+
+use instances::bitset_checker::{BitsetChecker, DeltaContinuation, Deviation};
+use instances::certificate::SecureChecker;
+use instances::families::{generate, Family};
+use instances::rng::Rng;
+use instances::{Cell, Engine, Forbidden, Outcome, ProblemView, Schedule};
+use std::path::PathBuf;
+use verifier::CertifiedEngine;
+
+/// Counts of the questions both checkers answered.
+#[derive(Default, Debug)]
+struct Tally {
+    questions: usize,
+    accepted: usize,
+    certificates: usize,
+}
+
+/// The two checkers of one problem, and its padded plan.
+struct Judges {
+    bits: BitsetChecker,
+    reference: SecureChecker,
+    x: Vec<Vec<Cell>>,
+}
+
+/// One question: is `{x} (if plan) ∪ ws` a certificate of `(a, s)` with horizons `row`?
+struct Question<'q> {
+    a: usize,
+    s: usize,
+    row: &'q [usize],
+    plan: bool,
+    ws: &'q [DeltaContinuation],
+    what: &'static str,
+}
+
+impl<'q> Question<'q> {
+    fn new(
+        a: usize,
+        s: usize,
+        row: &'q [usize],
+        plan: bool,
+        ws: &'q [DeltaContinuation],
+        what: &'static str,
+    ) -> Question<'q> {
+        Question {
+            a,
+            s,
+            row,
+            plan,
+            ws,
+            what,
+        }
+    }
+}
+
+impl Judges {
+    /// Asks both checkers and asserts that they agree.
+    fn ask(&self, q: &Question<'_>, tally: &mut Tally) {
+        let fast = self.bits.check(q.a, q.s, q.row, q.plan, q.ws);
+        let full: Vec<Vec<Vec<Cell>>> = q.ws.iter().map(|w| w.to_full(&self.x)).collect();
+        let slow = self.reference.check_with_plan(q.a, q.s, q.row, q.plan, &full);
+        assert_eq!(
+            fast.is_ok(),
+            slow.is_ok(),
+            "{} at (a = {}, s = {}), plan = {}, {} witnesses: bitset {fast:?}, reference {slow:?}",
+            q.what,
+            q.a,
+            q.s,
+            q.plan,
+            q.ws.len()
+        );
+        tally.questions += 1;
+        tally.accepted += usize::from(fast.is_ok());
+    }
+}
+
+/// A random deviation of robot `r` from `from` on: a random walk over free cells (waits
+/// included), or with probability 1/4 a jump somewhere (invalid).
+fn random_deviation(view: &ProblemView<'_>, rng: &mut Rng, r: usize, from: usize) -> Deviation {
+    let g = view.grid;
+    let h = view.horizon;
+    let mut c = view.plan.at(r, from - 1);
+    let free: Vec<Cell> = g.free().iter().collect();
+    let jump = rng.chance(1, 4);
+    let mut path = Vec::with_capacity(h + 1 - from);
+    for t in from..=h {
+        if jump && t == from {
+            c = *rng.choose(&free).expect("a free cell");
+        } else {
+            let moves: Vec<Cell> = g.moves(c).filter(|&d| g.is_free(d)).collect();
+            if let Some(&d) = rng.choose(&moves) {
+                c = d;
+            }
+        }
+        path.push(c);
+    }
+    Deviation {
+        robot: r,
+        from,
+        path,
+    }
+}
+
+/// Every question of the module docs on one problem (`seed`: the random deviations).
+fn compare(view: ProblemView<'_>, seed: u64, tally: &mut Tally) {
+    let st = view.statement(0, 0);
+    let (Ok(bits), Ok(reference)) = (BitsetChecker::new(&st), SecureChecker::new(&st)) else {
+        return;
+    };
+    let judges = Judges {
+        bits,
+        reference,
+        x: view.padded_plan(),
+    };
+    let engine = CertifiedEngine::default();
+    let Ok(session) = engine.prepare(view) else {
+        return;
+    };
+    let mut rng = Rng::new(seed);
+    let n = view.robots();
+    for a in 0..n {
+        for s in view.decision_times() {
+            let row = view.horizons(s);
+            let fixed = view.fixed(s);
+            judges.ask(&Question::new(a, s, &row, true, &[], "plan alone"), tally);
+            judges.ask(&Question::new(a, s, &row, false, &[], "no continuation"), tally);
+            let d = session.decide(a, s).expect("the engine decides");
+            if let Outcome::Secure {
+                certificate: Some(c),
+            } = &d.outcome
+            {
+                tally.certificates += 1;
+                judges.ask(&Question::new(a, s, &row, c.plan, &c.deltas, "certificate"), tally);
+                for k in 0..c.deltas.len() {
+                    let mut fewer = c.deltas.clone();
+                    fewer.remove(k);
+                    judges.ask(&Question::new(a, s, &row, c.plan, &fewer, "dropped witness"), tally);
+                }
+            }
+            for _ in 0..2 {
+                let r = rng.index(n);
+                if fixed[r] > view.horizon {
+                    continue;
+                }
+                let from = fixed[r] + rng.index(3).min(view.horizon - fixed[r]);
+                let dev = random_deviation(&view, &mut rng, r, from);
+                let w = [DeltaContinuation {
+                    deviations: vec![dev],
+                }];
+                judges.ask(&Question::new(a, s, &row, true, &w, "random deviation"), tally);
+                judges.ask(&Question::new(a, s, &row, false, &w, "random deviation alone"), tally);
+            }
+        }
+    }
+}
+
+#[test]
+fn checkers_agree_on_generated_problems() {
+    let mut tally = Tally::default();
+    for seed in 0..12 {
+        for fam in [
+            Family::Forced,
+            Family::PerRobot,
+            Family::Random,
+            Family::Scope,
+        ] {
+            let Ok(case) = generate(fam, seed) else {
+                continue;
+            };
+            let Ok(sc) = case.scenario() else {
+                continue;
+            };
+            compare(ProblemView::from_scenario(&sc), seed, &mut tally);
+        }
+    }
+    println!("generated problems: {tally:?}");
+    assert!(tally.certificates > 100, "{tally:?}");
+    assert!(tally.accepted > 0 && tally.accepted < tally.questions, "{tally:?}");
+}
+
+#[test]
+fn checkers_agree_on_the_benchmark() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/benchmark");
+    if !dir.join("maps").is_dir() {
+        println!("skipped: no benchmark at {} (it is not part of the repository)", dir.display());
+        return;
+    }
+    let mut tally = Tally::default();
+    for name in [
+        "map_32by32_obst204_agents10_ex17.yaml",
+        "map_32by32_obst204_agents20_ex48.yaml",
+    ] {
+        let Ok(inst) = instances::formats::lmrp::load_instance(dir.join("maps").join(name)) else {
+            println!("skipped {name}: not in the benchmark");
+            continue;
+        };
+        let named = instances::formats::lmrp::load_plan(dir.join("plans").join(name))
+            .expect("the benchmark plan loads");
+        let plan = instances::validate::validate(&inst, &named, name).expect("a valid plan");
+        let g = &inst.grid;
+        let h = plan.makespan();
+        let first = g.blocked().iter().next().expect("an obstacle");
+        let forbidden = Forbidden::single(g, first);
+        for sched in [
+            Schedule::pk(1, 1, plan.num_robots(), h),
+            Schedule::pk(5, 5, plan.num_robots(), h),
+        ] {
+            let view = ProblemView::paper_setting(g, &plan, &sched, &forbidden, h);
+            compare(view, 7, &mut tally);
+        }
+    }
+    println!("benchmark: {tally:?}");
+}
