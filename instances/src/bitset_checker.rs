@@ -33,7 +33,7 @@ use crate::certificate::{Statement, World};
 use crate::grid::{Cell, Grid};
 use crate::model::Detection;
 use serde::{Deserialize, Serialize};
-use std::sync::OnceLock;
+use std::sync::{Mutex, OnceLock};
 
 /// One robot leaving the plan: `y_u^robot = x_u^robot` for `u < from`, then
 /// `y_u^robot = path[u - from]` for `from ≤ u ≤ H` (so `path.len() = H + 1 - from`).
@@ -173,6 +173,17 @@ pub struct BitsetChecker {
     live: Vec<CellSet>,
     /// Per attacker: `alone[a][s]` = no walk from `(s, x_s^a)` survives `{x}`.
     alone: Vec<OnceLock<Vec<bool>>>,
+    /// Per attacker: the last certificate `(s, plan, witnesses)` whose search found no
+    /// surviving walk from `(s, x_s^a)`; see [`BitsetChecker::check`] for the lemma that
+    /// makes it reusable at every later `s'` where its witnesses are in `Y(s')`.
+    accepted: Vec<Mutex<Option<Accepted>>>,
+}
+
+/// A certificate whose search found no surviving walk (see [`BitsetChecker::check`]).
+struct Accepted {
+    s: usize,
+    plan: bool,
+    witnesses: Vec<DeltaContinuation>,
 }
 
 /// One continuation of a check, resolved: the deviating robots and their positions.
@@ -281,6 +292,7 @@ impl BitsetChecker {
         }
         BitsetChecker {
             alone: (0..n).map(|_| OnceLock::new()).collect(),
+            accepted: (0..n).map(|_| Mutex::new(None)).collect(),
             world: world.clone(),
             n,
             h,
@@ -335,6 +347,19 @@ impl BitsetChecker {
     /// Checks the claim "no stealthy attack at `(a, s)`" with the continuations `{x}` (when
     /// `plan`) and `witnesses`, where `announced[i] = h_i(s)`. `Ok` means the claim is
     /// proven; the error names the rule broken or the walk that survives.
+    ///
+    /// **Lemma (carrying a certificate to later decision times; docs/certified.md).** Let
+    /// `W` be a set of continuations such that no walk from `(s, x_s^a)` survives `W`, and
+    /// let `s ≤ s' < H` with `W ⊆ Y(s')` (for some schedule). Then no walk from
+    /// `(s', x_{s'}^a)` survives `W`. Proof: every `y ∈ W` agrees with `x` on all robots at
+    /// every `u < s' + 2` (§3, `h_i(s') ≥ s' + 2`), so the attacker following its plan from
+    /// `s` to `s'` is undetected under `y` at every `t ∈ (s, s']` (`p_t = x_t^a = y_t^a`:
+    /// no mismatch; `x` is valid: no collision or swap, §2 and §4). A surviving walk from
+    /// `s'` prefixed with that plan segment would then survive from `s`: its forbidden
+    /// visit lies in `(s', e] ⊆ (s, e]` and §5 (3) is the same condition. `W = {x}` is the
+    /// special case that the plan-alone pass answers for every `s`. The checker therefore
+    /// remembers per attacker the last `(s, W)` whose search found nothing and accepts the
+    /// same `W` at a later `s'` after validating it against `Y(s')` (always done, point 1).
     pub fn check(
         &self,
         a: usize,
@@ -376,8 +401,24 @@ impl BitsetChecker {
         if plan && witnesses.is_empty() && self.plan_alone(a)[s] {
             return Ok(());
         }
+        if let Ok(memo) = self.accepted[a].lock() {
+            if let Some(m) = memo.as_ref() {
+                if m.s <= s && m.plan == plan && m.witnesses == witnesses {
+                    return Ok(());
+                }
+            }
+        }
         match self.surviving_walk(a, s, plan, witnesses) {
-            None => Ok(()),
+            None => {
+                if let Ok(mut memo) = self.accepted[a].lock() {
+                    *memo = Some(Accepted {
+                        s,
+                        plan,
+                        witnesses: witnesses.to_vec(),
+                    });
+                }
+                Ok(())
+            }
             Some(walk) => Err(CheckFailure::Survives {
                 walk: self.world.grid.walk_text(&walk),
                 from: s,

@@ -250,6 +250,9 @@ pub(crate) struct Prepared<'p> {
     /// Per attacker: the last certificate the trusted checker accepted for it, carried to
     /// its later decision times (see [`Carried`]).
     last: Vec<Mutex<Option<Carried>>>,
+    /// Per attacker: the last walk the refuter proved an attack, with its decision time
+    /// and the prefixes `L_i` of the schedule there (see [`Prepared::carried_attack`]).
+    last_attack: Vec<Mutex<Option<(usize, Vec<usize>, Vec<Cell>)>>>,
     /// Per attacker: the smallest `s` at which the candidate search under `{x}` alone found
     /// nothing (`usize::MAX`: none yet). By the lemma of
     /// [`SecureChecker::check`], no candidate survives `{x}` at any later `s` either.
@@ -467,6 +470,7 @@ impl<'p> Prepared<'p> {
             .collect();
         Ok(Prepared {
             last: (0..n).map(|_| Mutex::new(None)).collect(),
+            last_attack: (0..n).map(|_| Mutex::new(None)).collect(),
             plan_alone: (0..n)
                 .map(|_| std::sync::atomic::AtomicUsize::new(usize::MAX))
                 .collect(),
@@ -1053,6 +1057,25 @@ impl<'p> Prepared<'p> {
         }
     }
 
+    /// An attack at `(a, s)` carried from an earlier proven one (docs/certified.md,
+    /// "Carrying attacks"): if the walk `p` proven at `(a, s0)` (for `Y(s0)` with prefixes
+    /// `L⁰`) follows the plan through `s` (`p_t = x_t^a`, `s0 ≤ t ≤ s`), still visits `F`
+    /// after `s`, and `Y(s) ⊆ Y(s0)` (`fixed ≥ L⁰` robot by robot), then its tail from `s`
+    /// is a stealthy attack at `(a, s)`: no `y ∈ Y(s) ⊆ Y(s0)` detects it in `(s, e]`, and
+    /// every such `y` agrees with its end.
+    fn carried_attack(&self, a: usize, s: usize, fixed: &[usize]) -> Option<Vec<Cell>> {
+        let last = self.last_attack[a].lock().ok()?;
+        let (s0, l0, walk) = last.as_ref()?;
+        let (s0, k) = (*s0, s.checked_sub(*s0)?);
+        if k == 0 || k + 1 >= walk.len() {
+            return None;
+        }
+        let on_plan = (0..=k).all(|u| walk[u] == self.at(a, s0 + u));
+        let dominated = fixed.iter().zip(l0).all(|(f, l)| f >= l);
+        let visits = (k + 1..walk.len()).any(|u| self.forb_at(s0 + u).contains(walk[u]));
+        (on_plan && dominated && visits).then(|| walk[k..].to_vec())
+    }
+
     /// Decides `(a, s)` with the schedule's horizons.
     fn decide_pair(&self, a: usize, s: usize, sc: &mut Scratch) -> Result<Decision, EngineError> {
         self.decide_row(a, s, &self.view.horizons(s), sc, None)
@@ -1120,6 +1143,11 @@ impl<'p> Prepared<'p> {
                     effort,
                 })
             };
+            if !known && !carried_whole && self.cfg.refuter.is_some() {
+                if let Some(walk) = self.carried_attack(a, s, &fixed) {
+                    return early(Outcome::Attack { walk }, effort, 1);
+                }
+            }
             loop {
                 if (known && w.is_empty()) || carried_whole {
                     break;
@@ -1181,6 +1209,9 @@ impl<'p> Prepared<'p> {
                                 ))
                             }
                             Refutation::Unrefutable => {
+                                if let Ok(mut l) = self.last_attack[a].lock() {
+                                    *l = Some((s, self.view.fixed(s), p.clone()));
+                                }
                                 let attack = Outcome::Attack { walk: p };
                                 return early(attack, effort, w.len() + 1);
                             }
