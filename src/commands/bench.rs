@@ -10,7 +10,10 @@
 //!    count, map size and `k`: time and µs per decision of `paper-reach` and `certified`,
 //!    and the process's peak memory.
 //!
-//! Parts 1–2 need `../shared/benchmark` (or `--bench DIR`) and are skipped with a reason
+//! 0. Issue 16's table ([`super::bench_table`]): each job as a whole process with
+//!    `paper-reach` and `certified` in turn, CPU, wall, peak memory and the CPU ratio.
+//!
+//! Parts 0–2 need `../shared/benchmark` (or `--bench DIR`) and are skipped with a reason
 //! when it is absent.
 
 use std::path::PathBuf;
@@ -26,6 +29,7 @@ use verifier::EngineKind;
 /// Arguments of `hola bench`.
 #[derive(clap::Args, Debug)]
 #[command(after_help = "Examples:\n  hola bench\n  \
+                        hola bench --no-table\n  \
                         hola bench --bench ../shared/benchmark --scale --no-announce")]
 pub struct Args {
     /// The benchmark folder (maps/ and plans/).
@@ -38,6 +42,12 @@ pub struct Args {
     /// Skip the announcement synthesis part.
     #[arg(long)]
     pub no_announce: bool,
+    /// Skip part 0, issue 16's table of whole-process runs (about a minute).
+    #[arg(long)]
+    pub no_table: bool,
+    /// Runs per job and engine in part 0 (medians are printed).
+    #[arg(long, default_value_t = 1)]
+    pub table_runs: usize,
 }
 
 struct Row {
@@ -119,6 +129,9 @@ fn load_bench(dir: &std::path::Path, name: &str) -> Result<(instances::Instance,
 
 /// Runs the command.
 pub fn run(args: Args) -> Result<ExitCode> {
+    if !args.no_table {
+        super::bench_table::print_table(&args.bench, args.table_runs)?;
+    }
     let name = "map_32by32_obst204_agents100_ex0.yaml";
     if args.bench.join("maps").join(name).is_file() {
         let (inst, plan) = load_bench(&args.bench, name)?;

@@ -6,6 +6,7 @@
 pub mod announce;
 pub mod batch;
 pub mod bench;
+pub mod bench_table;
 pub mod bold;
 pub mod check_certificate;
 pub mod cross_check;
