@@ -226,7 +226,9 @@ impl BitsetChecker {
     /// horizons are not used: every [`BitsetChecker::check`] gives its own.
     pub fn new(statement: &Statement) -> Result<BitsetChecker, CheckFailure> {
         if statement.plan.is_empty() || statement.horizon == 0 {
-            return Err(CheckFailure::Problem("the plan has no robot or H = 0".into()));
+            return Err(CheckFailure::Problem(
+                "the plan has no robot or H = 0".into(),
+            ));
         }
         let world = statement.resolve().map_err(CheckFailure::Problem)?;
         Ok(BitsetChecker::from_world(&world))
@@ -245,7 +247,11 @@ impl BitsetChecker {
         }
         let mut ga = g.free().clone();
         ga.union_with(world.forbidden.ever());
-        let nf = if world.forbidden.is_static() { 1 } else { h + 1 };
+        let nf = if world.forbidden.is_static() {
+            1
+        } else {
+            h + 1
+        };
         let forb: Vec<CellSet> = (0..nf)
             .map(|t| {
                 let mut f = g.empty_set();
@@ -470,7 +476,11 @@ impl BitsetChecker {
                         "robot #{r}, t = {u}: ({cx},{cy}) is forbidden then (SEMANTICS §1)"
                     ));
                 }
-                let prev = if k == 0 { self.x(r, u - 1) } else { d.path[k - 1] };
+                let prev = if k == 0 {
+                    self.x(r, u - 1)
+                } else {
+                    d.path[k - 1]
+                };
                 if !g.adjacent_or_same(prev, c) {
                     return Some(format!(
                         "robot #{r}, t = {u}: jump to ({cx},{cy}) (SEMANTICS §2)"
@@ -494,9 +504,9 @@ impl BitsetChecker {
                 }
                 // edge conflicts along prev -> c at u - 1 -> u
                 if prev != c {
-                    let swap_x = self.occupant(u - 1, c).is_some_and(|q| {
-                        q != r && !m.changed(q) && self.x(q, u) == prev
-                    });
+                    let swap_x = self
+                        .occupant(u - 1, c)
+                        .is_some_and(|q| q != r && !m.changed(q) && self.x(q, u) == prev);
                     let swap_y = y.deviations.iter().any(|e| {
                         e.robot != r
                             && self.y(&m, e.robot, u - 1) == c
@@ -650,9 +660,7 @@ impl BitsetChecker {
         if plan {
             ms.push(Member { dev: &[] });
         }
-        ms.extend(witnesses.iter().map(|w| Member {
-            dev: &w.deviations,
-        }));
+        ms.extend(witnesses.iter().map(|w| Member { dev: &w.deviations }));
         ms
     }
 
@@ -699,7 +707,11 @@ impl BitsetChecker {
             d0.intersect_with(&self.live[t]);
             for &(_, to) in &edges {
                 for hit in [false, true] {
-                    let present = if hit { d1.contains(to) } else { d0.contains(to) };
+                    let present = if hit {
+                        d1.contains(to)
+                    } else {
+                        d0.contains(to)
+                    };
                     if present && self.pred(&p0, &p1, f, &edges, to, hit).is_none() {
                         if hit {
                             d1.remove(to);

@@ -74,10 +74,7 @@ struct Job {
 
 impl Job {
     fn args_for(&self, engine: &str) -> Vec<String> {
-        self.args
-            .iter()
-            .map(|a| a.replace("{E}", engine))
-            .collect()
+        self.args.iter().map(|a| a.replace("{E}", engine)).collect()
     }
 
     fn clean(&self, engine: &str) {

@@ -252,7 +252,7 @@ pub(crate) struct Prepared<'p> {
     last: Vec<Mutex<Option<Carried>>>,
     /// Per attacker: the last walk the refuter proved an attack, with its decision time
     /// and the prefixes `L_i` of the schedule there (see [`Prepared::carried_attack`]).
-    last_attack: Vec<Mutex<Option<(usize, Vec<usize>, Vec<Cell>)>>>,
+    last_attack: Vec<Mutex<Option<ProvenAttack>>>,
     /// Per attacker: the smallest `s` at which the candidate search under `{x}` alone found
     /// nothing (`usize::MAX`: none yet). By the lemma of
     /// [`SecureChecker::check`], no candidate survives `{x}` at any later `s` either.
@@ -302,6 +302,10 @@ struct Carried {
     /// The witnesses.
     witnesses: Vec<DeltaContinuation>,
 }
+
+/// A walk the refuter proved a stealthy attack at `(a, s)`: `(s, L_i = min(h_i(s), H + 1)
+/// of the schedule, the walk p_s..p_e)`.
+type ProvenAttack = (usize, Vec<usize>, Vec<Cell>);
 
 /// Scratch sets of one thread.
 struct Scratch {
@@ -1001,7 +1005,10 @@ impl<'p> Prepared<'p> {
             g.dilate_von_neumann(&hi[0], &mut lo[k]);
             lo[k].intersect_with(&alive[k]);
         }
-        let Some(d) = (t0..=tt).rev().find(|&u| back[u - t0].contains(self.at(j, u))) else {
+        let Some(d) = (t0..=tt)
+            .rev()
+            .find(|&u| back[u - t0].contains(self.at(j, u)))
+        else {
             return false;
         };
         let mut walk = Vec::with_capacity(tt + 1 - t0);
@@ -1203,10 +1210,8 @@ impl<'p> Prepared<'p> {
                                         witness: Some(Witness::Refuter),
                                     });
                                 }
-                                found = Some(DeltaContinuation::from_full(
-                                    &self.view.padded_plan(),
-                                    &y,
-                                ))
+                                found =
+                                    Some(DeltaContinuation::from_full(&self.view.padded_plan(), &y))
                             }
                             Refutation::Unrefutable => {
                                 if let Ok(mut l) = self.last_attack[a].lock() {

@@ -67,7 +67,9 @@ impl Judges {
     fn ask(&self, q: &Question<'_>, tally: &mut Tally) {
         let fast = self.bits.check(q.a, q.s, q.row, q.plan, q.ws);
         let full: Vec<Vec<Vec<Cell>>> = q.ws.iter().map(|w| w.to_full(&self.x)).collect();
-        let slow = self.reference.check_with_plan(q.a, q.s, q.row, q.plan, &full);
+        let slow = self
+            .reference
+            .check_with_plan(q.a, q.s, q.row, q.plan, &full);
         assert_eq!(
             fast.is_ok(),
             slow.is_ok(),
@@ -132,18 +134,27 @@ fn compare(view: ProblemView<'_>, seed: u64, tally: &mut Tally) {
             let row = view.horizons(s);
             let fixed = view.fixed(s);
             judges.ask(&Question::new(a, s, &row, true, &[], "plan alone"), tally);
-            judges.ask(&Question::new(a, s, &row, false, &[], "no continuation"), tally);
+            judges.ask(
+                &Question::new(a, s, &row, false, &[], "no continuation"),
+                tally,
+            );
             let d = session.decide(a, s).expect("the engine decides");
             if let Outcome::Secure {
                 certificate: Some(c),
             } = &d.outcome
             {
                 tally.certificates += 1;
-                judges.ask(&Question::new(a, s, &row, c.plan, &c.deltas, "certificate"), tally);
+                judges.ask(
+                    &Question::new(a, s, &row, c.plan, &c.deltas, "certificate"),
+                    tally,
+                );
                 for k in 0..c.deltas.len() {
                     let mut fewer = c.deltas.clone();
                     fewer.remove(k);
-                    judges.ask(&Question::new(a, s, &row, c.plan, &fewer, "dropped witness"), tally);
+                    judges.ask(
+                        &Question::new(a, s, &row, c.plan, &fewer, "dropped witness"),
+                        tally,
+                    );
                 }
             }
             for _ in 0..2 {
@@ -156,8 +167,14 @@ fn compare(view: ProblemView<'_>, seed: u64, tally: &mut Tally) {
                 let w = [DeltaContinuation {
                     deviations: vec![dev],
                 }];
-                judges.ask(&Question::new(a, s, &row, true, &w, "random deviation"), tally);
-                judges.ask(&Question::new(a, s, &row, false, &w, "random deviation alone"), tally);
+                judges.ask(
+                    &Question::new(a, s, &row, true, &w, "random deviation"),
+                    tally,
+                );
+                judges.ask(
+                    &Question::new(a, s, &row, false, &w, "random deviation alone"),
+                    tally,
+                );
             }
         }
     }
@@ -184,14 +201,20 @@ fn checkers_agree_on_generated_problems() {
     }
     println!("generated problems: {tally:?}");
     assert!(tally.certificates > 100, "{tally:?}");
-    assert!(tally.accepted > 0 && tally.accepted < tally.questions, "{tally:?}");
+    assert!(
+        tally.accepted > 0 && tally.accepted < tally.questions,
+        "{tally:?}"
+    );
 }
 
 #[test]
 fn checkers_agree_on_the_benchmark() {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/benchmark");
     if !dir.join("maps").is_dir() {
-        println!("skipped: no benchmark at {} (it is not part of the repository)", dir.display());
+        println!(
+            "skipped: no benchmark at {} (it is not part of the repository)",
+            dir.display()
+        );
         return;
     }
     let mut tally = Tally::default();
