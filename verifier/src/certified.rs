@@ -729,7 +729,15 @@ impl<'p> Prepared<'p> {
         k: usize,
     ) -> Option<(Cell, bool)> {
         let in_f = self.forb_at(t).contains(to);
-        for prev in std::iter::once(to).chain(g.neighbours4(to)) {
+        // the attacker's planned cell first: walks traced back through it follow the plan
+        // as long as they can, so a proven attack carries to later decision times and its
+        // witnesses may leave the plan late (docs/certified.md)
+        let planned = Some(self.at(a, t - 1)).filter(|&q| q != to && g.adjacent_or_same(q, to));
+        for prev in planned
+            .into_iter()
+            .chain(std::iter::once(to))
+            .chain(g.neighbours4(to))
+        {
             let swap_x = self.movers[t]
                 .iter()
                 .any(|&(j, cur, old)| j != a && cur == prev && old == to);
