@@ -30,6 +30,8 @@
 // one; that readability is the point of this module.
 #![allow(clippy::needless_range_loop)]
 
+pub mod bitset;
+
 use hola_core::cell::Cell;
 use hola_core::grid::Grid;
 use hola_core::model::Instance;
