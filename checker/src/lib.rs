@@ -220,20 +220,41 @@ fn xy_of(grid: &Grid, c: Cell) -> Xy {
     [x, y]
 }
 
+/// A world of SEMANTICS §1–§4 given in core types, borrowed: what every statement of one
+/// problem shares.
+#[derive(Clone, Copy, Debug)]
+pub struct Setting<'a> {
+    /// The map `G`.
+    pub grid: &'a Grid,
+    /// The announced plan `x`.
+    pub plan: &'a Plan,
+    /// The sensor model.
+    pub sensor: SensorModel,
+    /// The forbidden cells `F(t)`.
+    pub forbidden: &'a Forbidden,
+    /// The detection mode.
+    pub detection: Detection,
+    /// The horizon `H`.
+    pub horizon: usize,
+}
+
 impl Statement {
-    /// The statement of `(a, s)` for a world given in core types; `announced[i] = h_i(s)`.
-    #[allow(clippy::too_many_arguments)]
+    /// The statement of `(attacker, decision_time)` in `world`, with the announced horizons
+    /// `announced[i] = h_i(s)`.
     pub fn new(
-        grid: &Grid,
-        plan: &Plan,
-        sensor: SensorModel,
-        forbidden: &Forbidden,
-        detection: Detection,
-        horizon: usize,
+        world: &Setting<'_>,
         attacker: usize,
         decision_time: usize,
         announced: Vec<usize>,
     ) -> Statement {
+        let Setting {
+            grid,
+            plan,
+            sensor,
+            forbidden,
+            detection,
+            horizon,
+        } = *world;
         Statement {
             width: grid.width(),
             height: grid.height(),

@@ -11,7 +11,7 @@ use crate::decision::{Decision, Outcome};
 use crate::scenario::Scenario;
 use crate::schedule::Schedule;
 use crate::schedule::ScheduleViolation;
-use checker::{Certificate, CertifiedVerdict, ProofFiles, Statement, Xy, FORMAT};
+use checker::{Certificate, CertifiedVerdict, ProofFiles, Setting, Statement, Xy, FORMAT};
 use hola_core::cell::Cell;
 use hola_core::grid::Grid;
 use hola_core::model::Detection;
@@ -182,17 +182,15 @@ impl<'a> ProblemView<'a> {
 
     /// The certificate statement of `(a, s)` (SEMANTICS §6).
     pub fn statement(&self, a: usize, s: usize) -> Statement {
-        Statement::new(
-            self.grid,
-            self.plan,
-            self.sensor,
-            self.forbidden,
-            self.detection,
-            self.horizon,
-            a,
-            s,
-            self.horizons(s),
-        )
+        let world = Setting {
+            grid: self.grid,
+            plan: self.plan,
+            sensor: self.sensor,
+            forbidden: self.forbidden,
+            detection: self.detection,
+            horizon: self.horizon,
+        };
+        Statement::new(&world, a, s, self.horizons(s))
     }
 
     /// An instance whose robots start on the plan's first cells and end on its last cells

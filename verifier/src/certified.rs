@@ -690,7 +690,8 @@ impl<'p> Prepared<'p> {
             for to in xs.chain(ws) {
                 for hit in [false, true] {
                     let layer = if hit { &mut *d1 } else { &mut *d0 };
-                    if layer.contains(to) && self.pred(g, p0, p1, to, t, hit, a, w, k).is_none() {
+                    let back = Back { g, s, a, w };
+                    if layer.contains(to) && self.pred(&back, (p0, p1), to, k, hit).is_none() {
                         layer.remove(to);
                     }
                 }
@@ -708,7 +709,7 @@ impl<'p> Prepared<'p> {
                 (w.iter().all(|m| m.expected[k] == e) && d1.contains(e)).then_some(e)
             };
             if let Some(c) = end {
-                result = Some(self.backtrack(g, layers, s, k, c, a, w));
+                result = Some(self.backtrack(&Back { g, s, a, w }, layers, k, c));
                 break;
             }
         }
@@ -716,21 +717,19 @@ impl<'p> Prepared<'p> {
         result
     }
 
-    /// A predecessor of `(to, hit)` at `t` (layer `k`): `(cell, hit')` in the previous
-    /// layer `(p0, p1)` whose step to `to` swaps with no other robot of `x` or of `w`.
-    #[allow(clippy::too_many_arguments)]
+    /// A predecessor of `(to, hit)` at `t = s + k` (layer `k`): `(cell, hit')` in the
+    /// previous layer `(p0, p1)` whose step to `to` swaps with no other robot of `x` or of
+    /// `w`.
     fn pred(
         &self,
-        g: &Grid,
-        p0: &CellSet,
-        p1: &CellSet,
+        back: &Back<'_>,
+        (p0, p1): (&CellSet, &CellSet),
         to: Cell,
-        t: usize,
-        hit: bool,
-        a: usize,
-        w: &[Member],
         k: usize,
+        hit: bool,
     ) -> Option<(Cell, bool)> {
+        let Back { g, s, a, w } = *back;
+        let t = s + k;
         let in_f = self.forb_at(t).contains(to);
         // the attacker's planned cell first: walks traced back through it follow the plan
         // as long as they can, so a proven attack carries to later decision times and its
@@ -764,23 +763,20 @@ impl<'p> Prepared<'p> {
         None
     }
 
-    #[allow(clippy::too_many_arguments)]
+    /// The walk that ends on `end` at layer `k_end`, traced back through `layers`.
     fn backtrack(
         &self,
-        g: &Grid,
+        back: &Back<'_>,
         layers: &[(CellSet, CellSet)],
-        s: usize,
         k_end: usize,
         end: Cell,
-        a: usize,
-        w: &[Member],
     ) -> Vec<Cell> {
         let mut walk = vec![end];
         let (mut c, mut hit) = (end, true);
         for k in (1..=k_end).rev() {
             let (p0, p1) = &layers[k - 1];
             let (pc, ph) = self
-                .pred(g, p0, p1, c, s + k, hit, a, w, k)
+                .pred(back, (p0, p1), c, k, hit)
                 .expect("every reached state has a predecessor");
             walk.push(pc);
             c = pc;
@@ -1331,4 +1327,14 @@ impl Session for Prepared<'_> {
             )
             .collect()
     }
+}
+
+/// What a backward trace of the candidate search needs besides the layers: the grid, the
+/// decision time `s`, the attacker `a` and the members `w` of `W` other than `x`.
+#[derive(Clone, Copy)]
+struct Back<'x> {
+    g: &'x Grid,
+    s: usize,
+    a: usize,
+    w: &'x [Member],
 }
