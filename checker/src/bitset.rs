@@ -127,7 +127,7 @@ impl DeltaContinuation {
 pub enum CheckFailure {
     /// The world of the statement is not a valid problem (the message names the rule).
     #[error("the problem is not valid: {0}")]
-    Problem(String),
+    Problem(crate::Flaw),
     /// The query `(a, s, h(s))` is malformed.
     #[error("bad query: {0}")]
     Query(String),
@@ -137,7 +137,7 @@ pub enum CheckFailure {
         /// Position of the witness in the certificate (the plan not counted).
         index: usize,
         /// The broken rule.
-        why: String,
+        why: crate::Flaw,
     },
     /// A walk survives every continuation.
     #[error("a walk survives every continuation: {walk} (t = {from}..{to})")]
@@ -227,9 +227,9 @@ impl BitsetChecker {
     /// horizons are not used: every [`BitsetChecker::check`] gives its own.
     pub fn new(statement: &Statement) -> Result<BitsetChecker, CheckFailure> {
         if statement.plan.is_empty() || statement.horizon == 0 {
-            return Err(CheckFailure::Problem(
+            return Err(CheckFailure::Problem(crate::Flaw::Statement(
                 "the plan has no robot or H = 0".into(),
-            ));
+            )));
         }
         let world = statement.resolve().map_err(CheckFailure::Problem)?;
         Ok(BitsetChecker::from_world(&world))
@@ -436,30 +436,34 @@ impl BitsetChecker {
 
     /// Why the delta `y` is not a continuation in `Y(s)` with prefixes `fixed` (module
     /// docs, point 1); `None` if it is one.
-    fn delta_problem(&self, y: &DeltaContinuation, fixed: &[usize]) -> Option<String> {
+    fn delta_problem(&self, y: &DeltaContinuation, fixed: &[usize]) -> Option<crate::Flaw> {
         let (n, h) = (self.n, self.h);
         let g = &self.world.grid;
         let m = Member { dev: &y.deviations };
         for (k, d) in y.deviations.iter().enumerate() {
             let r = d.robot;
             if r >= n {
-                return Some(format!("robot #{r} is not a robot ({n} robots)"));
+                return Some(crate::Flaw::Continuation(format!(
+                    "robot #{r} is not a robot ({n} robots)"
+                )));
             }
             if y.deviations[..k].iter().any(|e| e.robot == r) {
-                return Some(format!("robot #{r} deviates twice"));
+                return Some(crate::Flaw::Continuation(format!(
+                    "robot #{r} deviates twice"
+                )));
             }
             if d.from < fixed[r] || d.from == 0 {
-                return Some(format!(
+                return Some(crate::Flaw::Continuation(format!(
                     "robot #{r} leaves the plan at t = {} inside its announced prefix (u < {})",
                     d.from, fixed[r]
-                ));
+                )));
             }
             if d.from > h || d.path.len() != h + 1 - d.from {
-                return Some(format!(
+                return Some(crate::Flaw::Continuation(format!(
                     "robot #{r}: {} positions from t = {}, expected through H = {h}",
                     d.path.len(),
                     d.from
-                ));
+                )));
             }
         }
         for d in &y.deviations {
@@ -468,14 +472,14 @@ impl BitsetChecker {
                 let u = d.from + k;
                 let (cx, cy) = g.xy(c);
                 if !g.is_free(c) {
-                    return Some(format!(
+                    return Some(crate::Flaw::Continuation(format!(
                         "robot #{r}, t = {u}: ({cx},{cy}) is not a free cell (SEMANTICS §2)"
-                    ));
+                    )));
                 }
                 if self.world.forbidden.contains(c, u) {
-                    return Some(format!(
+                    return Some(crate::Flaw::Continuation(format!(
                         "robot #{r}, t = {u}: ({cx},{cy}) is forbidden then (SEMANTICS §1)"
-                    ));
+                    )));
                 }
                 let prev = if k == 0 {
                     self.x(r, u - 1)
@@ -483,24 +487,24 @@ impl BitsetChecker {
                     d.path[k - 1]
                 };
                 if !g.adjacent_or_same(prev, c) {
-                    return Some(format!(
+                    return Some(crate::Flaw::Continuation(format!(
                         "robot #{r}, t = {u}: jump to ({cx},{cy}) (SEMANTICS §2)"
-                    ));
+                    )));
                 }
                 // vertex conflicts: the robots that follow x, then the other deviations
                 if let Some(q) = self.occupant(u, c) {
                     if q != r && !m.changed(q) {
-                        return Some(format!(
+                        return Some(crate::Flaw::Continuation(format!(
                             "robots #{r} and #{q} share ({cx},{cy}) at t = {u} (SEMANTICS §2)"
-                        ));
+                        )));
                     }
                 }
                 for e in y.deviations.iter().filter(|e| e.robot != r) {
                     if self.y(&m, e.robot, u) == c {
-                        return Some(format!(
+                        return Some(crate::Flaw::Continuation(format!(
                             "robots #{r} and #{} share ({cx},{cy}) at t = {u} (SEMANTICS §2)",
                             e.robot
-                        ));
+                        )));
                     }
                 }
                 // edge conflicts along prev -> c at u - 1 -> u
@@ -514,11 +518,11 @@ impl BitsetChecker {
                             && self.y(&m, e.robot, u) == prev
                     });
                     if swap_x || swap_y {
-                        return Some(format!(
+                        return Some(crate::Flaw::Continuation(format!(
                             "robot #{r} swaps cells with another robot at t = {} -> {u} \
                              (SEMANTICS §2)",
                             u - 1
-                        ));
+                        )));
                     }
                 }
             }

@@ -199,19 +199,19 @@ impl World {
     }
 }
 
-fn cell_of(grid: &Grid, xy: Xy, what: &str) -> Result<Cell, String> {
+fn cell_of(grid: &Grid, xy: Xy, what: &str) -> Result<Cell, Flaw> {
     grid.cell(xy[0] as i64, xy[1] as i64).ok_or_else(|| {
-        format!(
+        Flaw::Cell(format!(
             "{what}: cell ({},{}) is outside the {}x{} grid",
             xy[0],
             xy[1],
             grid.width(),
             grid.height()
-        )
+        ))
     })
 }
 
-fn path_of(grid: &Grid, p: &[Xy], what: &str) -> Result<Vec<Cell>, String> {
+fn path_of(grid: &Grid, p: &[Xy], what: &str) -> Result<Vec<Cell>, Flaw> {
     p.iter().map(|&xy| cell_of(grid, xy, what)).collect()
 }
 
@@ -276,15 +276,15 @@ impl Statement {
 
     /// Resolves the statement and checks its invariants (see [`Statement`]); the error
     /// names the broken rule.
-    pub fn resolve(&self) -> Result<World, String> {
+    pub fn resolve(&self) -> Result<World, Flaw> {
         let side = 1..=hola_core::grid::MAX_SIDE;
         if !side.contains(&self.width) || !side.contains(&self.height) {
-            return Err(format!(
+            return Err(Flaw::Statement(format!(
                 "grid {}x{}: sides must be in 1..={}",
                 self.width,
                 self.height,
                 hola_core::grid::MAX_SIDE
-            ));
+            )));
         }
         let mut grid = Grid::new(self.width, self.height);
         for &o in &self.obstacles {
@@ -293,47 +293,51 @@ impl Statement {
         }
         let n = self.plan.len();
         if n == 0 {
-            return Err("the plan has no robot".into());
+            return Err(Flaw::Statement("the plan has no robot".into()));
         }
         let mut paths = Vec::with_capacity(n);
         for (i, p) in self.plan.iter().enumerate() {
             if p.is_empty() {
-                return Err(format!("plan: robot #{i} has an empty path"));
+                return Err(Flaw::Statement(format!(
+                    "plan: robot #{i} has an empty path"
+                )));
             }
             paths.push(path_of(&grid, p, &format!("plan, robot #{i}"))?);
         }
         let plan = Plan { paths };
         let forbidden = Forbidden::new(&grid, &self.forbidden).map_err(|e| {
-            e.iter()
-                .map(ToString::to_string)
-                .collect::<Vec<_>>()
-                .join("; ")
+            Flaw::Statement(
+                e.iter()
+                    .map(ToString::to_string)
+                    .collect::<Vec<_>>()
+                    .join("; "),
+            )
         })?;
         let h = self.horizon;
         let s = self.decision_time;
         if s >= h {
-            return Err(format!(
+            return Err(Flaw::Statement(format!(
                 "decision time s = {s} is not below the horizon H = {h}"
-            ));
+            )));
         }
         if self.attacker >= n {
-            return Err(format!(
+            return Err(Flaw::Statement(format!(
                 "attacker #{} is not a robot (the plan has {n})",
                 self.attacker
-            ));
+            )));
         }
         if self.announced.len() != n {
-            return Err(format!(
+            return Err(Flaw::Statement(format!(
                 "{} announced horizons for {n} robots",
                 self.announced.len()
-            ));
+            )));
         }
         for (i, &hi) in self.announced.iter().enumerate() {
             if hi < s + 2 {
-                return Err(format!(
+                return Err(Flaw::Statement(format!(
                     "robot #{i}: announced horizon h(s) = {hi} < s + 2 = {} (SEMANTICS §3)",
                     s + 2
-                ));
+                )));
             }
         }
         let world = World {
@@ -358,38 +362,41 @@ impl Statement {
                 .map(|v| v.to_string()),
         );
         if !bad.is_empty() {
-            return Err(format!(
+            return Err(Flaw::Statement(format!(
                 "the announced plan is not valid: {}",
                 bad.join("; ")
-            ));
+            )));
         }
         Ok(world)
     }
 }
 
 /// Why a continuation is not in `Y(s)` (SEMANTICS §3); `None` if it is.
-pub fn continuation_problem(world: &World, y: &[Vec<Cell>]) -> Option<String> {
+pub fn continuation_problem(world: &World, y: &[Vec<Cell>]) -> Option<Flaw> {
     let n = world.robots();
     let h = world.horizon;
     if y.len() != n {
-        return Some(format!("{} paths for {n} robots", y.len()));
+        return Some(Flaw::Continuation(format!(
+            "{} paths for {n} robots",
+            y.len()
+        )));
     }
     for (i, p) in y.iter().enumerate() {
         if p.len() != h + 1 {
-            return Some(format!(
+            return Some(Flaw::Continuation(format!(
                 "robot #{i}: {} positions, expected H + 1 = {}",
                 p.len(),
                 h + 1
-            ));
+            )));
         }
         for u in 0..world.fixed[i] {
             if p[u] != world.plan.at(i, u) {
                 let (x, yy) = world.grid.xy(p[u]);
                 let (px, py) = world.grid.xy(world.plan.at(i, u));
-                return Some(format!(
+                return Some(Flaw::Continuation(format!(
                     "robot #{i}, t = {u}: at ({x},{yy}) but the announced prefix (u < {}) has ({px},{py})",
                     world.fixed[i]
-                ));
+                )));
             }
         }
     }
@@ -404,7 +411,7 @@ pub fn continuation_problem(world: &World, y: &[Vec<Cell>]) -> Option<String> {
             .iter()
             .map(|v| v.to_string()),
     );
-    (!bad.is_empty()).then(|| bad.join("; "))
+    (!bad.is_empty()).then(|| Flaw::Continuation(bad.join("; ")))
 }
 
 impl World {
@@ -419,39 +426,48 @@ impl World {
 
 /// Why `walk` (`p_s..p_e`) is not an attack walk of §5 (1) on `G_a`, ignoring detection;
 /// `None` if it is one.
-pub fn walk_problem(world: &World, walk: &[Cell]) -> Option<String> {
+pub fn walk_problem(world: &World, walk: &[Cell]) -> Option<Flaw> {
     let s = world.s;
     if walk.len() < 2 {
-        return Some("the walk has fewer than two positions (it must end after s)".into());
+        return Some(Flaw::Walk(
+            "the walk has fewer than two positions (it must end after s)".into(),
+        ));
     }
     let e = s + walk.len() - 1;
     if e > world.horizon {
-        return Some(format!("the walk ends at e = {e} > H = {}", world.horizon));
+        return Some(Flaw::Walk(format!(
+            "the walk ends at e = {e} > H = {}",
+            world.horizon
+        )));
     }
     let start = world.plan.at(world.attacker, s);
     if walk[0] != start {
         let (x, y) = world.grid.xy(start);
-        return Some(format!("the walk does not start on x_s^a = ({x},{y})"));
+        return Some(Flaw::Walk(format!(
+            "the walk does not start on x_s^a = ({x},{y})"
+        )));
     }
     for (k, &c) in walk.iter().enumerate() {
         let (x, y) = world.grid.xy(c);
         if !world.attacker_may_use(c) {
-            return Some(format!(
+            return Some(Flaw::Walk(format!(
                 "t = {}: ({x},{y}) is an obstacle that is never forbidden (not in G_a)",
                 s + k
-            ));
+            )));
         }
         if k > 0 && !world.grid.adjacent_or_same(walk[k - 1], c) {
             let (px, py) = world.grid.xy(walk[k - 1]);
-            return Some(format!(
+            return Some(Flaw::Walk(format!(
                 "t = {}: jump from ({px},{py}) to ({x},{y}) is not a move of G_a",
                 s + k
-            ));
+            )));
         }
     }
     let hits = (1..walk.len()).any(|k| world.forbidden.contains(walk[k], s + k));
     if !hits {
-        return Some("the walk never stands on a forbidden cell at a forbidden time".into());
+        return Some(Flaw::Walk(
+            "the walk never stands on a forbidden cell at a forbidden time".into(),
+        ));
     }
     None
 }
@@ -650,6 +666,31 @@ pub enum CheckError {
     Unavailable(String),
 }
 
+/// Why a statement, a continuation, a walk or a claim breaks a rule of SEMANTICS §1–§5: what
+/// kind of thing is wrong, with a message that names the robot, the time and the cell.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum Flaw {
+    /// A coordinate or path of the statement or a continuation is not on the grid.
+    #[error("{0}")]
+    Cell(String),
+    /// The statement is not a problem of §5 (grid, plan, zones, horizon, attacker, the
+    /// announced horizons of §3).
+    #[error("{0}")]
+    Statement(String),
+    /// A continuation is not in `Y(s)` (§3: valid, agrees with every announced prefix).
+    #[error("{0}")]
+    Continuation(String),
+    /// A walk is not a walk of `G_a` from `x_s^a` through `F` (§5).
+    #[error("{0}")]
+    Walk(String),
+    /// A claimed `Secure` does not hold: a walk survives every continuation (§5, §6).
+    #[error("{0}")]
+    Survives(String),
+    /// The DRAT checker could not be run or gave no verdict.
+    #[error("{0}")]
+    Rate(String),
+}
+
 fn reject<T>(msg: impl Into<String>) -> Result<T, CheckError> {
     Err(CheckError::Rejected(msg.into()))
 }
@@ -674,12 +715,12 @@ pub fn find_rate() -> Option<PathBuf> {
 }
 
 /// Runs `rate CNF DRAT`: `Ok(true)` iff it prints `s VERIFIED` and exits 0.
-pub fn run_rate(rate: &Path, cnf: &Path, drat: &Path) -> Result<bool, String> {
+pub fn run_rate(rate: &Path, cnf: &Path, drat: &Path) -> Result<bool, Flaw> {
     let out = std::process::Command::new(rate)
         .arg(cnf)
         .arg(drat)
         .output()
-        .map_err(|e| format!("cannot run {}: {e}", rate.display()))?;
+        .map_err(|e| Flaw::Rate(format!("cannot run {}: {e}", rate.display())))?;
     let text = String::from_utf8_lossy(&out.stdout);
     let verified = text.lines().any(|l| l.trim() == "s VERIFIED");
     Ok(out.status.success() && verified)
@@ -705,7 +746,7 @@ pub fn check(cert: &Certificate, base: &Path, rate: Option<&Path>) -> Result<Acc
                 for (i, p) in y.iter().enumerate() {
                     paths.push(
                         path_of(g, p, &format!("continuation #{k}, robot #{i}"))
-                            .map_err(CheckError::Rejected)?,
+                            .map_err(|e| CheckError::Rejected(e.to_string()))?,
                     );
                 }
                 if let Some(why) = continuation_problem(&world, &paths) {
@@ -730,7 +771,7 @@ pub fn check(cert: &Certificate, base: &Path, rate: Option<&Path>) -> Result<Acc
             })
         }
         CertifiedVerdict::Attack { walk, end, proof } => {
-            let walk = path_of(g, walk, "walk").map_err(CheckError::Rejected)?;
+            let walk = path_of(g, walk, "walk").map_err(|e| CheckError::Rejected(e.to_string()))?;
             if let Some(why) = walk_problem(&world, &walk) {
                 return reject(format!("walk: {why}"));
             }
@@ -791,7 +832,7 @@ pub fn check(cert: &Certificate, base: &Path, rate: Option<&Path>) -> Result<Acc
                     drat_path.display(),
                     cnf_path.display()
                 )),
-                Err(e) => Err(CheckError::Unavailable(e)),
+                Err(e) => Err(CheckError::Unavailable(e.to_string())),
             }
         }
     }
@@ -1003,9 +1044,9 @@ impl SecureChecker {
     /// says which rule it breaks): its grid, plan, sensor, forbidden cells, detection mode
     /// and horizon. [`Statement::resolve`] checks its `(a, s)` and announced horizons too,
     /// but the checker uses none of them: every [`SecureChecker::check`] gives its own.
-    pub fn new(world: &Statement) -> Result<SecureChecker, String> {
+    pub fn new(world: &Statement) -> Result<SecureChecker, Flaw> {
         if world.plan.is_empty() || world.horizon == 0 {
-            return Err("the plan has no robot or H = 0".into());
+            return Err(Flaw::Statement("the plan has no robot or H = 0".into()));
         }
         Ok(SecureChecker::from_world(&world.resolve()?))
     }
@@ -1049,7 +1090,7 @@ impl SecureChecker {
         s: usize,
         announced: &[usize],
         ys: &[Vec<Vec<Cell>>],
-    ) -> Result<(), String> {
+    ) -> Result<(), Flaw> {
         self.check_with_plan(a, s, announced, false, ys)
     }
 
@@ -1062,7 +1103,7 @@ impl SecureChecker {
         announced: &[usize],
         plan: bool,
         witnesses: &[Vec<Vec<Cell>>],
-    ) -> Result<(), String> {
+    ) -> Result<(), Flaw> {
         let mut refs: Vec<&Vec<Vec<Cell>>> = Vec::with_capacity(witnesses.len() + 1);
         if plan {
             refs.push(&self.x);
@@ -1077,27 +1118,29 @@ impl SecureChecker {
         s: usize,
         announced: &[usize],
         ys: &[&Vec<Vec<Cell>>],
-    ) -> Result<(), String> {
+    ) -> Result<(), Flaw> {
         let w = &self.world;
         let n = w.robots();
         let h = w.horizon;
         if a >= n {
-            return Err(format!("attacker #{a} is not a robot ({n} robots)"));
+            return Err(Flaw::Statement(format!(
+                "attacker #{a} is not a robot ({n} robots)"
+            )));
         }
         if s >= h {
-            return Err(format!("s = {s} is not below H = {h}"));
+            return Err(Flaw::Statement(format!("s = {s} is not below H = {h}")));
         }
         if announced.len() != n {
-            return Err(format!(
+            return Err(Flaw::Statement(format!(
                 "{} announced horizons for {n} robots",
                 announced.len()
-            ));
+            )));
         }
         if let Some(i) = announced.iter().position(|&hi| hi < s + 2) {
-            return Err(format!(
+            return Err(Flaw::Statement(format!(
                 "robot #{i}: announced horizon {} < s + 2 (SEMANTICS §3)",
                 announced[i]
-            ));
+            )));
         }
         let is_x: Vec<bool> = ys.iter().map(|&y| *y == self.x).collect();
         if is_x.iter().any(|&b| !b) {
@@ -1110,7 +1153,9 @@ impl SecureChecker {
                     continue;
                 }
                 if let Some(why) = continuation_problem(&at, y) {
-                    return Err(format!("continuation #{k} is not in Y(s): {why}"));
+                    return Err(Flaw::Statement(format!(
+                        "continuation #{k} is not in Y(s): {why}"
+                    )));
                 }
             }
         }
@@ -1143,12 +1188,12 @@ impl SecureChecker {
             }
             Some(walk) => {
                 let shown = w.grid.walk_text(&walk);
-                Err(format!(
+                Err(Flaw::Statement(format!(
                     "a walk survives every continuation: {} (t = {}..{})",
                     shown,
                     s,
                     s + walk.len() - 1
-                ))
+                )))
             }
         }
     }
@@ -1462,7 +1507,7 @@ mod tests {
     fn statement_with_invalid_plan_is_rejected() {
         let mut st = world_statement(Detection::CoObservation);
         st.plan[1] = vec![[0, 0], [0, 0], [0, 0]];
-        assert!(st.resolve().unwrap_err().contains("not valid"));
+        assert!(st.resolve().unwrap_err().to_string().contains("not valid"));
     }
 
     #[test]

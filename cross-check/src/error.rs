@@ -47,36 +47,9 @@ pub enum Error {
         #[source]
         source: Box<dyn std::error::Error + Send + Sync>,
     },
-    /// The statement of a decision does not resolve against its grid (the checker's
-    /// message).
+    /// The trusted checker rejected a decision's certificate, or could not check it.
     #[error("{0}")]
-    Statement(String),
-    /// A continuation of a `Secure` certificate is not in `Y(s)` (SEMANTICS §5).
-    #[error("continuation #{index} not in Y(s): {why}")]
-    NotAContinuation {
-        /// Its position in the certificate.
-        index: usize,
-        /// The checker's reason.
-        why: String,
-    },
-    /// A walk survives every continuation of a `Secure` certificate.
-    #[error("a walk of {steps} steps survives")]
-    WalkSurvives {
-        /// The walk's steps.
-        steps: usize,
-    },
-    /// The walk of an `Attack` is not a walk of the attacker (the checker's reason).
-    #[error("attack walk: {0}")]
-    BadWalk(String),
-    /// The announced plan itself detects the walk of an `Attack`.
-    #[error("the plan itself detects the attack walk at t = {t}")]
-    DetectedByPlan {
-        /// The time of the detection.
-        t: usize,
-    },
-    /// The walk of an `Attack` ends before `H` off the attacker's plan.
-    #[error("the walk ends early off the plan")]
-    EndsOffPlan,
+    Rejected(#[source] checker::CheckError),
 }
 
 impl Error {

@@ -12,7 +12,6 @@
 //! engines' search).
 
 use crate::error::{Error, Result};
-use checker::{continuation_problem, surviving_walk, walk_problem, World};
 use families::Case;
 use instances::decision::{Decision, Guarantee, Outcome, Verdict};
 use instances::engine::EngineError;
@@ -164,53 +163,21 @@ impl CaseResult {
     }
 }
 
-/// Checks a certificate-carrying decision with the trusted checker: `Ok(true)` when the
+/// Checks a certificate-carrying decision with the trusted checker's one in-memory entry
+/// point ([`checker::check`], the code of `hola check-certificate`): `Ok(true)` when the
 /// certificate (a `Secure` certificate or an attack walk) is accepted, `Ok(false)` when
-/// the decision carries none.
+/// the decision carries none. An `Attack` has no DRAT proof here: its walk is checked, its
+/// UNSAT claim is the exact engine's, compared with brute force by the cross-check itself.
 ///
 /// # Errors
-/// Why the certificate is rejected: [`Error::Statement`], [`Error::NotAContinuation`],
-/// [`Error::WalkSurvives`], [`Error::BadWalk`], [`Error::DetectedByPlan`],
-/// [`Error::EndsOffPlan`].
+/// [`Error::Rejected`] with the checker's reason.
 pub fn check_certificate(view: &ProblemView<'_>, d: &Decision) -> Result<bool> {
-    let world: World = view
-        .statement(d.attacker, d.s)
-        .resolve()
-        .map_err(Error::Statement)?;
-    match &d.outcome {
-        Outcome::Secure {
-            certificate: Some(cert),
-        } => {
-            let ys = cert.continuations(view.plan, view.horizon);
-            for (k, y) in ys.iter().enumerate() {
-                if let Some(why) = continuation_problem(&world, y) {
-                    return Err(Error::NotAContinuation { index: k, why });
-                }
-            }
-            if let Some(w) = surviving_walk(&world, &ys) {
-                return Err(Error::WalkSurvives { steps: w.len() - 1 });
-            }
-            Ok(true)
-        }
-        Outcome::Attack { walk } => {
-            if let Some(why) = walk_problem(&world, walk) {
-                return Err(Error::BadWalk(why));
-            }
-            let x = view.padded_plan();
-            let s = d.s;
-            for t in s + 1..s + walk.len() {
-                if world.detected(&x, t, walk[t - s - 1], walk[t - s]) {
-                    return Err(Error::DetectedByPlan { t });
-                }
-            }
-            let e = s + walk.len() - 1;
-            if e < view.horizon && x[d.attacker][e] != walk[e - s] {
-                return Err(Error::EndsOffPlan);
-            }
-            Ok(true)
-        }
-        _ => Ok(false),
-    }
+    let Some(cert) = view.certificate("cross-check", d, None) else {
+        return Ok(false);
+    };
+    checker::check(&cert, std::path::Path::new("."), None)
+        .map(|_| true)
+        .map_err(Error::Rejected)
 }
 
 /// Runs one engine on every `(a, s)` of a scenario.

@@ -45,7 +45,7 @@ pub enum ExactError {
     /// A statement built from the problem does not resolve (SEMANTICS §6); the message
     /// names robot, time and rule.
     #[error("invalid problem: {0}")]
-    Invalid(String),
+    Invalid(#[source] checker::Flaw),
     /// The brute-force oracle refuses an input above its size bound.
     #[error("too large for the brute-force oracle: {what} is {value}, the bound is {limit}")]
     TooLarge {

@@ -643,7 +643,7 @@ impl Scenario {
             ScheduleDoc::Table(t) => {
                 let label = t.description.clone().unwrap_or_else(|| "custom".into());
                 Schedule::from_custom(t, &names, horizon, &label)
-                    .map_err(|e| ScheduleError::Entry(entry(&label, e)))
+                    .map_err(|e| ScheduleError::Entry(entry(&label, texts(&e))))
             }
             ScheduleDoc::Spec(ScheduleSpec::Custom(p)) => {
                 let path = if Path::new(p).is_absolute() {
@@ -659,7 +659,10 @@ impl Scenario {
                     .clone()
                     .unwrap_or_else(|| format!("custom:{p}"));
                 Schedule::from_custom(&t, &names, horizon, &label).map_err(|e| {
-                    let msgs = entry(&label, e).iter().map(ToString::to_string).collect();
+                    let msgs = entry(&label, texts(&e))
+                        .iter()
+                        .map(ToString::to_string)
+                        .collect();
                     ScheduleError::Other(Error::invalid(file, msgs))
                 })
             }
@@ -813,6 +816,11 @@ pub fn doc_to_yaml(doc: &ScenarioDoc) -> String {
         other => out.push_str(&flow(other)),
     }
     out
+}
+
+/// The messages of `items`, in order.
+fn texts<T: std::fmt::Display>(items: &[T]) -> Vec<String> {
+    items.iter().map(ToString::to_string).collect()
 }
 
 #[cfg(test)]

@@ -185,6 +185,37 @@ pub struct Schedule {
     pub horizons: Vec<Vec<usize>>,
 }
 
+/// Why a custom schedule table is not a schedule of its instance (SEMANTICS §3).
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum TableViolation {
+    /// A row names a robot that the instance does not have.
+    #[error("robot `{name}`: not a robot of the instance")]
+    UnknownRobot {
+        /// The row's robot name.
+        name: String,
+    },
+    /// A robot of the instance has no row.
+    #[error("robot `{name}`: no horizons given")]
+    MissingRobot {
+        /// The robot.
+        name: String,
+    },
+    /// A row is shorter than the decision times it must cover.
+    #[error("robot `{name}`: {given} horizons given, {needed} decision times needed")]
+    TooShort {
+        /// The robot.
+        name: String,
+        /// Entries in its row.
+        given: usize,
+        /// Decision times to cover.
+        needed: usize,
+    },
+    /// A row breaks a rule of §3 (`h ≥ s + 2`, non-decreasing); the message names the robot
+    /// by name, the decision time and the rule.
+    #[error("{0}")]
+    Rule(String),
+}
+
 impl Schedule {
     /// The `(p,k)` schedule for `robots` robots over decision times `0..num_times`.
     pub fn pk(p: usize, k: usize, robots: usize, num_times: usize) -> Schedule {
@@ -225,6 +256,7 @@ impl Schedule {
     }
 
     /// A schedule from a custom table; `names` are the instance's robot names in order.
+    /// The errors are every [`TableViolation`] of the table.
     /// Every robot must be present with at least `num_times` entries; extra entries are
     /// kept. Unknown names are errors.
     pub fn from_custom(
@@ -232,21 +264,24 @@ impl Schedule {
         names: &[&str],
         num_times: usize,
         label: &str,
-    ) -> Result<Schedule, Vec<String>> {
+    ) -> Result<Schedule, Vec<TableViolation>> {
         let mut errs = Vec::new();
         for n in custom.horizons.keys() {
             if !names.contains(&n.as_str()) {
-                errs.push(format!("robot `{n}`: not a robot of the instance"));
+                errs.push(TableViolation::UnknownRobot { name: n.clone() });
             }
         }
         let mut horizons = Vec::with_capacity(names.len());
         for n in names {
             match custom.horizons.get(*n) {
-                None => errs.push(format!("robot `{n}`: no horizons given")),
-                Some(h) if h.len() < num_times => errs.push(format!(
-                    "robot `{n}`: {} horizons given, {num_times} decision times needed",
-                    h.len()
-                )),
+                None => errs.push(TableViolation::MissingRobot {
+                    name: n.to_string(),
+                }),
+                Some(h) if h.len() < num_times => errs.push(TableViolation::TooShort {
+                    name: n.to_string(),
+                    given: h.len(),
+                    needed: num_times,
+                }),
                 Some(h) => horizons.push(h.clone()),
             }
         }
@@ -259,7 +294,10 @@ impl Schedule {
         };
         let bad = s.violations();
         if !bad.is_empty() {
-            return Err(bad.iter().map(|v| v.named(names[v.robot()])).collect());
+            return Err(bad
+                .iter()
+                .map(|v| TableViolation::Rule(v.named(names[v.robot()])))
+                .collect());
         }
         Ok(s)
     }

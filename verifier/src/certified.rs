@@ -280,17 +280,27 @@ impl Checker {
         announced: &[usize],
         plan: bool,
         deltas: &[DeltaContinuation],
-    ) -> Result<(), String> {
+    ) -> Result<(), Rejection> {
         match self {
-            Checker::Bitset(c) => c
-                .check(a, s, announced, plan, deltas)
-                .map_err(|e| e.to_string()),
+            Checker::Bitset(c) => Ok(c.check(a, s, announced, plan, deltas)?),
             Checker::Reference(c, x) => {
                 let full: Vec<Vec<Vec<Cell>>> = deltas.iter().map(|d| d.to_full(x)).collect();
-                c.check_with_plan(a, s, announced, plan, &full)
+                Ok(c.check_with_plan(a, s, announced, plan, &full)?)
             }
         }
     }
+}
+
+/// Why the trusted checker rejected a certificate of the engine: the bitset checker's or
+/// the reference checker's reason (an internal error of the engine, never a `Secure`).
+#[derive(Debug, thiserror::Error)]
+enum Rejection {
+    /// The bitset checker's reason.
+    #[error("{0}")]
+    Bitset(#[from] checker::bitset::CheckFailure),
+    /// The reference checker's reason.
+    #[error("{0}")]
+    Reference(#[from] checker::Flaw),
 }
 
 /// A certificate carried from one decision time of an attacker to the next (docs/certified.md,
@@ -374,16 +384,16 @@ impl<'p> Prepared<'p> {
         let g = view.grid;
         let n = view.robots();
         let h = view.horizon;
-        let refused = |e: String| EngineError::Internal {
+        let refused = |e: &dyn std::fmt::Display| EngineError::Internal {
             engine: "certified".into(),
             message: format!("the trusted checker refuses the problem: {e}"),
         };
         let checker = match cfg.checker {
-            CheckerKind::Bitset => Checker::Bitset(
-                BitsetChecker::new(&view.statement(0, 0)).map_err(|e| refused(e.to_string()))?,
-            ),
+            CheckerKind::Bitset => {
+                Checker::Bitset(BitsetChecker::new(&view.statement(0, 0)).map_err(|e| refused(&e))?)
+            }
             CheckerKind::Reference => Checker::Reference(
-                SecureChecker::new(&view.statement(0, 0)).map_err(refused)?,
+                SecureChecker::new(&view.statement(0, 0)).map_err(|e| refused(&e))?,
                 view.padded_plan(),
             ),
         };
@@ -1298,7 +1308,7 @@ impl<'p> Prepared<'p> {
                 engine: "certified".into(),
                 attacker: a,
                 s,
-                reason,
+                reason: reason.to_string(),
             }),
         }
     }
