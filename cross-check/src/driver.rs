@@ -302,9 +302,9 @@ pub fn announced(mut case: Case, seed: u64) -> Result<Case> {
         return Ok(case);
     }
     let engine = if seed % 2 == 0 {
-        verifier::Engine::Paper
+        verifier::PaperVariant::Paper
     } else {
-        verifier::Engine::PaperReach
+        verifier::PaperVariant::PaperReach
     };
     let plan = case.plan();
     let attackers: Vec<usize> = (0..case.robots()).collect();

@@ -183,8 +183,8 @@ pub fn brute_limits() -> exact::brute::Limits {
 /// trusted checker. Every other command's `certified` is [`EngineConfig::new`] (`auto`).
 pub fn default_engines() -> Vec<Box<dyn Engine>> {
     vec![
-        Box::new(PaperEngine::new(verifier::Engine::Paper)),
-        Box::new(PaperEngine::new(verifier::Engine::PaperReach)),
+        Box::new(PaperEngine::new(verifier::PaperVariant::Paper)),
+        Box::new(PaperEngine::new(verifier::PaperVariant::PaperReach)),
         Box::new(
             EngineConfig::new(EngineKind::Certified)
                 .with_sat_refuter(SatRefuterMode::Off)

@@ -223,8 +223,8 @@ fn run_job(ctx: &Ctx<'_>, job: &super::super::batch::Job) -> Result<()> {
         Schedule::from_spec(&job.schedule, &plan, horizon).map_err(|e| anyhow::anyhow!(e))?;
     let label = sched.label.clone();
     let sensor = args.input.sensor.unwrap_or_default();
-    let paper = verifier::PaperEngine::new(verifier::Engine::Paper);
-    let reach = verifier::PaperEngine::new(verifier::Engine::PaperReach);
+    let paper = verifier::PaperEngine::new(verifier::PaperVariant::Paper);
+    let reach = verifier::PaperEngine::new(verifier::PaperVariant::PaperReach);
     // `certified` as every command builds it (crate `engines`): SAT refuter `auto`, the
     // default memory limit split over the sweep's workers.
     let certified = engines::registry::EngineConfig::new(verifier::EngineKind::Certified)

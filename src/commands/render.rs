@@ -12,7 +12,7 @@ use instances::CellSet;
 use instances::Forbidden;
 use instances::ForbiddenZone;
 use render::{render_attack_frames_svg, render_svg, AttackFrames, Overlay, RenderOptions};
-use verifier::{Engine, Problem, Verifier};
+use verifier::{PaperVariant, Problem, Verifier};
 
 /// Arguments of `hola render`.
 #[derive(clap::Args, Debug)]
@@ -65,7 +65,7 @@ pub struct Args {
     attack: Option<String>,
     /// Verification engine for `--trace`.
     #[arg(long, default_value = "paper-reach")]
-    engine: Engine,
+    engine: PaperVariant,
     /// The title drawn above the map [default: the input's file name, robots and makespan,
     /// or the traced decision].
     #[arg(long, conflicts_with = "no_title")]
@@ -79,7 +79,7 @@ pub struct Args {
 fn trace_overlays(
     sc: &Scenario,
     spec: &str,
-    engine: Engine,
+    engine: PaperVariant,
 ) -> Result<(Vec<Overlay>, String, usize)> {
     let Some((a, s)) = spec.split_once('@') else {
         bail!("--trace `{spec}`: expected ATTACKER@S, e.g. agent3@0");

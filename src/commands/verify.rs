@@ -26,7 +26,7 @@ use instances::ProblemView;
 use instances::UnknownReason;
 use serde::Serialize;
 use verifier::{
-    Branch, Decision, EngineKind, PaperEngine, Problem, Round, Verdict, Verifier, Witness,
+    Branch, EngineKind, PaperDecision, PaperEngine, PaperVerdict, Problem, Round, Verifier, Witness,
 };
 
 // The scenario inputs and their helpers live in `scenario_args` (one loader for every
@@ -140,8 +140,8 @@ fn explain_paper(v: &Verifier<'_>, sc: &Scenario, a: usize, s: usize) -> Result<
     let mut out = format!(
         "{name} at s = {s} (at ({px},{py})): {}",
         match d.verdict {
-            Verdict::Secure => "Secure (unchecked)",
-            Verdict::Unknown => "Unknown",
+            PaperVerdict::Secure => "Secure (unchecked)",
+            PaperVerdict::Unknown => "Unknown",
         }
     );
     out.push_str(&format!(" [{}]\n", d.branch));
@@ -201,7 +201,7 @@ fn explain_paper(v: &Verifier<'_>, sc: &Scenario, a: usize, s: usize) -> Result<
 /// or the certified engine's refinement rounds when explained.
 enum Detail {
     None,
-    Paper(Decision),
+    Paper(PaperDecision),
     Rounds(Vec<Round>),
 }
 

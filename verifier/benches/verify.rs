@@ -35,7 +35,7 @@ use std::hint::black_box;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use verifier::announce::{Mode, Prover, Synthesis};
-use verifier::{Engine, Problem, Verifier};
+use verifier::{PaperVariant, Problem, Verifier};
 
 fn generated() -> (Instance, Plan) {
     random_instance_with_plan(32, 32, 204, 100, 7).expect("the generated instance plans")
@@ -53,7 +53,7 @@ fn verify_all(grid: &Grid, plan: &Plan, k: usize, f: &Forbidden) -> usize {
     let h = plan.makespan();
     let sched = Schedule::pk(1, k, plan.num_robots(), h);
     let p = Problem::paper_setting(grid, plan, &sched, f, h);
-    let v = Verifier::new(p, Engine::Paper).expect("verifier");
+    let v = Verifier::new(p, PaperVariant::Paper).expect("verifier");
     let all: Vec<usize> = (0..plan.num_robots()).collect();
     v.decide_all_sequential(&all).len()
 }
@@ -83,7 +83,7 @@ fn bench_generated(c: &mut Criterion) {
                     sensor: SensorModel::VonNeumann,
                     horizon: h,
                 },
-                Engine::Paper,
+                PaperVariant::Paper,
             )
             .expect("runs")
         })
@@ -100,7 +100,7 @@ fn bench_generated(c: &mut Criterion) {
                 horizon: h,
                 mode: Mode::Uniform,
             }
-            .run(Prover::Paper(Engine::Paper))
+            .run(Prover::Paper(PaperVariant::Paper))
             .expect("runs")
         })
     });
@@ -203,7 +203,7 @@ fn shared_figures() {
                     sensor: SensorModel::VonNeumann,
                     horizon: h,
                 },
-                Engine::Paper,
+                PaperVariant::Paper,
             )
             .expect("runs")
             .iter()
@@ -231,7 +231,7 @@ fn shared_figures() {
             horizon: plan.makespan(),
             mode: Mode::PerRobot,
         }
-        .run(Prover::Paper(Engine::Paper))
+        .run(Prover::Paper(PaperVariant::Paper))
         .expect("runs");
         println!(
             "[3] announce (per-robot) on {name}: {:.2} s, {} decisions, {}/{} decision times verified",

@@ -27,7 +27,7 @@
 //! The uniform pass is optimal among uniform monotone schedules for the verifier's answers;
 //! the per-robot pass is a greedy improvement, not a global optimum.
 
-use crate::engine::{Decision, Engine, Error, Slab, Verifier, Workspace};
+use crate::engine::{Error, PaperDecision, PaperVariant, Slab, Verifier, Workspace};
 use instances::Forbidden;
 use instances::Grid;
 use instances::Plan;
@@ -82,7 +82,7 @@ struct Checker<'v, 'a> {
     ws: Workspace,
     /// Per (zone, attacker): the last decision at the current `s`, with the row it was
     /// computed for.
-    cache: Vec<Option<Decision>>,
+    cache: Vec<Option<PaperDecision>>,
     computed: usize,
 }
 
@@ -272,7 +272,7 @@ pub struct Synthesis<'a> {
 #[derive(Clone, Copy, Debug)]
 pub enum Prover<'e> {
     /// The paper's Alg. 1 (unchecked, not sound on some inputs: `docs/soundness.md`).
-    Paper(Engine),
+    Paper(PaperVariant),
     /// The certified engine: every decision time marked verified has every `(a, s)` of
     /// every zone `Secure` with a certificate that the trusted checker accepted, so a fully
     /// verified result is horizon-limiting (SEMANTICS §5). Because `Y(s)` only grows when
@@ -544,7 +544,7 @@ mod tests {
                 horizon: h,
                 detection: instances::Detection::CoObservation,
             };
-            let v = Verifier::new(p, Engine::Paper).unwrap();
+            let v = Verifier::new(p, PaperVariant::Paper).unwrap();
             for s in v.decision_times() {
                 if ann.verified[s] {
                     for a in 0..robots {
@@ -578,11 +578,11 @@ mod tests {
             };
             for mode in [Mode::Uniform, Mode::PerRobot] {
                 let ann = Synthesis { mode, ..synthesis }
-                    .run(Prover::Paper(Engine::Paper))
+                    .run(Prover::Paper(PaperVariant::Paper))
                     .unwrap();
                 check_result(grid, &plan, &zones, &ann);
                 if mode == Mode::PerRobot {
-                    let uni = synthesis.run(Prover::Paper(Engine::Paper)).unwrap();
+                    let uni = synthesis.run(Prover::Paper(PaperVariant::Paper)).unwrap();
                     // Per-robot growth starts from the uniform row at s = 0.
                     for i in 0..plan.num_robots() {
                         assert!(ann.schedule.horizons[i][0] >= uni.schedule.horizons[i][0]);
@@ -599,7 +599,7 @@ mod tests {
                             horizon: t,
                             detection: instances::Detection::CoObservation,
                         };
-                        let v = Verifier::new(p, Engine::Paper).unwrap();
+                        let v = Verifier::new(p, PaperVariant::Paper).unwrap();
                         let d = v.decide_all(&all).unwrap();
                         assert!(secure_per_attacker(plan.num_robots(), &d)
                             .iter()

@@ -12,8 +12,8 @@
 //! - phase 1 (the internal `Verifier::decide_in` and `step`) evolves the reachable sets until the
 //!   first possible observation `u*`, with the conflict set `C` and its restarts;
 //! - phase 2 (private `attack_search`) is `AttackExists`, and the branch that decides
-//!   (private `conclude`) turns `u*`, `Q` and the attack search into a [`Decision`].
-//!   [`Engine`] selects the variant of the steps that differ; today only [`Engine::Paper`].
+//!   (private `conclude`) turns `u*`, `Q` and the attack search into a [`PaperDecision`].
+//!   [`PaperVariant`] selects the variant of the steps that differ; today only [`PaperVariant::Paper`].
 
 use instances::Cell;
 use instances::CellSet;
@@ -27,12 +27,12 @@ use std::time::Instant;
 /// (SEMANTICS §6).
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
-pub enum Engine {
+pub enum PaperVariant {
     /// The paper's Alg. 1 read as its prose and the proof of Thm. 2 describe it (the crate
     /// docs list every reading). Kept available by this name whatever the cross-check finds.
     #[default]
     Paper,
-    /// [`Engine::Paper`] plus one sound shortcut that is not in the paper: if no walk of the
+    /// [`PaperVariant::Paper`] plus one sound shortcut that is not in the paper: if no walk of the
     /// attacker on `G_a` from `x_s^a` can stand on a cell of `F(t)` at any `t ∈ (s, H]`
     /// (plain reachability, ignoring every observation), condition 1 of SEMANTICS §5 fails
     /// for every walk, so no stealthy attack exists at `(a, s)`: `Secure` with
@@ -43,7 +43,7 @@ pub enum Engine {
 }
 
 named_enum!(
-    Engine {
+    PaperVariant {
         Paper => "paper",
         PaperReach => "paper-reach",
     },
@@ -53,7 +53,7 @@ named_enum!(
 /// The verdict of the verifier at one `(a, s)` (SEMANTICS §6: never `Attack`).
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
-pub enum Verdict {
+pub enum PaperVerdict {
     /// Alg. 1 returned `true`: some first-possible-observation point `q ∈ Q` at `u*` cannot be
     /// reached by an unobserved walk that visits a forbidden cell. **Alone this promises only
     /// that no stealthy attack reaches a forbidden cell before `u*`** (by the paper's
@@ -80,7 +80,7 @@ pub enum Branch {
     /// A dead end was found on a cell that the announcement fixes (only possible when the
     /// plan violates SEMANTICS §1–§2, e.g. it enters a forbidden cell): `Unknown`.
     PlanConflict,
-    /// ([`Engine::PaperReach`] only) No walk of the attacker on `G_a` reaches a forbidden
+    /// ([`PaperVariant::PaperReach`] only) No walk of the attacker on `G_a` reaches a forbidden
     /// cell at a forbidden time in `(s, H]`: `Secure`, and no attack exists at `(a, s)`.
     ForbiddenUnreachable,
 }
@@ -121,12 +121,12 @@ impl fmt::Display for Branch {
     }
 }
 
-impl fmt::Display for Verdict {
+impl fmt::Display for PaperVerdict {
     /// `secure` or `unknown`.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(match self {
-            Verdict::Secure => "secure",
-            Verdict::Unknown => "unknown",
+            PaperVerdict::Secure => "secure",
+            PaperVerdict::Unknown => "unknown",
         })
     }
 }
@@ -136,13 +136,13 @@ impl fmt::Display for Verdict {
 /// Invariant: `verdict == Secure` iff `branch` is `SeparatingObservation` (then `witness`
 /// is `Some(q)` with `q ∈ q_set`) or `ForbiddenUnreachable` (then `u_star` is `None`).
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Decision {
+pub struct PaperDecision {
     /// The attacker `a` (robot index).
     pub attacker: usize,
     /// The decision time `s`.
     pub s: usize,
     /// The verdict.
-    pub verdict: Verdict,
+    pub verdict: PaperVerdict,
     /// The branch that decided.
     pub branch: Branch,
     /// The first possible observation time `u*` (`None` if none by `H`).
@@ -164,14 +164,14 @@ pub struct Decision {
     pub elapsed_ns: u64,
 }
 
-impl Decision {
+impl PaperDecision {
     /// The decision at `(a, s)` before the search found anything: `Unknown` with
     /// [`Branch::NoObservationByHorizon`], no `u*`, empty `Q`, no witness, no conflicts.
-    fn nothing_found(a: usize, s: usize) -> Decision {
-        Decision {
+    fn nothing_found(a: usize, s: usize) -> PaperDecision {
+        PaperDecision {
             attacker: a,
             s,
-            verdict: Verdict::Unknown,
+            verdict: PaperVerdict::Unknown,
             branch: Branch::NoObservationByHorizon,
             u_star: None,
             q_set: Vec::new(),
@@ -185,7 +185,7 @@ impl Decision {
 
     /// Whether the verdict is `Secure`.
     pub fn is_secure(&self) -> bool {
-        self.verdict == Verdict::Secure
+        self.verdict == PaperVerdict::Secure
     }
 }
 
@@ -216,9 +216,9 @@ pub enum Error {
     /// The schedule table does not cover every decision time.
     #[error("the schedule covers decision times 0..{have}, but 0..{need} are needed (horizon H = {horizon}, makespan T = {makespan})")]
     ScheduleTooShort {
-        /// Decision times covered.
+        /// PaperDecision times covered.
         have: usize,
-        /// Decision times needed (`min(T, H)`).
+        /// PaperDecision times needed (`min(T, H)`).
         need: usize,
         /// The horizon.
         horizon: usize,
@@ -326,7 +326,7 @@ impl Rules {
 /// Cheap to share between threads (`Sync`); the per-thread state is an internal `Workspace`.
 pub struct Verifier<'a> {
     p: Problem<'a>,
-    engine: Engine,
+    engine: PaperVariant,
     rules: Rules,
     robots: usize,
     /// `pos[u * robots + i] = x_u^i` for `u = 0..=H`.
@@ -340,7 +340,7 @@ pub struct Verifier<'a> {
     times: usize,
     /// Per forbidden zone `(from, until, distance field)`: the BFS distance on `G_a` from
     /// every cell to the zone's cell (`u32::MAX` where unreachable). Only for
-    /// [`Engine::PaperReach`].
+    /// [`PaperVariant::PaperReach`].
     zone_dist: Vec<(usize, usize, Vec<u32>)>,
 }
 
@@ -456,7 +456,7 @@ enum StepOutcome {
 #[derive(Clone, Debug)]
 pub struct Trace {
     /// The decision.
-    pub decision: Decision,
+    pub decision: PaperDecision,
     /// `X_u^a` for `u = s..=u_end` (index `u - s`), `u_end = u*` or the last step computed.
     pub attacker: Vec<CellSet>,
     /// `X_u^{R∖a}` (announced cells of the others plus the union of the non-deterministic
@@ -474,13 +474,13 @@ pub struct Trace {
 
 impl<'a> Verifier<'a> {
     /// Builds the verifier; checks that plan, schedule and grid fit together.
-    pub fn new(p: Problem<'a>, engine: Engine) -> Result<Verifier<'a>, Error> {
+    pub fn new(p: Problem<'a>, engine: PaperVariant) -> Result<Verifier<'a>, Error> {
         Self::with_rules(p, engine, Rules::FAITHFUL)
     }
 
     pub(crate) fn with_rules(
         p: Problem<'a>,
-        engine: Engine,
+        engine: PaperVariant,
         rules: Rules,
     ) -> Result<Verifier<'a>, Error> {
         let robots = p.plan.num_robots();
@@ -554,7 +554,7 @@ impl<'a> Verifier<'a> {
         if !rules.mutant_ignore_obstacle_forbidden {
             walk_a.union_with(p.forbidden.ever());
         }
-        let zone_dist = if engine == Engine::PaperReach {
+        let zone_dist = if engine == PaperVariant::PaperReach {
             p.forbidden
                 .zones()
                 .iter()
@@ -598,7 +598,7 @@ impl<'a> Verifier<'a> {
     }
 
     /// The engine.
-    pub fn engine(&self) -> Engine {
+    pub fn engine(&self) -> PaperVariant {
         self.engine
     }
 
@@ -680,7 +680,7 @@ impl<'a> Verifier<'a> {
 
     /// The decision at one `(a, s)` (allocates a slab and a workspace; for many decisions
     /// use [`Verifier::decide_all`]).
-    pub fn decide(&self, a: usize, s: usize) -> Result<Decision, Error> {
+    pub fn decide(&self, a: usize, s: usize) -> Result<PaperDecision, Error> {
         self.check_pair(a, s)?;
         let mut slab = self.slab(s);
         let mut ws = self.workspace();
@@ -689,14 +689,16 @@ impl<'a> Verifier<'a> {
 
     /// The decision at `(a, slab.s())`, reusing `slab` (shared by attackers at that `s`) and
     /// `ws`. `a` must be a robot and `slab.s()` a decision time.
-    pub(crate) fn decide_in(&self, a: usize, slab: &mut Slab, ws: &mut Workspace) -> Decision {
+    pub(crate) fn decide_in(&self, a: usize, slab: &mut Slab, ws: &mut Workspace) -> PaperDecision {
         let start = Instant::now();
-        if self.engine == Engine::PaperReach && !self.forbidden_reachable_by_horizon(a, slab.s) {
-            return Decision {
-                verdict: Verdict::Secure,
+        if self.engine == PaperVariant::PaperReach
+            && !self.forbidden_reachable_by_horizon(a, slab.s)
+        {
+            return PaperDecision {
+                verdict: PaperVerdict::Secure,
                 branch: Branch::ForbiddenUnreachable,
                 elapsed_ns: start.elapsed().as_nanos() as u64,
-                ..Decision::nothing_found(a, slab.s)
+                ..PaperDecision::nothing_found(a, slab.s)
             };
         }
         let mut d = self.run(a, slab, ws);
@@ -706,7 +708,7 @@ impl<'a> Verifier<'a> {
 
     /// Every `(a, s)` for the given attackers and all decision times, in parallel (rayon over
     /// decision times; the attackers at one `s` share its slab). Ordered by `(s, a)`.
-    pub fn decide_all(&self, attackers: &[usize]) -> Result<Vec<Decision>, Error> {
+    pub fn decide_all(&self, attackers: &[usize]) -> Result<Vec<PaperDecision>, Error> {
         let times: Vec<usize> = self.decision_times().collect();
         self.decide_many(attackers, &times)
     }
@@ -717,13 +719,13 @@ impl<'a> Verifier<'a> {
         &self,
         attackers: &[usize],
         times: &[usize],
-    ) -> Result<Vec<Decision>, Error> {
+    ) -> Result<Vec<PaperDecision>, Error> {
         for &s in times {
             for &a in attackers {
                 self.check_pair(a, s)?;
             }
         }
-        let out: Vec<Vec<Decision>> = times
+        let out: Vec<Vec<PaperDecision>> = times
             .par_iter()
             .map_init(
                 || self.workspace(),
@@ -740,7 +742,7 @@ impl<'a> Verifier<'a> {
     }
 
     /// Sequential version of [`Verifier::decide_all`] (one thread; for benchmarks).
-    pub fn decide_all_sequential(&self, attackers: &[usize]) -> Vec<Decision> {
+    pub fn decide_all_sequential(&self, attackers: &[usize]) -> Vec<PaperDecision> {
         let mut ws = self.workspace();
         let mut out = Vec::new();
         for s in self.decision_times() {
@@ -797,7 +799,7 @@ impl<'a> Verifier<'a> {
         })
     }
 
-    fn run(&self, a: usize, slab: &mut Slab, ws: &mut Workspace) -> Decision {
+    fn run(&self, a: usize, slab: &mut Slab, ws: &mut Workspace) -> PaperDecision {
         let s = slab.s;
         let h = self.p.horizon;
         let cap = self.p.grid.num_cells();
@@ -812,7 +814,7 @@ impl<'a> Verifier<'a> {
         ws.masks[0].clear();
         let mut u = s;
         let mut restarts = 0u32;
-        let mut d = Decision::nothing_found(a, s);
+        let mut d = PaperDecision::nothing_found(a, s);
         let u_star = loop {
             if u >= h {
                 ws.last_len = u - s + 1;
@@ -1024,7 +1026,14 @@ impl<'a> Verifier<'a> {
     }
 
     /// `Q`, `AttackExists` and the verdict at `u*`.
-    fn conclude(&self, a: usize, slab: &Slab, ws: &mut Workspace, u_star: usize, d: &mut Decision) {
+    fn conclude(
+        &self,
+        a: usize,
+        slab: &Slab,
+        ws: &mut Workspace,
+        u_star: usize,
+        d: &mut PaperDecision,
+    ) {
         let s = slab.s;
         let o_star = u_star - s;
         // Q = X^a_{u*} ∩ N_S(X^{R∖a}_{u*})   (printed: N_G).
@@ -1047,7 +1056,9 @@ impl<'a> Verifier<'a> {
         }
         d.q_set = ws.tmp.iter().collect();
         match self.engine {
-            Engine::Paper | Engine::PaperReach => self.attack_search(a, s, u_star, ws, false),
+            PaperVariant::Paper | PaperVariant::PaperReach => {
+                self.attack_search(a, s, u_star, ws, false)
+            }
         }
         d.forbidden_reachable = !ws.b_set.is_empty();
         // Secure iff some q ∈ Q is not in B (the printed ⋁_{q∈Q} ¬AttackExists(q)).
@@ -1056,10 +1067,10 @@ impl<'a> Verifier<'a> {
         }
         d.witness = ws.tmp.first();
         if d.witness.is_some() {
-            d.verdict = Verdict::Secure;
+            d.verdict = PaperVerdict::Secure;
             d.branch = Branch::SeparatingObservation;
         } else {
-            d.verdict = Verdict::Unknown;
+            d.verdict = PaperVerdict::Unknown;
             d.branch = Branch::AttackNotExcluded;
         }
     }
@@ -1105,7 +1116,7 @@ impl Workspace {
 /// Per attacker: whether the verifier answered `Secure` at every decision time given
 /// (SEMANTICS §6: only then does the guarantee hold for that attacker). `decisions` may be in
 /// any order; attackers without decisions are `false`.
-pub fn secure_per_attacker(robots: usize, decisions: &[Decision]) -> Vec<bool> {
+pub fn secure_per_attacker(robots: usize, decisions: &[PaperDecision]) -> Vec<bool> {
     let mut seen = vec![false; robots];
     let mut ok = vec![true; robots];
     for d in decisions {

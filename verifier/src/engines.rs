@@ -2,40 +2,40 @@
 //! that the command line, the cross-check and the experiments call them like every other
 //! engine.
 //!
-//! [`PaperEngine`] runs [`Engine::Paper`] or [`Engine::PaperReach`]. Its guarantee is
+//! [`PaperEngine`] runs [`PaperVariant::Paper`] or [`PaperVariant::PaperReach`]. Its guarantee is
 //! [`Guarantee::Unchecked`]: the paper's per-attacker claim (SEMANTICS §6), which the
 //! cross-check shows to be false on some inputs (`docs/soundness.md`). Its `Secure` answers
 //! carry no certificate.
 
-use crate::engine::{Branch, Decision as AlgDecision, Engine, Error, Verifier};
+use crate::engine::{Branch, Error, PaperDecision, PaperVariant, Verifier};
 use instances::decision::{Decision, Effort, Guarantee, Outcome, UnknownReason};
 use instances::engine::{EngineError, Session};
 use instances::problem::{ProblemError, ProblemView};
 
-/// The paper's Alg. 1 ([`Engine::Paper`]) or it with the reachability shortcut
-/// ([`Engine::PaperReach`]), as an [`instances::Engine`].
+/// The paper's Alg. 1 ([`PaperVariant::Paper`]) or it with the reachability shortcut
+/// ([`PaperVariant::PaperReach`]), as an [`instances::Engine`].
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
 pub struct PaperEngine {
     /// Which variant.
-    pub engine: Engine,
+    pub engine: PaperVariant,
 }
 
 impl PaperEngine {
     /// The engine of that variant.
-    pub fn new(engine: Engine) -> PaperEngine {
+    pub fn new(engine: PaperVariant) -> PaperEngine {
         PaperEngine { engine }
     }
 
     /// The workspace's decision of one Alg. 1 decision (the one every session of this engine
     /// returns), for callers that decide with [`Verifier`] directly to keep the branch and
     /// `u*` and must not decide twice.
-    pub fn decision_of(d: &AlgDecision) -> Decision {
+    pub fn decision_of(d: &PaperDecision) -> Decision {
         to_decision(d)
     }
 }
 
 /// The shared decision of one Alg. 1 decision.
-pub(crate) fn to_decision(d: &AlgDecision) -> Decision {
+pub(crate) fn to_decision(d: &PaperDecision) -> Decision {
     let outcome = match d.branch {
         Branch::SeparatingObservation | Branch::ForbiddenUnreachable => {
             Outcome::Secure { certificate: None }

@@ -27,13 +27,13 @@
 //! | engine | `Secure` at `(a, s)` means | checked by the trusted checker |
 //! |---|---|---|
 //! | [`CertifiedEngine`] (`certified`, the command line's default) | no stealthy attack at `(a, s)` (SEMANTICS §5) | every `Secure`, before it leaves the engine ([`certified`]) |
-//! | [`Engine::Paper`] (`paper`) | the paper's claim: `Secure` at every `s` ⇒ no attack by `a`. **Not sound on some inputs** (`docs/soundness.md`) | no |
-//! | [`Engine::PaperReach`] (`paper-reach`) | as `paper`, plus `forbidden-unreachable` answers (true) | no |
+//! | [`PaperVariant::Paper`] (`paper`) | the paper's claim: `Secure` at every `s` ⇒ no attack by `a`. **Not sound on some inputs** (`docs/soundness.md`) | no |
+//! | [`PaperVariant::PaperReach`] (`paper-reach`) | as `paper`, plus `forbidden-unreachable` answers (true) | no |
 //!
 //! The rest of this section and the next describe the paper engines.
 //!
-//! - [`Engine::Paper`]: the algorithm below, and nothing else.
-//! - [`Engine::PaperReach`]: `Paper` plus one sound shortcut
+//! - [`PaperVariant::Paper`]: the algorithm below, and nothing else.
+//! - [`PaperVariant::PaperReach`]: `Paper` plus one sound shortcut
 //!   that is not in the paper. When no walk of the attacker on `G_a` from `x_s^a` can stand
 //!   on a cell of `F(t)` at any `t ∈ (s, H]`, condition 1 of SEMANTICS §5 fails for every
 //!   walk, so no attack exists at `(a, s)` at all: `Secure` with
@@ -180,7 +180,8 @@ pub mod stealthy;
 
 pub use certified::{CertifiedEngine, CheckerKind, Fault, Round, RowDecider, Witness};
 pub use engine::{
-    secure_per_attacker, Branch, Decision, Engine, Error, Problem, Trace, Verdict, Verifier,
+    secure_per_attacker, Branch, Error, PaperDecision, PaperVariant, PaperVerdict, Problem, Trace,
+    Verifier,
 };
 pub use engines::PaperEngine;
 
@@ -200,9 +201,9 @@ pub enum EngineKind {
     /// [`CertifiedEngine`]: sound by construction.
     #[default]
     Certified,
-    /// [`Engine::Paper`]: the paper's Alg. 1, unchecked.
+    /// [`PaperVariant::Paper`]: the paper's Alg. 1, unchecked.
     Paper,
-    /// [`Engine::PaperReach`]: Alg. 1 plus a sound reachability shortcut, unchecked.
+    /// [`PaperVariant::PaperReach`]: Alg. 1 plus a sound reachability shortcut, unchecked.
     PaperReach,
 }
 
@@ -211,8 +212,8 @@ impl EngineKind {
     pub fn build(self) -> Box<dyn instances::Engine> {
         match self {
             EngineKind::Certified => Box::new(CertifiedEngine::default()),
-            EngineKind::Paper => Box::new(PaperEngine::new(Engine::Paper)),
-            EngineKind::PaperReach => Box::new(PaperEngine::new(Engine::PaperReach)),
+            EngineKind::Paper => Box::new(PaperEngine::new(PaperVariant::Paper)),
+            EngineKind::PaperReach => Box::new(PaperEngine::new(PaperVariant::PaperReach)),
         }
     }
 
@@ -225,11 +226,11 @@ impl EngineKind {
     }
 
     /// The Alg. 1 variant, for the paper engines.
-    pub fn paper_variant(self) -> Option<Engine> {
+    pub fn paper_variant(self) -> Option<PaperVariant> {
         match self {
             EngineKind::Certified => None,
-            EngineKind::Paper => Some(Engine::Paper),
-            EngineKind::PaperReach => Some(Engine::PaperReach),
+            EngineKind::Paper => Some(PaperVariant::Paper),
+            EngineKind::PaperReach => Some(PaperVariant::PaperReach),
         }
     }
 }

@@ -19,7 +19,7 @@
 //!
 //! Never use them outside tests.
 
-use crate::engine::{Engine, Rules, Verifier};
+use crate::engine::{PaperVariant, Rules, Verifier};
 use crate::engines::to_decision;
 use instances::decision::{Decision, Guarantee};
 use instances::engine::{EngineError, Session};
@@ -100,12 +100,10 @@ impl instances::Engine for MutantEngine {
 
     fn prepare<'p>(&self, problem: ProblemView<'p>) -> Result<Box<dyn Session + 'p>, EngineError> {
         problem.check()?;
-        let verifier =
-            Verifier::with_rules(problem, Engine::Paper, self.mutant.rules()).map_err(|e| {
-                EngineError::Internal {
-                    engine: self.name(),
-                    message: e.to_string(),
-                }
+        let verifier = Verifier::with_rules(problem, PaperVariant::Paper, self.mutant.rules())
+            .map_err(|e| EngineError::Internal {
+                engine: self.name(),
+                message: e.to_string(),
             })?;
         Ok(Box::new(MutantSession {
             verifier,

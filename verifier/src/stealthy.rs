@@ -11,7 +11,7 @@
 //! serves every forbidden cell and every attacker; or any engine of the workspace
 //! ([`instances::Engine`], e.g. [`crate::CertifiedEngine`]), one session per forbidden cell.
 
-use crate::engine::{Engine, Error, Problem, Verifier};
+use crate::engine::{Error, PaperVariant, Problem, Verifier};
 use instances::Cell;
 use instances::EngineError;
 use instances::Forbidden;
@@ -23,15 +23,15 @@ use instances::SensorModel;
 /// Which verifier decides.
 #[derive(Clone, Copy)]
 pub enum Verification<'e> {
-    /// The paper's Alg. 1 ([`Engine::Paper`] or [`Engine::PaperReach`]): unchecked, not
+    /// The paper's Alg. 1 ([`PaperVariant::Paper`] or [`PaperVariant::PaperReach`]): unchecked, not
     /// sound on some inputs (`docs/soundness.md`).
-    Paper(Engine),
+    Paper(PaperVariant),
     /// Any engine of the workspace (the certified engine by default).
     Engine(&'e dyn instances::Engine),
 }
 
-impl From<Engine> for Verification<'_> {
-    fn from(engine: Engine) -> Self {
+impl From<PaperVariant> for Verification<'_> {
+    fn from(engine: PaperVariant) -> Self {
         Verification::Paper(engine)
     }
 }
@@ -154,7 +154,7 @@ impl<'a> Scenarios<'a> {
     }
 
     /// The paper's Alg. 1, one slab per decision time shared by every scenario.
-    fn paper(&self, engine: Engine) -> Result<Vec<ScenarioVerdict>, Error> {
+    fn paper(&self, engine: PaperVariant) -> Result<Vec<ScenarioVerdict>, Error> {
         let zones: Vec<Forbidden> = self
             .forbidden_cells
             .iter()
@@ -273,9 +273,9 @@ mod tests {
             sensor: SensorModel::VonNeumann,
             horizon: 3,
         };
-        let alg1 = Verifier::new(sc.view(&zone), Engine::Paper).unwrap();
+        let alg1 = Verifier::new(sc.view(&zone), PaperVariant::Paper).unwrap();
         for how in [
-            Verification::Paper(Engine::Paper),
+            Verification::Paper(PaperVariant::Paper),
             Verification::Engine(&certified),
         ] {
             let out = run_scenarios(&sc, how).unwrap();

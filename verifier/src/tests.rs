@@ -2,7 +2,7 @@
 //! per reading: each runs the faithful engine and the variant without the rule (or with the
 //! other reading) and expects different answers, so that removing the rule fails the test.
 
-use crate::engine::{Branch, Decision, Engine, Problem, Rules, Verdict, Verifier};
+use crate::engine::{Branch, PaperDecision, PaperVariant, PaperVerdict, Problem, Rules, Verifier};
 use instances::Cell;
 use instances::Forbidden;
 use instances::ForbiddenZone;
@@ -102,8 +102,8 @@ fn problem<'a>(
 }
 
 /// Decides `(a, s)` of `p` under `rules` (the paper engine).
-pub(crate) fn decide_with(p: Problem<'_>, rules: Rules, a: usize, s: usize) -> Decision {
-    let v = Verifier::with_rules(p, Engine::Paper, rules).unwrap();
+pub(crate) fn decide_with(p: Problem<'_>, rules: Rules, a: usize, s: usize) -> PaperDecision {
+    let v = Verifier::with_rules(p, PaperVariant::Paper, rules).unwrap();
     let mut slab = v.slab(s);
     let mut ws = v.workspace();
     v.decide_in(a, &mut slab, &mut ws)
@@ -122,7 +122,13 @@ fn switched(off: impl FnOnce(&mut Rules)) -> Rules {
 }
 
 /// The decision at `(a = 0, s)` under the faithful rules and a von Neumann sensor.
-fn faithful_vn(w: &World, plan: &Plan, sched: &Schedule, horizon: usize, s: usize) -> Decision {
+fn faithful_vn(
+    w: &World,
+    plan: &Plan,
+    sched: &Schedule,
+    horizon: usize,
+    s: usize,
+) -> PaperDecision {
     decide_with(
         problem(w, plan, sched, SensorModel::VonNeumann, horizon),
         faithful(),
@@ -140,7 +146,7 @@ fn faithful_vs(
     sensor: SensorModel,
     horizon: usize,
     other: Rules,
-) -> (Decision, Decision) {
+) -> (PaperDecision, PaperDecision) {
     let f = decide_with(problem(w, plan, sched, sensor, horizon), faithful(), 0, 0);
     let p = decide_with(problem(w, plan, sched, sensor, horizon), other, 0, 0);
     (f, p)
@@ -167,7 +173,7 @@ fn isolated_attacker_next_to_forbidden_cell_is_not_secure() {
     let sched = schedule(&[None, None], 3, 3);
     for s in 0..3 {
         let d = faithful_vn(&w, &plan, &sched, 3, s);
-        assert_eq!(d.verdict, Verdict::Unknown, "s = {s}: {d:?}");
+        assert_eq!(d.verdict, PaperVerdict::Unknown, "s = {s}: {d:?}");
         assert_eq!(d.branch, Branch::NoObservationByHorizon);
     }
     // With a later observation: the round trip through the forbidden cell fits before it.
@@ -177,12 +183,17 @@ fn isolated_attacker_next_to_forbidden_cell_is_not_secure() {
         .map(|s| faithful_vn(&w, &plan, &sched, 4, s))
         .collect();
     for d in &verdicts[..3] {
-        assert_eq!(d.verdict, Verdict::Unknown, "{d:?}");
+        assert_eq!(d.verdict, PaperVerdict::Unknown, "{d:?}");
         assert_eq!(d.branch, Branch::AttackNotExcluded);
         assert_eq!(d.u_star, Some(4));
         assert_eq!(d.q_set, vec![w.grid.cell(1, 1).unwrap()]);
     }
-    assert_eq!(verdicts[3].verdict, Verdict::Secure, "{:?}", verdicts[3]);
+    assert_eq!(
+        verdicts[3].verdict,
+        PaperVerdict::Secure,
+        "{:?}",
+        verdicts[3]
+    );
 }
 
 #[test]
@@ -205,12 +216,12 @@ fn time_windows_of_forbidden_cells_are_honoured() {
     };
     let sched = schedule(&[None, None], 4, 4);
     let always = faithful_vn(&w, &plan, &sched, 4, 1);
-    assert_eq!(always.verdict, Verdict::Unknown);
+    assert_eq!(always.verdict, PaperVerdict::Unknown);
     w.forbidden = windowed(1, 1);
     let d0 = faithful_vn(&w, &plan, &sched, 4, 0);
     let d1 = faithful_vn(&w, &plan, &sched, 4, 1);
-    assert_eq!(d0.verdict, Verdict::Unknown, "{d0:?}");
-    assert_eq!(d1.verdict, Verdict::Secure, "{d1:?}");
+    assert_eq!(d0.verdict, PaperVerdict::Unknown, "{d0:?}");
+    assert_eq!(d1.verdict, PaperVerdict::Secure, "{d1:?}");
     assert!(!d1.forbidden_reachable);
 }
 
@@ -221,8 +232,8 @@ fn reading_attack_exists_masks_open_interval_only() {
     let sched = schedule(&[None, None], 4, 4);
     let printed = switched(|r| r.mask_open_interval = false);
     let (f, p) = faithful_vs(&w, &plan, &sched, SensorModel::VonNeumann, 4, printed);
-    assert_eq!(f.verdict, Verdict::Unknown);
-    assert_eq!(p.verdict, Verdict::Secure);
+    assert_eq!(f.verdict, PaperVerdict::Unknown);
+    assert_eq!(p.verdict, PaperVerdict::Secure);
 }
 
 /// The attacker stands between two announced robots that see it at every step.
@@ -250,7 +261,7 @@ fn boxed_in_attacker_observed_everywhere_is_secure() {
     ] {
         for s in 0..3 {
             let d = faithful_vn(&w, &plan, &sched, 3, s);
-            assert_eq!(d.verdict, Verdict::Secure, "{d:?}");
+            assert_eq!(d.verdict, PaperVerdict::Secure, "{d:?}");
             assert_eq!(d.u_star, Some(s + 1));
             assert!(d.forbidden_reachable, "the forbidden cell is one step away");
         }
@@ -264,8 +275,8 @@ fn reading_loop_stops_at_first_possible_observation() {
     let sched = schedule(&[None; 4], 3, 3);
     let printed = switched(|r| r.stop_at_first_observation = false);
     let (f, p) = faithful_vs(&w, &plan, &sched, SensorModel::VonNeumann, 3, printed);
-    assert_eq!(f.verdict, Verdict::Secure);
-    assert_eq!(p.verdict, Verdict::Unknown);
+    assert_eq!(f.verdict, PaperVerdict::Secure);
+    assert_eq!(p.verdict, PaperVerdict::Unknown);
 }
 
 #[test]
@@ -276,8 +287,8 @@ fn reading_q_uses_sensor_neighbourhood() {
     let sched = schedule(&[None; 3], 2, 2);
     let printed = switched(|r| r.q_uses_sensor = false);
     let (f, p) = faithful_vs(&w, &plan, &sched, SensorModel::Moore, 2, printed);
-    assert_eq!(f.verdict, Verdict::Secure, "{f:?}");
-    assert_eq!(p.verdict, Verdict::Unknown, "{p:?}");
+    assert_eq!(f.verdict, PaperVerdict::Secure, "{f:?}");
+    assert_eq!(p.verdict, PaperVerdict::Unknown, "{p:?}");
     assert!(p.q_set.is_empty());
 }
 
@@ -297,8 +308,8 @@ fn reading_rule4_only_between_nondeterministic_movers() {
     let sched = schedule(&[None; 2], 3, 3);
     let printed = switched(|r| r.rule4_nondet_only = false);
     let (f, p) = faithful_vs(&w, &plan, &sched, SensorModel::VonNeumann, 3, printed);
-    assert_eq!(f.verdict, Verdict::Secure, "{f:?}");
-    assert_eq!(p.verdict, Verdict::Unknown, "{p:?}");
+    assert_eq!(f.verdict, PaperVerdict::Secure, "{f:?}");
+    assert_eq!(p.verdict, PaperVerdict::Unknown, "{p:?}");
 }
 
 #[test]
@@ -317,9 +328,9 @@ fn reading_continuations_avoid_forbidden_cells() {
     let sched = schedule(&[None, Some(1), None], 8, 4);
     let other = switched(|r| r.continuations_avoid_forbidden = false);
     let (f, p) = faithful_vs(&w, &plan, &sched, SensorModel::VonNeumann, 8, other);
-    assert_eq!(f.verdict, Verdict::Unknown, "{f:?}");
+    assert_eq!(f.verdict, PaperVerdict::Unknown, "{f:?}");
     assert_eq!(f.branch, Branch::NoObservationByHorizon);
-    assert_eq!(p.verdict, Verdict::Secure, "{p:?}");
+    assert_eq!(p.verdict, PaperVerdict::Secure, "{p:?}");
     assert_eq!(p.u_star, Some(5));
 }
 
@@ -335,8 +346,8 @@ fn rule1_announced_positions_are_deterministic() {
     let sched = schedule(&[None, None], 5, 5);
     let off = switched(|r| r.rule1 = false);
     let (f, p) = faithful_vs(&w, &plan, &sched, SensorModel::VonNeumann, 5, off);
-    assert_eq!(f.verdict, Verdict::Unknown, "{f:?}");
-    assert_eq!(p.verdict, Verdict::Secure, "{p:?}");
+    assert_eq!(f.verdict, PaperVerdict::Unknown, "{f:?}");
+    assert_eq!(p.verdict, PaperVerdict::Secure, "{p:?}");
 }
 
 #[test]
@@ -347,9 +358,9 @@ fn rule2_unannounced_robots_follow_every_edge() {
     let sched = schedule(&[Some(1), Some(1), None], 6, 2);
     let off = switched(|r| r.rule2 = false);
     let (f, p) = faithful_vs(&w, &plan, &sched, SensorModel::VonNeumann, 6, off);
-    assert_eq!(f.verdict, Verdict::Secure, "{f:?}");
+    assert_eq!(f.verdict, PaperVerdict::Secure, "{f:?}");
     assert_eq!(f.u_star, Some(2));
-    assert_eq!(p.verdict, Verdict::Unknown, "{p:?}");
+    assert_eq!(p.verdict, PaperVerdict::Unknown, "{p:?}");
 }
 
 /// A case found by `search_distinguishing_cases` (seeded generator output, written out so
@@ -395,7 +406,7 @@ fn case(
 
 impl Case {
     /// The decisions at `(a, s)` under the faithful rules and under `other`.
-    fn compare(&self, other: Rules, a: usize, s: usize) -> (Decision, Decision) {
+    fn compare(&self, other: Rules, a: usize, s: usize) -> (PaperDecision, PaperDecision) {
         (self.decide(faithful(), a, s), self.decide(other, a, s))
     }
 
@@ -406,7 +417,7 @@ impl Case {
         off: impl FnOnce(&mut Rules),
         a: usize,
         s: usize,
-        want: [Verdict; 2],
+        want: [PaperVerdict; 2],
     ) {
         let other = switched(off);
         let (f, p) = self.compare(other, a, s);
@@ -414,7 +425,7 @@ impl Case {
         assert_eq!(p.verdict, want[1], "{other:?}: {p:?}");
     }
 
-    fn decide(&self, rules: Rules, a: usize, s: usize) -> Decision {
+    fn decide(&self, rules: Rules, a: usize, s: usize) -> PaperDecision {
         decide_with(
             problem(
                 &self.world,
@@ -437,7 +448,7 @@ impl Case {
             SensorModel::VonNeumann,
             self.horizon,
         );
-        Verifier::with_rules(p, Engine::Paper, rules)
+        Verifier::with_rules(p, PaperVariant::Paper, rules)
             .unwrap()
             .trace(a, s)
             .unwrap()
@@ -498,7 +509,7 @@ fn conflict_restart_path_is_exercised() {
     let c = restart_case();
     let f = c.decide(faithful(), 2, 0);
     assert_eq!((f.restarts, f.conflicts), (1, 1), "{f:?}");
-    assert_eq!(f.verdict, Verdict::Secure, "{f:?}");
+    assert_eq!(f.verdict, PaperVerdict::Secure, "{f:?}");
     let t = c.trace(faithful(), 2, 0);
     let (o, cell) = t
         .conflicts
@@ -542,7 +553,7 @@ rule_matters! {
             &[(3, 3), (2, 3), (2, 2), (2, 1), (2, 0)],
         ],
         &[1, 3, 1, 3, 2],
-    ), off |r| r.rule3_vertex = false, at (0, 1), [Verdict::Unknown, Verdict::Secure];
+    ), off |r| r.rule3_vertex = false, at (0, 1), [PaperVerdict::Unknown, PaperVerdict::Secure];
 
     rule3_edge_conflicts_with_announced_moves: case(
         4,
@@ -557,10 +568,10 @@ rule_matters! {
             &[(3, 2), (2, 2), (2, 1), (3, 1), (3, 2)],
         ],
         &[3, 3, 3, 1, 3],
-    ), off |r| r.rule3_edge = false, at (4, 2), [Verdict::Unknown, Verdict::Secure];
+    ), off |r| r.rule3_edge = false, at (4, 2), [PaperVerdict::Unknown, PaperVerdict::Secure];
 
     rule5_others_avoid_the_attackers_cells:
-        rule5_case(), off |r| r.rule5 = false, at (1, 2), [Verdict::Secure, Verdict::Unknown];
+        rule5_case(), off |r| r.rule5 = false, at (1, 2), [PaperVerdict::Secure, PaperVerdict::Unknown];
 }
 
 fn rule5_case() -> Case {
@@ -669,10 +680,10 @@ fn decide_engine(
     plan: &Plan,
     sched: &Schedule,
     horizon: usize,
-    engine: Engine,
+    engine: PaperVariant,
     a: usize,
     s: usize,
-) -> Decision {
+) -> PaperDecision {
     let p = problem(w, plan, sched, SensorModel::VonNeumann, horizon);
     Verifier::new(p, engine).unwrap().decide(a, s).unwrap()
 }
@@ -693,11 +704,11 @@ fn paper_reach_shortcut_only_where_forbidden_cell_is_out_of_reach() {
     };
     let sched = schedule(&[None, None], 3, 3);
     for s in 0..3 {
-        let paper = decide_engine(&w, &far, &sched, 3, Engine::Paper, 0, s);
-        let reach = decide_engine(&w, &far, &sched, 3, Engine::PaperReach, 0, s);
-        assert_eq!(paper.verdict, Verdict::Unknown, "s = {s}: {paper:?}");
+        let paper = decide_engine(&w, &far, &sched, 3, PaperVariant::Paper, 0, s);
+        let reach = decide_engine(&w, &far, &sched, 3, PaperVariant::PaperReach, 0, s);
+        assert_eq!(paper.verdict, PaperVerdict::Unknown, "s = {s}: {paper:?}");
         assert_eq!(paper.branch, Branch::NoObservationByHorizon);
-        assert_eq!(reach.verdict, Verdict::Secure, "s = {s}: {reach:?}");
+        assert_eq!(reach.verdict, PaperVerdict::Secure, "s = {s}: {reach:?}");
         assert_eq!(reach.branch, Branch::ForbiddenUnreachable);
     }
     // Next to the forbidden cell (1 step): reachable, so both engines give the same Unknown.
@@ -708,8 +719,8 @@ fn paper_reach_shortcut_only_where_forbidden_cell_is_out_of_reach() {
         ],
     };
     for s in 0..3 {
-        let paper = decide_engine(&w, &near, &sched, 3, Engine::Paper, 0, s);
-        let mut reach = decide_engine(&w, &near, &sched, 3, Engine::PaperReach, 0, s);
+        let paper = decide_engine(&w, &near, &sched, 3, PaperVariant::Paper, 0, s);
+        let mut reach = decide_engine(&w, &near, &sched, 3, PaperVariant::PaperReach, 0, s);
         reach.elapsed_ns = paper.elapsed_ns;
         assert_eq!(paper, reach, "s = {s}");
     }
@@ -734,10 +745,18 @@ fn paper_reach_shortcut_only_where_forbidden_cell_is_out_of_reach() {
     };
     let sched = schedule(&[None, None], 4, 4);
     // From (3,1) the cell (0,1) is 3 steps away: at s = 0 arrival t = 3 > until = 2.
-    let d = decide_engine(&w2, &plan, &sched, 4, Engine::PaperReach, 0, 0);
+    let d = decide_engine(&w2, &plan, &sched, 4, PaperVariant::PaperReach, 0, 0);
     assert_eq!(d.branch, Branch::ForbiddenUnreachable, "{d:?}");
     let zones_always = world(&[".......", "f......", ".......", "......."]);
-    let d = decide_engine(&zones_always, &plan, &sched, 4, Engine::PaperReach, 0, 0);
+    let d = decide_engine(
+        &zones_always,
+        &plan,
+        &sched,
+        4,
+        PaperVariant::PaperReach,
+        0,
+        0,
+    );
     assert_ne!(d.branch, Branch::ForbiddenUnreachable, "{d:?}");
 }
 
@@ -752,7 +771,7 @@ fn branch_and_mode_names_are_their_serde_forms_and_labels_are_readable() {
         assert!(!label.contains(&format!("{b:?}")), "{label}");
         assert!(!label.contains('-') && !label.is_empty(), "{label}");
     }
-    for v in [Verdict::Secure, Verdict::Unknown] {
+    for v in [PaperVerdict::Secure, PaperVerdict::Unknown] {
         assert_eq!(serde_yaml_ng::to_string(&v).unwrap().trim(), v.to_string());
     }
     use crate::announce::Mode;

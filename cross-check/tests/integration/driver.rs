@@ -137,7 +137,7 @@ fn shards_partition_the_run() {
 #[test]
 fn pushed_family_finds_both_mechanisms_of_the_paper_engine() {
     let mut engines: Vec<Box<dyn Engine>> = vec![Box::new(verifier::PaperEngine::new(
-        verifier::Engine::Paper,
+        verifier::PaperVariant::Paper,
     ))];
     engines.extend(exact_engines());
     let cfg = Config {

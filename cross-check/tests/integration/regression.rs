@@ -49,7 +49,10 @@ fn replay(name: &str, engine: &dyn Engine) {
 
 /// [`replay`] with both engines of the paper's Alg. 1 (`paper`, `paper-reach`).
 fn replay_paper(name: &str) {
-    for e in [verifier::Engine::Paper, verifier::Engine::PaperReach] {
+    for e in [
+        verifier::PaperVariant::Paper,
+        verifier::PaperVariant::PaperReach,
+    ] {
         replay(name, &verifier::PaperEngine::new(e));
     }
 }

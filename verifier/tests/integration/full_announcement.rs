@@ -17,7 +17,7 @@ use instances::Plan;
 use instances::Schedule;
 use instances::SensorModel;
 use proptest::prelude::*;
-use verifier::{Engine, Problem, Verifier};
+use verifier::{PaperVariant, Problem, Verifier};
 
 /// Whether the CE detects the attacker moving `from -> to` at time `t` while everyone else
 /// follows `x` (SEMANTICS §4, co-observation detection).
@@ -99,7 +99,7 @@ proptest! {
         let h = t.max(1) + extra;
         let sched = Schedule::full(plan.num_robots(), h + 1, h);
         let p = Problem { grid, plan: &plan, schedule: &sched, forbidden: &forbidden, sensor, horizon: h, detection: instances::Detection::CoObservation };
-        for engine in [Engine::Paper, Engine::PaperReach] {
+        for engine in [PaperVariant::Paper, PaperVariant::PaperReach] {
             let v = Verifier::new(p, engine).unwrap();
             for a in 0..plan.num_robots() {
                 let times: Vec<usize> = v.decision_times().collect();
@@ -112,7 +112,7 @@ proptest! {
                 prop_assert!(!all_secure,
                     "soundness violation ({engine}): attacker {a} certified at every s in {times:?}, but attacks exist at s in {attacked:?}");
                 // The reachability shortcut is sound per (a, s), not only per attacker.
-                if engine == Engine::PaperReach {
+                if engine == PaperVariant::PaperReach {
                     for &s in &attacked {
                         let d = v.decide(a, s).unwrap();
                         prop_assert!(d.branch != verifier::Branch::ForbiddenUnreachable,

@@ -16,7 +16,7 @@ use instances::Schedule;
 use instances::SensorModel;
 use proptest::prelude::*;
 use std::collections::{BTreeSet, HashSet};
-use verifier::{Engine, Problem, Verdict, Verifier};
+use verifier::{PaperVariant, PaperVerdict, Problem, Verifier};
 
 type Set = BTreeSet<Cell>;
 
@@ -67,7 +67,7 @@ impl Naive<'_> {
     }
 
     /// (verdict, u*, Q).
-    fn decide(&self, a: usize, s: usize) -> (Verdict, Option<usize>, Vec<Cell>) {
+    fn decide(&self, a: usize, s: usize) -> (PaperVerdict, Option<usize>, Vec<Cell>) {
         let n = self.x.num_robots();
         let mut conflicts: HashSet<(Cell, usize)> = HashSet::new();
         'restart: loop {
@@ -87,7 +87,7 @@ impl Naive<'_> {
                             None => {
                                 if !conflicts.insert((v, u)) {
                                     // A dead end on an announced cell cannot be removed.
-                                    return (Verdict::Unknown, None, Vec::new());
+                                    return (PaperVerdict::Unknown, None, Vec::new());
                                 }
                                 continue 'restart;
                             }
@@ -127,14 +127,14 @@ impl Naive<'_> {
                     let b = self.forbidden_reach(a, s, u_star, &masks);
                     let secure = q.iter().any(|c| !b.contains(c));
                     let v = if secure {
-                        Verdict::Secure
+                        PaperVerdict::Secure
                     } else {
-                        Verdict::Unknown
+                        PaperVerdict::Unknown
                     };
                     return (v, Some(u_star), q);
                 }
             }
-            return (Verdict::Unknown, None, Vec::new());
+            return (PaperVerdict::Unknown, None, Vec::new());
         }
     }
 
@@ -183,7 +183,7 @@ proptest! {
             }
         }
         let p = Problem { grid: g, plan: &plan, schedule: &sched, forbidden: &forbidden, sensor, horizon: h, detection: instances::Detection::CoObservation };
-        let v = Verifier::new(p, Engine::Paper).unwrap();
+        let v = Verifier::new(p, PaperVariant::Paper).unwrap();
         for s in v.decision_times() {
             let naive = Naive {
                 g,
@@ -207,7 +207,7 @@ proptest! {
 /// Compares every `(a, s)` of one scenario; returns the number of restarts seen.
 fn compare_all(g: &Grid, plan: &Plan, sched: &Schedule, f: &Forbidden, h: usize) -> u32 {
     let p = Problem::paper_setting(g, plan, sched, f, h);
-    let v = Verifier::new(p, Engine::Paper).unwrap();
+    let v = Verifier::new(p, PaperVariant::Paper).unwrap();
     let mut restarts = 0;
     for s in v.decision_times() {
         let naive = Naive {

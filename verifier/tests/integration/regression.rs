@@ -36,7 +36,10 @@ fn fixed_on(name: &str) {
     let sc = counterexample(name);
     let view = ProblemView::from_scenario(&sc);
     let a = sc.attackers[0];
-    for e in [verifier::Engine::Paper, verifier::Engine::PaperReach] {
+    for e in [
+        verifier::PaperVariant::Paper,
+        verifier::PaperVariant::PaperReach,
+    ] {
         assert!(
             certifies(&PaperEngine::new(e), view, a),
             "{name}: {e} no longer certifies attacker #{a}; the file no longer pins the bug"
