@@ -51,7 +51,7 @@ pub const FORMAT: &str = "hola-certificate/1";
 pub type Xy = [u32; 2];
 
 /// Which deviations the central entity detects (SEMANTICS §4): the scenario's mode.
-pub use hola_core::model::Detection;
+use hola_core::model::Detection;
 
 /// The question a certificate answers: everything that fixes `Y(s)` and §5 at `(a, s)`.
 ///

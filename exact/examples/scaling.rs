@@ -14,7 +14,8 @@
 //! robot count) from `../shared/benchmark-8x8` (or `$HOLA_BENCHMARK_8X8`), planned with the
 //! built-in planner. Budgets: 30 s per SAT call, 60 s per `(a, s)`.
 
-use exact::{decide_with_stats, Budget, Detection, Problem};
+use exact::{decide_with_stats, Budget, Problem};
+use instances::Detection;
 use instances::Instance;
 use instances::Plan;
 use instances::Verdict;

@@ -45,6 +45,5 @@ pub use cegar::{
     SatStats,
 };
 pub use engines::{BruteEngine, ReducedSatEngine, SatEngine};
-pub use instances::Detection;
 pub use problem::{ExactError, Problem};
 pub use reduce::{Reductions, SatRefuter};

@@ -61,7 +61,7 @@ use std::fmt;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
-pub use hola_core::model::Detection;
+use hola_core::model::Detection;
 
 /// The `schedule` entry of a scenario file: a spec string or an inline table.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize)]

@@ -13,8 +13,9 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use hola_core::limits::{check_horizon, MemoryLimit, MAX_HORIZON};
-use instances::scenario::{Detection, Scenario, ScenarioDoc, ScheduleDoc};
+use instances::scenario::{Scenario, ScenarioDoc, ScheduleDoc};
 use instances::Cell;
+use instances::Detection;
 use instances::ForbiddenZone;
 use instances::Grid;
 use instances::ScheduleSpec;

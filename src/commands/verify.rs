@@ -18,8 +18,9 @@ use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
 use engines::registry::{EngineConfig, SatRefuterMode};
-use instances::scenario::{Detection, Scenario};
+use instances::scenario::Scenario;
 use instances::Cell;
+use instances::Detection;
 use instances::Grid;
 use instances::Outcome;
 use instances::ProblemView;

@@ -1,7 +1,8 @@
 //! Exact maximum announcement on a small plan whose answer is known by construction.
 
 use exact::announce::{per_decision_time, uniform_k, Status};
-use exact::{Budget, Detection, Problem};
+use exact::{Budget, Problem};
+use instances::Detection;
 use instances::Forbidden;
 use instances::Grid;
 use instances::Plan;

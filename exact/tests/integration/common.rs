@@ -1,8 +1,9 @@
 //! Tiny generated problems for the property tests (deterministic from proptest values),
 //! and the other problems and settings that several modules share.
 
-use exact::{Detection, Problem};
+use exact::Problem;
 use instances::Cell;
+use instances::Detection;
 use instances::Forbidden;
 use instances::ForbiddenZone;
 use instances::Grid;

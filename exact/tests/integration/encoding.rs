@@ -4,8 +4,9 @@ use crate::common;
 
 use exact::brute::{self, Limits};
 use exact::encode::{ContinuationQuery, QueryAnswer};
-use exact::{Detection, ExactError, Problem};
+use exact::{ExactError, Problem};
 use instances::Cell;
+use instances::Detection;
 use proptest::test_runner::TestCaseError;
 
 fn limits() -> Limits {

@@ -4,9 +4,10 @@
 use checker as cert;
 use checker::{CertifiedVerdict, ProofFiles};
 use exact::brute::{self, BruteVerdict, Limits};
-use exact::{certificate, decide, write_proof, Budget, Detection, Problem};
+use exact::{certificate, decide, write_proof, Budget, Problem};
 use instances::Cell;
 use instances::Decision;
+use instances::Detection;
 use instances::Forbidden;
 use instances::Grid;
 use instances::Outcome;

@@ -95,7 +95,8 @@ fn exact_agrees_with_brute_on_generated_tiny_scenarios() {
 /// `rate` when it is installed (their trusted CNF must be UNSAT in any case).
 #[test]
 fn certificates_of_generated_6x6_scenarios_are_accepted() {
-    use exact::{write_proof, Detection, Problem};
+    use exact::{write_proof, Problem};
+    use instances::Detection;
     let rate = cert::find_rate();
     if rate.is_none() {
         eprintln!("skipped the DRAT part: `rate` is not installed");
