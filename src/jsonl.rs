@@ -93,6 +93,8 @@ impl std::fmt::Display for Settings {
 /// malformed line is an error naming the line, also the last one (a partial last line is
 /// repaired only by [`open_for_resume`], which owns the file).
 pub fn read_records<T: DeserializeOwned>(path: &Path, kind: &str) -> Result<Vec<T>> {
+    hola_core::input::check_regular(path)
+        .with_context(|| format!("{}: cannot read", path.display()))?;
     let f = File::open(path).with_context(|| format!("{}: cannot read", path.display()))?;
     let mut out = Vec::new();
     for (k, line) in std::io::BufReader::new(f).lines().enumerate() {
@@ -110,7 +112,7 @@ pub fn read_records<T: DeserializeOwned>(path: &Path, kind: &str) -> Result<Vec<
 /// Truncates a partial last line of `path` (no final newline, or not valid JSON), returning
 /// the number of bytes dropped. A missing file is fine (0).
 pub fn repair_tail(path: &Path) -> Result<u64> {
-    let bytes = match std::fs::read(path) {
+    let bytes = match hola_core::input::read_regular(path, u64::MAX) {
         Ok(b) => b,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(0),
         Err(e) => return Err(e).with_context(|| format!("{}: cannot read", path.display())),

@@ -11,6 +11,7 @@ use clap::{Parser, Subcommand};
 
 mod commands;
 mod jsonl;
+mod output;
 
 /// Horizon-limiting MAPF announcements: instances, verification and exact checks.
 #[derive(Parser, Debug)]
@@ -98,15 +99,13 @@ fn error_chain(e: &anyhow::Error) -> String {
 }
 
 fn main() -> ExitCode {
-    match run() {
+    output::install_panic_hook();
+    let result = run().and_then(|code| output::finish().map(|()| code));
+    match result {
         Ok(code) => code,
         Err(e) => {
             // A closed pipe (`hola ... | head`) is the reader's choice, not an error.
-            let broken_pipe = e.chain().any(|c| {
-                c.downcast_ref::<std::io::Error>()
-                    .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
-            });
-            if broken_pipe {
+            if output::is_broken_pipe(&e) {
                 return ExitCode::SUCCESS;
             }
             eprintln!("hola: error: {}", error_chain(&e));

@@ -27,6 +27,9 @@ mod exact_at_scale;
 #[path = "cli/cross_check.rs"]
 mod cross_check;
 
+#[path = "cli/hostile.rs"]
+mod hostile;
+
 pub(crate) fn hola() -> Command {
     Command::new(env!("CARGO_BIN_EXE_hola"))
 }
@@ -417,7 +420,8 @@ fn exact_on_the_default_5x5_writes_certificates_that_check_and_tampering_is_reje
             continue;
         };
         let chk = hola().args(["check-certificate", cert]).output().unwrap();
-        let want = if v == "attack" && !have_rate { 2 } else { 0 };
+        // An attack's UNSAT claim that cannot be checked (no `rate`): not fully checked, 3.
+        let want = if v == "attack" && !have_rate { 3 } else { 0 };
         assert_eq!(
             chk.status.code(),
             Some(want),
@@ -428,12 +432,19 @@ fn exact_on_the_default_5x5_writes_certificates_that_check_and_tampering_is_reje
             secure = Some(cert.to_string());
         }
         if v == "attack" {
-            // A proof that cannot be checked is neither accepted nor rejected: exit 2.
+            // A proof that cannot be run is neither accepted nor rejected: not fully
+            // checked (exit 3), or 0 with --allow-unchecked (issue 20).
             let chk = hola()
                 .args(["check-certificate", cert, "--rate", "/nonexistent/rate"])
                 .output()
                 .unwrap();
-            assert_eq!(chk.status.code(), Some(2));
+            assert_eq!(chk.status.code(), Some(3));
+            let chk = hola()
+                .args(["check-certificate", cert, "--rate", "/nonexistent/rate"])
+                .arg("--allow-unchecked")
+                .output()
+                .unwrap();
+            assert_eq!(chk.status.code(), Some(0));
         }
     }
     // Tamper with a secure certificate: move robot 0 of the first continuation far away.
@@ -557,9 +568,18 @@ fn verify_defaults_to_the_certified_engine_and_writes_checkable_certificates() {
     let (out, files) = agent2_certificates(&tmp.path().join("certs"), "0..6");
     assert!(out.contains("engine certified (certified)"), "{out}");
     for f in &files {
+        // `verify` writes Attack certificates without a proof and says so; their UNSAT
+        // claim is not checked (exit 3, issue 20).
+        let attack = std::fs::read_to_string(f).unwrap().contains("\"attack\"");
         let c = run(&["check-certificate", s(f)]);
-        assert_eq!(c.status.code(), Some(0), "{}", text(&c));
-        assert!(text(&c).contains("accepted"), "{}", text(&c));
+        if attack {
+            assert_eq!(c.status.code(), Some(3), "{}", text(&c));
+            assert!(text(&c).contains("unchecked"), "{}", text(&c));
+            assert!(out.contains("without a proof"), "{out}");
+        } else {
+            assert_eq!(c.status.code(), Some(0), "{}", text(&c));
+            assert!(text(&c).contains("accepted"), "{}", text(&c));
+        }
     }
     // Tamper: drop every continuation of a certificate that has some; it must be rejected.
     let mut tampered = false;

@@ -30,6 +30,8 @@
 // one; that readability is the point of this module.
 #![allow(clippy::needless_range_loop)]
 
+pub mod budget;
+
 use hola_core::cell::Cell;
 use hola_core::grid::Grid;
 use hola_core::model::Instance;
@@ -741,8 +743,11 @@ pub fn check(cert: &Certificate, base: &Path, rate: Option<&Path>) -> Result<Acc
             })?;
             let cnf_path = base.join(&files.cnf);
             let drat_path = base.join(&files.drat);
-            let given = std::fs::read_to_string(&cnf_path)
+            let given = hola_core::input::read_regular_text(&cnf_path)
                 .map_err(|e| CheckError::Unavailable(format!("{}: {e}", cnf_path.display())))?;
+            // `rate` reads the proof itself: it must be a regular file too.
+            hola_core::input::check_regular(&drat_path)
+                .map_err(|e| CheckError::Unavailable(format!("{}: {e}", drat_path.display())))?;
             let expected = continuation_cnf(&world, &walk).to_dimacs();
             if given != expected {
                 return reject(format!(

@@ -7,7 +7,8 @@
 //! - [`model`]: instances, plans and the detection mode (§2, §4);
 //! - [`validate`]: the plan rules of §2, every violation named;
 //! - [`error`]: the error type with its [`error::Place`] (file, line, column);
-//! - [`limits`]: resource limits, estimated before allocating.
+//! - [`limits`]: resource limits, estimated before allocating;
+//! - [`input`]: reading input files (regular files only, bounded).
 //!
 //! This crate depends on no other crate of the workspace, and on nothing but serde and
 //! thiserror: the trusted checker's dependency list rests on it. Items are exported once,
@@ -40,6 +41,7 @@ pub mod bitset;
 pub mod cell;
 pub mod error;
 pub mod grid;
+pub mod input;
 pub mod limits;
 pub mod model;
 pub mod sensor;

@@ -173,21 +173,26 @@ fn records(r: &CaseResult, run_seed: u64, engines: &str) -> Vec<String> {
 
 /// Writes records in case order as results complete (a result waits only for the earlier
 /// cases of its shard).
+///
+/// Invariant: `failed` holds the first write error; once set, nothing more is written and
+/// [`run`] returns it (a run never ends "successfully" after a failed write).
 struct Emitter {
     file: Option<std::io::BufWriter<std::fs::File>>,
     next: usize,
     pending: BTreeMap<usize, Vec<String>>,
+    failed: Option<std::io::Error>,
 }
 
 impl Emitter {
     fn push(&mut self, pos: usize, lines: Vec<String>) {
         self.pending.insert(pos, lines);
         while let Some(lines) = self.pending.remove(&self.next) {
-            if let Some(f) = &mut self.file {
-                for l in lines {
-                    let _ = writeln!(f, "{l}");
-                }
-                let _ = f.flush();
+            if let (Some(f), None) = (&mut self.file, &self.failed) {
+                let r = lines
+                    .iter()
+                    .try_for_each(|l| writeln!(f, "{l}"))
+                    .and_then(|()| f.flush());
+                self.failed = r.err();
             }
             self.next += 1;
         }
@@ -254,6 +259,7 @@ pub fn run(cfg: &Config, engines: &[Box<dyn Engine>]) -> Result<Report, RunError
         file,
         next: 0,
         pending: BTreeMap::new(),
+        failed: None,
     });
     let progress = crate::progress::Progress::new(indices.len() as u64, cfg.progress);
     let engine_list = engines
@@ -282,6 +288,9 @@ pub fn run(cfg: &Config, engines: &[Box<dyn Engine>]) -> Result<Report, RunError
         })
         .collect();
     progress.finish();
+    if let (Some(p), Some(e)) = (&cfg.jsonl, emitter.lock().expect("emitter").failed.take()) {
+        return Err(io_err(p, e));
+    }
     let mut results = Vec::new();
     let mut skipped = Vec::new();
     for o in outcomes {

@@ -72,6 +72,7 @@
 pub mod lmrp;
 pub mod movingai;
 pub mod plaintext;
+pub mod yaml;
 
 use hola_core::error::Error;
 use hola_core::error::Place;
@@ -80,14 +81,17 @@ use std::path::Path;
 
 /// Reads a file as UTF-8 text; returns its label (the path as displayed) and its text.
 ///
-/// I/O failures give [`Error::Io`]; text that is not UTF-8 gives [`Error::Parse`] at the
-/// line of the first bad byte.
+/// I/O failures give [`Error::Io`] (a FIFO, a device or a file above
+/// [`hola_core::input::MAX_INPUT_BYTES`] among them: [`hola_core::input::read_regular`]);
+/// text that is not UTF-8 gives [`Error::Parse`] at the line of the first bad byte.
 pub fn read_text(path: &Path) -> Result<(String, String)> {
     let label = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let bytes = hola_core::input::read_regular(path, hola_core::input::MAX_INPUT_BYTES).map_err(
+        |source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        },
+    )?;
     match String::from_utf8(bytes) {
         Ok(text) => Ok((label, text)),
         Err(e) => {

@@ -34,6 +34,7 @@ pub type Xy = [u32; 2];
 
 /// The `map` section of an instance file.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct MapDoc {
     /// `[W, H]`; each side must be in `1..=MAX_SIDE` (checked by [`instance_from_doc`]).
     pub dimensions: [u32; 2],
@@ -44,6 +45,7 @@ pub struct MapDoc {
 
 /// One entry of the `agents` list of an instance file.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct AgentDoc {
     /// The robot's name (unique within the instance).
     pub name: String,
@@ -55,6 +57,7 @@ pub struct AgentDoc {
 
 /// A whole libMultiRobotPlanning instance file (serde form, unchecked).
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct InstanceDoc {
     /// The map.
     pub map: MapDoc,
@@ -64,7 +67,11 @@ pub struct InstanceDoc {
     pub agents: Vec<AgentDoc>,
 }
 
-/// The `statistics` section of a plan file; every field is optional on reading.
+/// The `statistics` section of a plan file; every field is optional on reading, and keys
+/// other than these are ignored: the section is informative (no check reads it), and
+/// libMultiRobotPlanning's planners differ in what they report. Every other section of an
+/// instance or plan file rejects unknown keys (a misspelled `obstacle:` is an error, not a
+/// map without obstacles).
 #[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
 pub struct StatisticsDoc {
     /// Sum of costs.
@@ -94,6 +101,7 @@ pub struct StatisticsDoc {
 
 /// One listed step `{x, y, t}` of a plan file, as written (unchecked).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct StepDoc {
     /// Column.
     pub x: i64,
@@ -117,6 +125,7 @@ pub struct PathDoc {
 /// `schedule` is a YAML mapping from robot name to steps; it is kept in file order and a
 /// repeated robot name is a parse error.
 #[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct PlanDoc {
     /// Planner statistics (optional).
     #[serde(default)]
@@ -447,7 +456,7 @@ pub fn plan_to_doc(instance: &Instance, plan: &Plan) -> PlanDoc {
 /// [`Error::Parse`] at the YAML line and column; broken rules (see [`instance_from_doc`])
 /// are [`Error::Invalid`], each message starting with `line L:` where the line is found.
 pub fn read_instance(text: &str, file: &str) -> Result<Instance> {
-    let doc: InstanceDoc = serde_yaml_ng::from_str(text).map_err(|e| yaml_error(file, text, &e))?;
+    let doc: InstanceDoc = crate::yaml::from_str(text, file)?;
     let lines = InstanceLines::scan(text, doc.map.obstacles.len(), doc.agents.len());
     build_instance(&doc, file, &lines)
 }
@@ -517,6 +526,7 @@ fn schedule_lines(text: &str) -> Vec<(String, usize)> {
 /// column.
 pub fn read_plan(text: &str, file: &str) -> Result<NamedPlan> {
     let lines = schedule_lines(text);
+    crate::yaml::check_depth(text, file)?;
     let doc: PlanDoc = serde_yaml_ng::from_str(text).map_err(|e| {
         let mut err = yaml_error(file, text, &e);
         // The mapping's position is all serde gives for a repeated robot; name its line.

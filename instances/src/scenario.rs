@@ -45,7 +45,7 @@ use formats::lmrp::{
     instance_from_doc, instance_to_doc, load_instance, load_plan, plan_doc_to_named, plan_to_doc,
     InstanceDoc, PlanDoc,
 };
-use formats::{read_text, yaml_error, yaml_name};
+use formats::{read_text, yaml_name};
 use hola_core::error::Error;
 use hola_core::error::Place;
 use hola_core::error::Result;
@@ -487,7 +487,7 @@ impl Scenario {
 
     /// Parses scenario text (YAML or JSON) into its serde form; `file` labels errors.
     pub fn parse_doc(text: &str, file: &str) -> Result<ScenarioDoc> {
-        serde_yaml_ng::from_str(text).map_err(|e| yaml_error(file, text, &e))
+        formats::yaml::from_str(text, file)
     }
 
     /// Resolves and checks a scenario document; `file` labels messages, `base_dir` resolves
@@ -632,8 +632,7 @@ impl Scenario {
                     base_dir.join(p)
                 };
                 let (file, text) = read_text(&path)?;
-                let t: CustomSchedule =
-                    serde_yaml_ng::from_str(&text).map_err(|e| yaml_error(&file, &text, &e))?;
+                let t: CustomSchedule = formats::yaml::from_str(&text, &file)?;
                 let label = t
                     .description
                     .clone()

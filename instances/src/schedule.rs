@@ -53,6 +53,14 @@ impl FromStr for ScheduleSpec {
         let pk = |p: usize, k: usize| -> Result<ScheduleSpec, String> {
             if p == 0 || k == 0 || p > k {
                 Err(format!("schedule `{s}`: (p,k) needs 1 ≤ p ≤ k"))
+            } else if k > hola_core::limits::MAX_HORIZON {
+                // h_i(s) = p·⌊s/p⌋ + k + 1 must not wrap; a lookahead beyond every horizon
+                // hola accepts announces no more than `full` does.
+                Err(format!(
+                    "schedule `{s}`: k = {k} is above the largest supported horizon {} \
+                     (a larger lookahead announces nothing more)",
+                    hola_core::limits::MAX_HORIZON
+                ))
             } else {
                 Ok(ScheduleSpec::PK { p, k })
             }
@@ -73,7 +81,20 @@ impl FromStr for ScheduleSpec {
             let k = num(k, "k")?;
             pk(k, k)
         } else {
-            let inner = t.trim_start_matches('(').trim_end_matches(')');
+            let inner = match (t.strip_prefix('('), t.ends_with(')')) {
+                (Some(rest), true) => &rest[..rest.len() - 1],
+                (None, false) => t,
+                _ => {
+                    return Err(format!(
+                        "schedule `{s}`: unbalanced parentheses (expected (p,k) or p,k)"
+                    ))
+                }
+            };
+            if inner.contains(['(', ')']) {
+                return Err(format!(
+                    "schedule `{s}`: unbalanced parentheses (expected (p,k) or p,k)"
+                ));
+            }
             match inner.split_once(',') {
                 Some((p, k)) => pk(num(p, "p")?, num(k, "k")?),
                 None => Err(format!(
@@ -103,8 +124,39 @@ pub struct CustomSchedule {
     /// Optional free-form description (e.g. how the schedule was synthesized).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub description: Option<String>,
-    /// Per robot name, `h_i(s)` for `s = 0, 1, ...`.
+    /// Per robot name, `h_i(s)` for `s = 0, 1, ...`. A robot named twice is an error
+    /// (never "the last row wins").
+    #[serde(deserialize_with = "unique_rows")]
     pub horizons: std::collections::BTreeMap<String, Vec<usize>>,
+}
+
+/// Reads the `horizons` mapping, refusing a robot name that appears twice.
+fn unique_rows<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> Result<std::collections::BTreeMap<String, Vec<usize>>, D::Error> {
+    struct Rows;
+    impl<'de> serde::de::Visitor<'de> for Rows {
+        type Value = std::collections::BTreeMap<String, Vec<usize>>;
+        fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+            f.write_str("a mapping from robot name to a list of horizons")
+        }
+        fn visit_map<A: serde::de::MapAccess<'de>>(
+            self,
+            mut m: A,
+        ) -> Result<Self::Value, A::Error> {
+            let mut out = std::collections::BTreeMap::new();
+            while let Some(name) = m.next_key::<String>()? {
+                let row: Vec<usize> = m.next_value()?;
+                if out.insert(name.clone(), row).is_some() {
+                    return Err(serde::de::Error::custom(format!(
+                        "robot `{name}` appears twice in `horizons`"
+                    )));
+                }
+            }
+            Ok(out)
+        }
+    }
+    d.deserialize_map(Rows)
 }
 
 /// One broken requirement of SEMANTICS §3 in a [`Schedule`] table, for robot `robot` (an
@@ -239,7 +291,17 @@ impl Schedule {
                     "robot `{n}`: {} horizons given, {num_times} decision times needed",
                     h.len()
                 )),
-                Some(h) => horizons.push(h.clone()),
+                Some(h) => match h
+                    .iter()
+                    .position(|&v| v > hola_core::limits::MAX_HORIZON + 1)
+                {
+                    Some(s) => errs.push(format!(
+                        "robot `{n}`: h({s}) = {} is above the largest supported horizon + 1 = {}",
+                        h[s],
+                        hola_core::limits::MAX_HORIZON + 1
+                    )),
+                    None => horizons.push(h.clone()),
+                },
             }
         }
         if !errs.is_empty() {

@@ -42,7 +42,7 @@ pub struct Args {
     #[arg(long, short, default_value = "announce.yaml")]
     pub output: PathBuf,
     /// Largest k of the (1,k) and (k,k) schedules compared against [default: H].
-    #[arg(long)]
+    #[arg(long, value_parser = super::horizon_arg)]
     pub max_k: Option<usize>,
     /// Verification engine: `certified` (every Secure checked by the trusted checker; the
     /// written schedule is re-verified with certificates before it is written), `paper` or
@@ -248,7 +248,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     );
     // Comparison.
     let pool = super::verify::pool(args.threads)?;
-    let k_max = args.max_k.unwrap_or(sc.horizon).max(1);
+    let k_max = args.max_k.unwrap_or(sc.horizon).min(sc.horizon).max(1);
     let robots = sc.plan.num_robots();
     let n_times = sc.horizon.max(1);
     let best = |grouped: bool| -> Result<Option<(usize, Schedule)>> {

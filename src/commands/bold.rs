@@ -7,6 +7,7 @@
 //! Prints a summary (bold attack success, detection miss, mean detection time), per-scenario
 //! lines with `--scenarios`, or everything as one JSON document with `--json`.
 
+use crate::output::out;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -52,7 +53,7 @@ pub struct Args {
     #[arg(long, default_value_t = 10)]
     pub forbidden: usize,
     /// Horizon H beyond the makespan: H = T + this (SEMANTICS §5 default: 0).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = super::horizon_arg)]
     pub extra_horizon: usize,
     /// Print one line per scenario before the summary.
     #[arg(long)]
@@ -214,7 +215,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
                 })
                 .collect(),
         };
-        println!("{}", serde_json::to_string_pretty(&doc)?);
+        out!("{}", serde_json::to_string_pretty(&doc)?)?;
         return Ok(ExitCode::SUCCESS);
     }
     if args.scenarios {
@@ -230,7 +231,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
                 ),
                 _ => "undetected".to_string(),
             };
-            println!(
+            out!(
                 "{:<10} forbidden {:<8} {:<16} {:<56} max-gap {:>3}{}",
                 agent(o),
                 xy(g, o.forbidden),
@@ -238,51 +239,54 @@ pub fn run(args: Args) -> Result<ExitCode> {
                 detected,
                 o.max_inter_observation,
                 if o.missed() { "  MISS" } else { "" }
-            );
+            )?;
         }
     }
     let s = &summary;
-    println!(
+    out!(
         "{name}: {} robots, T = {t}, H = {horizon}; schedule {}, sensor {}, detection {}",
         plan.num_robots(),
         schedule.label,
         args.sensor,
         args.detection
-    );
-    println!(
+    )?;
+    out!(
         "{} scenarios ({} attackers x {} forbidden cells) in {elapsed:.1} ms ({:.3} ms each)",
         s.scenarios,
         attackers.len(),
         cells.len(),
         elapsed / s.scenarios.max(1) as f64
-    );
-    println!(
+    )?;
+    out!(
         "bold attack success: {}/{} ({})",
         s.reached,
         s.scenarios,
         pct(s.reached, s.scenarios)
-    );
-    println!(
+    )?;
+    out!(
         "detected: {}/{} scenarios; {} of the {} reached ones by the step they reached the cell",
-        s.detected, s.scenarios, s.detected_by_reach, s.reached
-    );
-    println!(
+        s.detected,
+        s.scenarios,
+        s.detected_by_reach,
+        s.reached
+    )?;
+    out!(
         "bold detection miss: {}/{} reached ({}); dangerous and undetected: {}/{}",
         s.missed,
         s.reached,
         pct(s.missed, s.reached),
         s.missed,
         s.scenarios
-    );
+    )?;
     match (s.mean_detection_step, s.mean_detection_delay) {
-        (Some(step), Some(delay)) => println!(
-            "mean detection time: step {step:.1} ({delay:.1} steps after the deviation began)"
-        ),
-        _ => println!("mean detection time: - (no detection)"),
-    }
-    println!(
+        (Some(step), Some(delay)) => {
+            out!("mean detection time: step {step:.1} ({delay:.1} steps after the deviation began)")
+        }
+        _ => out!("mean detection time: - (no detection)"),
+    }?;
+    out!(
         "mean max inter-observation time of the attackers: {:.1}",
         s.mean_max_inter_observation
-    );
+    )?;
     Ok(ExitCode::SUCCESS)
 }

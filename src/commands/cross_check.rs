@@ -1,6 +1,7 @@
 //! `hola cross-check`: differential testing of every engine on generated tiny scenarios
 //! (the `cross-check` crate; SEMANTICS §6). A thin wrapper: parse, run, print.
 
+use crate::output::{out, outp};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -101,7 +102,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     if let Some(bound) = &args.exhaustive {
         let out =
             cross_check::exhaustive::run_bound(bound, &engines).map_err(anyhow::Error::msg)?;
-        print!("{}", out.text);
+        outp!("{}", out.text)?;
         return Ok(if args.fail_on_unsound && !out.failures.is_empty() {
             ExitCode::from(1)
         } else {
@@ -141,7 +142,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         },
         ..Config::default()
     };
-    println!(
+    out!(
         "cross-check: {} cases, seed {}, families {}, engines {}",
         cfg.cases,
         cfg.seed,
@@ -151,20 +152,20 @@ pub fn run(args: Args) -> Result<ExitCode> {
             .map(|e| e.name())
             .collect::<Vec<_>>()
             .join(",")
-    );
+    )?;
     let rep = run_check(&cfg, &engines)?;
-    print!("{}", summary(&rep));
+    outp!("{}", summary(&rep))?;
     if let Some(dir) = &args.out {
         let files = cross_check::plots::write_plots(dir, &rep, &engines, args.loss_plans)
             .map_err(anyhow::Error::msg)?;
         for f in files {
-            println!("wrote {}", f.display());
+            out!("wrote {}", f.display())?;
         }
     }
     eprintln!("cross-check: {:.1} s", rep.seconds);
     let fails = ci_failures(&rep);
     for f in &fails {
-        println!("FAILURE: {f}");
+        out!("FAILURE: {f}")?;
     }
     Ok(if args.fail_on_unsound && !fails.is_empty() {
         ExitCode::from(1)

@@ -325,8 +325,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     };
     let mut cert_names = vec![None; outcomes.len()];
     if let Some(dir) = &args.certificate {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("{}: cannot create folder", dir.display()))?;
+        super::certificate_dir(dir)?;
         for (k, (out, _)) in outcomes.iter().enumerate() {
             let stem = format!("cert-a{}-s{}", out.attacker, out.s);
             let mut proof = None;
@@ -350,10 +349,8 @@ pub fn run(args: Args) -> Result<ExitCode> {
         }
     }
     let mut w: Box<dyn Write> = match &args.output {
-        Some(p) => Box::new(std::io::BufWriter::new(
-            std::fs::File::create(p).with_context(|| format!("{}: cannot write", p.display()))?,
-        )),
-        None => Box::new(std::io::stdout().lock()),
+        Some(p) => Box::new(crate::output::create(p)?),
+        None => Box::new(crate::output::stdout()),
     };
     let names = sc.names();
     let g = &sc.instance.grid;

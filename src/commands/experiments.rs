@@ -77,7 +77,7 @@ pub struct Args {
     #[command(flatten)]
     pub per_instance: super::batch::PerInstance,
     /// The bold attacker's horizon beyond the makespan: H = T + this.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = super::horizon_arg)]
     pub bold_extra_horizon: usize,
     // `--sat-refuter`, `--threads`, `--fail-fast` (two help texts reworded above).
     #[command(flatten)]

@@ -1,6 +1,7 @@
 //! `hola generate`: a seeded random (or warehouse) instance with a plan from the built-in
 //! planner, written in any of the formats.
 
+use crate::output::out;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -153,15 +154,15 @@ pub fn run(args: Args) -> Result<ExitCode> {
             )?,
         }
     }
-    println!(
+    out!(
         "seed {}: {} robots, makespan {}, sum of costs {}",
         args.seed,
         instance.agents.len(),
         p.makespan(),
         p.sum_of_costs()
-    );
+    )?;
     for w in written {
-        println!("wrote {}", w.display());
+        out!("wrote {}", w.display())?;
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -1,5 +1,6 @@
 //! `hola info`: statistics of an instance and plan (SEMANTICS §2, §4, §7).
 
+use crate::output::out;
 use std::process::ExitCode;
 
 use anyhow::Result;
@@ -105,42 +106,53 @@ pub fn run(args: Args) -> Result<ExitCode> {
         per_robot,
     };
     match args.format {
-        Format::Json => println!("{}", serde_json::to_string_pretty(&info)?),
-        Format::Text => print_text(&info),
+        Format::Json => out!("{}", serde_json::to_string_pretty(&info)?)?,
+        Format::Text => print_text(&info)?,
     }
     Ok(ExitCode::SUCCESS)
 }
 
-fn print_text(i: &Info) {
-    println!("{}", i.source);
-    println!(
+fn print_text(i: &Info) -> Result<()> {
+    out!("{}", i.source)?;
+    out!(
         "map {}x{}: {} obstacles, {} free cells",
-        i.width, i.height, i.obstacles, i.free_cells
-    );
-    println!(
+        i.width,
+        i.height,
+        i.obstacles,
+        i.free_cells
+    )?;
+    out!(
         "{} robots, makespan {}, sum of costs {}",
-        i.robots, i.makespan, i.sum_of_costs
-    );
+        i.robots,
+        i.makespan,
+        i.sum_of_costs
+    )?;
     let c = &i.co_observation;
-    println!(
+    out!(
         "co-observation ({} sensor, t = 0..={}): observed {:.1}% of steps on average (min {:.1}%), {:.2} observers per robot and step",
         c.sensor,
         c.horizon,
         100.0 * c.observed_fraction_mean,
         100.0 * c.observed_fraction_min,
         c.observers_mean
-    );
-    println!(
+    )?;
+    out!(
         "maximum inter-observation time: mean {:.2}, max {} steps",
-        c.max_gap_mean, c.max_gap_max
-    );
-    println!();
-    println!(
+        c.max_gap_mean,
+        c.max_gap_max
+    )?;
+    out!()?;
+    out!(
         "{:<12} {:>9} {:>9} {:>5} {:>10} {:>9}",
-        "robot", "start", "goal", "cost", "max-unobs", "observed"
-    );
+        "robot",
+        "start",
+        "goal",
+        "cost",
+        "max-unobs",
+        "observed"
+    )?;
     for r in &i.per_robot {
-        println!(
+        out!(
             "{:<12} {:>9} {:>9} {:>5} {:>10} {:>8.1}%",
             r.name,
             format!("({},{})", r.start.0, r.start.1),
@@ -148,6 +160,7 @@ fn print_text(i: &Info) {
             r.cost,
             r.max_inter_observation,
             100.0 * r.observed_fraction
-        );
+        )?;
     }
+    Ok(())
 }

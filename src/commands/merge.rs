@@ -10,6 +10,7 @@
 //! with different verdicts (for experiments: different up to timings). The output is
 //! sorted by key; for stealthy records the summary table of `hola stealthy` is printed.
 
+use crate::output::{out, outp};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -61,9 +62,9 @@ pub fn run(args: Args) -> Result<ExitCode> {
     )?;
     write_merged(&args, "", &all, total)?;
     if let Some(r) = all.first() {
-        println!("settings: {}", r.settings);
+        out!("settings: {}", r.settings)?;
     }
-    print!("{}", summary(&all));
+    outp!("{}", summary(&all))?;
     Ok(ExitCode::SUCCESS)
 }
 
@@ -131,6 +132,8 @@ fn write_merged<T: serde::Serialize>(
 /// case, with `verdicts` and `classes`).
 fn is_cross_check_file(path: &std::path::Path) -> Result<bool> {
     use std::io::BufRead;
+    hola_core::input::check_regular(path)
+        .with_context(|| format!("{}: cannot open", path.display()))?;
     let f =
         std::fs::File::open(path).with_context(|| format!("{}: cannot open", path.display()))?;
     let Some(line) = std::io::BufReader::new(f).lines().next() else {
@@ -155,8 +158,8 @@ fn merge_cross_check(args: &Args) -> Result<ExitCode> {
     let mut run: Option<[serde_json::Value; 3]> = None;
     let mut total = 0usize;
     for p in &args.inputs {
-        let text =
-            std::fs::read_to_string(p).with_context(|| format!("{}: cannot read", p.display()))?;
+        let text = hola_core::input::read_regular_text(p)
+            .with_context(|| format!("{}: cannot read", p.display()))?;
         for (n, line) in text.lines().enumerate() {
             if line.trim().is_empty() {
                 continue;
@@ -214,7 +217,7 @@ fn merge_experiments(args: &Args) -> Result<ExitCode> {
     )?;
     write_merged(args, "experiments ", &all, total)?;
     if let Some(l) = all.first() {
-        println!("settings: {}", l.settings);
+        out!("settings: {}", l.settings)?;
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -90,7 +90,7 @@ pub fn load_instance(path: &Path, scen: Option<&Path>, agents: Option<usize>) ->
             let n = match agents {
                 Some(n) => n,
                 None => {
-                    let text = std::fs::read_to_string(scen)
+                    let text = hola_core::input::read_regular_text(scen)
                         .with_context(|| format!("{}: cannot read", scen.display()))?;
                     movingai::read_scen(&text, &scen.display().to_string())?.len()
                 }
@@ -175,4 +175,71 @@ pub fn write_file(path: &Path, text: &str) -> Result<()> {
         }
     }
     std::fs::write(path, text).with_context(|| format!("{}: cannot write", path.display()))
+}
+
+/// Prepares the `--certificate DIR` folder of one run (`verify`, `exact`): creates it, and
+/// refuses a folder that already holds certificate files (`cert-*.json`, `.cnf`, `.drat`)
+/// of an earlier run, which would otherwise stay mixed with this run's without a word.
+///
+/// # Errors
+/// The folder cannot be created or read, or it holds old certificates (the error names the
+/// folder, how many, and one of them).
+pub fn certificate_dir(dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("{}: cannot create the folder", dir.display()))?;
+    let mut old: Vec<PathBuf> = Vec::new();
+    for entry in
+        std::fs::read_dir(dir).with_context(|| format!("{}: cannot read", dir.display()))?
+    {
+        let p = entry
+            .with_context(|| format!("{}: cannot read", dir.display()))?
+            .path();
+        let name = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
+        let ext = p.extension().and_then(|e| e.to_str()).unwrap_or("");
+        if name.starts_with("cert-") && matches!(ext, "json" | "cnf" | "drat") {
+            old.push(p);
+        }
+    }
+    old.sort();
+    if let Some(first) = old.first() {
+        bail!(
+            "{}: --certificate folder already holds {} certificate file(s) of an earlier run \
+             (e.g. {}); remove them or choose an empty folder",
+            dir.display(),
+            old.len(),
+            first.display()
+        );
+    }
+    Ok(())
+}
+
+/// The line `verify` prints after writing certificates: how many, where, and how many of
+/// them are `Attack` certificates without a proof, which `hola check-certificate` reports
+/// as not fully checked (exit 3) because their UNSAT claim is unchecked.
+pub fn certificate_note(dir: &Path, written: usize, unproved_attacks: usize) -> String {
+    let mut s = format!("{written} certificate(s) written to {}", dir.display());
+    if unproved_attacks > 0 {
+        s.push_str(&format!(
+            "; {unproved_attacks} of them Attack certificate(s) without a proof: \
+             check-certificate checks their walk but not their UNSAT claim (exit 3, \
+             or 0 with --allow-unchecked)"
+        ));
+    }
+    s
+}
+
+/// The clap parser of every horizon-like flag (`--horizon`, `--extra-horizon`,
+/// `--max-k`): a non-negative integer at most [`hola_core::limits::MAX_HORIZON`], so that
+/// no sum of a plan's length and a flag can wrap around (`--extra-horizon
+/// 18446744073709551615` is refused, not `H = T - 1`).
+pub fn horizon_arg(s: &str) -> std::result::Result<usize, String> {
+    let max = hola_core::limits::MAX_HORIZON;
+    let v: u128 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a non-negative integer"))?;
+    if v > max as u128 {
+        return Err(format!("{v} is above the largest supported horizon {max}"));
+    }
+    Ok(v as usize)
 }

@@ -4,6 +4,7 @@
 //! more priority orders, then the complete LaCAM search. Every plan written is validated
 //! (SEMANTICS §2) before it is written.
 
+use crate::output::outp;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -74,7 +75,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
                 o.display()
             );
         }
-        None => print!("{text}"),
+        None => outp!("{text}")?,
     }
     Ok(ExitCode::SUCCESS)
 }

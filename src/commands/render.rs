@@ -2,6 +2,7 @@
 //! markers, of the verifier's reachable sets at one decision (`--trace`), or of one
 //! stealthy attack step by step (`--attack`, the exact engine's walk).
 
+use crate::output::out;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{ExitCode, Stdio};
@@ -286,7 +287,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
             args.title.clone()
         };
         write_drawing(&args.out, &attack_frames(sc, spec, title)?)?;
-        println!("wrote {}", args.out.display());
+        out!("wrote {}", args.out.display())?;
         return Ok(ExitCode::SUCCESS);
     }
     let (overlays, trace_title, trace_robot) = match (&scenario, &args.trace) {
@@ -330,6 +331,6 @@ pub fn run(args: Args) -> Result<ExitCode> {
         robots,
     };
     write_drawing(&args.out, &render_svg(&inst, &opts))?;
-    println!("wrote {}", args.out.display());
+    out!("wrote {}", args.out.display())?;
     Ok(ExitCode::SUCCESS)
 }

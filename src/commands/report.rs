@@ -2,6 +2,7 @@
 //! records that `hola experiments --out DIR` wrote (the `experiments` library's
 //! [`experiments::report`]): `DIR/report.md`, `DIR/tables/*.csv`, `DIR/figures/*`.
 
+use crate::output::out;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -48,12 +49,12 @@ pub fn run(args: Args) -> Result<ExitCode> {
         records.len()
     );
     let w = experiments::report::write_report(&records, &out, &header)?;
-    println!(
+    out!(
         "wrote {} ({} CSV tables, {} figure files in {})",
         w.report.display(),
         w.csv.len(),
         w.figures.len(),
         out.join("figures").display()
-    );
+    )?;
     Ok(ExitCode::SUCCESS)
 }

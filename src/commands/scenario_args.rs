@@ -55,7 +55,7 @@ pub struct ScenarioArgs {
     #[arg(long)]
     pub sensor: Option<SensorModel>,
     /// Horizon H (SEMANTICS §5) [default: the plan's makespan]; at most 1048576.
-    #[arg(long)]
+    #[arg(long, value_parser = super::horizon_arg)]
     pub horizon: Option<usize>,
     /// Memory limit (e.g. 512M, 2G): a horizon whose per-step state would need more is
     /// refused up front, and so is a SAT encoding (`hola exact`, the SAT refuter) estimated
@@ -144,7 +144,7 @@ impl ScenarioArgs {
         let zones = &self.forbidden;
         let cwd = std::env::current_dir().context("cannot read the current folder")?;
         let (mut doc, file, base, label) = if let Some(path) = &self.scenario {
-            let text = std::fs::read_to_string(path)
+            let text = hola_core::input::read_regular_text(path)
                 .with_context(|| format!("{}: cannot read", path.display()))?;
             let file = path.display().to_string();
             let doc = Scenario::parse_doc(&text, &file)?;

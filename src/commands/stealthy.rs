@@ -59,7 +59,7 @@ pub struct Args {
     #[arg(long, default_value = "von-neumann")]
     pub sensor: SensorModel,
     /// Horizon H beyond the makespan: H = T + this (SEMANTICS §5 default: 0).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = super::horizon_arg)]
     pub extra_horizon: usize,
     /// Only every n-th job starting at i: `i/n` with 0 ≤ i < n.
     #[arg(long)]

@@ -1,5 +1,6 @@
 //! `hola validate`: checks plans against SEMANTICS §2 and names every violation.
 
+use crate::output::out;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -41,11 +42,11 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let violations = check_pair(&inst, pp)?;
     if violations.is_empty() {
         if !args.quiet {
-            println!("valid: {} ({} robots)", pp.display(), inst.agents.len());
+            out!("valid: {} ({} robots)", pp.display(), inst.agents.len())?;
         }
         Ok(ExitCode::SUCCESS)
     } else {
-        report(&pp.display().to_string(), &violations);
+        report(&pp.display().to_string(), &violations)?;
         Ok(ExitCode::from(1))
     }
 }
@@ -66,18 +67,19 @@ fn check_pair(inst: &instances::Instance, plan_path: &std::path::Path) -> Result
 }
 
 /// Prints the violations: the first [`hola_core::error::MAX_LISTED`] and a count of the rest.
-fn report(label: &str, violations: &[Violation]) {
+fn report(label: &str, violations: &[Violation]) -> Result<()> {
     let max = hola_core::error::MAX_LISTED;
-    println!("invalid: {label}: {} violation(s)", violations.len());
+    out!("invalid: {label}: {} violation(s)", violations.len())?;
     for v in violations.iter().take(max) {
-        println!("  {v}");
+        out!("  {v}")?;
     }
     if violations.len() > max {
-        println!(
+        out!(
             "  ... and {} more (the first {max} are listed)",
             violations.len() - max
-        );
+        )?;
     }
+    Ok(())
 }
 
 fn run_benchmark(dir: &std::path::Path, quiet: bool, fail_fast: bool) -> Result<ExitCode> {
@@ -103,16 +105,16 @@ fn run_benchmark(dir: &std::path::Path, quiet: bool, fail_fast: bool) -> Result<
             Ok(v) if v.is_empty() => {
                 ok += 1;
                 if !quiet {
-                    println!("valid: {name}");
+                    out!("valid: {name}")?;
                 }
             }
             Ok(v) => {
                 bad += 1;
-                report(&pp.display().to_string(), &v);
+                report(&pp.display().to_string(), &v)?;
             }
             Err(e) => {
                 unreadable += 1;
-                println!("error: {name}: {e:#}");
+                out!("error: {name}: {e:#}")?;
             }
         }
         if fail_fast && (bad > 0 || unreadable > 0) {
@@ -120,7 +122,7 @@ fn run_benchmark(dir: &std::path::Path, quiet: bool, fail_fast: bool) -> Result<
         }
     }
     let skipped = names.len() - ok - bad - unreadable;
-    println!(
+    out!(
         "{ok} valid, {bad} invalid, {unreadable} unreadable{}, of {} pairs in {}",
         if skipped > 0 {
             format!(", {skipped} not checked (--fail-fast)")
@@ -129,7 +131,7 @@ fn run_benchmark(dir: &std::path::Path, quiet: bool, fail_fast: bool) -> Result<
         },
         names.len(),
         dir.display()
-    );
+    )?;
     Ok(if bad == 0 && unreadable == 0 {
         ExitCode::SUCCESS
     } else {

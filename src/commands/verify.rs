@@ -397,21 +397,25 @@ pub fn run(args: Args) -> Result<ExitCode> {
             verifier::UNCHECKED_NOTE
         );
     }
-    let mut written = 0usize;
+    let (mut written, mut unproved) = (0usize, 0usize);
     if let Some(dir) = &args.certificate {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("{}: cannot create the folder", dir.display()))?;
+        super::certificate_dir(dir)?;
         for d in &decisions {
             if write_certificate(dir, &view, &engine.name(), d)?.is_some() {
                 written += 1;
+                unproved += usize::from(matches!(d.outcome, Outcome::Attack { .. }));
             }
+        }
+        if args.format == Format::Jsonl {
+            eprintln!(
+                "hola verify: {}",
+                super::certificate_note(dir, written, unproved)
+            );
         }
     }
     let mut out: Box<dyn Write> = match &args.output {
-        Some(p) => Box::new(std::io::BufWriter::new(
-            std::fs::File::create(p).with_context(|| format!("{}: cannot write", p.display()))?,
-        )),
-        None => Box::new(std::io::BufWriter::new(std::io::stdout().lock())),
+        Some(p) => Box::new(crate::output::create(p)?),
+        None => Box::new(crate::output::stdout()),
     };
     let g = &sc.instance.grid;
     let all_secure = decisions.iter().all(|d| d.is_secure());
@@ -556,7 +560,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
                 }
             )?;
             if let Some(dir) = &args.certificate {
-                writeln!(out, "{written} certificate(s) written to {}", dir.display())?;
+                writeln!(out, "{}", super::certificate_note(dir, written, unproved))?;
             }
         }
     }
