@@ -1,9 +1,11 @@
 //! The `hola` command: a thin layer over the workspace's libraries.
 //!
-//! `main` → [`run`] → exit code. One rule for every command: 0 success (and, for checks,
-//! "all secure / valid"), 1 a problem found in well-formed input (invalid plan, attack,
-//! rejected certificate, no plan found: an error carrying `commands::Finding`), 2 input that
-//! cannot be read or understood, or bad usage (the error names the file and place).
+//! `main` → [`run`] → exit code. One rule for every command ([`EXIT_CODES`], README "Exit
+//! codes"): 0 success (and, for checks, "all secure / valid"), 1 a problem found in
+//! well-formed input (invalid plan under `validate`, attack, rejected certificate, no plan
+//! found: an error carrying `commands::Finding`), 2 input that cannot be read or understood,
+//! bad usage or a failed write (the error names the file and place), 3 not fully checked
+//! (`check-certificate`).
 
 use std::process::ExitCode;
 
@@ -13,9 +15,16 @@ mod commands;
 mod jsonl;
 mod output;
 
+/// The exit-code rule of every command (README "Exit codes").
+const EXIT_CODES: &str = "Exit codes:\n  \
+    0  success (for checks: all secure / valid / accepted)\n  \
+    1  a check found a problem: an attack, a rejected certificate, an invalid plan under `validate`\n  \
+    2  bad input or usage (an invalid plan given to verify/exact is bad input), a refused budget, a failed write\n  \
+    3  not fully checked (check-certificate: a claim left unchecked; 0 with --allow-unchecked)";
+
 /// Horizon-limiting MAPF announcements: instances, verification and exact checks.
 #[derive(Parser, Debug)]
-#[command(name = "hola", version, about, long_about = None)]
+#[command(name = "hola", version, about, long_about = None, after_help = EXIT_CODES)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

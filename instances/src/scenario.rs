@@ -532,6 +532,22 @@ impl Scenario {
         if horizon == 0 {
             errs.push(ScenarioViolation::ZeroHorizon);
         }
+        // Capped before any per-step work (issue 20).
+        if horizon > hola_core::limits::MAX_HORIZON {
+            return Err(Error::invalid(
+                file,
+                vec![format!(
+                    "horizon: {horizon} is above the largest supported horizon {}",
+                    hola_core::limits::MAX_HORIZON
+                )],
+            ));
+        }
+        if doc.attackers.as_ref().is_some_and(Vec::is_empty) {
+            return Err(Error::invalid(
+                file,
+                vec!["attackers: the list is empty (omit the key to check every robot)".into()],
+            ));
+        }
         // forbidden zones
         let forbidden = match Forbidden::new(&instance.grid, &doc.forbidden) {
             Ok(f) => {

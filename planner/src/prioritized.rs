@@ -77,6 +77,22 @@ pub fn default_max_time(instance: &Instance) -> usize {
     longest + 2 * (g.width() + g.height()) as usize + 2 * instance.agents.len()
 }
 
+/// The estimated peak memory, in bytes, of [`plan`] on a `width`×`height` grid with
+/// `robots` robots, computed before anything is allocated: one reservation layer
+/// (`4 · cells` bytes) and one visited set (`cells / 8`) per time step up to the expected
+/// time bound `3 (W + H) + 2 robots` (the bound of [`default_max_time`] with the longest
+/// distance taken as `W + H`), and one goal-distance table (`4 · cells`) per robot.
+/// Saturates instead of overflowing. Callers refuse a run whose estimate exceeds their
+/// memory limit (`hola generate`, `hola plan`: issue 20).
+pub fn estimated_bytes(width: u32, height: u32, robots: usize) -> u64 {
+    let cells = u64::from(width) * u64::from(height);
+    let steps = 3 * (u64::from(width) + u64::from(height)) + 2 * robots as u64;
+    let per_step = cells.saturating_mul(4).saturating_add(cells.div_ceil(8));
+    per_step
+        .saturating_mul(steps)
+        .saturating_add(cells.saturating_mul(4).saturating_mul(robots as u64))
+}
+
 /// Reservations of the robots planned so far.
 struct Reservations {
     /// `occ[t][c] = robot + 1` if a planned robot is on `c` at `t` (within its listed path).

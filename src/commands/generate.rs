@@ -66,6 +66,11 @@ pub struct Args {
     /// Planner restarts with other priority orders before giving up.
     #[arg(long, default_value_t = 100)]
     restarts: usize,
+    /// Memory limit of the planner (e.g. 512M, 2G); a map that would need more (estimated
+    /// from its size and robot count) is refused up front. Default: a quarter of the
+    /// machine's memory, at most 4 GiB.
+    #[arg(long, value_name = "SIZE")]
+    max_memory: Option<hola_core::limits::MemoryLimit>,
 }
 
 fn with_suffix(prefix: &std::path::Path, suffix: &str) -> PathBuf {
@@ -76,6 +81,13 @@ fn with_suffix(prefix: &std::path::Path, suffix: &str) -> PathBuf {
 
 /// Generates and writes; prints the files written.
 pub fn run(args: Args) -> Result<ExitCode> {
+    super::check_planner_budget(
+        "the generated map",
+        args.width,
+        args.height,
+        args.agents,
+        args.max_memory,
+    )?;
     let mut rng = Rng::new(args.seed);
     let grid = if args.warehouse {
         let layout = WarehouseLayout {

@@ -34,10 +34,13 @@ pub struct Args {
 
 /// Runs the command.
 pub fn run(args: Args) -> Result<ExitCode> {
-    if args.inputs.iter().any(|p| p == &args.output) {
+    // Compared after resolving `..`, `.` and links (`-o dir/../dir/in.jsonl` is `in.jsonl`).
+    let out = resolved(&args.output);
+    if let Some(p) = args.inputs.iter().find(|p| resolved(p) == out) {
         bail!(
-            "{}: the output must not be one of the inputs",
-            args.output.display()
+            "{}: the output must not be one of the inputs (it is {})",
+            args.output.display(),
+            p.display()
         );
     }
     if super::experiments::is_experiments_file(&args.inputs[0])? {
@@ -66,6 +69,22 @@ pub fn run(args: Args) -> Result<ExitCode> {
     }
     outp!("{}", summary(&all))?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// `path` with its folder resolved ([`std::fs::canonicalize`]: links, `.` and `..`), so that
+/// two spellings of one file compare equal; the file itself need not exist.
+fn resolved(path: &Path) -> PathBuf {
+    if let Ok(p) = std::fs::canonicalize(path) {
+        return p;
+    }
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    match (std::fs::canonicalize(dir), path.file_name()) {
+        (Ok(d), Some(name)) => d.join(name),
+        _ => path.to_path_buf(),
+    }
 }
 
 /// Joins the keyed records of `inputs` (read by `read`), sorted by `key`, each key once;

@@ -30,10 +30,12 @@ use instances::Instance;
 use instances::Plan;
 
 /// A *finding*: the inputs were read and understood, and the command found a problem in
-/// what it checks (an invalid plan, no plan for an instance). `main` exits 1 for an error
+/// what it checks (an invalid plan under `validate`, no plan for an instance, an attack, a
+/// rejected certificate). `main` exits 1 for an error
 /// whose chain holds a `Finding`, and 2 for every other error (input that cannot be read or
 /// understood, bad usage). The one exit-code rule of every command:
-/// 0 done / all good, 1 a problem found in well-formed input, 2 unreadable input or usage.
+/// 0 done / all good, 1 a problem found in well-formed input, 2 unreadable input or usage,
+/// 3 not fully checked (`check-certificate`); README "Exit codes".
 #[derive(Debug)]
 pub struct Finding(String);
 
@@ -76,6 +78,32 @@ pub struct InstanceArgs {
     pub agents: Option<usize>,
 }
 
+/// Refuses to plan `what` (a `width`×`height` grid with `robots` robots) when the planner's
+/// memory estimate ([`planner::prioritized::estimated_bytes`]) exceeds `limit` (default: a
+/// quarter of the machine's memory, at most 4 GiB).
+///
+/// # Errors
+/// [`hola_core::limits::LimitError::Memory`] naming the input, the estimate and the limit.
+pub fn check_planner_budget(
+    what: &str,
+    width: u32,
+    height: u32,
+    robots: usize,
+    limit: Option<hola_core::limits::MemoryLimit>,
+) -> Result<()> {
+    let limit = limit.unwrap_or_default();
+    let estimate = planner::prioritized::estimated_bytes(width, height, robots);
+    if estimate > limit.0 {
+        return Err(hola_core::limits::LimitError::Memory {
+            what: format!("planning {what} ({width}x{height} grid, {robots} robot(s))"),
+            estimate,
+            limit,
+        }
+        .into());
+    }
+    Ok(())
+}
+
 /// Reads an instance by file extension.
 pub fn load_instance(path: &Path, scen: Option<&Path>, agents: Option<usize>) -> Result<Instance> {
     let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
@@ -102,7 +130,9 @@ pub fn load_instance(path: &Path, scen: Option<&Path>, agents: Option<usize>) ->
 }
 
 /// Reads and validates a plan for `instance` (SEMANTICS §2). An invalid plan is an error
-/// listing every violation.
+/// listing every violation: bad input (exit 2) for every command that takes a plan as its
+/// input (`info`, `render`, `verify`, `exact`, ...); only `validate`, whose check it is,
+/// reports an invalid plan as a finding (exit 1, issue 20).
 pub fn load_plan(path: &Path, instance: &Instance) -> Result<Plan> {
     let label = path.display().to_string();
     let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
@@ -110,15 +140,12 @@ pub fn load_plan(path: &Path, instance: &Instance) -> Result<Plan> {
         plaintext::load_plan(path, instance)?
     } else {
         let named = lmrp::load_plan(path)?;
-        hola_core::validate::validate(instance, &named, &label).map_err(|v| {
-            Finding::new(hola_core::validate::validation_error(&label, &v).to_string())
-        })?
+        hola_core::validate::validate(instance, &named, &label)
+            .map_err(|v| hola_core::validate::validation_error(&label, &v))?
     };
     let v = hola_core::validate::validate_plan(instance, &plan);
     if !v.is_empty() {
-        return Err(
-            Finding::new(hola_core::validate::validation_error(&label, &v).to_string()).into(),
-        );
+        return Err(hola_core::validate::validation_error(&label, &v).into());
     }
     Ok(plan)
 }

@@ -38,12 +38,23 @@ pub struct Args {
     /// Priority orders of the first round (a second, larger round and LaCAM follow).
     #[arg(long, default_value_t = 100)]
     restarts: usize,
+    /// Memory limit of the planner (e.g. 512M, 2G); an instance that would need more
+    /// (estimated from its size and robot count) is refused up front.
+    #[arg(long, value_name = "SIZE")]
+    max_memory: Option<hola_core::limits::MemoryLimit>,
 }
 
 /// Plans, validates and writes. Exit 0 with a plan; 1 when no plan was found (the instance
 /// was understood); 2 when the instance cannot be read.
 pub fn run(args: Args) -> Result<ExitCode> {
     let inst = super::load_instance(&args.instance, args.scen.as_deref(), args.agents)?;
+    super::check_planner_budget(
+        &args.instance.display().to_string(),
+        inst.grid.width(),
+        inst.grid.height(),
+        inst.agents.len(),
+        args.max_memory,
+    )?;
     let cfg = PlannerConfig {
         seed: args.seed,
         max_restarts: args.restarts,

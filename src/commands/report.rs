@@ -41,7 +41,37 @@ pub fn run(args: Args) -> Result<ExitCode> {
             settings.differences(&l.settings).join("; ")
         );
     }
-    let records: Vec<experiments::record::Record> = lines.into_iter().map(|l| l.record).collect();
+    // Duplicates are treated as `hola merge` treats them: a record repeated (equal up to
+    // timings) counts once, two different results for one job are an error.
+    let mut seen: std::collections::BTreeMap<String, usize> = Default::default();
+    let mut records: Vec<experiments::record::Record> = Vec::with_capacity(lines.len());
+    let mut dropped = 0usize;
+    for (n, l) in lines.into_iter().enumerate() {
+        let key = l.record.key().to_string();
+        match seen.get(&key) {
+            Some(&k) => {
+                if records[k].without_timings() != l.record.without_timings() {
+                    bail!(
+                        "{}: record {}: two different results for {key}; merge runs of one \
+                         setting only",
+                        path.display(),
+                        n + 1
+                    );
+                }
+                dropped += 1;
+            }
+            None => {
+                seen.insert(key, records.len());
+                records.push(l.record);
+            }
+        }
+    }
+    if dropped > 0 {
+        eprintln!(
+            "report: {}: {dropped} repeated record(s) counted once (as hola merge does)",
+            path.display()
+        );
+    }
     let out = args.out.unwrap_or(args.dir.clone());
     let header = format!(
         "Records: `{}` ({} jobs). Settings: {settings}.\n",

@@ -157,7 +157,7 @@ impl ScenarioArgs {
             let inst = formats::lmrp::load_instance(ip)?;
             let (plan, plan_file, planned) = match &self.plan {
                 Some(pp) => {
-                    // Validated here so that an invalid plan is a finding (exit 1).
+                    // Validated here: an invalid plan is bad input (exit 2).
                     super::load_plan(pp, &inst)?;
                     (None, Some(absolute(pp)?), String::new())
                 }
@@ -309,7 +309,7 @@ pub(crate) fn parse_times(spec: Option<&str>, all: std::ops::Range<usize>) -> Re
         Some((a, b)) => (num(a)?, num(b)?),
         None => {
             let a = num(t)?;
-            (a, a + 1)
+            (a, a.saturating_add(1))
         }
     };
     if a >= b || b > all.end {
