@@ -206,8 +206,274 @@ fn a_full_output_fails_with_exit_2_naming_it() {
     assert!(text(&o).contains("/dev/full"), "{}", text(&o));
 }
 
-/// The path helper keeps `Path` and `PathBuf` imports used by later tests.
-#[allow(dead_code)]
-fn join(a: &Path, b: &str) -> PathBuf {
-    a.join(b)
+/// A corridor scenario (3x1, one robot `a` from (0,0) to (2,0)) with `extra` lines.
+const CORRIDOR: &str = "instance:\n  map: {dimensions: [3, 2], obstacles: []}\n  agents:\n  - {name: a, start: [0, 0], goal: [2, 0]}\n  - {name: b, start: [0, 1], goal: [0, 1]}\nplan:\n  schedule:\n    a: [{x: 0, y: 0, t: 0}, {x: 1, y: 0, t: 1}, {x: 2, y: 0, t: 2}]\n    b: [{x: 0, y: 1, t: 0}]\nschedule: (1,1)\nforbidden:\n- {x: 2, y: 1}\n";
+
+fn scenario(dir: &Path, name: &str, extra: &str) -> PathBuf {
+    write(dir, name, &format!("{CORRIDOR}{extra}"))
+}
+
+/// Asserts exit 2 within 20 s, and that the message holds every `needle`.
+fn refused(args: &[&str], needles: &[&str]) {
+    let t = Instant::now();
+    let o = run(args);
+    assert!(
+        t.elapsed() < Duration::from_secs(20),
+        "{args:?} took {:?}",
+        t.elapsed()
+    );
+    assert_code(&o, 2);
+    let t = text(&o);
+    for n in needles {
+        assert!(t.contains(n), "{args:?}: no `{n}` in: {t}");
+    }
+}
+
+#[test]
+fn the_corridor_scenario_itself_is_accepted() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sc = scenario(tmp.path(), "ok.yaml", "");
+    let o = run(&["verify", "--scenario", s(&sc)]);
+    assert!(matches!(o.status.code(), Some(0 | 1)), "{}", text(&o));
+}
+
+#[test]
+fn misspelled_and_unknown_keys_are_refused_with_their_place() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let inst = write(
+        d,
+        "typo.yaml",
+        "map:\n  dimensions: [3, 2]\n  obstacle: [[1, 1]]\nagents:\n- name: a\n  start: [0, 0]\n  goal: [2, 0]\n",
+    );
+    refused(&["info", s(&inst)], &["typo.yaml:3", "obstacle"]);
+    let agent = write(
+        d,
+        "agent.yaml",
+        &TINY.replace("  goal: [2, 0]", "  goal: [2, 0]\n  colour: red"),
+    );
+    refused(&["info", s(&agent)], &["agent.yaml:", "colour"]);
+    let tiny = write(d, "tiny.yaml", TINY);
+    let plan = write(
+        d,
+        "plan.yaml",
+        "schedule:\n  a:\n  - {x: 0, y: 0, t: 0, z: 1}\n",
+    );
+    refused(&["info", s(&tiny), s(&plan)], &["plan.yaml:", "z"]);
+    let sc = scenario(d, "sc.yaml", "horizn: 3\n");
+    refused(&["verify", "--scenario", s(&sc)], &["sc.yaml:", "horizn"]);
+}
+
+#[test]
+fn real_benchmark_files_still_load() {
+    for dir in ["benchmark", "benchmark-8x8"] {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../shared")
+            .join(dir);
+        let Ok(entries) =
+            std::fs::read_dir(root.join("maps")).or_else(|_| std::fs::read_dir(&root))
+        else {
+            eprintln!("skipped: {} is absent", root.display());
+            continue;
+        };
+        let mut n = 0;
+        for e in entries {
+            let p = e.unwrap().path();
+            if p.extension().is_some_and(|x| x == "yaml") && n < 5 {
+                let text = std::fs::read_to_string(&p).unwrap();
+                formats::lmrp::read_instance(&text, s(&p)).unwrap();
+                n += 1;
+                let plan = root.join("plans").join(p.file_name().unwrap());
+                if plan.is_file() {
+                    let text = std::fs::read_to_string(&plan).unwrap();
+                    formats::lmrp::read_plan(&text, s(&plan)).unwrap();
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn duplicate_robot_keys_are_errors() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let custom = write(
+        d,
+        "custom.yaml",
+        "horizons:\n  a: [2, 3, 4]\n  b: [2, 3, 4]\n  a: [9, 9, 9]\n",
+    );
+    let sc = scenario(d, "sc.yaml", "");
+    let spec = format!("custom:{}", s(&custom));
+    refused(
+        &["verify", "--scenario", s(&sc), "--schedule", &spec],
+        &["custom.yaml", "appears twice"],
+    );
+    let tiny = write(d, "tiny.yaml", TINY);
+    let plan = write(
+        d,
+        "plan.yaml",
+        "schedule:\n  a:\n  - {x: 0, y: 0, t: 0}\n  a:\n  - {x: 0, y: 0, t: 0}\n",
+    );
+    let o = run(&["validate", s(&tiny), s(&plan)]);
+    assert!(matches!(o.status.code(), Some(1 | 2)), "{}", text(&o));
+    assert!(text(&o).contains("twice"), "{}", text(&o));
+}
+
+#[test]
+fn deeply_nested_yaml_fails_fast() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let deep = format!("map:\n  dimensions: {}\n", "[".repeat(200_000));
+    let f = write(d, "deep.yaml", &deep);
+    refused(&["info", s(&f)], &["deep.yaml:2:", "nested deeper"]);
+    let sc = write(
+        d,
+        "deepsc.yaml",
+        &format!("attackers: {}\n", "[".repeat(200_000)),
+    );
+    refused(
+        &["verify", "--scenario", s(&sc)],
+        &["deepsc.yaml:1:", "nested deeper"],
+    );
+    let dashes = write(
+        d,
+        "dashes.yaml",
+        &format!("agents:\n{}\n", "- ".repeat(100_000)),
+    );
+    refused(&["info", s(&dashes)], &["dashes.yaml:2:", "nested deeper"]);
+}
+
+#[test]
+fn empty_attacker_lists_and_huge_horizons_in_scenarios_are_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let sc = scenario(d, "empty.yaml", "attackers: []\n");
+    refused(
+        &["verify", "--scenario", s(&sc)],
+        &["empty.yaml", "attackers", "empty"],
+    );
+    let sc = scenario(d, "huge.yaml", "horizon: 1000000000000\n");
+    refused(
+        &["verify", "--scenario", s(&sc)],
+        &["huge.yaml", "horizon", "largest supported"],
+    );
+    refused(&["exact", "--scenario", s(&sc)], &["huge.yaml", "horizon"]);
+}
+
+#[test]
+fn half_parsed_schedules_and_huge_numbers_are_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sc = scenario(tmp.path(), "sc.yaml", "");
+    for (spec, needle) in [
+        ("(1,5", "unbalanced"),
+        ("1,5)", "unbalanced"),
+        ("((1,5))", "unbalanced"),
+        ("(1,18446744073709551615)", "largest supported horizon"),
+        ("k-ahead:99999999999", "largest supported horizon"),
+    ] {
+        refused(
+            &["verify", "--scenario", s(&sc), "--schedule", spec],
+            &[needle],
+        );
+    }
+    refused(
+        &[
+            "verify",
+            "--scenario",
+            s(&sc),
+            "--horizon",
+            "18446744073709551615",
+        ],
+        &["--horizon", "largest supported horizon"],
+    );
+    for cmd in ["stealthy", "bold"] {
+        refused(
+            &[
+                cmd,
+                s(tmp.path()),
+                "--extra-horizon",
+                "18446744073709551615",
+            ],
+            &["--extra-horizon", "largest supported horizon"],
+        );
+    }
+    refused(
+        &[
+            "experiments",
+            "--bold-extra-horizon",
+            "18446744073709551615",
+        ],
+        &["--bold-extra-horizon"],
+    );
+    refused(
+        &["announce", "--max-k", "18446744073709551615"],
+        &["--max-k", "largest supported horizon"],
+    );
+}
+
+#[test]
+fn huge_generated_maps_are_refused_by_the_budget() {
+    refused(
+        &[
+            "generate",
+            "--width",
+            "4096",
+            "--height",
+            "4096",
+            "--agents",
+            "2",
+            "-o",
+            "/dev/null/x",
+        ],
+        &["4096x4096", "estimate", "memory limit"],
+    );
+}
+
+#[test]
+fn an_invalid_plan_is_bad_input_except_under_validate() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let tiny = write(d, "tiny.yaml", TINY);
+    let jump = write(
+        d,
+        "jump.yaml",
+        "schedule:\n  a:\n  - {x: 0, y: 0, t: 0}\n  - {x: 2, y: 0, t: 1}\n",
+    );
+    assert_code(&run(&["validate", s(&tiny), s(&jump)]), 1);
+    for cmd in ["verify", "exact"] {
+        let o = run(&[cmd, "--instance", s(&tiny), "--plan", s(&jump)]);
+        assert_code(&o, 2);
+        assert!(text(&o).contains("jump.yaml"), "{}", text(&o));
+    }
+}
+
+#[test]
+fn merge_resolves_the_output_path_before_comparing() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let input = write(
+        d,
+        "in.jsonl",
+        "{\"case\": 0, \"attacker\": 0, \"s\": 0, \"verdicts\": {}, \"classes\": {}}\n",
+    );
+    let before = std::fs::read_to_string(&input).unwrap();
+    let sub = d.join("sub");
+    std::fs::create_dir(&sub).unwrap();
+    let sneaky = format!("{}/../in.jsonl", sub.display());
+    refused(
+        &["merge", s(&input), "-o", &sneaky],
+        &["must not be one of the inputs"],
+    );
+    assert_eq!(std::fs::read_to_string(&input).unwrap(), before);
+}
+
+#[test]
+fn help_documents_the_exit_codes() {
+    let o = run(&["--help"]);
+    assert_code(&o, 0);
+    let t = text(&o);
+    assert!(
+        t.contains("Exit codes") && t.contains("not fully checked"),
+        "{t}"
+    );
 }
