@@ -82,11 +82,21 @@ pub fn bytes(n: u64) -> String {
 
 /// The estimated memory of per-time-step state over `0..=horizon` for `robots` robots on
 /// a grid of `cells` cells: one cell set (`cells / 8` bytes) and a few words per robot and
-/// time step. Saturates instead of overflowing.
+/// time step, plus the trusted checker's dense tables of the plan (an occupant and a
+/// sighting count, two `u32`, per cell and time step: `8 · cells` bytes a step), which
+/// every certified verdict builds (issue 20: a 4096x4096 map with `--horizon 100` was
+/// estimated without them at 404 MiB and then took 6.8 GB). Saturates instead of
+/// overflowing.
 pub fn horizon_bytes(robots: usize, cells: usize, horizon: usize) -> u64 {
-    let per_step = (robots as u64).saturating_mul((cells as u64).div_ceil(8) + 32);
-    per_step.saturating_mul(horizon as u64 + 1)
+    let per_step = (robots as u64)
+        .saturating_mul((cells as u64).div_ceil(8) + 32)
+        .saturating_add((cells as u64).saturating_mul(8));
+    per_step.saturating_mul((horizon as u64).saturating_add(1))
 }
+
+/// The most schedule entries (robots × decision times) a scenario may ask for: its table
+/// `h_i(s)` is built before any memory estimate can be made (64 Mi entries, 512 MiB).
+pub const MAX_SCHEDULE_ENTRIES: u64 = 1 << 26;
 
 /// A run refused up front because it would exceed a limit.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]

@@ -193,11 +193,19 @@ impl Target {
                 Err(e) => refused(e.to_string()),
             },
             Target::MovingaiScen => match movingai::read_scen(text, LABEL) {
-                Ok(s) => round(
-                    &s,
-                    movingai::read_scen(&movingai::write_scen(&s), LABEL)
-                        .map_err(|e| e.to_string()),
-                ),
+                Ok(s) => {
+                    // `line` is where an entry stood in its file, not part of its value.
+                    let strip = |mut v: Vec<movingai::ScenEntry>| {
+                        v.iter_mut().for_each(|e| e.line = 0);
+                        v
+                    };
+                    round(
+                        &strip(s.clone()),
+                        movingai::read_scen(&movingai::write_scen(&s), LABEL)
+                            .map(strip)
+                            .map_err(|e| e.to_string()),
+                    )
+                }
                 Err(e) => refused(e.to_string()),
             },
             Target::PlaintextPlan => {

@@ -542,6 +542,18 @@ impl Scenario {
                 )],
             ));
         }
+        let entries = (plan.num_robots() as u64).saturating_mul(horizon as u64);
+        if entries > hola_core::limits::MAX_SCHEDULE_ENTRIES {
+            return Err(Error::invalid(
+                file,
+                vec![format!(
+                    "horizon: {horizon} decision times for {} robots need {entries} schedule \
+                     entries, more than the largest supported {}",
+                    plan.num_robots(),
+                    hola_core::limits::MAX_SCHEDULE_ENTRIES
+                )],
+            ));
+        }
         if doc.attackers.as_ref().is_some_and(Vec::is_empty) {
             return Err(Error::invalid(
                 file,

@@ -477,3 +477,41 @@ fn help_documents_the_exit_codes() {
         "{t}"
     );
 }
+
+/// Commands that still print with `println!` (through the panic-hook safety net of
+/// `src/output.rs`) end the same way as the checked writer's: quietly on a closed pipe,
+/// exit 2 naming standard output on a full disk.
+#[test]
+fn println_commands_end_quietly_or_with_exit_2() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sc = scenario(tmp.path(), "sc.yaml", "");
+    let out = tmp.path().join("a.yaml");
+    let args = ["announce", "--scenario", s(&sc), "-o", s(&out)];
+    let o = closed_after_one_line(&args);
+    assert!(matches!(o.status.code(), Some(0 | 1)), "{}", text(&o));
+    assert!(!text(&o).contains("panicked"), "{}", text(&o));
+    #[cfg(target_os = "linux")]
+    {
+        let full = std::fs::File::create("/dev/full").unwrap();
+        let o = hola().args(args).stdout(full).output().unwrap();
+        assert_code(&o, 2);
+        assert!(text(&o).contains("standard output"), "{}", text(&o));
+    }
+}
+
+#[test]
+fn scenarios_whose_schedule_table_would_be_huge_are_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    // 2 robots x 1 048 576 decision times is within MAX_SCHEDULE_ENTRIES; 2^20 is the cap
+    // of the horizon itself, so the refusal comes from one of the two limits.
+    let sc = scenario(tmp.path(), "h.yaml", "horizon: 1048576\n");
+    let t = Instant::now();
+    let o = run(&["verify", "--scenario", s(&sc), "--max-memory", "64M"]);
+    assert!(t.elapsed() < Duration::from_secs(60), "{:?}", t.elapsed());
+    assert_code(&o, 2);
+    assert!(
+        text(&o).contains("h.yaml") || text(&o).contains("memory limit"),
+        "{}",
+        text(&o)
+    );
+}
