@@ -187,15 +187,12 @@ pub fn map_names(root: &Path) -> Result<Vec<String>> {
 /// forbidden cells are the first ten, SEMANTICS §7).
 pub fn obstacles_in_file_order(map: &Path) -> Result<Vec<[u32; 2]>> {
     let text = read(map)?;
-    let doc: InstanceDoc = serde_yaml_ng::from_str(&text).map_err(|e| Error::Input {
-        path: map.to_path_buf(),
-        message: format!("not an instance file: {e}"),
-    })?;
+    let doc: InstanceDoc = formats::yaml::from_str(&text, &map.display().to_string())?;
     Ok(doc.map.obstacles)
 }
 
 fn read(path: &Path) -> Result<String> {
-    std::fs::read_to_string(path).map_err(|e| Error::Input {
+    hola_core::input::read_regular_text(path).map_err(|e| Error::Input {
         path: path.to_path_buf(),
         message: format!("cannot read: {e}"),
     })

@@ -20,7 +20,7 @@ pub struct Args {
     /// Number of generated cases (families in turn, by their shares). The default, 6000,
     /// takes about 2–3 minutes on a 2-core machine and finds violations of the paper's
     /// engine of two mechanisms (docs/soundness.md).
-    #[arg(long, default_value_t = 6000)]
+    #[arg(long, default_value_t = 6000, value_parser = super::count_arg::<{ super::MAX_COUNT }, u64>)]
     pub cases: u64,
     /// The run's seed (same seed, same output).
     #[arg(long, default_value_t = 1)]
@@ -47,7 +47,7 @@ pub struct Args {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Findings shrunk per (engine, kind).
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = 3, value_parser = super::count_arg::<{ super::MAX_COUNT }, usize>)]
     pub shrink: usize,
     /// Exit with 1 on a soundness violation of an engine claiming soundness, an exact/brute
     /// disagreement or a rejected certificate.

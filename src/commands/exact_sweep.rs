@@ -178,7 +178,7 @@ fn instance_names(folder: &Path) -> Result<Vec<String>> {
 }
 
 fn obstacles_in_file_order(path: &Path, n: usize) -> Result<Vec<[u32; 2]>> {
-    let text = std::fs::read_to_string(path)
+    let text = hola_core::input::read_regular_text(path)
         .with_context(|| format!("{}: cannot read", path.display()))?;
     let doc: InstanceDoc = serde_yaml_ng::from_str(&text)
         .with_context(|| format!("{}: not an instance file", path.display()))?;

@@ -64,7 +64,7 @@ pub struct Args {
     #[arg(long, value_enum, value_delimiter = ',', default_value = "lmrp")]
     format: Vec<Format>,
     /// Planner restarts with other priority orders before giving up.
-    #[arg(long, default_value_t = 100)]
+    #[arg(long, default_value_t = 100, value_parser = super::count_arg::<{ super::MAX_RESTARTS }, usize>)]
     restarts: usize,
     /// Memory limit of the planner (e.g. 512M, 2G); a map that would need more (estimated
     /// from its size and robot count) is refused up front. Default: a quarter of the

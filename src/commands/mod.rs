@@ -270,3 +270,24 @@ pub fn horizon_arg(s: &str) -> std::result::Result<usize, String> {
     }
     Ok(v as usize)
 }
+
+/// The largest `--cases`, `--shrink` and similar loop bound a flag may set.
+pub const MAX_COUNT: u64 = 10_000_000;
+/// The largest `--restarts` of the planner (each restart can take a full planning run).
+pub const MAX_RESTARTS: u64 = 1_000_000;
+/// The largest `--threads`.
+pub const MAX_THREADS: u64 = 1024;
+
+/// The clap parser of a count flag that bounds a loop: a non-negative integer at most
+/// `MAX`, so that no flag can make a run loop for ever or allocate per iteration without
+/// bound.
+pub fn count_arg<const MAX: u64, T: TryFrom<u64>>(s: &str) -> std::result::Result<T, String> {
+    let v: u128 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a non-negative integer"))?;
+    if v > MAX as u128 {
+        return Err(format!("{v} is above the largest accepted value {MAX}"));
+    }
+    T::try_from(v as u64).map_err(|_| format!("{v} is too large"))
+}

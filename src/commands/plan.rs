@@ -36,7 +36,7 @@ pub struct Args {
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// Priority orders of the first round (a second, larger round and LaCAM follow).
-    #[arg(long, default_value_t = 100)]
+    #[arg(long, default_value_t = 100, value_parser = super::count_arg::<{ super::MAX_RESTARTS }, usize>)]
     restarts: usize,
     /// Memory limit of the planner (e.g. 512M, 2G); an instance that would need more
     /// (estimated from its size and robot count) is refused up front.

@@ -325,7 +325,7 @@ pub(crate) fn parse_times(spec: Option<&str>, all: std::ops::Range<usize>) -> Re
 #[derive(clap::Args, Debug, Clone, Copy, Default)]
 pub struct Threads {
     /// Worker threads [default: all cores].
-    #[arg(long)]
+    #[arg(long, value_parser = super::count_arg::<{ super::MAX_THREADS }, usize>)]
     pub threads: Option<usize>,
 }
 

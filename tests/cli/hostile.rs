@@ -515,3 +515,16 @@ fn scenarios_whose_schedule_table_would_be_huge_are_refused() {
         text(&o)
     );
 }
+
+#[test]
+fn loop_bounds_set_by_flags_are_capped() {
+    refused(
+        &["cross-check", "--cases", "18446744073709551615"],
+        &["--cases", "largest accepted value"],
+    );
+    refused(
+        &["generate", "--restarts", "18446744073709551615"],
+        &["--restarts", "largest accepted value"],
+    );
+    refused(&["verify", "--threads", "100000000"], &["--threads"]);
+}
