@@ -70,7 +70,12 @@ pub fn is_broken_pipe(e: &anyhow::Error) -> bool {
 pub fn install_panic_hook() {
     let default = std::panic::take_hook();
     std::panic::set_hook(Box::new(move |info| {
-        let msg = info.payload_as_str().unwrap_or("");
+        let payload = info.payload();
+        let msg = payload
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| payload.downcast_ref::<&str>().copied())
+            .unwrap_or("");
         if let Some(why) = msg.strip_prefix("failed printing to stdout: ") {
             if why.contains("Broken pipe") || why.contains("os error 32") {
                 std::process::exit(0);

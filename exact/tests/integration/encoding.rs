@@ -155,5 +155,5 @@ fn crowded_maps_with_sequential_counter_groups_match_enumeration() {
     }
     eprintln!("crowded maps: {compared} (problem, s) pairs compared");
     assert!(compared >= 20, "{compared}");
-    const { assert!(exact::encode::PAIRWISE_MAX < 5) };
+    const { assert!(exact::size::PAIRWISE_MAX < 5) };
 }
