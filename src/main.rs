@@ -1,9 +1,11 @@
 //! The `hola` command: a thin layer over the workspace's libraries.
 //!
-//! `main` → [`run`] → exit code. One rule for every command: 0 success (and, for checks,
-//! "all secure / valid"), 1 a problem found in well-formed input (invalid plan, attack,
-//! rejected certificate, no plan found: an error carrying `commands::Finding`), 2 input that
-//! cannot be read or understood, or bad usage (the error names the file and place).
+//! `main` → [`run`] → exit code. One rule for every command ([`EXIT_CODES`], README "Exit
+//! codes"): 0 success (and, for checks, "all secure / valid"), 1 a problem found in
+//! well-formed input (invalid plan under `validate`, attack, rejected certificate, no plan
+//! found: an error carrying `commands::Finding`), 2 input that cannot be read or understood,
+//! bad usage or a failed write (the error names the file and place), 3 not fully checked
+//! (`check-certificate`).
 
 use std::process::ExitCode;
 
@@ -11,10 +13,18 @@ use clap::{Parser, Subcommand};
 
 mod commands;
 mod jsonl;
+mod output;
+
+/// The exit-code rule of every command (README "Exit codes").
+const EXIT_CODES: &str = "Exit codes:\n  \
+    0  success (for checks: all secure / valid / accepted)\n  \
+    1  a check found a problem: an attack, a rejected certificate, an invalid plan under `validate`\n  \
+    2  bad input or usage (an invalid plan given to verify/exact is bad input), a refused budget, a failed write\n  \
+    3  not fully checked (check-certificate: a claim left unchecked; 0 with --allow-unchecked)";
 
 /// Horizon-limiting MAPF announcements: instances, verification and exact checks.
 #[derive(Parser, Debug)]
-#[command(name = "hola", version, about, long_about = None)]
+#[command(name = "hola", version, about, long_about = None, after_help = EXIT_CODES)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -98,15 +108,13 @@ fn error_chain(e: &anyhow::Error) -> String {
 }
 
 fn main() -> ExitCode {
-    match run() {
+    output::install_panic_hook();
+    let result = run().and_then(|code| output::finish().map(|()| code));
+    match result {
         Ok(code) => code,
         Err(e) => {
             // A closed pipe (`hola ... | head`) is the reader's choice, not an error.
-            let broken_pipe = e.chain().any(|c| {
-                c.downcast_ref::<std::io::Error>()
-                    .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
-            });
-            if broken_pipe {
+            if output::is_broken_pipe(&e) {
                 return ExitCode::SUCCESS;
             }
             eprintln!("hola: error: {}", error_chain(&e));

@@ -31,6 +31,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod bitset;
+pub mod budget;
 
 use hola_core::cell::Cell;
 use hola_core::grid::Grid;
@@ -810,8 +811,11 @@ pub fn check(cert: &Certificate, base: &Path, rate: Option<&Path>) -> Result<Acc
             })?;
             let cnf_path = base.join(&files.cnf);
             let drat_path = base.join(&files.drat);
-            let given = std::fs::read_to_string(&cnf_path)
+            let given = hola_core::input::read_regular_text(&cnf_path)
                 .map_err(|e| CheckError::Unavailable(format!("{}: {e}", cnf_path.display())))?;
+            // `rate` reads the proof itself: it must be a regular file too.
+            hola_core::input::check_regular(&drat_path)
+                .map_err(|e| CheckError::Unavailable(format!("{}: {e}", drat_path.display())))?;
             let expected = continuation_cnf(&world, &walk).to_dimacs();
             if given != expected {
                 return reject(format!(

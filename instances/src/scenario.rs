@@ -45,7 +45,7 @@ use formats::lmrp::{
     instance_from_doc, instance_to_doc, load_instance, load_plan, plan_doc_to_named, plan_to_doc,
     InstanceDoc, PlanDoc,
 };
-use formats::{read_text, yaml_error, yaml_name};
+use formats::{read_text, yaml_name};
 use hola_core::error::Error;
 use hola_core::error::Place;
 use hola_core::error::Result;
@@ -487,7 +487,7 @@ impl Scenario {
 
     /// Parses scenario text (YAML or JSON) into its serde form; `file` labels errors.
     pub fn parse_doc(text: &str, file: &str) -> Result<ScenarioDoc> {
-        serde_yaml_ng::from_str(text).map_err(|e| yaml_error(file, text, &e))
+        formats::yaml::from_str(text, file)
     }
 
     /// Resolves and checks a scenario document; `file` labels messages, `base_dir` resolves
@@ -551,6 +551,34 @@ impl Scenario {
             .unwrap_or_else(|| Scenario::default_horizon(&plan));
         if horizon == 0 {
             errs.push(ScenarioViolation::ZeroHorizon);
+        }
+        // Capped before any per-step work (issue 20).
+        if horizon > hola_core::limits::MAX_HORIZON {
+            return Err(Error::invalid(
+                file,
+                vec![format!(
+                    "horizon: {horizon} is above the largest supported horizon {}",
+                    hola_core::limits::MAX_HORIZON
+                )],
+            ));
+        }
+        let entries = (plan.num_robots() as u64).saturating_mul(horizon as u64);
+        if entries > hola_core::limits::MAX_SCHEDULE_ENTRIES {
+            return Err(Error::invalid(
+                file,
+                vec![format!(
+                    "horizon: {horizon} decision times for {} robots need {entries} schedule \
+                     entries, more than the largest supported {}",
+                    plan.num_robots(),
+                    hola_core::limits::MAX_SCHEDULE_ENTRIES
+                )],
+            ));
+        }
+        if doc.attackers.as_ref().is_some_and(Vec::is_empty) {
+            return Err(Error::invalid(
+                file,
+                vec!["attackers: the list is empty (omit the key to check every robot)".into()],
+            ));
         }
         // forbidden zones
         let forbidden = match Forbidden::new(&instance.grid, &doc.forbidden) {
@@ -652,8 +680,7 @@ impl Scenario {
                     base_dir.join(p)
                 };
                 let (file, text) = read_text(&path)?;
-                let t: CustomSchedule =
-                    serde_yaml_ng::from_str(&text).map_err(|e| yaml_error(&file, &text, &e))?;
+                let t: CustomSchedule = formats::yaml::from_str(&text, &file)?;
                 let label = t
                     .description
                     .clone()

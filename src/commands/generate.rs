@@ -1,6 +1,7 @@
 //! `hola generate`: a seeded random (or warehouse) instance with a plan from the built-in
 //! planner, written in any of the formats.
 
+use crate::output::out;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -63,8 +64,13 @@ pub struct Args {
     #[arg(long, value_enum, value_delimiter = ',', default_value = "lmrp")]
     format: Vec<Format>,
     /// Planner restarts with other priority orders before giving up.
-    #[arg(long, default_value_t = 100)]
+    #[arg(long, default_value_t = 100, value_parser = super::count_arg::<{ super::MAX_RESTARTS }, usize>)]
     restarts: usize,
+    /// Memory limit of the planner (e.g. 512M, 2G); a map that would need more (estimated
+    /// from its size and robot count) is refused up front. Default: a quarter of the
+    /// machine's memory, at most 4 GiB.
+    #[arg(long, value_name = "SIZE")]
+    max_memory: Option<hola_core::limits::MemoryLimit>,
 }
 
 fn with_suffix(prefix: &std::path::Path, suffix: &str) -> PathBuf {
@@ -75,6 +81,13 @@ fn with_suffix(prefix: &std::path::Path, suffix: &str) -> PathBuf {
 
 /// Generates and writes; prints the files written.
 pub fn run(args: Args) -> Result<ExitCode> {
+    super::check_planner_budget(
+        "the generated map",
+        args.width,
+        args.height,
+        args.agents,
+        args.max_memory,
+    )?;
     let mut rng = Rng::new(args.seed);
     let grid = if args.warehouse {
         let layout = WarehouseLayout {
@@ -153,15 +166,15 @@ pub fn run(args: Args) -> Result<ExitCode> {
             )?,
         }
     }
-    println!(
+    out!(
         "seed {}: {} robots, makespan {}, sum of costs {}",
         args.seed,
         instance.agents.len(),
         p.makespan(),
         p.sum_of_costs()
-    );
+    )?;
     for w in written {
-        println!("wrote {}", w.display());
+        out!("wrote {}", w.display())?;
     }
     Ok(ExitCode::SUCCESS)
 }

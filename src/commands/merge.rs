@@ -10,6 +10,7 @@
 //! with different verdicts (for experiments: different up to timings). The output is
 //! sorted by key; for stealthy records the summary table of `hola stealthy` is printed.
 
+use crate::output::{out, outp};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -33,10 +34,13 @@ pub struct Args {
 
 /// Runs the command.
 pub fn run(args: Args) -> Result<ExitCode> {
-    if args.inputs.iter().any(|p| p == &args.output) {
+    // Compared after resolving `..`, `.` and links (`-o dir/../dir/in.jsonl` is `in.jsonl`).
+    let out = resolved(&args.output);
+    if let Some(p) = args.inputs.iter().find(|p| resolved(p) == out) {
         bail!(
-            "{}: the output must not be one of the inputs",
-            args.output.display()
+            "{}: the output must not be one of the inputs (it is {})",
+            args.output.display(),
+            p.display()
         );
     }
     if super::experiments::is_experiments_file(&args.inputs[0])? {
@@ -61,10 +65,26 @@ pub fn run(args: Args) -> Result<ExitCode> {
     )?;
     write_merged(&args, "", &all, total)?;
     if let Some(r) = all.first() {
-        println!("settings: {}", r.settings);
+        out!("settings: {}", r.settings)?;
     }
-    print!("{}", summary(&all));
+    outp!("{}", summary(&all))?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// `path` with its folder resolved ([`std::fs::canonicalize`]: links, `.` and `..`), so that
+/// two spellings of one file compare equal; the file itself need not exist.
+fn resolved(path: &Path) -> PathBuf {
+    if let Ok(p) = std::fs::canonicalize(path) {
+        return p;
+    }
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    match (std::fs::canonicalize(dir), path.file_name()) {
+        (Ok(d), Some(name)) => d.join(name),
+        _ => path.to_path_buf(),
+    }
 }
 
 /// Joins the keyed records of `inputs` (read by `read`), sorted by `key`, each key once;
@@ -131,6 +151,8 @@ fn write_merged<T: serde::Serialize>(
 /// case, with `verdicts` and `classes`).
 fn is_cross_check_file(path: &std::path::Path) -> Result<bool> {
     use std::io::BufRead;
+    hola_core::input::check_regular(path)
+        .with_context(|| format!("{}: cannot open", path.display()))?;
     let f =
         std::fs::File::open(path).with_context(|| format!("{}: cannot open", path.display()))?;
     let Some(line) = std::io::BufReader::new(f).lines().next() else {
@@ -155,8 +177,8 @@ fn merge_cross_check(args: &Args) -> Result<ExitCode> {
     let mut run: Option<[serde_json::Value; 3]> = None;
     let mut total = 0usize;
     for p in &args.inputs {
-        let text =
-            std::fs::read_to_string(p).with_context(|| format!("{}: cannot read", p.display()))?;
+        let text = hola_core::input::read_regular_text(p)
+            .with_context(|| format!("{}: cannot read", p.display()))?;
         for (n, line) in text.lines().enumerate() {
             if line.trim().is_empty() {
                 continue;
@@ -214,7 +236,7 @@ fn merge_experiments(args: &Args) -> Result<ExitCode> {
     )?;
     write_merged(args, "experiments ", &all, total)?;
     if let Some(l) = all.first() {
-        println!("settings: {}", l.settings);
+        out!("settings: {}", l.settings)?;
     }
     Ok(ExitCode::SUCCESS)
 }

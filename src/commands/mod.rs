@@ -31,10 +31,12 @@ use instances::Instance;
 use instances::Plan;
 
 /// A *finding*: the inputs were read and understood, and the command found a problem in
-/// what it checks (an invalid plan, no plan for an instance). `main` exits 1 for an error
+/// what it checks (an invalid plan under `validate`, no plan for an instance, an attack, a
+/// rejected certificate). `main` exits 1 for an error
 /// whose chain holds a `Finding`, and 2 for every other error (input that cannot be read or
 /// understood, bad usage). The one exit-code rule of every command:
-/// 0 done / all good, 1 a problem found in well-formed input, 2 unreadable input or usage.
+/// 0 done / all good, 1 a problem found in well-formed input, 2 unreadable input or usage,
+/// 3 not fully checked (`check-certificate`); README "Exit codes".
 #[derive(Debug)]
 pub struct Finding(String);
 
@@ -77,6 +79,32 @@ pub struct InstanceArgs {
     pub agents: Option<usize>,
 }
 
+/// Refuses to plan `what` (a `width`×`height` grid with `robots` robots) when the planner's
+/// memory estimate ([`planner::prioritized::estimated_bytes`]) exceeds `limit` (default: a
+/// quarter of the machine's memory, at most 4 GiB).
+///
+/// # Errors
+/// [`hola_core::limits::LimitError::Memory`] naming the input, the estimate and the limit.
+pub fn check_planner_budget(
+    what: &str,
+    width: u32,
+    height: u32,
+    robots: usize,
+    limit: Option<hola_core::limits::MemoryLimit>,
+) -> Result<()> {
+    let limit = limit.unwrap_or_default();
+    let estimate = planner::prioritized::estimated_bytes(width, height, robots);
+    if estimate > limit.0 {
+        return Err(hola_core::limits::LimitError::Memory {
+            what: format!("planning {what} ({width}x{height} grid, {robots} robot(s))"),
+            estimate,
+            limit,
+        }
+        .into());
+    }
+    Ok(())
+}
+
 /// Reads an instance by file extension.
 pub fn load_instance(path: &Path, scen: Option<&Path>, agents: Option<usize>) -> Result<Instance> {
     let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
@@ -91,7 +119,7 @@ pub fn load_instance(path: &Path, scen: Option<&Path>, agents: Option<usize>) ->
             let n = match agents {
                 Some(n) => n,
                 None => {
-                    let text = std::fs::read_to_string(scen)
+                    let text = hola_core::input::read_regular_text(scen)
                         .with_context(|| format!("{}: cannot read", scen.display()))?;
                     movingai::read_scen(&text, &scen.display().to_string())?.len()
                 }
@@ -103,7 +131,9 @@ pub fn load_instance(path: &Path, scen: Option<&Path>, agents: Option<usize>) ->
 }
 
 /// Reads and validates a plan for `instance` (SEMANTICS §2). An invalid plan is an error
-/// listing every violation.
+/// listing every violation: bad input (exit 2) for every command that takes a plan as its
+/// input (`info`, `render`, `verify`, `exact`, ...); only `validate`, whose check it is,
+/// reports an invalid plan as a finding (exit 1, issue 20).
 pub fn load_plan(path: &Path, instance: &Instance) -> Result<Plan> {
     let label = path.display().to_string();
     let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
@@ -111,15 +141,12 @@ pub fn load_plan(path: &Path, instance: &Instance) -> Result<Plan> {
         plaintext::load_plan(path, instance)?
     } else {
         let named = lmrp::load_plan(path)?;
-        hola_core::validate::validate(instance, &named, &label).map_err(|v| {
-            Finding::new(hola_core::validate::validation_error(&label, &v).to_string())
-        })?
+        hola_core::validate::validate(instance, &named, &label)
+            .map_err(|v| hola_core::validate::validation_error(&label, &v))?
     };
     let v = hola_core::validate::validate_plan(instance, &plan);
     if !v.is_empty() {
-        return Err(
-            Finding::new(hola_core::validate::validation_error(&label, &v).to_string()).into(),
-        );
+        return Err(hola_core::validate::validation_error(&label, &v).into());
     }
     Ok(plan)
 }
@@ -176,4 +203,92 @@ pub fn write_file(path: &Path, text: &str) -> Result<()> {
         }
     }
     std::fs::write(path, text).with_context(|| format!("{}: cannot write", path.display()))
+}
+
+/// Prepares the `--certificate DIR` folder of one run (`verify`, `exact`): creates it, and
+/// refuses a folder that already holds certificate files (`cert-*.json`, `.cnf`, `.drat`)
+/// of an earlier run, which would otherwise stay mixed with this run's without a word.
+///
+/// # Errors
+/// The folder cannot be created or read, or it holds old certificates (the error names the
+/// folder, how many, and one of them).
+pub fn certificate_dir(dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("{}: cannot create the folder", dir.display()))?;
+    let mut old: Vec<PathBuf> = Vec::new();
+    for entry in
+        std::fs::read_dir(dir).with_context(|| format!("{}: cannot read", dir.display()))?
+    {
+        let p = entry
+            .with_context(|| format!("{}: cannot read", dir.display()))?
+            .path();
+        let name = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
+        let ext = p.extension().and_then(|e| e.to_str()).unwrap_or("");
+        if name.starts_with("cert-") && matches!(ext, "json" | "cnf" | "drat") {
+            old.push(p);
+        }
+    }
+    old.sort();
+    if let Some(first) = old.first() {
+        bail!(
+            "{}: --certificate folder already holds {} certificate file(s) of an earlier run \
+             (e.g. {}); remove them or choose an empty folder",
+            dir.display(),
+            old.len(),
+            first.display()
+        );
+    }
+    Ok(())
+}
+
+/// The line `verify` prints after writing certificates: how many, where, and how many of
+/// them are `Attack` certificates without a proof, which `hola check-certificate` reports
+/// as not fully checked (exit 3) because their UNSAT claim is unchecked.
+pub fn certificate_note(dir: &Path, written: usize, unproved_attacks: usize) -> String {
+    let mut s = format!("{written} certificate(s) written to {}", dir.display());
+    if unproved_attacks > 0 {
+        s.push_str(&format!(
+            "; {unproved_attacks} of them Attack certificate(s) without a proof: \
+             check-certificate checks their walk but not their UNSAT claim (exit 3, \
+             or 0 with --allow-unchecked)"
+        ));
+    }
+    s
+}
+
+/// The clap parser of every horizon-like flag (`--horizon`, `--extra-horizon`,
+/// `--max-k`): a non-negative integer at most [`hola_core::limits::MAX_HORIZON`], so that
+/// no sum of a plan's length and a flag can wrap around (`--extra-horizon
+/// 18446744073709551615` is refused, not `H = T - 1`).
+pub fn horizon_arg(s: &str) -> std::result::Result<usize, String> {
+    let max = hola_core::limits::MAX_HORIZON;
+    let v: u128 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a non-negative integer"))?;
+    if v > max as u128 {
+        return Err(format!("{v} is above the largest supported horizon {max}"));
+    }
+    Ok(v as usize)
+}
+
+/// The largest `--cases`, `--shrink` and similar loop bound a flag may set.
+pub const MAX_COUNT: u64 = 10_000_000;
+/// The largest `--restarts` of the planner (each restart can take a full planning run).
+pub const MAX_RESTARTS: u64 = 1_000_000;
+/// The largest `--threads`.
+pub const MAX_THREADS: u64 = 1024;
+
+/// The clap parser of a count flag that bounds a loop: a non-negative integer at most
+/// `MAX`, so that no flag can make a run loop for ever or allocate per iteration without
+/// bound.
+pub fn count_arg<const MAX: u64, T: TryFrom<u64>>(s: &str) -> std::result::Result<T, String> {
+    let v: u128 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a non-negative integer"))?;
+    if v > MAX as u128 {
+        return Err(format!("{v} is above the largest accepted value {MAX}"));
+    }
+    T::try_from(v as u64).map_err(|_| format!("{v} is too large"))
 }

@@ -4,6 +4,7 @@
 //! more priority orders, then the complete LaCAM search. Every plan written is validated
 //! (SEMANTICS §2) before it is written.
 
+use crate::output::outp;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -35,14 +36,25 @@ pub struct Args {
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// Priority orders of the first round (a second, larger round and LaCAM follow).
-    #[arg(long, default_value_t = 100)]
+    #[arg(long, default_value_t = 100, value_parser = super::count_arg::<{ super::MAX_RESTARTS }, usize>)]
     restarts: usize,
+    /// Memory limit of the planner (e.g. 512M, 2G); an instance that would need more
+    /// (estimated from its size and robot count) is refused up front.
+    #[arg(long, value_name = "SIZE")]
+    max_memory: Option<hola_core::limits::MemoryLimit>,
 }
 
 /// Plans, validates and writes. Exit 0 with a plan; 1 when no plan was found (the instance
 /// was understood); 2 when the instance cannot be read.
 pub fn run(args: Args) -> Result<ExitCode> {
     let inst = super::load_instance(&args.instance, args.scen.as_deref(), args.agents)?;
+    super::check_planner_budget(
+        &args.instance.display().to_string(),
+        inst.grid.width(),
+        inst.grid.height(),
+        inst.agents.len(),
+        args.max_memory,
+    )?;
     let cfg = PlannerConfig {
         seed: args.seed,
         max_restarts: args.restarts,
@@ -74,7 +86,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
                 o.display()
             );
         }
-        None => print!("{text}"),
+        None => outp!("{text}")?,
     }
     Ok(ExitCode::SUCCESS)
 }

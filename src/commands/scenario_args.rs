@@ -63,7 +63,7 @@ pub struct ScenarioArgs {
     #[arg(long)]
     pub sensor: Option<SensorModel>,
     /// Horizon H (SEMANTICS §5) [default: the plan's makespan]; at most 1048576.
-    #[arg(long)]
+    #[arg(long, value_parser = super::horizon_arg)]
     pub horizon: Option<usize>,
     /// Memory limit (e.g. 512M, 2G): a horizon whose per-step state would need more is
     /// refused up front, and so is a SAT encoding (`hola exact`, the SAT refuter) estimated
@@ -172,7 +172,7 @@ impl ScenarioArgs {
         // command line or built in are loaded (and validated) here, once, as `parts`.
         let mut parts: Option<(instances::Instance, instances::Plan)> = None;
         let (mut doc, file, base, label) = if let Some(path) = &self.scenario {
-            let text = std::fs::read_to_string(path)
+            let text = hola_core::input::read_regular_text(path)
                 .with_context(|| format!("{}: cannot read", path.display()))?;
             let file = path.display().to_string();
             let doc = Scenario::parse_doc(&text, &file)?;
@@ -184,7 +184,7 @@ impl ScenarioArgs {
         } else if let Some(ip) = &self.instance {
             let inst = formats::lmrp::load_instance(ip)?;
             let (plan, planned) = match &self.plan {
-                // Validated here so that an invalid plan is a finding (exit 1).
+                // Validated here: an invalid plan is bad input (exit 2).
                 Some(pp) => (super::load_plan(pp, &inst)?, String::new()),
                 None => {
                     let cfg = planner::prioritized::PlannerConfig::default();
@@ -324,7 +324,7 @@ pub(crate) fn parse_times(spec: Option<&str>, all: std::ops::Range<usize>) -> Re
         Some((a, b)) => (num(a)?, num(b)?),
         None => {
             let a = num(t)?;
-            (a, a + 1)
+            (a, a.saturating_add(1))
         }
     };
     if a >= b || b > all.end {
@@ -340,7 +340,7 @@ pub(crate) fn parse_times(spec: Option<&str>, all: std::ops::Range<usize>) -> Re
 #[derive(clap::Args, Debug, Clone, Copy, Default)]
 pub struct Threads {
     /// Worker threads [default: all cores].
-    #[arg(long)]
+    #[arg(long, value_parser = super::count_arg::<{ super::MAX_THREADS }, usize>)]
     pub threads: Option<usize>,
 }
 
