@@ -10,6 +10,7 @@
 //! - [`coobs`]: co-observation schedules and inter-observation times (§4, §7);
 //! - [`monitor`]: the central entity's detection monitor over robot reports (§4);
 //! - [`bold`]: the simulated bold attacker of the paper's §4.1, driven through the monitor (§7);
+//!   [`reference_bold`]: a replay of the paper's public code's bold attacker, with switches;
 //! - [`render`]: SVG drawings of maps, plans and cell sets;
 //! - [`generate`]: seeded generators of maps and instances, and [`planner`], a prioritized
 //!   space-time A* with the complete [`lacam`] search as its fallback, so that generated and
@@ -56,6 +57,7 @@ pub mod model;
 pub mod monitor;
 pub mod planner;
 pub mod problem;
+pub mod reference_bold;
 pub mod render;
 pub mod rng;
 pub mod scenario;

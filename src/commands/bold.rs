@@ -13,6 +13,7 @@ use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
 use instances::bold::{summarize, BoldOutcome, BoldSimulator, BoldSummary};
+use instances::reference_bold::{BoldPolicy, Switch};
 use instances::{Cell, Detection, Forbidden, ProblemView, Schedule, ScheduleSpec, SensorModel};
 use serde::Serialize;
 
@@ -54,6 +55,19 @@ pub struct Args {
     /// Print one JSON document (settings, summary, every scenario) instead of text.
     #[arg(long)]
     pub json: bool,
+    /// The attacker: `hola` (hola's own, rational) or `reference` (the paper's public code's
+    /// attacker, replayed; docs/bold-attacker.md).
+    #[arg(long, default_value = "hola")]
+    pub policy: BoldPolicy,
+    /// With `--policy reference`: switches to turn off, comma-separated (edge-wrap,
+    /// removal-bug, first-neighbour, enter-observed-forbidden, dodge-switched-off,
+    /// collision-checks, round-trip-shortcut, robust-rule, aggregation).
+    #[arg(long, value_delimiter = ',')]
+    pub off: Vec<Switch>,
+    /// With `--policy reference`: replay this output file of the public code (same instance,
+    /// schedule and detection) attempt by attempt; JSON Lines; exit 1 below 98% agreement.
+    #[arg(long)]
+    pub replay: Option<PathBuf>,
 }
 
 /// One scenario as written by `--json`.
@@ -85,7 +99,7 @@ struct Doc<'a> {
 
 /// The instance called `query`: a name of the folder's list (or a `maps/` file), or the
 /// unique listed name ending in `_query`.
-fn resolve_instance(folder: &Path, query: &str) -> Result<String> {
+pub(crate) fn resolve_instance(folder: &Path, query: &str) -> Result<String> {
     let names = super::stealthy::instance_names(folder)?;
     if names.iter().any(|n| n == query)
         || folder.join("maps").join(format!("{query}.yaml")).is_file()
@@ -126,6 +140,12 @@ fn pct(a: usize, b: usize) -> String {
 
 /// Runs the scenarios.
 pub fn run(args: Args) -> Result<ExitCode> {
+    if args.policy == BoldPolicy::Reference {
+        return super::bold_reference::run(&args);
+    }
+    if !args.off.is_empty() || args.replay.is_some() {
+        bail!("--off and --replay need --policy reference");
+    }
     let folder = &args.folder;
     if !folder.join("maps").is_dir() || !folder.join("plans").is_dir() {
         bail!(

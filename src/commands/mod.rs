@@ -7,6 +7,7 @@ pub mod announce;
 pub mod batch;
 pub mod bench;
 pub mod bold;
+pub mod bold_reference;
 pub mod check_certificate;
 pub mod cross_check;
 pub mod exact;
