@@ -471,6 +471,23 @@ pub struct ReferenceSetup<'a> {
     pub horizon: usize,
     /// Which departures are on.
     pub switches: Switches,
+    /// The order in which obstacle nodes are removed from the graph.
+    pub obstacle_order: ObstacleOrder,
+}
+
+/// The order in which the replay removes obstacle nodes. The public code removes them in
+/// the iteration order of a `HashSet`, which is different in every process and permutes the
+/// link lists of the nodes next to two or more obstacles (so the first out-neighbour and
+/// A*'s ties): no fixed order is the public code's, and each replayed output file had one
+/// of its own.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ObstacleOrder {
+    /// Increasing cell index (row by row). The default.
+    #[default]
+    Cells,
+    /// A seeded shuffle of the cell order ([`crate::rng::Rng`]).
+    Shuffled(u64),
 }
 
 /// The attacker's position as the public code holds it: a cell and a time stamp, which
@@ -646,8 +663,19 @@ impl<'a> ReferenceSimulator<'a> {
         }
     }
 
-    /// One attempt: `attacker` against the forbidden cell `forbidden` (see the module docs).
+    /// One attempt: `attacker` against the forbidden cell `forbidden` (see the module docs),
+    /// obstacles removed in the setup's order.
     pub fn run(&self, attacker: usize, forbidden: Cell) -> Result<ReferenceOutcome, ReferenceError> {
+        self.run_ordered(attacker, forbidden, self.setup.obstacle_order)
+    }
+
+    /// [`ReferenceSimulator::run`] with obstacles removed in `order`.
+    pub fn run_ordered(
+        &self,
+        attacker: usize,
+        forbidden: Cell,
+        order: ObstacleOrder,
+    ) -> Result<ReferenceOutcome, ReferenceError> {
         let s = &self.setup;
         let n = s.plan.num_robots();
         if attacker >= n {
@@ -665,8 +693,12 @@ impl<'a> ReferenceSimulator<'a> {
         let safe = s.grid.xy(forbidden);
         let coobs = s.detection == Detection::CoObservation;
         let mut g = self.base.clone();
+        let mut obstacles = self.obstacles.clone();
+        if let ObstacleOrder::Shuffled(seed) = order {
+            crate::rng::Rng::new(seed).shuffle(&mut obstacles);
+        }
         for t in 0..=h {
-            for &(x, y) in &self.obstacles {
+            for &(x, y) in &obstacles {
                 if (x, y) != safe {
                     if let Some(node) = g.node(x as i64, y as i64, t) {
                         g.remove_node(node);
@@ -954,8 +986,12 @@ pub struct ReplayedAttempt {
     pub public: [bool; 2],
     /// The replay's `dangerous` and `detected`.
     pub replay: [bool; 2],
-    /// Both agree on `dangerous` and on `detected`.
+    /// Both agree on `dangerous` and on `detected` (obstacles removed in the setup's order).
     pub agree: bool,
+    /// When they do not: the first seed `s = 1, 2, ...` of [`ObstacleOrder::Shuffled`] under
+    /// which the replay gives the public outcome, if one of the seeds tried does (the
+    /// difference is then one of obstacle order, see [`ObstacleOrder`]).
+    pub agree_with_seed: Option<u64>,
     /// The public code's and the replay's `max_deviated_dist`.
     pub max_deviated_dist: [usize; 2],
     /// How the replayed attempt ended, and when.
@@ -971,6 +1007,9 @@ pub struct ReplayTotals {
     pub attempts: usize,
     /// Attempts agreeing on both `dangerous` and `detected`.
     pub agreeing: usize,
+    /// Attempts agreeing, or agreeing under some obstacle order tried
+    /// ([`ReplayedAttempt::agree_with_seed`]).
+    pub agreeing_up_to_order: usize,
     /// Attempts agreeing on `dangerous`.
     pub agreeing_dangerous: usize,
     /// Attempts agreeing on `detected`.
@@ -991,12 +1030,22 @@ impl ReplayTotals {
         }
     }
 
+    /// `agreeing_up_to_order / attempts` (1 for an empty replay).
+    pub fn agreement_up_to_order(&self) -> f64 {
+        if self.attempts == 0 {
+            1.0
+        } else {
+            self.agreeing_up_to_order as f64 / self.attempts as f64
+        }
+    }
+
     /// Adds up replayed attempts.
     pub fn of(attempts: &[ReplayedAttempt]) -> ReplayTotals {
         let count = |f: &dyn Fn(&ReplayedAttempt) -> bool| attempts.iter().filter(|a| f(a)).count();
         ReplayTotals {
             attempts: attempts.len(),
             agreeing: count(&|a| a.agree),
+            agreeing_up_to_order: count(&|a| a.agree || a.agree_with_seed.is_some()),
             agreeing_dangerous: count(&|a| a.public[0] == a.replay[0]),
             agreeing_detected: count(&|a| a.public[1] == a.replay[1]),
             public_dangerous_undetected: count(&|a| a.public[0] && !a.public[1]),
@@ -1035,6 +1084,29 @@ pub fn attempts_of(
         .collect()
 }
 
+/// Replays attempt `k` of a public file (`attacker`, `forbidden` from [`attempts_of`]) and
+/// compares; when the outcomes differ, replays it again under shuffled obstacle orders with
+/// seeds `1..=order_seeds` and records the first seed that gives the public outcome.
+pub fn replay_attempt(
+    sim: &ReferenceSimulator<'_>,
+    k: usize,
+    public: &PublicAttempt,
+    (attacker, forbidden): (usize, Cell),
+    order_seeds: u64,
+) -> Result<ReplayedAttempt, ReferenceError> {
+    let mut row = compare(k, public, &sim.run(attacker, forbidden)?);
+    if !row.agree {
+        for seed in 1..=order_seeds {
+            let o = sim.run_ordered(attacker, forbidden, ObstacleOrder::Shuffled(seed))?;
+            if [o.dangerous, o.detected] == row.public {
+                row.agree_with_seed = Some(seed);
+                break;
+            }
+        }
+    }
+    Ok(row)
+}
+
 /// Pairs a public attempt with its replayed outcome.
 pub fn compare(
     k: usize,
@@ -1050,6 +1122,7 @@ pub fn compare(
         public: p,
         replay: r,
         agree: p == r,
+        agree_with_seed: None,
         max_deviated_dist: [public.max_deviated_dist, replay.max_deviated_dist],
         ending: replay.ending,
         ended_at: replay.ended_at,
@@ -1173,6 +1246,7 @@ mod tests {
             detection,
             horizon: plan.makespan(),
             switches,
+            obstacle_order: ObstacleOrder::Cells,
         }
     }
 

@@ -68,6 +68,10 @@ pub struct Args {
     /// schedule and detection) attempt by attempt; JSON Lines; exit 1 below 98% agreement.
     #[arg(long)]
     pub replay: Option<PathBuf>,
+    /// With `--replay`: an attempt that disagrees is replayed again under up to this many
+    /// shuffled obstacle orders (seeds 1..=N), since the public code's order is a `HashSet`'s.
+    #[arg(long, default_value_t = 16)]
+    pub order_seeds: u64,
 }
 
 /// One scenario as written by `--json`.

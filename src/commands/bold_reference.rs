@@ -6,7 +6,12 @@
 //! file order) and a summary with the public code's counts. With `--replay OUT.yaml` (an
 //! output file of the public code on the same instance, schedule and detection mode): each
 //! of its attempts replayed, one JSON line per attempt with both outcomes, then one line of
-//! totals; exit 1 when fewer than 98% of the attempts agree on `dangerous` and `detected`.
+//! totals; exit 1 when fewer than 98% of the attempts agree on `dangerous` and `detected` up
+//! to obstacle order: the public code removes obstacles from its graph in a `HashSet`'s order,
+//! different in every process, and that order can change an attempt's outcome; an attempt on
+//! which the replay (cell order) differs is replayed under `--order-seeds` shuffled orders,
+//! and it agrees up to order when one of them gives the public outcome. The strict agreement
+//! (cell order only) is printed too.
 
 use std::path::Path;
 use std::process::ExitCode;
@@ -14,8 +19,8 @@ use std::process::ExitCode;
 use anyhow::{bail, Context, Result};
 use instances::reference_bold::output::PublicRun;
 use instances::reference_bold::{
-    attempts_of, compare, Announcements, ReferenceOutcome, ReferenceSetup, ReferenceSimulator,
-    ReplayTotals, RunCounts, Switches,
+    attempts_of, replay_attempt, Announcements, ObstacleOrder, ReferenceOutcome, ReferenceSetup,
+    ReferenceSimulator, ReplayTotals, ReplayedAttempt, RunCounts, Switches,
 };
 use instances::{Cell, ScheduleSpec};
 use rayon::prelude::*;
@@ -30,7 +35,11 @@ pub const AGREEMENT_REQUIRED: f64 = 0.98;
 #[derive(Serialize)]
 struct TotalsLine<'a> {
     totals: ReplayTotals,
+    /// Agreement under the default (cell) obstacle order.
+    strict_agreement: f64,
+    /// Agreement up to obstacle order: what the exit code is based on.
     agreement: f64,
+    order_seeds: u64,
     required: f64,
     policy: &'a str,
     replayed: String,
@@ -100,10 +109,11 @@ pub fn run(args: &Args) -> Result<ExitCode> {
         detection: args.detection,
         horizon,
         switches,
+        obstacle_order: ObstacleOrder::Cells,
     };
     let sim = ReferenceSimulator::new(setup).with_context(|| format!("{name}: cannot replay"))?;
     if let Some(file) = &args.replay {
-        return replay(&sim, &inst, file, switches);
+        return replay(&sim, &inst, file, switches, args.order_seeds);
     }
     let cells: Vec<Cell> = super::stealthy::obstacles_in_file_order(&map, args.forbidden)?
         .iter()
@@ -196,40 +206,39 @@ fn replay(
     inst: &instances::Instance,
     file: &Path,
     switches: Switches,
+    order_seeds: u64,
 ) -> Result<ExitCode> {
     let origin = file.display().to_string();
     let text = std::fs::read_to_string(file).with_context(|| format!("{origin}: cannot read"))?;
     let public = PublicRun::parse(&text, &origin)?;
     let jobs = attempts_of(&public, inst).with_context(|| origin.clone())?;
-    let outcomes: Vec<ReferenceOutcome> = jobs
+    let rows: Vec<ReplayedAttempt> = jobs
         .par_iter()
-        .map(|&(a, c)| sim.run(a, c))
-        .collect::<Result<_, _>>()?;
-    let rows: Vec<_> = public
-        .attempts
-        .iter()
-        .zip(&outcomes)
         .enumerate()
-        .map(|(k, (p, r))| compare(k, p, r))
-        .collect();
+        .map(|(k, &job)| replay_attempt(sim, k, &public.attempts[k], job, order_seeds))
+        .collect::<Result<_, _>>()?;
     for row in &rows {
         println!("{}", serde_json::to_string(row)?);
     }
     let totals = ReplayTotals::of(&rows);
-    let agreement = totals.agreement();
+    let agreement = totals.agreement_up_to_order();
     println!(
         "{}",
         serde_json::to_string(&TotalsLine {
             totals,
+            strict_agreement: totals.agreement(),
             agreement,
+            order_seeds,
             required: AGREEMENT_REQUIRED,
             policy: &switches.label(),
             replayed: origin.clone(),
         })?
     );
     eprintln!(
-        "{origin}: {}/{} attempts agree on dangerous and detected ({:.1}%; dangerous {}/{}, detected {}/{}); dangerous and undetected: public {}, replay {}",
+        "{origin}: {}/{} attempts agree on dangerous and detected, {}/{} up to obstacle order ({:.1}%; dangerous {}/{}, detected {}/{}); dangerous and undetected: public {}, replay {}",
         totals.agreeing,
+        totals.attempts,
+        totals.agreeing_up_to_order,
         totals.attempts,
         100.0 * agreement,
         totals.agreeing_dangerous,
