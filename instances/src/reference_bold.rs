@@ -897,6 +897,13 @@ impl MoveCtx<'_, '_> {
     /// The round trip of step 5: the first step of an A* path to `F` from which the plan can
     /// be regained by `bound`, trying later arrivals at `F` in turn; `None` without one, or
     /// when `informed` is false (some robot's announcement ends before `bound`).
+    ///
+    /// The public code runs two A* searches per arrival time. A* with unit costs and a
+    /// consistent estimate ends on the earliest goal, and the goal `(F, u)` is one node per
+    /// time, so the arrivals it tries are the times at which `F` is reachable, in order; and
+    /// only whether the way back exists matters. Both are computed here by reachability
+    /// ([`Search::reachable`]), which gives the same answers without the exhaustive failed
+    /// searches; A* is run once, for the first step of the trip found.
     fn round_trip(
         &self,
         g: &TimeGraph,
@@ -905,13 +912,38 @@ impl MoveCtx<'_, '_> {
         bound: usize,
         informed: bool,
     ) -> Option<Pos> {
+        if !informed || pos.t >= bound {
+            return None;
+        }
         let start = self.sim.node(g, pos);
+        let mut arrivals: Vec<usize> = search
+            .reachable(g, start, usize::MAX)
+            .iter()
+            .filter(|&&n| g.coords(n).2 > pos.t && self.is_safe(g, n))
+            .map(|&n| g.coords(n).2)
+            .collect();
+        arrivals.sort_unstable();
+        let limit = self.sim.ann(self.a, self.t);
+        let last = bound.min(limit.saturating_sub(1));
         let mut inter_t = pos.t;
-        while inter_t < bound && informed {
-            let path = self.to_safe(g, search, start, Some(inter_t))?;
-            let inter = *path.last().expect("a path has a node");
-            inter_t = g.coords(inter).2;
-            if self.to_plan(g, search, inter, 0, bound).is_some() {
+        for ti in arrivals {
+            if inter_t >= bound {
+                break;
+            }
+            let before = inter_t;
+            inter_t = ti;
+            let inter = g
+                .node(self.safe.0 as i64, self.safe.1 as i64, ti)
+                .expect("an arrival is a node");
+            let back = ti <= last
+                && search.reachable(g, inter, last).iter().any(|&n| {
+                    let (x, y, u) = g.coords(n);
+                    (x, y) == self.sim.plan_xy(self.a, u)
+                });
+            if back {
+                let path = self
+                    .to_safe(g, search, start, Some(before))
+                    .expect("F is reachable at that time");
                 return Some(self.pos(g, path[1]));
             }
         }

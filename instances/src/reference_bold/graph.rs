@@ -227,6 +227,7 @@ pub(crate) struct Search {
     score: Vec<u32>,
     pred: Vec<Node>,
     heap: BinaryHeap<Scored>,
+    reached: Vec<Node>,
 }
 
 impl Search {
@@ -239,7 +240,34 @@ impl Search {
             score: vec![0; nodes],
             pred: vec![Node::MAX; nodes],
             heap: BinaryHeap::new(),
+            reached: Vec::new(),
         }
+    }
+
+    /// Every node reachable from `start` along out-links at time stamps `≤ max_t`, `start`
+    /// first: the nodes an exhaustive A* from `start` would pop (a removed node still linked
+    /// to is reached but, having no out-links, not expanded). Order unspecified.
+    pub(crate) fn reachable(&mut self, g: &TimeGraph, start: Node, max_t: usize) -> &[Node] {
+        self.stamp += 1;
+        let s = self.stamp;
+        self.reached.clear();
+        if g.coords(start).2 > max_t {
+            return &self.reached;
+        }
+        self.visited_at[start as usize] = s;
+        self.reached.push(start);
+        let mut k = 0;
+        while k < self.reached.len() {
+            let n = self.reached[k];
+            k += 1;
+            for next in g.successors(n) {
+                if self.visited_at[next as usize] != s && g.coords(next).2 <= max_t {
+                    self.visited_at[next as usize] = s;
+                    self.reached.push(next);
+                }
+            }
+        }
+        &self.reached
     }
 
     /// A* with unit edge costs from `start`: pops the entry of least `g + h` (ties as the
