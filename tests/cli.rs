@@ -18,6 +18,9 @@ mod regression;
 #[path = "cli/bold.rs"]
 mod bold;
 
+#[path = "cli/bold_reference.rs"]
+mod bold_reference;
+
 #[path = "cli/experiments.rs"]
 mod experiments;
 

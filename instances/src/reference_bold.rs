@@ -349,9 +349,7 @@ impl Announcements {
                 let row: Vec<usize> = (0..=horizon).map(|t| p * (t / p) + k + 1).collect();
                 vec![row; n]
             }
-            ScheduleSpec::Robust if switches.on(Switch::RobustRule) => {
-                public_robust(plan, horizon)
-            }
+            ScheduleSpec::Robust if switches.on(Switch::RobustRule) => public_robust(plan, horizon),
             ScheduleSpec::Robust => robust_horizons(plan, horizon + 1),
             ScheduleSpec::Custom(_) => return None,
         };
@@ -653,7 +651,8 @@ impl<'a> ReferenceSimulator<'a> {
         };
         for x in span(occ.0) {
             for y in span(occ.1) {
-                if sees(self.setup.sensor, occ, (x, y)) && (x, y) != (nominal.0 as i64, nominal.1 as i64)
+                if sees(self.setup.sensor, occ, (x, y))
+                    && (x, y) != (nominal.0 as i64, nominal.1 as i64)
                 {
                     if let Some(n) = g.node(x, y, u) {
                         g.remove_node(n);
@@ -665,7 +664,11 @@ impl<'a> ReferenceSimulator<'a> {
 
     /// One attempt: `attacker` against the forbidden cell `forbidden` (see the module docs),
     /// obstacles removed in the setup's order.
-    pub fn run(&self, attacker: usize, forbidden: Cell) -> Result<ReferenceOutcome, ReferenceError> {
+    pub fn run(
+        &self,
+        attacker: usize,
+        forbidden: Cell,
+    ) -> Result<ReferenceOutcome, ReferenceError> {
         self.run_ordered(attacker, forbidden, self.setup.obstacle_order)
     }
 
@@ -1140,11 +1143,7 @@ pub fn replay_attempt(
 }
 
 /// Pairs a public attempt with its replayed outcome.
-pub fn compare(
-    k: usize,
-    public: &PublicAttempt,
-    replay: &ReferenceOutcome,
-) -> ReplayedAttempt {
+pub fn compare(k: usize, public: &PublicAttempt, replay: &ReferenceOutcome) -> ReplayedAttempt {
     let p = [public.dangerous, public.detected];
     let r = [replay.dangerous, replay.detected];
     ReplayedAttempt {
@@ -1205,10 +1204,15 @@ impl Aggregate {
     pub fn of(runs: &[RunCounts], switches: Switches) -> Aggregate {
         let ratio = |a: usize, b: usize| (b > 0).then(|| a as f64 / b as f64);
         if switches.on(Switch::Aggregation) {
-            let mean = |v: Vec<f64>| (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64);
+            let mean =
+                |v: Vec<f64>| (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64);
             Aggregate {
                 runs: runs.len(),
-                success: mean(runs.iter().filter_map(|r| ratio(r.dangerous, r.attempts)).collect()),
+                success: mean(
+                    runs.iter()
+                        .filter_map(|r| ratio(r.dangerous, r.attempts))
+                        .collect(),
+                ),
                 miss: mean(
                     runs.iter()
                         .filter_map(|r| ratio(r.dangerous_undetected, r.dangerous))
@@ -1236,7 +1240,10 @@ mod tests {
 
     #[test]
     fn names_parse_and_unknown_ones_list_the_valid_ones() {
-        assert_eq!("reference".parse::<BoldPolicy>().unwrap(), BoldPolicy::Reference);
+        assert_eq!(
+            "reference".parse::<BoldPolicy>().unwrap(),
+            BoldPolicy::Reference
+        );
         assert_eq!("hola".parse::<BoldPolicy>().unwrap(), BoldPolicy::Hola);
         let e = "bolder".parse::<BoldPolicy>().unwrap_err().to_string();
         assert!(e.contains("bolder") && e.contains("hola, reference"), "{e}");
@@ -1286,8 +1293,8 @@ mod tests {
     fn with_nobody_near_the_attacker_finds_a_round_trip_and_declares_it() {
         let (g, plan) = corridor();
         let spec = ScheduleSpec::PK { p: 1, k: 1 };
-        let ann = Announcements::of_spec(&spec, &plan, plan.makespan(), Switches::reference())
-            .unwrap();
+        let ann =
+            Announcements::of_spec(&spec, &plan, plan.makespan(), Switches::reference()).unwrap();
         let sim = ReferenceSimulator::new(setup(
             &g,
             &plan,
@@ -1319,17 +1326,15 @@ mod tests {
         ))
         .unwrap();
         let o = sim.run(0, c(&g, 6, 1)).unwrap();
-        assert_eq!((o.ending, o.ended_at, o.dangerous), (Ending::RoundTrip, 0, true));
+        assert_eq!(
+            (o.ending, o.ended_at, o.dangerous),
+            (Ending::RoundTrip, 0, true)
+        );
         // walked instead of declared, it goes there and back undetected
         let walked = Switches::reference().without(&[Switch::RoundTripShortcut]);
-        let sim = ReferenceSimulator::new(setup(
-            &g,
-            &plan,
-            &full,
-            Detection::CoObservation,
-            walked,
-        ))
-        .unwrap();
+        let sim =
+            ReferenceSimulator::new(setup(&g, &plan, &full, Detection::CoObservation, walked))
+                .unwrap();
         let o = sim.run(0, c(&g, 6, 1)).unwrap();
         assert_eq!(o.ending, Ending::Horizon);
         assert!(o.dangerous && !o.detected, "{o:?}");
@@ -1345,20 +1350,15 @@ mod tests {
             paths: vec![vec![c(&g, 4, 1); 5], vec![c(&g, 0, 2); 5]],
         };
         let spec = ScheduleSpec::PK { p: 1, k: 1 };
-        let ann = Announcements::of_spec(&spec, &plan, plan.makespan(), Switches::reference())
-            .unwrap();
+        let ann =
+            Announcements::of_spec(&spec, &plan, plan.makespan(), Switches::reference()).unwrap();
         for (switches, reached) in [
             (Switches::reference(), false),
             (Switches::reference().without(&[Switch::EdgeWrap]), true),
         ] {
-            let sim = ReferenceSimulator::new(setup(
-                &g,
-                &plan,
-                &ann,
-                Detection::CoObservation,
-                switches,
-            ))
-            .unwrap();
+            let sim =
+                ReferenceSimulator::new(setup(&g, &plan, &ann, Detection::CoObservation, switches))
+                    .unwrap();
             let o = sim.run(0, c(&g, 4, 0)).unwrap();
             assert_eq!(o.dangerous, reached, "{}: {o:?}", switches.label());
         }
@@ -1370,7 +1370,23 @@ mod tests {
         let g = Grid::with_obstacles(
             8,
             3,
-            &[(1, 0), (2, 0), (3, 0), (4, 0), (5, 0), (6, 0), (7, 0), (1, 2), (2, 2), (3, 2), (4, 2), (5, 2), (6, 2), (7, 2), (7, 1)],
+            &[
+                (1, 0),
+                (2, 0),
+                (3, 0),
+                (4, 0),
+                (5, 0),
+                (6, 0),
+                (7, 0),
+                (1, 2),
+                (2, 2),
+                (3, 2),
+                (4, 2),
+                (5, 2),
+                (6, 2),
+                (7, 2),
+                (7, 1),
+            ],
         );
         let b: Vec<Cell> = [6, 6, 5, 5, 5, 5, 5].iter().map(|&x| c(&g, x, 1)).collect();
         let plan = Plan {
@@ -1405,7 +1421,14 @@ mod tests {
         let plan = Plan {
             paths: vec![
                 (0..6).map(|x| c(&g, x, 0)).collect(),
-                vec![c(&g, 3, 1), c(&g, 3, 0), c(&g, 3, 1), c(&g, 3, 1), c(&g, 3, 1), c(&g, 3, 1)],
+                vec![
+                    c(&g, 3, 1),
+                    c(&g, 3, 0),
+                    c(&g, 3, 1),
+                    c(&g, 3, 1),
+                    c(&g, 3, 1),
+                    c(&g, 3, 1),
+                ],
             ],
         };
         let public = public_robust(&plan, plan.makespan());

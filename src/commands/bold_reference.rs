@@ -97,7 +97,9 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     let t = plan.makespan();
     let horizon = t + args.extra_horizon;
     if matches!(args.schedule, ScheduleSpec::Custom(_)) {
-        bail!("--policy reference takes (p,k), kahead:K, kgrouped:K or robust, not a custom schedule");
+        bail!(
+            "--policy reference takes (p,k), kahead:K, kgrouped:K or robust, not a custom schedule"
+        );
     }
     let ann = Announcements::of_spec(&args.schedule, &plan, horizon, switches)
         .context("announcements")?;

@@ -71,7 +71,10 @@ mod tests {
         let run = PublicRun::parse(text, "t.yaml").unwrap();
         assert_eq!(run.attempts.len(), 1);
         let a = &run.attempts[0];
-        assert_eq!((a.safe.x, a.safe.y, a.dangerous, a.detected), (3, 31, false, true));
+        assert_eq!(
+            (a.safe.x, a.safe.y, a.dangerous, a.detected),
+            (3, 31, false, true)
+        );
         assert_eq!(run.dangerous_undetected(), 0);
         let e = PublicRun::parse("attempts: 3", "bad.yaml").unwrap_err();
         assert!(e.to_string().contains("bad.yaml"), "{e}");
