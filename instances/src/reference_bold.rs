@@ -641,12 +641,13 @@ impl<'a> ReferenceSimulator<'a> {
         }
         let r = self.radius;
         let wrap = self.setup.switches.on(Switch::EdgeWrap);
-        let span = |v: u32| -> std::ops::RangeInclusive<i64> {
+        let span = |v: u32| -> std::ops::Range<i64> {
+            let (lo, hi) = (v as i64 - r as i64, v as i64 + r as i64 + 1);
+            // the unsigned `v - r` wraps: an empty loop
             if wrap && v < r {
-                // the unsigned `v - r` wraps: an empty loop
-                1..=0
+                hi..hi
             } else {
-                (v as i64 - r as i64)..=(v as i64 + r as i64)
+                lo..hi
             }
         };
         for x in span(occ.0) {
