@@ -22,6 +22,7 @@ use instances::ScheduleSpec;
 use instances::SensorModel;
 use serde::Serialize;
 use simulation::bold::{summarize, BoldOutcome, BoldSimulator, BoldSummary};
+use simulation::reference_bold::{BoldPolicy, Switch};
 
 /// Arguments of `hola bold`.
 #[derive(clap::Args, Debug)]
@@ -61,6 +62,23 @@ pub struct Args {
     /// Print one JSON document (settings, summary, every scenario) instead of text.
     #[arg(long)]
     pub json: bool,
+    /// The attacker: `hola` (hola's own, rational) or `reference` (the paper's public code's
+    /// attacker, replayed; docs/bold-attacker.md).
+    #[arg(long, default_value = "hola")]
+    pub policy: BoldPolicy,
+    /// With `--policy reference`: switches to turn off, comma-separated (edge-wrap,
+    /// removal-bug, first-neighbour, enter-observed-forbidden, dodge-switched-off,
+    /// collision-checks, round-trip-shortcut, robust-rule, aggregation).
+    #[arg(long, value_delimiter = ',')]
+    pub off: Vec<Switch>,
+    /// With `--policy reference`: replay this output file of the public code (same instance,
+    /// schedule and detection) attempt by attempt; JSON Lines; exit 1 below 98% agreement.
+    #[arg(long)]
+    pub replay: Option<PathBuf>,
+    /// With `--replay`: an attempt that disagrees is replayed again under up to this many
+    /// shuffled obstacle orders (seeds 1..=N), since the public code's order is a `HashSet`'s.
+    #[arg(long, default_value_t = 16)]
+    pub order_seeds: u64,
 }
 
 /// One scenario as written by `--json`.
@@ -92,7 +110,7 @@ struct Doc<'a> {
 
 /// The instance called `query`: a name of the folder's list (or a `maps/` file), or the
 /// unique listed name ending in `_query`.
-fn resolve_instance(folder: &Path, query: &str) -> Result<String> {
+pub(crate) fn resolve_instance(folder: &Path, query: &str) -> Result<String> {
     let names = super::stealthy::instance_names(folder)?;
     if names.iter().any(|n| n == query)
         || folder.join("maps").join(format!("{query}.yaml")).is_file()
@@ -133,6 +151,12 @@ fn pct(a: usize, b: usize) -> String {
 
 /// Runs the scenarios.
 pub fn run(args: Args) -> Result<ExitCode> {
+    if args.policy == BoldPolicy::Reference {
+        return super::bold_reference::run(&args);
+    }
+    if !args.off.is_empty() || args.replay.is_some() {
+        bail!("--off and --replay need --policy reference");
+    }
     let folder = &args.folder;
     if !folder.join("maps").is_dir() || !folder.join("plans").is_dir() {
         bail!(

@@ -8,6 +8,7 @@ pub mod batch;
 pub mod bench;
 pub mod bench_table;
 pub mod bold;
+pub mod bold_reference;
 pub mod check_certificate;
 pub mod cross_check;
 pub mod exact;
