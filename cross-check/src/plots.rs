@@ -227,29 +227,19 @@ pub fn write_plots(
             }
         }
         let data = (&sk, &sd, &loss);
-        draw(
-            SVGBackend::new(&svg, (640, 420)).into_drawing_area(),
-            stem,
-            (&title, xlabel),
-            data,
-        )
-        .map_err(|source| Error::Plot {
-            path: svg.clone(),
-            source,
-        })?;
+        let plotted = |path: &Path, drawn: Drawn| {
+            drawn.map_err(|source| Error::Plot {
+                path: path.to_path_buf(),
+                source,
+            })
+        };
+        let svg_area = SVGBackend::new(&svg, (640, 420)).into_drawing_area();
+        plotted(&svg, draw(svg_area, stem, (&title, xlabel), data))?;
         out.push(svg);
         if png {
             let p = dir.join(format!("{stem}.png"));
-            draw(
-                BitMapBackend::new(&p, (640, 420)).into_drawing_area(),
-                stem,
-                (&title, xlabel),
-                data,
-            )
-            .map_err(|source| Error::Plot {
-                path: p.clone(),
-                source,
-            })?;
+            let png_area = BitMapBackend::new(&p, (640, 420)).into_drawing_area();
+            plotted(&p, draw(png_area, stem, (&title, xlabel), data))?;
             out.push(p);
         }
     }

@@ -14,6 +14,7 @@ use instances::SensorModel;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeSet;
 use std::fmt;
+use std::num::ParseIntError;
 use std::str::FromStr;
 use verifier::EngineKind;
 
@@ -118,18 +119,24 @@ impl FromStr for VerifierConfig {
         let extra = if h == "T" {
             0
         } else if let Some(x) = h.strip_prefix("T+") {
-            x.trim()
-                .parse::<usize>()
-                .map_err(|source| Error::HorizonExtra {
-                    spec: s.to_string(),
-                    extra: x.to_string(),
-                    source,
-                })?
+            integer(s, x, Error::HorizonExtra)?
         } else {
             return Err(Error::HorizonForm(s.to_string()));
         };
         Ok(VerifierConfig::new(engine, extra))
     }
+}
+
+/// `part` of the setting `spec`, trimmed, as a non-negative integer; else the error that
+/// `error` makes of `spec`, `part` and the parse error.
+fn integer(
+    spec: &str,
+    part: &str,
+    error: fn(String, String, ParseIntError) -> Error,
+) -> Result<usize> {
+    part.trim()
+        .parse::<usize>()
+        .map_err(|e| error(spec.to_string(), part.to_string(), e))
 }
 
 impl Serialize for VerifierConfig {
@@ -294,16 +301,10 @@ impl FromStr for Shard {
         let (i, n) = s
             .split_once('/')
             .ok_or_else(|| Error::ShardForm(s.to_string()))?;
-        let num = |v: &str| {
-            v.trim()
-                .parse::<usize>()
-                .map_err(|source| Error::ShardNumber {
-                    spec: s.to_string(),
-                    part: v.to_string(),
-                    source,
-                })
-        };
-        let (i, n) = (num(i)?, num(n)?);
+        let (i, n) = (
+            integer(s, i, Error::ShardNumber)?,
+            integer(s, n, Error::ShardNumber)?,
+        );
         if n == 0 || i == 0 || i > n {
             return Err(Error::ShardRange(s.to_string()));
         }

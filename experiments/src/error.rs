@@ -137,34 +137,20 @@ pub enum Error {
     /// Not an engine of `verifier::EngineKind` (its message).
     #[error("{0}")]
     UnknownEngine(String),
-    /// The `X` of a verifier's horizon `T+X` is not a non-negative integer.
-    #[error("verifier `{spec}`: `{extra}` is not a non-negative integer")]
-    HorizonExtra {
-        /// The verifier as given.
-        spec: String,
-        /// The `X` as given.
-        extra: String,
-        /// The parse error.
-        #[source]
-        source: ParseIntError,
-    },
+    /// The `X` of a verifier's horizon `T+X` is not a non-negative integer: the verifier
+    /// and the `X` as given, and the parse error.
+    #[error("verifier `{0}`: `{1}` is not a non-negative integer")]
+    HorizonExtra(String, String, #[source] ParseIntError),
     /// A verifier's horizon is neither `T` nor `T+X`.
     #[error("verifier `{0}`: the horizon must be `T` or `T+X` (e.g. paper@T+100)")]
     HorizonForm(String),
     /// A `--shard` without `/`.
     #[error("--shard `{0}`: expected i/n (1 ≤ i ≤ n)")]
     ShardForm(String),
-    /// A number of a `--shard i/n` is not an integer.
-    #[error("--shard `{spec}`: `{part}` is not an integer")]
-    ShardNumber {
-        /// The shard as given.
-        spec: String,
-        /// The part that is not an integer.
-        part: String,
-        /// The parse error.
-        #[source]
-        source: ParseIntError,
-    },
+    /// A number of a `--shard i/n` is not an integer: the shard and the part as given,
+    /// and the parse error.
+    #[error("--shard `{0}`: `{1}` is not an integer")]
+    ShardNumber(String, String, #[source] ParseIntError),
     /// A `--shard i/n` with `i = 0`, `n = 0` or `i > n`.
     #[error("--shard `{0}`: need 1 ≤ i ≤ n (shards are numbered from 1)")]
     ShardRange(String),
