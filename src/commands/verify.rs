@@ -69,6 +69,12 @@ pub struct Args {
     /// the engine both faster and as complete as the exact engine), off above.
     #[arg(long, value_enum, default_value = "auto")]
     pub sat_refuter: SatRefuterMode,
+    /// With the certified engine: the trusted checker that accepts every certificate before
+    /// its `Secure` is printed. `bitset` (cell sets per time step, the plan alone answered
+    /// for every decision time at once) or `reference` (the original checker, one state at a
+    /// time; slower). Both decide the same question (a differential test compares them).
+    #[arg(long, value_enum, default_value = "bitset")]
+    pub checker: CheckerArg,
     /// Write one certificate per Secure (or Attack) decision into this folder
     /// (`cert-a<A>-s<S>.json`, the format `hola check-certificate` reads).
     #[arg(long)]
@@ -327,17 +333,45 @@ pub(crate) fn engine_within(
     cells: usize,
     max_memory: MemoryLimit,
 ) -> Box<dyn instances::Engine> {
-    if kind == EngineKind::Certified && mode.asks(robots, cells) {
-        Box::new(CertifiedEngine {
-            refuter: Some(std::sync::Arc::new(exact::SatRefuter {
+    engine_checked(kind, mode, robots, cells, (max_memory, CheckerArg::Bitset))
+}
+
+/// [`engine_within`] with the certified engine's trusted checker chosen by `checker`
+/// (the memory limit and the checker as one pair).
+pub(crate) fn engine_checked(
+    kind: EngineKind,
+    mode: SatRefuterMode,
+    robots: usize,
+    cells: usize,
+    (max_memory, checker): (MemoryLimit, CheckerArg),
+) -> Box<dyn instances::Engine> {
+    let checker = match checker {
+        CheckerArg::Bitset => verifier::CheckerKind::Bitset,
+        CheckerArg::Reference => verifier::CheckerKind::Reference,
+    };
+    if kind != EngineKind::Certified {
+        return kind.build();
+    }
+    Box::new(CertifiedEngine {
+        refuter: mode.asks(robots, cells).then(|| {
+            std::sync::Arc::new(exact::SatRefuter {
                 max_memory: Some(max_memory),
                 ..exact::SatRefuter::default()
-            })),
-            ..CertifiedEngine::default()
-        })
-    } else {
-        kind.build()
-    }
+            }) as std::sync::Arc<dyn instances::Refuter>
+        }),
+        checker,
+        ..CertifiedEngine::default()
+    })
+}
+
+/// The trusted checker of the certified engine's certificates (`--checker`).
+#[derive(Copy, Clone, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum CheckerArg {
+    /// The bitset checker (`instances::bitset_checker`): the default.
+    Bitset,
+    /// The reference checker (`instances::certificate::SecureChecker`): state by state,
+    /// slower; for comparison.
+    Reference,
 }
 
 /// Runs the command.
@@ -364,12 +398,12 @@ pub fn run(args: Args) -> Result<ExitCode> {
     // Every worker may hold one SAT formula: each gets its share of the memory limit.
     let memory = args.input.max_memory.unwrap_or_default();
     let workers = pool.current_num_threads().max(1) as u64;
-    let engine = engine_within(
+    let engine = engine_checked(
         args.engine,
         args.sat_refuter,
         view.robots(),
         view.grid.num_cells(),
-        MemoryLimit(memory.0 / workers),
+        (MemoryLimit(memory.0 / workers), args.checker),
     );
     let start = Instant::now();
     let session = engine.prepare(view)?;

@@ -3,7 +3,9 @@
 //! # What a verdict guarantees (SEMANTICS §6)
 //!
 //! [`CertifiedEngine`] answers `Secure` at `(a, s)` **only after the trusted checker
-//! ([`instances::certificate::SecureChecker`]) accepted its certificate**: a set `W ⊆ Y(s)`
+//! ([`instances::bitset_checker::BitsetChecker`] by default, the reference
+//! [`instances::certificate::SecureChecker`] with [`CheckerKind::Reference`]) accepted its
+//! certificate**: a set `W ⊆ Y(s)`
 //! of continuations under which no walk satisfies SEMANTICS §5 (1)–(3). That is a proof
 //! that no stealthy attack exists at `(a, s)` itself — stronger than the paper's verifier,
 //! whose single `Secure` promises only part of that and whose per-attacker claim the
@@ -35,8 +37,16 @@
 //!    that it disagrees with `p_e` at `e < H`. Robots are tried by how soon they can come
 //!    within sensing range of `p`. Then, if configured, the [`Refuter`] (the exact engine's
 //!    continuation query). The witness joins `W`; repeat from 3.
+//!    Witnesses are kept as deltas against `x` ([`DeltaContinuation`]); a replanned robot
+//!    follows its plan as long as it can before it leaves for the detecting cell, and the
+//!    attacker's own replanned path stays off `x^a` after it refutes the candidate (one
+//!    witness for the whole family of later ends on the plan).
 //! 5. No candidate left: the certificate `W` goes to the trusted checker; accepted ⇒
-//!    `Secure`. Budgets (rounds, [`CertifiedEngine::time_limit`]) and a candidate that no
+//!    `Secure`. The accepted `W` is kept per attacker and carried to its later decision
+//!    times: if all its witnesses are in `Y(s')` for `s' ≥ s`, it certifies `(a, s')`
+//!    without a search (docs/certified.md, Lemma 1); otherwise those still in `Y(s')` are
+//!    the first members of `W` there. A walk the refuter proved an attack is carried the
+//!    same way while it follows the plan (Lemma 2). Budgets (rounds, [`CertifiedEngine::time_limit`]) and a candidate that no
 //!    witness refutes ⇒ `Unknown`; a refuter that gives up (its time or memory limit) passes
 //!    its reason on.
 //!

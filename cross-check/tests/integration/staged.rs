@@ -50,7 +50,14 @@ fn staged_pipeline_agrees_with_the_sat_engine_on_the_families() {
                             case.summary()
                         );
                         if matches!(d.outcome, Outcome::Attack { .. }) {
-                            assert_eq!(st.stage, Stage::Sat, "an attack needs the SAT stage");
+                            // proven by the SAT stage here, or carried without a round from
+                            // the attacker's earlier SAT-proven walk (docs/certified.md,
+                            // Lemma 2); the exact engine confirmed the verdict above
+                            assert!(
+                                st.stage == Stage::Sat || d.effort.rounds == 0,
+                                "an attack needs the SAT stage (or a carried proof): {:?}",
+                                st.stage
+                            );
                             attacks += 1;
                         }
                         sat_stage += usize::from(st.stage == Stage::Sat);
