@@ -21,7 +21,7 @@ use std::fmt;
 use std::str::FromStr;
 use std::sync::Arc;
 use std::time::Duration;
-use verifier::{CertifiedEngine, EngineKind, PaperEngine};
+use verifier::{CertifiedEngine, CheckerKind, EngineKind, PaperEngine};
 
 /// Largest robot count for which [`SatRefuterMode::Auto`] asks SAT.
 pub const AUTO_MAX_ROBOTS: usize = 200;
@@ -77,6 +77,9 @@ pub struct EngineConfig {
     pub max_memory: MemoryLimit,
     /// Worker threads that decide at the same time (at least 1).
     pub workers: usize,
+    /// The trusted checker of the certified engine's certificates (the bitset checker by
+    /// default; the reference checker for comparison).
+    pub checker: CheckerKind,
 }
 
 impl EngineConfig {
@@ -88,7 +91,13 @@ impl EngineConfig {
             sat_refuter: SatRefuterMode::default(),
             max_memory: MemoryLimit::default(),
             workers: 1,
+            checker: CheckerKind::default(),
         }
+    }
+
+    /// This configuration with another trusted checker for the certified engine.
+    pub fn with_checker(self, checker: CheckerKind) -> EngineConfig {
+        EngineConfig { checker, ..self }
     }
 
     /// This configuration with another refuter mode.
@@ -131,6 +140,7 @@ impl EngineConfig {
         };
         CertifiedEngine {
             refuter,
+            checker: self.checker,
             ..CertifiedEngine::default()
         }
     }

@@ -73,6 +73,12 @@ pub struct Args {
     /// the engine both faster and as complete as the exact engine), off above.
     #[arg(long, value_enum, default_value = "auto")]
     pub sat_refuter: SatRefuterMode,
+    /// With the certified engine: the trusted checker that accepts every certificate before
+    /// its `Secure` is printed. `bitset` (cell sets per time step, the plan alone answered
+    /// for every decision time at once) or `reference` (the original checker, one state at a
+    /// time; slower). Both decide the same question (a differential test compares them).
+    #[arg(long, value_enum, default_value = "bitset")]
+    pub checker: CheckerArg,
     /// Write one certificate per Secure (or Attack) decision into this folder
     /// (`cert-a<A>-s<S>.json`, the format `hola check-certificate` reads).
     #[arg(long)]
@@ -281,6 +287,16 @@ pub(crate) fn write_certificate(
     Ok(Some(name))
 }
 
+/// The trusted checker of the certified engine's certificates (`--checker`).
+#[derive(Copy, Clone, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum CheckerArg {
+    /// The bitset checker (`checker::bitset`): the default.
+    Bitset,
+    /// The reference checker (`checker::SecureChecker`): state by state,
+    /// slower; for comparison.
+    Reference,
+}
+
 /// Runs the command.
 pub fn run(args: Args) -> Result<ExitCode> {
     let (sc, label) = args.input.load()?;
@@ -308,7 +324,11 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let config = EngineConfig::new(args.engine)
         .with_sat_refuter(args.sat_refuter)
         .with_memory(memory)
-        .with_workers(workers);
+        .with_workers(workers)
+        .with_checker(match args.checker {
+            CheckerArg::Bitset => verifier::CheckerKind::Bitset,
+            CheckerArg::Reference => verifier::CheckerKind::Reference,
+        });
     let engine = config.build(view.robots(), view.grid.num_cells());
     let start = Instant::now();
     let range = match (times.first(), times.last()) {
