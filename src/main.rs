@@ -78,6 +78,9 @@ fn run() -> anyhow::Result<ExitCode> {
         Command::Render(a) => commands::render::run(a),
         Command::Verify(a) => commands::verify::run(a),
         Command::Stealthy(a) => commands::stealthy::run(a),
+        Command::Bold(a) if a.policy == simulation::reference_bold::BoldPolicy::Reference => {
+            commands::bold_reference::run(&a)
+        }
         Command::Bold(a) => commands::bold::run(a),
         Command::Merge(a) => commands::merge::run(a),
         Command::Experiments(a) => commands::experiments::run(a),

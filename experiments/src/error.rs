@@ -1,6 +1,5 @@
 //! The errors of the experiments: each names the file, instance or setting it is about.
 
-use crate::config::VerifierConfig;
 use instances::Detection;
 use std::num::ParseIntError;
 use std::path::PathBuf;
@@ -108,7 +107,7 @@ pub enum Error {
     #[error("{verifier}: {source}")]
     Verification {
         /// The verifier configuration.
-        verifier: VerifierConfig,
+        verifier: String,
         /// The verification's error.
         #[source]
         source: verifier::stealthy::VerifyError,
@@ -118,7 +117,7 @@ pub enum Error {
     #[error("{verifier}: synthesis: {source}")]
     Synthesis {
         /// The verifier configuration.
-        verifier: VerifierConfig,
+        verifier: String,
         /// The engine's error.
         #[source]
         source: instances::EngineError,

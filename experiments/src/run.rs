@@ -227,7 +227,7 @@ pub fn run_job(
                         job_error(
                             job,
                             Error::Synthesis {
-                                verifier: *vc,
+                                verifier: vc.to_string(),
                                 source,
                             },
                         )
@@ -336,7 +336,7 @@ fn verifier_run(
         job_error(
             job,
             Error::Verification {
-                verifier: *vc,
+                verifier: vc.to_string(),
                 source,
             },
         )

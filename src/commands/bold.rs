@@ -149,11 +149,9 @@ fn pct(a: usize, b: usize) -> String {
     }
 }
 
-/// Runs the scenarios.
+/// Runs the scenarios with hola's own policy (`--policy reference` is
+/// `bold_reference::run`; `main` dispatches on the policy).
 pub fn run(args: Args) -> Result<ExitCode> {
-    if args.policy == BoldPolicy::Reference {
-        return super::bold_reference::run(&args);
-    }
     if !args.off.is_empty() || args.replay.is_some() {
         bail!("--off and --replay need --policy reference");
     }
