@@ -376,25 +376,8 @@ impl BitsetChecker {
         witnesses: &[DeltaContinuation],
     ) -> Result<(), CheckFailure> {
         let (n, h) = (self.n, self.h);
-        if a >= n {
-            return Err(CheckFailure::Query(format!(
-                "attacker #{a} is not a robot ({n} robots)"
-            )));
-        }
-        if s >= h {
-            return Err(CheckFailure::Query(format!("s = {s} is not below H = {h}")));
-        }
-        if announced.len() != n {
-            return Err(CheckFailure::Query(format!(
-                "{} announced horizons for {n} robots",
-                announced.len()
-            )));
-        }
-        if let Some(i) = announced.iter().position(|&hi| hi < s + 2) {
-            return Err(CheckFailure::Query(format!(
-                "robot #{i}: announced horizon {} < s + 2 (SEMANTICS §3)",
-                announced[i]
-            )));
+        if let Some(why) = crate::query_flaw(n, h, a, s, announced) {
+            return Err(CheckFailure::Query(why.to_string()));
         }
         let fixed: Vec<usize> = announced.iter().map(|&hi| hi.min(h + 1)).collect();
         for (index, y) in witnesses.iter().enumerate() {
@@ -830,6 +813,13 @@ impl BitsetChecker {
 mod tests {
     use super::*;
 
+    /// The continuation where robot `robot` alone leaves the plan at `from` along `path`.
+    fn one_deviation(robot: usize, from: usize, path: Vec<Cell>) -> DeltaContinuation {
+        DeltaContinuation {
+            deviations: vec![Deviation { robot, from, path }],
+        }
+    }
+
     /// A 3x2 grid: robot 0 (attacker) on (0,0), robot 1 parked on `(x1,0)`; the forbidden
     /// cell (0,1) is an obstacle opened to the attacker.
     fn statement(x1: u32) -> Statement {
@@ -867,33 +857,15 @@ mod tests {
     #[test]
     fn deltas_inside_the_prefix_or_with_a_jump_are_rejected() {
         let c = BitsetChecker::new(&statement(2)).unwrap();
-        let inside = DeltaContinuation {
-            deviations: vec![Deviation {
-                robot: 1,
-                from: 1,
-                path: vec![Cell(1), Cell(1)],
-            }],
-        };
+        let inside = one_deviation(1, 1, vec![Cell(1), Cell(1)]);
         let e = c.check(0, 0, &[2, 2], true, &[inside]).unwrap_err();
         assert!(e.to_string().contains("prefix"), "{e}");
-        let jump = DeltaContinuation {
-            deviations: vec![Deviation {
-                robot: 0,
-                from: 2,
-                path: vec![Cell(2)],
-            }],
-        };
+        let jump = one_deviation(0, 2, vec![Cell(2)]);
         let e = c.check(0, 0, &[2, 2], true, &[jump]).unwrap_err();
         assert!(e.to_string().contains("jump"), "{e}");
         // robot 1 moving onto (1,0) at t = 2 is a valid continuation that sees (0,0) only
         // at t = 2: the walk is back on (0,0) by then, so it still survives
-        let step = DeltaContinuation {
-            deviations: vec![Deviation {
-                robot: 1,
-                from: 2,
-                path: vec![Cell(1)],
-            }],
-        };
+        let step = one_deviation(1, 2, vec![Cell(1)]);
         let e = c.check(0, 0, &[2, 2], true, &[step]).unwrap_err();
         assert!(matches!(e, CheckFailure::Survives { .. }), "{e}");
     }

@@ -667,6 +667,38 @@ pub enum CheckError {
     Unavailable(String),
 }
 
+/// Why `(a, s)` with the announced horizons `announced` is not a query of a world of `n`
+/// robots and horizon `h` (SEMANTICS §3, §5); `None` when it is one. Both checkers ask it
+/// first.
+pub(crate) fn query_flaw(
+    n: usize,
+    h: usize,
+    a: usize,
+    s: usize,
+    announced: &[usize],
+) -> Option<Flaw> {
+    if a >= n {
+        return Some(Flaw::Statement(format!(
+            "attacker #{a} is not a robot ({n} robots)"
+        )));
+    }
+    if s >= h {
+        return Some(Flaw::Statement(format!("s = {s} is not below H = {h}")));
+    }
+    if announced.len() != n {
+        return Some(Flaw::Statement(format!(
+            "{} announced horizons for {n} robots",
+            announced.len()
+        )));
+    }
+    announced.iter().position(|&hi| hi < s + 2).map(|i| {
+        Flaw::Statement(format!(
+            "robot #{i}: announced horizon {} < s + 2 (SEMANTICS §3)",
+            announced[i]
+        ))
+    })
+}
+
 /// Why a statement, a continuation, a walk or a claim breaks a rule of SEMANTICS §1–§5: what
 /// kind of thing is wrong, with a message that names the robot, the time and the cell.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
@@ -1126,26 +1158,7 @@ impl SecureChecker {
         let w = &self.world;
         let n = w.robots();
         let h = w.horizon;
-        if a >= n {
-            return Err(Flaw::Statement(format!(
-                "attacker #{a} is not a robot ({n} robots)"
-            )));
-        }
-        if s >= h {
-            return Err(Flaw::Statement(format!("s = {s} is not below H = {h}")));
-        }
-        if announced.len() != n {
-            return Err(Flaw::Statement(format!(
-                "{} announced horizons for {n} robots",
-                announced.len()
-            )));
-        }
-        if let Some(i) = announced.iter().position(|&hi| hi < s + 2) {
-            return Err(Flaw::Statement(format!(
-                "robot #{i}: announced horizon {} < s + 2 (SEMANTICS §3)",
-                announced[i]
-            )));
-        }
+        query_flaw(n, h, a, s, announced).map_or(Ok(()), Err)?;
         let is_x: Vec<bool> = ys.iter().map(|&y| *y == self.x).collect();
         if is_x.iter().any(|&b| !b) {
             let mut at = w.clone();

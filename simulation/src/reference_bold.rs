@@ -154,23 +154,31 @@ impl BoldPolicy {
     }
 }
 
-impl fmt::Display for BoldPolicy {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
+/// `Display` as the name and `FromStr` from it (trimmed) for a named enum with an `ALL`
+/// list and a `name()`; an unknown name is the `ReferenceError` variant given.
+macro_rules! by_name {
+    ($t:ident, $unknown:ident) => {
+        impl fmt::Display for $t {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str(self.name())
+            }
+        }
+
+        impl FromStr for $t {
+            type Err = ReferenceError;
+            fn from_str(s: &str) -> Result<Self, ReferenceError> {
+                Self::ALL
+                    .into_iter()
+                    .find(|v| v.name() == s.trim())
+                    .ok_or_else(|| ReferenceError::$unknown {
+                        given: s.to_string(),
+                    })
+            }
+        }
+    };
 }
 
-impl FromStr for BoldPolicy {
-    type Err = ReferenceError;
-    fn from_str(s: &str) -> Result<Self, ReferenceError> {
-        Self::ALL
-            .into_iter()
-            .find(|p| p.name() == s.trim())
-            .ok_or_else(|| ReferenceError::UnknownPolicy {
-                given: s.to_string(),
-            })
-    }
-}
+by_name!(BoldPolicy, UnknownPolicy);
 
 /// A departure of the public code's bold attacker from hola's semantics, each on in
 /// [`Switches::reference`]. The name is the one `hola bold --off` takes; what "off" means is
@@ -256,23 +264,7 @@ impl Switch {
     }
 }
 
-impl fmt::Display for Switch {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl FromStr for Switch {
-    type Err = ReferenceError;
-    fn from_str(s: &str) -> Result<Self, ReferenceError> {
-        Self::ALL
-            .into_iter()
-            .find(|w| w.name() == s.trim())
-            .ok_or_else(|| ReferenceError::UnknownSwitch {
-                given: s.to_string(),
-            })
-    }
-}
+by_name!(Switch, UnknownSwitch);
 
 /// A set of [`Switch`]es that are on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

@@ -60,6 +60,14 @@ fn median(mut xs: Vec<f64>) -> f64 {
     xs[xs.len() / 2]
 }
 
+/// `hola verify --instance INSTANCE --plan PLAN EXTRA… --threads 1 --engine {E}`.
+fn verify_args(instance: String, plan: String, extra: &[&str]) -> Vec<String> {
+    let mut v = vec![s("verify"), s("--instance"), instance, s("--plan"), plan];
+    v.extend(extra.iter().map(|x| s(x)));
+    v.extend(["--threads", "1", "--engine", "{E}"].map(s));
+    v
+}
+
 fn s(x: &str) -> String {
     x.to_string()
 }
@@ -111,21 +119,11 @@ fn jobs(bench: &Path, tmp: &Path) -> Result<Vec<Job>> {
     Ok(vec![
         Job {
             label: "agents100_ex0, (1,5), forbidden 29,1, 1 thread".into(),
-            args: vec![
-                s("verify"),
-                s("--instance"),
+            args: verify_args(
                 map.clone(),
-                s("--plan"),
                 plan.clone(),
-                s("--schedule"),
-                s("(1,5)"),
-                s("--forbidden"),
-                s("29,1"),
-                s("--threads"),
-                s("1"),
-                s("--engine"),
-                s("{E}"),
-            ],
+                &["--schedule", "(1,5)", "--forbidden", "29,1"],
+            ),
             output: None,
         },
         Job {
@@ -144,19 +142,11 @@ fn jobs(bench: &Path, tmp: &Path) -> Result<Vec<Job>> {
         },
         Job {
             label: "warehouse 128x128, 1 000 robots, 1 thread".into(),
-            args: vec![
-                s("verify"),
-                s("--instance"),
+            args: verify_args(
                 tmp.join("wh.yaml").display().to_string(),
-                s("--plan"),
                 tmp.join("wh.plan.yaml").display().to_string(),
-                s("--forbidden"),
-                s("2,1"),
-                s("--threads"),
-                s("1"),
-                s("--engine"),
-                s("{E}"),
-            ],
+                &["--forbidden", "2,1"],
+            ),
             output: None,
         },
         Job {

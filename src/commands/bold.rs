@@ -16,6 +16,7 @@ use anyhow::{bail, Context, Result};
 use instances::Cell;
 use instances::Detection;
 use instances::Forbidden;
+use instances::Grid;
 use instances::ProblemView;
 use instances::Schedule;
 use instances::ScheduleSpec;
@@ -168,13 +169,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let inst = formats::lmrp::load_instance(&map)?;
     let plan = super::load_plan(&plan_path, &inst)?;
     let g = &inst.grid;
-    let cells: Vec<Cell> = super::stealthy::obstacles_in_file_order(&map, args.forbidden)?
-        .iter()
-        .map(|&[x, y]| {
-            g.cell(x as i64, y as i64)
-                .with_context(|| format!("{}: obstacle ({x},{y}) outside the grid", map.display()))
-        })
-        .collect::<Result<_>>()?;
+    let cells = forbidden_cells(&map, g, args.forbidden)?;
     if cells.is_empty() {
         bail!(
             "{}: no obstacle to open as the forbidden cell",
@@ -311,4 +306,16 @@ pub fn run(args: Args) -> Result<ExitCode> {
         s.mean_max_inter_observation
     )?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// The first `n` obstacles of the map file `map`, in file order (SEMANTICS §7: the paper's
+/// forbidden cells), as cells of `g`.
+pub(crate) fn forbidden_cells(map: &Path, g: &Grid, n: usize) -> Result<Vec<Cell>> {
+    super::stealthy::obstacles_in_file_order(map, n)?
+        .iter()
+        .map(|&[x, y]| {
+            g.cell(x as i64, y as i64)
+                .with_context(|| format!("{}: obstacle ({x},{y}) outside the grid", map.display()))
+        })
+        .collect()
 }

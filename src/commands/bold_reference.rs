@@ -118,13 +118,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     if let Some(file) = &args.replay {
         return replay(&sim, &inst, file, switches, args.order_seeds);
     }
-    let cells: Vec<Cell> = super::stealthy::obstacles_in_file_order(&map, args.forbidden)?
-        .iter()
-        .map(|&[x, y]| {
-            g.cell(x as i64, y as i64)
-                .with_context(|| format!("{}: obstacle ({x},{y}) outside the grid", map.display()))
-        })
-        .collect::<Result<_>>()?;
+    let cells = super::bold::forbidden_cells(&map, g, args.forbidden)?;
     let attackers = args.attackers.min(plan.num_robots());
     let jobs: Vec<(usize, Cell)> = cells
         .iter()

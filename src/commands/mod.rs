@@ -263,14 +263,19 @@ pub fn certificate_note(dir: &Path, written: usize, unproved_attacks: usize) -> 
 /// 18446744073709551615` is refused, not `H = T - 1`).
 pub fn horizon_arg(s: &str) -> std::result::Result<usize, String> {
     let max = hola_core::limits::MAX_HORIZON;
+    Ok(bounded(s, max as u64, "the largest supported horizon")? as usize)
+}
+
+/// `s` as a non-negative integer at most `max` (`what` names the bound in the message).
+fn bounded(s: &str, max: u64, what: &str) -> std::result::Result<u64, String> {
     let v: u128 = s
         .trim()
         .parse()
         .map_err(|_| format!("`{s}` is not a non-negative integer"))?;
     if v > max as u128 {
-        return Err(format!("{v} is above the largest supported horizon {max}"));
+        return Err(format!("{v} is above {what} {max}"));
     }
-    Ok(v as usize)
+    Ok(v as u64)
 }
 
 /// The largest `--cases`, `--shrink` and similar loop bound a flag may set.
@@ -284,12 +289,6 @@ pub const MAX_THREADS: u64 = 1024;
 /// `MAX`, so that no flag can make a run loop for ever or allocate per iteration without
 /// bound.
 pub fn count_arg<const MAX: u64, T: TryFrom<u64>>(s: &str) -> std::result::Result<T, String> {
-    let v: u128 = s
-        .trim()
-        .parse()
-        .map_err(|_| format!("`{s}` is not a non-negative integer"))?;
-    if v > MAX as u128 {
-        return Err(format!("{v} is above the largest accepted value {MAX}"));
-    }
-    T::try_from(v as u64).map_err(|_| format!("{v} is too large"))
+    let v = bounded(s, MAX, "the largest accepted value")?;
+    T::try_from(v).map_err(|_| format!("{v} is too large"))
 }

@@ -7,6 +7,13 @@ use std::path::{Path, PathBuf};
 use super::{benchmark_dir, run, s, text};
 use serde_json::Value;
 
+/// `hola bold BENCH --instance INSTANCE EXTRA…`.
+fn bold(bench: &Path, instance: &str, extra: &[&str]) -> std::process::Output {
+    let mut args = vec!["bold", s(bench), "--instance", instance];
+    args.extend_from_slice(extra);
+    run(&args)
+}
+
 fn generated_folder(d: &Path) -> PathBuf {
     super::generated_benchmark(d, &[("map_gen_ex1".into(), 12, 20, 8, 5)])
 }
@@ -15,30 +22,18 @@ fn generated_folder(d: &Path) -> PathBuf {
 fn unknown_policies_and_switches_exit_2_and_list_the_valid_ones() {
     let d = tempfile::tempdir().unwrap();
     let bench = generated_folder(d.path());
-    let o = run(&[
-        "bold",
-        s(&bench),
-        "--instance",
-        "gen_ex1",
-        "--policy",
-        "bolder",
-    ]);
+    let o = bold(&bench, "gen_ex1", &["--policy", "bolder"]);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
         err.contains("bolder") && err.contains("hola, reference"),
         "{err}"
     );
-    let o = run(&[
-        "bold",
-        s(&bench),
-        "--instance",
+    let o = bold(
+        &bench,
         "gen_ex1",
-        "--policy",
-        "reference",
-        "--off",
-        "edge-wrap,wrap",
-    ]);
+        &["--policy", "reference", "--off", "edge-wrap,wrap"],
+    );
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     let err = String::from_utf8_lossy(&o.stderr);
     for name in [
@@ -51,14 +46,7 @@ fn unknown_policies_and_switches_exit_2_and_list_the_valid_ones() {
         assert!(err.contains(name), "{name}: {err}");
     }
     // switches belong to the reference policy
-    let o = run(&[
-        "bold",
-        s(&bench),
-        "--instance",
-        "gen_ex1",
-        "--off",
-        "edge-wrap",
-    ]);
+    let o = bold(&bench, "gen_ex1", &["--off", "edge-wrap"]);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--policy reference"));
 }
@@ -132,18 +120,18 @@ fn replay_of_a_public_output_file_prints_attempts_and_totals() {
         eprintln!("skipped: {} is absent", file.display());
         return;
     }
-    let o = run(&[
-        "bold",
-        s(&bench),
-        "--instance",
+    let o = bold(
+        &bench,
         "agents10_ex17",
-        "--schedule",
-        "(1,1)",
-        "--policy",
-        "reference",
-        "--replay",
-        s(&file),
-    ]);
+        &[
+            "--schedule",
+            "(1,1)",
+            "--policy",
+            "reference",
+            "--replay",
+            s(&file),
+        ],
+    );
     assert!(o.status.success(), "{}", text(&o));
     let lines: Vec<Value> = String::from_utf8_lossy(&o.stdout)
         .lines()
@@ -156,19 +144,19 @@ fn replay_of_a_public_output_file_prints_attempts_and_totals() {
     assert_eq!(totals["agreeing"].as_u64().unwrap() as usize, agreeing);
     assert!(lines[100]["agreement"].as_f64().unwrap() >= 0.98);
     // the wrong schedule for that file does not agree: exit 1
-    let o = run(&[
-        "bold",
-        s(&bench),
-        "--instance",
+    let o = bold(
+        &bench,
         "agents10_ex17",
-        "--schedule",
-        "(1,30)",
-        "--policy",
-        "reference",
-        "--replay",
-        s(&file),
-        "--order-seeds",
-        "1",
-    ]);
+        &[
+            "--schedule",
+            "(1,30)",
+            "--policy",
+            "reference",
+            "--replay",
+            s(&file),
+            "--order-seeds",
+            "1",
+        ],
+    );
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
 }

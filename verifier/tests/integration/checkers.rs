@@ -47,26 +47,6 @@ struct Question<'q> {
     what: &'static str,
 }
 
-impl<'q> Question<'q> {
-    fn new(
-        a: usize,
-        s: usize,
-        row: &'q [usize],
-        plan: bool,
-        ws: &'q [DeltaContinuation],
-        what: &'static str,
-    ) -> Question<'q> {
-        Question {
-            a,
-            s,
-            row,
-            plan,
-            ws,
-            what,
-        }
-    }
-}
-
 impl Judges {
     /// Asks both checkers and asserts that they agree.
     fn ask(&self, q: &Question<'_>, tally: &mut Tally) {
@@ -138,9 +118,26 @@ fn compare(view: ProblemView<'_>, seed: u64, tally: &mut Tally) {
         for s in view.decision_times() {
             let row = view.horizons(s);
             let fixed = view.fixed(s);
-            judges.ask(&Question::new(a, s, &row, true, &[], "plan alone"), tally);
             judges.ask(
-                &Question::new(a, s, &row, false, &[], "no continuation"),
+                &Question {
+                    a,
+                    s,
+                    row: &row,
+                    plan: true,
+                    ws: &[],
+                    what: "plan alone",
+                },
+                tally,
+            );
+            judges.ask(
+                &Question {
+                    a,
+                    s,
+                    row: &row,
+                    plan: false,
+                    ws: &[],
+                    what: "no continuation",
+                },
                 tally,
             );
             let d = session.decide(a, s).expect("the engine decides");
@@ -150,14 +147,28 @@ fn compare(view: ProblemView<'_>, seed: u64, tally: &mut Tally) {
             {
                 tally.certificates += 1;
                 judges.ask(
-                    &Question::new(a, s, &row, c.plan, &c.deltas, "certificate"),
+                    &Question {
+                        a,
+                        s,
+                        row: &row,
+                        plan: c.plan,
+                        ws: &c.deltas,
+                        what: "certificate",
+                    },
                     tally,
                 );
                 for k in 0..c.deltas.len() {
                     let mut fewer = c.deltas.clone();
                     fewer.remove(k);
                     judges.ask(
-                        &Question::new(a, s, &row, c.plan, &fewer, "dropped witness"),
+                        &Question {
+                            a,
+                            s,
+                            row: &row,
+                            plan: c.plan,
+                            ws: &fewer,
+                            what: "dropped witness",
+                        },
                         tally,
                     );
                 }
@@ -173,11 +184,25 @@ fn compare(view: ProblemView<'_>, seed: u64, tally: &mut Tally) {
                     deviations: vec![dev],
                 }];
                 judges.ask(
-                    &Question::new(a, s, &row, true, &w, "random deviation"),
+                    &Question {
+                        a,
+                        s,
+                        row: &row,
+                        plan: true,
+                        ws: &w,
+                        what: "random deviation",
+                    },
                     tally,
                 );
                 judges.ask(
-                    &Question::new(a, s, &row, false, &w, "random deviation alone"),
+                    &Question {
+                        a,
+                        s,
+                        row: &row,
+                        plan: false,
+                        ws: &w,
+                        what: "random deviation alone",
+                    },
                     tally,
                 );
             }
