@@ -178,11 +178,7 @@ impl StagedSession<'_> {
         attackers: &[usize],
         times: std::ops::Range<usize>,
     ) -> Result<Vec<(Decision, StageStats)>, EngineError> {
-        let pairs: Vec<(usize, usize)> = attackers
-            .iter()
-            .flat_map(|&a| times.clone().map(move |s| (a, s)))
-            .collect();
-        pairs
+        instances::engine::pairs(attackers, times)
             .par_iter()
             .map(|&(a, s)| self.decide_staged(a, s))
             .collect()
@@ -207,16 +203,9 @@ impl Session for StagedSession<'_> {
     }
 }
 
-impl instances::Engine for StagedEngine {
-    fn name(&self) -> String {
-        "exact-staged".into()
-    }
-
-    fn guarantee(&self) -> Guarantee {
-        Guarantee::Exact
-    }
-
-    fn prepare<'p>(&self, problem: ProblemView<'p>) -> Result<Box<dyn Session + 'p>, EngineError> {
-        Ok(Box::new(self.session(problem)?))
-    }
-}
+instances::impl_engine!(
+    StagedEngine,
+    "exact-staged",
+    Guarantee::Exact,
+    |engine, problem| Ok(Box::new(engine.session(problem)?))
+);

@@ -83,21 +83,14 @@ pub const TARGETS: [Target; 10] = [
 ];
 
 /// A broken property (a bug of hola, not a refusal of bad input).
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum Failure {
     /// Accepted, but written and read back it gives another value (or is refused).
+    #[error("round trip broken: {0}")]
     RoundTrip(String),
     /// Refused with a message that does not name the input.
+    #[error("refusal does not name `{LABEL}`: {0}")]
     Unnamed(String),
-}
-
-impl std::fmt::Display for Failure {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Failure::RoundTrip(m) => write!(f, "round trip broken: {m}"),
-            Failure::Unnamed(m) => write!(f, "refusal does not name `{LABEL}`: {m}"),
-        }
-    }
 }
 
 /// What a reader did with an input that broke no property.

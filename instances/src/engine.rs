@@ -117,3 +117,38 @@ pub trait Refuter: Send + Sync {
         walk: &[hola_core::cell::Cell],
     ) -> Refutation;
 }
+
+/// Every `(a, s)` of `attackers × times`, attacker-major (the order of
+/// [`Session::decide_all`]'s answers).
+pub fn pairs(attackers: &[usize], times: std::ops::Range<usize>) -> Vec<(usize, usize)> {
+    attackers
+        .iter()
+        .flat_map(|&a| times.clone().map(move |s| (a, s)))
+        .collect()
+}
+
+/// Implements [`Engine`] for `$t`: its name, its [`crate::decision::Guarantee`], and how it
+/// prepares a session (`|engine, problem| expression`, the expression of type
+/// `Result<Box<dyn Session + 'p>, EngineError>`).
+#[macro_export]
+macro_rules! impl_engine {
+    ($t:ty, $name:expr, $guarantee:expr, |$engine:ident, $problem:ident| $prepare:expr) => {
+        impl $crate::engine::Engine for $t {
+            fn name(&self) -> String {
+                $name.into()
+            }
+
+            fn guarantee(&self) -> $crate::decision::Guarantee {
+                $guarantee
+            }
+
+            fn prepare<'p>(
+                &self,
+                $problem: $crate::problem::ProblemView<'p>,
+            ) -> Result<Box<dyn $crate::engine::Session + 'p>, $crate::engine::EngineError> {
+                let $engine = self;
+                $prepare
+            }
+        }
+    };
+}

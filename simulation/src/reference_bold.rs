@@ -1228,8 +1228,15 @@ impl Aggregate {
 mod tests {
     use super::*;
 
-    fn c(g: &Grid, x: i64, y: i64) -> Cell {
-        g.cell(x, y).unwrap()
+    /// The `(1,k)` announcements of `plan` over its makespan, with the reference switches.
+    fn k_ahead(plan: &Plan, k: usize) -> Announcements {
+        Announcements::of_spec(
+            &ScheduleSpec::PK { p: 1, k },
+            plan,
+            plan.makespan(),
+            Switches::reference(),
+        )
+        .unwrap()
     }
 
     #[test]
@@ -1259,7 +1266,10 @@ mod tests {
     fn corridor() -> (Grid, Plan) {
         let g = Grid::with_obstacles(8, 3, &[(6, 1)]);
         let plan = Plan {
-            paths: vec![vec![c(&g, 4, 1); 7], vec![c(&g, 2, 2); 7]],
+            paths: vec![
+                vec![g.cell(4, 1).unwrap(); 7],
+                vec![g.cell(2, 2).unwrap(); 7],
+            ],
         };
         (g, plan)
     }
@@ -1297,20 +1307,21 @@ mod tests {
             Switches::reference(),
         ))
         .unwrap();
-        let o = sim.run(0, c(&g, 6, 1)).unwrap();
+        let o = sim.run(0, g.cell(6, 1).unwrap()).unwrap();
         // the least announced horizon at t = 0 is 2: no round trip fits; it heads for F
         // and, once there, back; nobody ever observes it
         assert!(o.dangerous && !o.detected, "{o:?}");
-        assert_eq!(o.walk[..3], [c(&g, 4, 1), c(&g, 5, 1), c(&g, 6, 1)]);
+        assert_eq!(
+            o.walk[..3],
+            [
+                g.cell(4, 1).unwrap(),
+                g.cell(5, 1).unwrap(),
+                g.cell(6, 1).unwrap()
+            ]
+        );
         assert_eq!(o.max_deviated_dist, 2);
         // with the whole plan announced, the round trip is found at t = 0 and declared
-        let full = Announcements::of_spec(
-            &ScheduleSpec::PK { p: 1, k: 20 },
-            &plan,
-            plan.makespan(),
-            Switches::reference(),
-        )
-        .unwrap();
+        let full = k_ahead(&plan, 20);
         let sim = ReferenceSimulator::new(setup(
             &g,
             &plan,
@@ -1319,7 +1330,7 @@ mod tests {
             Switches::reference(),
         ))
         .unwrap();
-        let o = sim.run(0, c(&g, 6, 1)).unwrap();
+        let o = sim.run(0, g.cell(6, 1).unwrap()).unwrap();
         assert_eq!(
             (o.ending, o.ended_at, o.dangerous),
             (Ending::RoundTrip, 0, true)
@@ -1329,11 +1340,11 @@ mod tests {
         let sim =
             ReferenceSimulator::new(setup(&g, &plan, &full, Detection::CoObservation, walked))
                 .unwrap();
-        let o = sim.run(0, c(&g, 6, 1)).unwrap();
+        let o = sim.run(0, g.cell(6, 1).unwrap()).unwrap();
         assert_eq!(o.ending, Ending::Horizon);
         assert!(o.dangerous && !o.detected, "{o:?}");
-        assert_eq!(o.walk[2], c(&g, 6, 1));
-        assert_eq!(*o.walk.last().unwrap(), c(&g, 4, 1));
+        assert_eq!(o.walk[2], g.cell(6, 1).unwrap());
+        assert_eq!(*o.walk.last().unwrap(), g.cell(4, 1).unwrap());
     }
 
     #[test]
@@ -1341,7 +1352,10 @@ mod tests {
         // attacker on (4,1), forbidden obstacle (4,0): with the wrap no edge enters y = 0
         let g = Grid::with_obstacles(8, 3, &[(4, 0)]);
         let plan = Plan {
-            paths: vec![vec![c(&g, 4, 1); 5], vec![c(&g, 0, 2); 5]],
+            paths: vec![
+                vec![g.cell(4, 1).unwrap(); 5],
+                vec![g.cell(0, 2).unwrap(); 5],
+            ],
         };
         let spec = ScheduleSpec::PK { p: 1, k: 1 };
         let ann =
@@ -1353,7 +1367,7 @@ mod tests {
             let sim =
                 ReferenceSimulator::new(setup(&g, &plan, &ann, Detection::CoObservation, switches))
                     .unwrap();
-            let o = sim.run(0, c(&g, 4, 0)).unwrap();
+            let o = sim.run(0, g.cell(4, 0).unwrap()).unwrap();
             assert_eq!(o.dangerous, reached, "{}: {o:?}", switches.label());
         }
     }
@@ -1382,21 +1396,18 @@ mod tests {
                 (7, 1),
             ],
         );
-        let b: Vec<Cell> = [6, 6, 5, 5, 5, 5, 5].iter().map(|&x| c(&g, x, 1)).collect();
+        let b: Vec<Cell> = [6, 6, 5, 5, 5, 5, 5]
+            .iter()
+            .map(|&x| g.cell(x, 1).unwrap())
+            .collect();
         let plan = Plan {
-            paths: vec![vec![c(&g, 2, 1); 7], b],
+            paths: vec![vec![g.cell(2, 1).unwrap(); 7], b],
         };
-        let ann = Announcements::of_spec(
-            &ScheduleSpec::PK { p: 1, k: 1 },
-            &plan,
-            plan.makespan(),
-            Switches::reference(),
-        )
-        .unwrap();
+        let ann = k_ahead(&plan, 1);
         let run = |sw: Switches| {
             ReferenceSimulator::new(setup(&g, &plan, &ann, Detection::LocalizationOnly, sw))
                 .unwrap()
-                .run(0, c(&g, 7, 1))
+                .run(0, g.cell(7, 1).unwrap())
                 .unwrap()
         };
         let on = run(Switches::reference());
@@ -1414,14 +1425,14 @@ mod tests {
         let g = Grid::new(6, 2);
         let plan = Plan {
             paths: vec![
-                (0..6).map(|x| c(&g, x, 0)).collect(),
+                (0..6).map(|x| g.cell(x, 0).unwrap()).collect(),
                 vec![
-                    c(&g, 3, 1),
-                    c(&g, 3, 0),
-                    c(&g, 3, 1),
-                    c(&g, 3, 1),
-                    c(&g, 3, 1),
-                    c(&g, 3, 1),
+                    g.cell(3, 1).unwrap(),
+                    g.cell(3, 0).unwrap(),
+                    g.cell(3, 1).unwrap(),
+                    g.cell(3, 1).unwrap(),
+                    g.cell(3, 1).unwrap(),
+                    g.cell(3, 1).unwrap(),
                 ],
             ],
         };

@@ -150,13 +150,10 @@ pub fn run(args: &Args) -> Result<ExitCode> {
             summary,
             scenarios: outcomes
                 .iter()
-                .map(|o| {
-                    let (x, y) = g.xy(o.forbidden);
-                    ScenarioRecord {
-                        attacker_name: agent(o),
-                        forbidden_xy: [x, y],
-                        outcome: o,
-                    }
+                .map(|o| ScenarioRecord {
+                    attacker_name: agent(o),
+                    forbidden_xy: super::scenario_args::xy(g, o.forbidden),
+                    outcome: o,
                 })
                 .collect(),
         };

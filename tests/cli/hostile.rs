@@ -36,6 +36,18 @@ fn forged_attack(proof: Option<(&str, &str)>) -> String {
     )
 }
 
+/// Runs `args --certificate DIR` in a fresh folder and checks that it finished (0 or 1):
+/// the folder (kept alive), `DIR` and the output.
+fn with_certificates(args: &[&str]) -> (tempfile::TempDir, PathBuf, std::process::Output) {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("certs");
+    let mut all = args.to_vec();
+    all.extend(["--certificate", s(&dir)]);
+    let o = run(&all);
+    assert!(matches!(o.status.code(), Some(0 | 1)), "{}", text(&o));
+    (tmp, dir, o)
+}
+
 #[test]
 fn forged_attack_certificate_without_proof_is_not_accepted_with_exit_0() {
     let tmp = tempfile::tempdir().unwrap();
@@ -68,10 +80,7 @@ fn attack_certificate_whose_proof_cannot_be_run_exits_3() {
 
 #[test]
 fn attack_certificates_of_exact_without_proof_exit_3_and_secure_ones_0() {
-    let tmp = tempfile::tempdir().unwrap();
-    let dir = tmp.path().join("certs");
-    let o = run(&["exact", "--format", "jsonl", "--certificate", s(&dir)]);
-    assert!(matches!(o.status.code(), Some(0 | 1)), "{}", text(&o));
+    let (_tmp, dir, _) = with_certificates(&["exact", "--format", "jsonl"]);
     let mut seen = [false; 2];
     for e in std::fs::read_dir(&dir).unwrap() {
         let p = e.unwrap().path();
@@ -92,11 +101,8 @@ fn attack_certificates_of_exact_without_proof_exit_3_and_secure_ones_0() {
 
 #[test]
 fn verify_says_that_its_attack_certificates_have_no_proof() {
-    let tmp = tempfile::tempdir().unwrap();
-    let dir = tmp.path().join("certs");
-    let o = run(&["verify", "--attackers", "agent1", "--certificate", s(&dir)]);
+    let (_tmp, dir, o) = with_certificates(&["verify", "--attackers", "agent1"]);
     let t = text(&o);
-    assert!(matches!(o.status.code(), Some(0 | 1)), "{t}");
     assert!(t.contains("certificate(s) written to"), "{t}");
     let o = run(&["verify", "--attackers", "agent1", "--certificate", s(&dir)]);
     assert_code(&o, 2);

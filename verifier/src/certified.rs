@@ -213,19 +213,12 @@ impl RowDecider<'_> {
     }
 }
 
-impl instances::Engine for CertifiedEngine {
-    fn name(&self) -> String {
-        "certified".into()
-    }
-
-    fn guarantee(&self) -> Guarantee {
-        Guarantee::Certified
-    }
-
-    fn prepare<'p>(&self, problem: ProblemView<'p>) -> Result<Box<dyn Session + 'p>, EngineError> {
-        Ok(Box::new(Prepared::new(self.clone(), problem)?))
-    }
-}
+instances::impl_engine!(
+    CertifiedEngine,
+    "certified",
+    Guarantee::Certified,
+    |engine, problem| Ok(Box::new(Prepared::new(engine.clone(), problem)?))
+);
 
 /// What the engine knows about one problem, shared by every `(a, s)`.
 pub(crate) struct Prepared<'p> {
@@ -1335,11 +1328,7 @@ impl Session for Prepared<'_> {
         attackers: &[usize],
         times: std::ops::Range<usize>,
     ) -> Result<Vec<Decision>, EngineError> {
-        let pairs: Vec<(usize, usize)> = attackers
-            .iter()
-            .flat_map(|&a| times.clone().map(move |s| (a, s)))
-            .collect();
-        pairs
+        instances::engine::pairs(attackers, times)
             .par_iter()
             .map_init(
                 || Scratch::new(self.view.grid),
