@@ -92,7 +92,11 @@ impl std::fmt::Display for Settings {
 /// [`open_for_resume`] for outputs that may not exist yet). Blank lines are skipped; a
 /// malformed line is an error naming the line, also the last one (a partial last line is
 /// repaired only by [`open_for_resume`], which owns the file).
-pub fn read_records<T: DeserializeOwned>(path: &Path, kind: &str) -> Result<Vec<T>> {
+///
+/// A record with a key that its type does not define (a misspelled `settngs`, a field of
+/// another record kind) is refused, naming the key ([`unknown_key`]): such a line would
+/// otherwise be read as a record without that field, silently.
+pub fn read_records<T: DeserializeOwned + Serialize>(path: &Path, kind: &str) -> Result<Vec<T>> {
     hola_core::input::check_regular(path)
         .with_context(|| format!("{}: cannot read", path.display()))?;
     let f = File::open(path).with_context(|| format!("{}: cannot read", path.display()))?;
@@ -102,11 +106,70 @@ pub fn read_records<T: DeserializeOwned>(path: &Path, kind: &str) -> Result<Vec<
         if line.trim().is_empty() {
             continue;
         }
-        let r = serde_json::from_str::<T>(&line)
+        let r = parse_record::<T>(&line)
             .with_context(|| format!("{}:{}: not a {kind} record", path.display(), k + 1))?;
         out.push(r);
     }
     Ok(out)
+}
+
+/// Parses one record line as `T` and refuses keys that `T` does not define
+/// ([`unknown_key`]).
+pub fn parse_record<T: DeserializeOwned + Serialize>(line: &str) -> Result<T> {
+    let value: serde_json::Value = serde_json::from_str(line)?;
+    let record: T = serde_json::from_value(value.clone())?;
+    let known = serde_json::to_value(&record)?;
+    if let Some(key) = unknown_key(&value, &known, "") {
+        bail!("unknown key `{key}` (the record type has no such field)");
+    }
+    Ok(record)
+}
+
+/// The first key (as a dotted path, `settings.engine`, `runs[2].name`) present in `input`
+/// but absent from `known`, the re-serialization of what was read from `input`; `None`
+/// when every key was read. A key that `known` omits is accepted only when its value is
+/// empty (`null`, `[]`, `{}`): types skip such fields when they write them, so a file that
+/// hola wrote always passes. Objects are compared key by key and arrays element by element
+/// (when both have the same length).
+pub fn unknown_key(
+    input: &serde_json::Value,
+    known: &serde_json::Value,
+    at: &str,
+) -> Option<String> {
+    use serde_json::Value;
+    let empty = |v: &Value| match v {
+        Value::Null => true,
+        Value::Array(a) => a.is_empty(),
+        Value::Object(o) => o.is_empty(),
+        _ => false,
+    };
+    match (input, known) {
+        (Value::Object(i), Value::Object(k)) => {
+            for (name, v) in i {
+                let path = if at.is_empty() {
+                    name.clone()
+                } else {
+                    format!("{at}.{name}")
+                };
+                match k.get(name) {
+                    None if empty(v) => {}
+                    None => return Some(path),
+                    Some(kv) => {
+                        if let Some(p) = unknown_key(v, kv, &path) {
+                            return Some(p);
+                        }
+                    }
+                }
+            }
+            None
+        }
+        (Value::Array(i), Value::Array(k)) if i.len() == k.len() => i
+            .iter()
+            .zip(k)
+            .enumerate()
+            .find_map(|(n, (a, b))| unknown_key(a, b, &format!("{at}[{n}]"))),
+        _ => None,
+    }
 }
 
 /// Truncates a partial last line of `path` (no final newline, or not valid JSON), returning
@@ -155,7 +218,7 @@ pub fn repair_tail(path: &Path) -> Result<u64> {
 /// ([`repair_tail`]), reads the records, and refuses (an error listing the differences)
 /// when a record's settings (`settings_of`) are not `settings`. Creates the file and its
 /// folder when missing.
-pub fn open_for_resume<T: DeserializeOwned>(
+pub fn open_for_resume<T: DeserializeOwned + Serialize>(
     path: &Path,
     kind: &str,
     settings_of: impl Fn(&T) -> &Settings,
@@ -322,5 +385,33 @@ mod tests {
             .unwrap()
             .to_string();
         assert!(e.contains("sensor: von-neumann vs moore"), "{e}");
+    }
+
+    #[test]
+    fn unknown_keys_are_named_and_written_records_pass() {
+        let r = R {
+            k: 7,
+            settings: Settings::new(),
+        };
+        let line = serde_json::to_string(&r).unwrap();
+        assert_eq!(parse_record::<R>(&line).unwrap(), r);
+        let extra = line.replacen('{', r#"{"kk":1,"#, 1);
+        let e = parse_record::<R>(&extra).unwrap_err().to_string();
+        assert!(e.contains("unknown key `kk`"), "{e}");
+        // Nested objects are compared too; empty values that a writer would skip pass.
+        use serde_json::json;
+        let known = json!({"a": {"b": 1}, "c": [{"d": 2}]});
+        assert_eq!(
+            unknown_key(&json!({"a": {"b": 1, "x": 0}}), &known, ""),
+            Some("a.x".into())
+        );
+        assert_eq!(
+            unknown_key(&json!({"c": [{"d": 2, "y": 1}]}), &known, ""),
+            Some("c[0].y".into())
+        );
+        assert_eq!(
+            unknown_key(&json!({"a": {"b": 1}, "z": []}), &known, ""),
+            None
+        );
     }
 }

@@ -154,7 +154,7 @@ pub fn read_records(path: &Path) -> Result<Vec<Record>> {
         if line.trim().is_empty() {
             continue;
         }
-        match serde_json::from_str::<Record>(line) {
+        match crate::jsonl::parse_record::<Record>(line) {
             Ok(r) => out.push(r),
             Err(_) if k + 1 == lines.len() => {
                 eprintln!(

@@ -166,4 +166,31 @@ fn experiments_complete_resume_after_a_kill_and_shards_merge_to_the_same_records
     }
     let csv = std::fs::read_to_string(full.join("tables/rq4-von-neumann.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 2, "header and k = 1, 5:\n{csv}");
+    // A record repeated (as a second copy of a shard would leave it) counts once, as
+    // `hola merge` would drop it; the report says so and counts the jobs without it.
+    let file = full.join("experiments.jsonl");
+    let text_before = std::fs::read_to_string(&file).unwrap();
+    let first = text_before.lines().next().unwrap().to_string();
+    std::fs::write(&file, format!("{text_before}{first}\n")).unwrap();
+    let o = run(&["report", s(&full)]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        text(&o).contains("1 repeated record(s) counted once"),
+        "{}",
+        text(&o)
+    );
+    let report = std::fs::read_to_string(full.join("report.md")).unwrap();
+    assert!(report.contains(&format!("({jobs} jobs)")), "{report}");
+    // A record with a key its type does not define is refused, naming the line and key.
+    let renamed = first.replacen("\"settings\"", "\"settngs\":1,\"settings\"", 1);
+    std::fs::write(&file, format!("{text_before}{renamed}\n")).unwrap();
+    let o = run(&["report", s(&full)]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    let line = text_before.lines().count() + 1;
+    assert!(
+        text(&o).contains(&format!("experiments.jsonl:{line}"))
+            && text(&o).contains("unknown key `settngs`"),
+        "{}",
+        text(&o)
+    );
 }

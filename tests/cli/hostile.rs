@@ -534,3 +534,50 @@ fn loop_bounds_set_by_flags_are_capped() {
     );
     refused(&["verify", "--threads", "100000000"], &["--threads"]);
 }
+
+#[test]
+fn announce_max_k_is_clamped_to_the_horizon() {
+    let tmp = tempfile::tempdir().unwrap();
+    let inst = write(tmp.path(), "tiny.yaml", TINY);
+    // The largest accepted value: the comparison table still stops at k = H (= 2 here),
+    // and the run is immediate instead of looping a million times.
+    let start = Instant::now();
+    let o = run(&[
+        "announce",
+        "--instance",
+        s(&inst),
+        "--forbidden",
+        "1,1",
+        "--max-k",
+        "1048576",
+    ]);
+    assert_code(&o, 1);
+    let t = text(&o);
+    assert!(
+        t.contains("(1,k), k in 1..=2") && t.contains("(k,k), k in 1..=2"),
+        "{t}"
+    );
+    assert!(start.elapsed() < Duration::from_secs(60), "{t}");
+}
+
+#[test]
+fn json_lines_records_with_unknown_keys_are_refused() {
+    let Some(bench) = super::benchmark_dir() else {
+        return;
+    };
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("s.jsonl");
+    let args = ["stealthy", s(&bench), "--limit", "1", "-o", s(&out)];
+    assert_code(&run(&args), 0);
+    let body = std::fs::read_to_string(&out).unwrap();
+    let mut lines: Vec<String> = body.lines().map(str::to_string).collect();
+    lines[2] = lines[2].replacen("\"secure\"", "\"secur\":true,\"secure\"", 1);
+    std::fs::write(&out, lines.join("\n") + "\n").unwrap();
+    let o = run(&args);
+    assert_code(&o, 2);
+    let t = text(&o);
+    assert!(
+        t.contains("s.jsonl:3") && t.contains("unknown key `secur`"),
+        "{t}"
+    );
+}
