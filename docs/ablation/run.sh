@@ -4,14 +4,17 @@
 # under the reference policy, under it with one switch off at a time, and under hola's own
 # policy. Writes one JSON document per run into OUT (default /tmp/bold-ablation); then
 # `python3 docs/ablation/table.py OUT` prints the table. Deterministic (no seed involved).
+# SENSOR (default von-neumann) and INSTANCES (default the three below) can be set in the
+# environment; use one OUT per sensor.
 #
-#   docs/ablation/run.sh [BENCHMARK] [OUT] [JOBS]
+#   [SENSOR=moore] [INSTANCES="..."] docs/ablation/run.sh [BENCHMARK] [OUT] [JOBS]
 set -euo pipefail
 BENCH=${1:-../shared/benchmark}
 OUT=${2:-/tmp/bold-ablation}
 JOBS=${3:-2}
 HOLA=${HOLA:-target/release/hola}
-INSTANCES="agents10_ex17 agents50_ex25 agents100_ex0"
+INSTANCES=${INSTANCES:-"agents10_ex17 agents50_ex25 agents100_ex0"}
+SENSOR=${SENSOR:-von-neumann}
 # setting = schedule:detection
 SETTINGS="(1,1):co-observation (1,1):localization (1,30):co-observation (1,30):localization (1,41):co-observation robust:co-observation"
 SWITCHES="edge-wrap removal-bug first-neighbour enter-observed-forbidden dodge-switched-off collision-checks round-trip-shortcut robust-rule"
@@ -39,9 +42,9 @@ one() {
   f="$OUT/$cfg/$key.json"
   [[ -s $f ]] && return 0
   # shellcheck disable=SC2086
-  "$HOLA" bold "$BENCH" --instance "$inst" --schedule "$sched" --detection "$det" --json $extra >"$f.tmp"
+  "$HOLA" bold "$BENCH" --instance "$inst" --schedule "$sched" --detection "$det" --sensor "$SENSOR" --json $extra >"$f.tmp"
   mv "$f.tmp" "$f"
 }
 export -f one
-export OUT BENCH HOLA
+export OUT BENCH HOLA SENSOR
 jobs | xargs -P "$JOBS" -I{} bash -c 'one "$@"' _ {}

@@ -30,15 +30,15 @@
 //! A* has unit costs, Manhattan estimates (halved towards the plan) and the expansion order
 //! of the library the public code used ([`graph`]). Where the public code depends on a
 //! `HashSet` order (the order in which obstacles are removed, which permutes link lists)
-//! this replay takes the grid's cell order: the public code itself is not reproducible
-//! there, and its outcomes do not depend on it in practice (two of its runs agreed on 100 of
-//! 100 attempts).
+//! this replay takes the grid's cell order by default; [`order`] says exactly which part of
+//! that order matters and fits one order to a whole output file ([`order::fit_order`]).
 //!
 //! The forbidden cells are taken as a list, so the public code's runs (whose forbidden cells
 //! are the first 10 of a `HashSet` of obstacles, a different set in every process) can be
 //! replayed exactly ([`output`]).
 
 mod graph;
+pub mod order;
 pub mod output;
 
 use std::fmt;
@@ -470,7 +470,7 @@ pub struct ReferenceSetup<'a> {
 /// the iteration order of a `HashSet`, which is different in every process and permutes the
 /// link lists of the nodes next to two or more obstacles (so the first out-neighbour and
 /// A*'s ties): no fixed order is the public code's, and each replayed output file had one
-/// of its own.
+/// of its own ([`order`]: which part of the order matters, and fitting one to a file).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ObstacleOrder {
@@ -673,6 +673,34 @@ impl<'a> ReferenceSimulator<'a> {
         forbidden: Cell,
         order: ObstacleOrder,
     ) -> Result<ReferenceOutcome, ReferenceError> {
+        self.run_sequence(attacker, forbidden, &self.sequence(order))
+    }
+
+    /// The obstacles in `order`.
+    pub fn sequence(&self, order: ObstacleOrder) -> Vec<Cell> {
+        let mut obstacles = self.obstacles.clone();
+        if let ObstacleOrder::Shuffled(seed) = order {
+            planner::rng::Rng::new(seed).shuffle(&mut obstacles);
+        }
+        obstacles
+            .iter()
+            .map(|&(x, y)| {
+                self.setup
+                    .grid
+                    .cell(x as i64, y as i64)
+                    .expect("an obstacle of the grid")
+            })
+            .collect()
+    }
+
+    /// [`ReferenceSimulator::run`] with obstacle nodes removed in the order of `obstacles`
+    /// (cells that are not obstacles are skipped; obstacles missing from it are not removed).
+    pub fn run_sequence(
+        &self,
+        attacker: usize,
+        forbidden: Cell,
+        obstacles: &[Cell],
+    ) -> Result<ReferenceOutcome, ReferenceError> {
         let s = &self.setup;
         let n = s.plan.num_robots();
         if attacker >= n {
@@ -690,10 +718,11 @@ impl<'a> ReferenceSimulator<'a> {
         let safe = s.grid.xy(forbidden);
         let coobs = s.detection == Detection::CoObservation;
         let mut g = self.base.clone();
-        let mut obstacles = self.obstacles.clone();
-        if let ObstacleOrder::Shuffled(seed) = order {
-            planner::rng::Rng::new(seed).shuffle(&mut obstacles);
-        }
+        let obstacles: Vec<(u32, u32)> = obstacles
+            .iter()
+            .filter(|&&c| s.grid.contains(c) && !s.grid.is_free(c))
+            .map(|&c| s.grid.xy(c))
+            .collect();
         for t in 0..=h {
             for &(x, y) in &obstacles {
                 if (x, y) != safe {
@@ -1015,12 +1044,11 @@ pub struct ReplayedAttempt {
     pub public: [bool; 2],
     /// The replay's `dangerous` and `detected`.
     pub replay: [bool; 2],
-    /// Both agree on `dangerous` and on `detected` (obstacles removed in the setup's order).
+    /// Both agree on `dangerous` and on `detected` under the replay's obstacle order.
     pub agree: bool,
-    /// When they do not: the first seed `s = 1, 2, ...` of [`ObstacleOrder::Shuffled`] under
-    /// which the replay gives the public outcome, if one of the seeds tried does (the
-    /// difference is then one of obstacle order, see [`ObstacleOrder`]).
-    pub agree_with_seed: Option<u64>,
+    /// Both agree with obstacles removed in cell order ([`ObstacleOrder::Cells`]); equal to
+    /// `agree` unless the order was fitted ([`order::fit_order`]).
+    pub agree_cell_order: bool,
     /// The public code's and the replay's `max_deviated_dist`.
     pub max_deviated_dist: [usize; 2],
     /// How the replayed attempt ended, and when.
@@ -1036,9 +1064,9 @@ pub struct ReplayTotals {
     pub attempts: usize,
     /// Attempts agreeing on both `dangerous` and `detected`.
     pub agreeing: usize,
-    /// Attempts agreeing, or agreeing under some obstacle order tried
-    /// ([`ReplayedAttempt::agree_with_seed`]).
-    pub agreeing_up_to_order: usize,
+    /// Attempts agreeing with obstacles removed in cell order
+    /// ([`ReplayedAttempt::agree_cell_order`]).
+    pub agreeing_cell_order: usize,
     /// Attempts agreeing on `dangerous`.
     pub agreeing_dangerous: usize,
     /// Attempts agreeing on `detected`.
@@ -1059,12 +1087,12 @@ impl ReplayTotals {
         }
     }
 
-    /// `agreeing_up_to_order / attempts` (1 for an empty replay).
-    pub fn agreement_up_to_order(&self) -> f64 {
+    /// `agreeing_cell_order / attempts` (1 for an empty replay).
+    pub fn agreement_cell_order(&self) -> f64 {
         if self.attempts == 0 {
             1.0
         } else {
-            self.agreeing_up_to_order as f64 / self.attempts as f64
+            self.agreeing_cell_order as f64 / self.attempts as f64
         }
     }
 
@@ -1074,7 +1102,7 @@ impl ReplayTotals {
         ReplayTotals {
             attempts: attempts.len(),
             agreeing: count(&|a| a.agree),
-            agreeing_up_to_order: count(&|a| a.agree || a.agree_with_seed.is_some()),
+            agreeing_cell_order: count(&|a| a.agree_cell_order),
             agreeing_dangerous: count(&|a| a.public[0] == a.replay[0]),
             agreeing_detected: count(&|a| a.public[1] == a.replay[1]),
             public_dangerous_undetected: count(&|a| a.public[0] && !a.public[1]),
@@ -1113,25 +1141,18 @@ pub fn attempts_of(
         .collect()
 }
 
-/// Replays attempt `k` of a public file (`attacker`, `forbidden` from [`attempts_of`]) and
-/// compares; when the outcomes differ, replays it again under shuffled obstacle orders with
-/// seeds `1..=order_seeds` and records the first seed that gives the public outcome.
+/// Replays attempt `k` of a public file (`attacker`, `forbidden` from [`attempts_of`]) in
+/// the setup's obstacle order and compares.
 pub fn replay_attempt(
     sim: &ReferenceSimulator<'_>,
     k: usize,
     public: &PublicAttempt,
     (attacker, forbidden): (usize, Cell),
-    order_seeds: u64,
 ) -> Result<ReplayedAttempt, ReferenceError> {
     let mut row = compare(k, public, &sim.run(attacker, forbidden)?);
-    if !row.agree {
-        for seed in 1..=order_seeds {
-            let o = sim.run_ordered(attacker, forbidden, ObstacleOrder::Shuffled(seed))?;
-            if [o.dangerous, o.detected] == row.public {
-                row.agree_with_seed = Some(seed);
-                break;
-            }
-        }
+    if sim.setup.obstacle_order != ObstacleOrder::Cells {
+        let o = sim.run_ordered(attacker, forbidden, ObstacleOrder::Cells)?;
+        row.agree_cell_order = [o.dangerous, o.detected] == row.public;
     }
     Ok(row)
 }
@@ -1147,7 +1168,7 @@ pub fn compare(k: usize, public: &PublicAttempt, replay: &ReferenceOutcome) -> R
         public: p,
         replay: r,
         agree: p == r,
-        agree_with_seed: None,
+        agree_cell_order: p == r,
         max_deviated_dist: [public.max_deviated_dist, replay.max_deviated_dist],
         ending: replay.ending,
         ended_at: replay.ended_at,

@@ -76,10 +76,21 @@ pub struct Args {
     /// schedule and detection) attempt by attempt; JSON Lines; exit 1 below 98% agreement.
     #[arg(long)]
     pub replay: Option<PathBuf>,
-    /// With `--replay`: an attempt that disagrees is replayed again under up to this many
-    /// shuffled obstacle orders (seeds 1..=N), since the public code's order is a `HashSet`'s.
-    #[arg(long, default_value_t = 16)]
-    pub order_seeds: u64,
+    /// With `--replay`: the order in which the replay removes obstacles from its graph (the
+    /// public code's is a `HashSet`'s, different in every run): `fit` searches one order for
+    /// the whole file and reports it as fitted, with the cell-order agreement beside it;
+    /// `cells` uses the grid's cell order.
+    #[arg(long, value_enum, default_value = "fit")]
+    pub order: ReplayOrder,
+}
+
+/// The obstacle order of `--replay` (`docs/bold-attacker.md`).
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ReplayOrder {
+    /// One order fitted to the whole file (`simulation::reference_bold::order::fit_order`).
+    Fit,
+    /// The grid's cell order.
+    Cells,
 }
 
 /// One scenario as written by `--json`.

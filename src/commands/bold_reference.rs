@@ -6,12 +6,13 @@
 //! file order) and a summary with the public code's counts. With `--replay OUT.yaml` (an
 //! output file of the public code on the same instance, schedule and detection mode): each
 //! of its attempts replayed, one JSON line per attempt with both outcomes, then one line of
-//! totals; exit 1 when fewer than 98% of the attempts agree on `dangerous` and `detected` up
-//! to obstacle order: the public code removes obstacles from its graph in a `HashSet`'s order,
-//! different in every process, and that order can change an attempt's outcome; an attempt on
-//! which the replay (cell order) differs is replayed under `--order-seeds` shuffled orders,
-//! and it agrees up to order when one of them gives the public outcome. The strict agreement
-//! (cell order only) is printed too.
+//! totals; exit 1 when fewer than 98% of the attempts agree on `dangerous` and `detected`.
+//! The public code removes obstacles from its graph in a `HashSet`'s order, different in
+//! every process, and that order can change an attempt's outcome. `--order fit` (the
+//! default) searches one removal order for the whole file
+//! ([`simulation::reference_bold::order::fit_order`], deterministic) and reports the
+//! agreement under it as *fitted*, with the order's reversed pairs and the agreement in cell
+//! order beside it; `--order cells` replays in cell order only.
 
 use std::path::Path;
 use std::process::ExitCode;
@@ -23,11 +24,11 @@ use rayon::prelude::*;
 use serde::Serialize;
 use simulation::reference_bold::output::PublicRun;
 use simulation::reference_bold::{
-    attempts_of, replay_attempt, Announcements, ObstacleOrder, ReferenceOutcome, ReferenceSetup,
-    ReferenceSimulator, ReplayTotals, ReplayedAttempt, RunCounts, Switches,
+    attempts_of, order::fit_order, replay_attempt, Announcements, ObstacleOrder, ReferenceOutcome,
+    ReferenceSetup, ReferenceSimulator, ReplayTotals, ReplayedAttempt, RunCounts, Switches,
 };
 
-use super::bold::Args;
+use super::bold::{Args, ReplayOrder};
 
 /// The agreement below which `--replay` exits with 1.
 pub const AGREEMENT_REQUIRED: f64 = 0.98;
@@ -36,11 +37,17 @@ pub const AGREEMENT_REQUIRED: f64 = 0.98;
 #[derive(Serialize)]
 struct TotalsLine<'a> {
     totals: ReplayTotals,
-    /// Agreement under the default (cell) obstacle order.
-    strict_agreement: f64,
-    /// Agreement up to obstacle order: what the exit code is based on.
+    /// `cells`, or `fitted`: one order searched for this file (see the module docs).
+    order: &'static str,
+    /// With a fitted order: the interacting obstacle pairs `[[x, y], [x, y]]` it removes in
+    /// reverse cell order (second first); every other pair is in cell order.
+    reversed_pairs: Vec<[[u32; 2]; 2]>,
+    /// With a fitted order: attempts replayed by the search.
+    search_evaluations: usize,
+    /// Agreement with obstacles removed in cell order.
+    cell_order_agreement: f64,
+    /// Agreement under the order used (fitted or cells): what the exit code is based on.
     agreement: f64,
-    order_seeds: u64,
     required: f64,
     policy: &'a str,
     replayed: String,
@@ -116,7 +123,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     };
     let sim = ReferenceSimulator::new(setup).with_context(|| format!("{name}: cannot replay"))?;
     if let Some(file) = &args.replay {
-        return replay(&sim, &inst, file, switches, args.order_seeds);
+        return replay(&sim, &inst, file, switches, args.order);
     }
     let cells = super::bold::forbidden_cells(&map, g, args.forbidden)?;
     let attackers = args.attackers.min(plan.num_robots());
@@ -200,44 +207,67 @@ fn replay(
     inst: &instances::Instance,
     file: &Path,
     switches: Switches,
-    order_seeds: u64,
+    order: ReplayOrder,
 ) -> Result<ExitCode> {
     let origin = file.display().to_string();
     let text = std::fs::read_to_string(file).with_context(|| format!("{origin}: cannot read"))?;
     let public = PublicRun::parse(&text, &origin)?;
     let jobs = attempts_of(&public, inst).with_context(|| origin.clone())?;
-    let rows: Vec<ReplayedAttempt> = jobs
-        .par_iter()
-        .enumerate()
-        .map(|(k, &job)| replay_attempt(sim, k, &public.attempts[k], job, order_seeds))
-        .collect::<Result<_, _>>()?;
+    let g = &inst.grid;
+    let (rows, order_name, reversed_pairs, search_evaluations) = match order {
+        ReplayOrder::Cells => {
+            let rows: Vec<ReplayedAttempt> = jobs
+                .par_iter()
+                .enumerate()
+                .map(|(k, &job)| replay_attempt(sim, k, &public.attempts[k], job))
+                .collect::<Result<_, _>>()?;
+            (rows, "cells", Vec::new(), 0)
+        }
+        ReplayOrder::Fit => {
+            let fit = fit_order(sim, &jobs, &public.attempts, 4)?;
+            let pairs = fit
+                .order
+                .reversed
+                .iter()
+                .map(|&(a, b)| {
+                    [
+                        super::scenario_args::xy(g, a),
+                        super::scenario_args::xy(g, b),
+                    ]
+                })
+                .collect();
+            (fit.rows, "fitted", pairs, fit.evaluations)
+        }
+    };
     for row in &rows {
         println!("{}", serde_json::to_string(row)?);
     }
     let totals = ReplayTotals::of(&rows);
-    let agreement = totals.agreement_up_to_order();
+    let agreement = totals.agreement();
     println!(
         "{}",
         serde_json::to_string(&TotalsLine {
             totals,
-            strict_agreement: totals.agreement(),
+            order: order_name,
+            reversed_pairs,
+            search_evaluations,
+            cell_order_agreement: totals.agreement_cell_order(),
             agreement,
-            order_seeds,
             required: AGREEMENT_REQUIRED,
             policy: &switches.label(),
             replayed: origin.clone(),
         })?
     );
     eprintln!(
-        "{origin}: {}/{} attempts agree on dangerous and detected, {}/{} up to obstacle order ({:.1}%; dangerous {}/{}, detected {}/{}); dangerous and undetected: public {}, replay {}",
+        "{origin}: {}/{} attempts agree on dangerous and detected under the {order_name} obstacle order ({:.1}%; dangerous {}/{}, detected {}/{}), {}/{} in cell order; dangerous and undetected: public {}, replay {}",
         totals.agreeing,
-        totals.attempts,
-        totals.agreeing_up_to_order,
         totals.attempts,
         100.0 * agreement,
         totals.agreeing_dangerous,
         totals.attempts,
         totals.agreeing_detected,
+        totals.attempts,
+        totals.agreeing_cell_order,
         totals.attempts,
         totals.public_dangerous_undetected,
         totals.replay_dangerous_undetected

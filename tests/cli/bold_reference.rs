@@ -143,6 +143,10 @@ fn replay_of_a_public_output_file_prints_attempts_and_totals() {
     assert_eq!(totals["attempts"], 100);
     assert_eq!(totals["agreeing"].as_u64().unwrap() as usize, agreeing);
     assert!(lines[100]["agreement"].as_f64().unwrap() >= 0.98);
+    // the default order is fitted to the file and says so; this file needs no reversal
+    assert_eq!(lines[100]["order"], "fitted");
+    assert_eq!(lines[100]["reversed_pairs"].as_array().unwrap().len(), 0);
+    assert_eq!(lines[100]["cell_order_agreement"], lines[100]["agreement"]);
     // the wrong schedule for that file does not agree: exit 1
     let o = bold(
         &bench,
@@ -154,9 +158,28 @@ fn replay_of_a_public_output_file_prints_attempts_and_totals() {
             "reference",
             "--replay",
             s(&file),
-            "--order-seeds",
-            "1",
+            "--order",
+            "cells",
         ],
     );
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    let last: Value =
+        serde_json::from_str(String::from_utf8_lossy(&o.stdout).lines().last().unwrap()).unwrap();
+    assert_eq!(last["order"], "cells");
+    // an unknown order is a usage error naming the valid ones
+    let o = bold(
+        &bench,
+        "agents10_ex17",
+        &[
+            "--policy",
+            "reference",
+            "--replay",
+            s(&file),
+            "--order",
+            "any",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("fit") && err.contains("cells"), "{err}");
 }

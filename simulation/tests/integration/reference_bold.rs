@@ -1,7 +1,8 @@
 //! The replay of the public code's bold attacker (`simulation::reference_bold`) against the
 //! public code's own output files in `../shared/reference-bold/`, attempt by attempt: at
-//! least 98% of the attempts of every file agree on `dangerous` and `detected` up to obstacle
-//! order (see `ObstacleOrder`), and the strict agreement (cell order) is printed. A control
+//! least 98% of the attempts of every file agree on `dangerous` and `detected` under one
+//! obstacle removal order fitted to that file (`order::fit_order`: the public code's order is
+//! a `HashSet`'s, one per run), and the cell-order agreement is printed beside it. A control
 //! replays one file with a switch off and must fall below. Skips (with a printed reason) when
 //! the data is absent.
 
@@ -13,8 +14,8 @@ use hola_core::sensor::SensorModel;
 use instances::schedule::ScheduleSpec;
 use simulation::reference_bold::output::PublicRun;
 use simulation::reference_bold::{
-    attempts_of, replay_attempt, Announcements, ObstacleOrder, ReferenceSetup, ReferenceSimulator,
-    ReplayTotals, Switch, Switches,
+    attempts_of, order::fit_order, replay_attempt, Announcements, ObstacleOrder, ReferenceSetup,
+    ReferenceSimulator, ReplayTotals, Switch, Switches,
 };
 
 /// `$HOLA_SHARED`, else `../shared` beside the workspace.
@@ -54,8 +55,9 @@ fn settings(file: &Path) -> (String, Detection, ScheduleSpec) {
     (instance.to_string(), detection, schedule)
 }
 
-/// Replays one output file with `switches`; returns the totals.
-fn replay(file: &Path, switches: Switches, order_seeds: u64) -> ReplayTotals {
+/// Replays one output file with `switches`, fitting the obstacle order when `fit` (else in
+/// cell order); returns the totals and the number of reversed pairs of the order.
+fn replay(file: &Path, switches: Switches, fit: bool) -> (ReplayTotals, usize) {
     let (name, detection, spec) = settings(file);
     let bench = shared().join("benchmark");
     let inst = lmrp::load_instance(bench.join("maps").join(format!("{name}.yaml"))).unwrap();
@@ -77,13 +79,19 @@ fn replay(file: &Path, switches: Switches, order_seeds: u64) -> ReplayTotals {
     let text = std::fs::read_to_string(file).unwrap();
     let public = PublicRun::parse(&text, &file.display().to_string()).unwrap();
     let jobs = attempts_of(&public, &inst).unwrap();
-    let rows: Vec<_> = jobs
-        .iter()
-        .enumerate()
-        .map(|(k, &job)| replay_attempt(&sim, k, &public.attempts[k], job, order_seeds).unwrap())
-        .collect();
+    let (rows, reversed) = if fit {
+        let f = fit_order(&sim, &jobs, &public.attempts, 4).unwrap();
+        (f.rows, f.order.reversed.len())
+    } else {
+        let rows = jobs
+            .iter()
+            .enumerate()
+            .map(|(k, &job)| replay_attempt(&sim, k, &public.attempts[k], job).unwrap())
+            .collect();
+        (rows, 0)
+    };
     assert_eq!(rows.len(), public.attempts.len());
-    ReplayTotals::of(&rows)
+    (ReplayTotals::of(&rows), reversed)
 }
 
 fn output_files() -> Option<Vec<PathBuf>> {
@@ -108,19 +116,21 @@ fn the_replay_agrees_with_every_public_output_file_attempt_by_attempt() {
     };
     let mut failures = Vec::new();
     for f in &files {
-        let t = replay(f, Switches::reference(), 16);
+        let (t, reversed) = replay(f, Switches::reference(), true);
         eprintln!(
-            "{}: {}/{} agree (cell order), {}/{} up to obstacle order; dangerous and undetected: public {}, replay {}",
+            "{}: {}/{} agree under a fitted order ({reversed} reversed pairs), {}/{} in cell order; dangerous and undetected: public {}, replay {}",
             f.file_name().unwrap().to_string_lossy(),
             t.agreeing,
             t.attempts,
-            t.agreeing_up_to_order,
+            t.agreeing_cell_order,
             t.attempts,
             t.public_dangerous_undetected,
             t.replay_dangerous_undetected
         );
         assert_eq!(t.attempts, 100, "{}", f.display());
-        if t.agreement_up_to_order() < 0.98 {
+        // the fit starts from the cell order and keeps only improvements
+        assert!(t.agreeing >= t.agreeing_cell_order, "{t:?}");
+        if t.agreement() < 0.98 {
             failures.push(f.display().to_string());
         }
     }
@@ -143,10 +153,12 @@ fn with_the_removal_bug_switched_off_the_replay_no_longer_agrees() {
         eprintln!("skipped: agents10_ex17_bold_kahead_001 is not among the output files");
         return;
     };
-    let t = replay(f, Switches::reference().without(&[Switch::RemovalBug]), 2);
-    eprintln!(
-        "removal-bug off: {}/{} agree, {} up to order",
-        t.agreeing, t.attempts, t.agreeing_up_to_order
+    // in cell order: fitting an order to 47 disagreeing attempts costs minutes
+    let (t, _) = replay(
+        f,
+        Switches::reference().without(&[Switch::RemovalBug]),
+        false,
     );
-    assert!(t.agreement_up_to_order() < 0.98, "{t:?}");
+    eprintln!("removal-bug off: {}/{} agree", t.agreeing, t.attempts);
+    assert!(t.agreement() < 0.98, "{t:?}");
 }
