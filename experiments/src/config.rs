@@ -12,6 +12,7 @@
 use crate::error::{Error, Result};
 use instances::SensorModel;
 use serde::{Deserialize, Serialize};
+use simulation::reference_bold::{BoldPolicy, Switches};
 use std::collections::BTreeSet;
 use std::fmt;
 use std::num::ParseIntError;
@@ -197,6 +198,29 @@ pub struct Config {
     /// The certified engine's SAT refuter setting, as the caller names it (the caller
     /// builds the engine; it is recorded because it changes verdicts).
     pub sat_refuter: String,
+    /// The bold attacker's policy ([`BoldChoice`]).
+    pub bold: BoldChoice,
+}
+
+/// Which bold attacker the experiments simulate: hola's own policy (`simulation::bold`,
+/// the default) or the paper's public code's attacker replayed
+/// (`simulation::reference_bold`) with the switches that are on (`docs/bold-attacker.md`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct BoldChoice {
+    /// The policy.
+    pub policy: BoldPolicy,
+    /// With [`BoldPolicy::Reference`]: the switches that are on (ignored for `hola`).
+    pub switches: Switches,
+}
+
+impl BoldChoice {
+    /// `hola`, `reference` or `reference-off:a,b`.
+    pub fn label(&self) -> String {
+        match self.policy {
+            BoldPolicy::Hola => "hola".into(),
+            BoldPolicy::Reference => self.switches.label(),
+        }
+    }
 }
 
 impl Default for Config {
@@ -210,6 +234,7 @@ impl Default for Config {
             forbidden: 10,
             bold_extra_horizon: 0,
             sat_refuter: "auto".into(),
+            bold: BoldChoice::default(),
         }
     }
 }
@@ -239,7 +264,7 @@ impl Config {
     /// The settings that change what a record says, as `(name, value)` pairs (the caller
     /// adds the program version).
     pub fn semantic_settings(&self) -> Vec<(&'static str, String)> {
-        vec![
+        let mut v = vec![
             (
                 "verifiers",
                 self.verifiers
@@ -253,7 +278,12 @@ impl Config {
             ("bold-horizon", horizon_label(self.bold_extra_horizon)),
             ("sat-refuter", self.sat_refuter.clone()),
             ("synthesis", "uniform".into()),
-        ]
+        ];
+        // only when not the default, so that the records of earlier runs keep their settings
+        if self.bold.policy != BoldPolicy::Hola {
+            v.push(("bold-policy", self.bold.label()));
+        }
+        v
     }
 
     /// The largest horizon extension any part of a job uses.

@@ -90,6 +90,24 @@ pub enum Error {
         #[source]
         source: simulation::bold::BoldError,
     },
+    /// A bold-ablation folder or file that is not what `docs/ablation/run.sh` writes.
+    #[error("{}: {message}", path.display())]
+    Ablation {
+        /// The folder or file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+    /// The public code's bold attacker, replayed (`--bold-policy reference`), refused a
+    /// problem or a scenario.
+    #[error("bold attacker, reference policy ({detection:?}): {source}")]
+    Reference {
+        /// The detection mode simulated.
+        detection: Detection,
+        /// The replay's error.
+        #[source]
+        source: simulation::reference_bold::ReferenceError,
+    },
     /// The bold attacker could not be simulated on one scenario.
     #[error("bold attacker ({detection:?}): attacker #{attacker}, forbidden cell ({},{}): {source}", cell.0, cell.1)]
     BoldScenario {

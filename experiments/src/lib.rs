@@ -12,13 +12,16 @@
 //!   attacker through [`bold`], the synthesis of `verifier::announce`), one [`record`]
 //!   per job;
 //! - [`aggregate`]: the paper's metrics from records; [`table`], [`plots`] and
-//!   [`report`]: tables (markdown, CSV), figures (SVG, PNG) and the paper-vs-ours table.
+//!   [`report`]: tables (markdown, CSV), figures (SVG, PNG) and the paper-vs-ours table;
+//! - [`ablation`]: the bold-attacker ablation table (`docs/ablation/`), which the report
+//!   includes when given.
 //!
 //! The crate depends on `instances` and `verifier` only: the certified engine's SAT refuter
 //! (in `exact`) is the caller's choice ([`run::CertifiedFactory`]).
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
 
+pub mod ablation;
 pub mod aggregate;
 pub mod benchmark;
 pub mod bold;

@@ -1283,6 +1283,17 @@ fn write(path: &Path, text: &str) -> Result<()> {
 /// to the figures), `tables/ID.csv`, and `figures/ID.{svg,png}`. `header` is put at the top
 /// of `report.md` (the run's settings).
 pub fn write_report(records: &[Record], dir: &Path, header: &str) -> Result<Written> {
+    write_report_with(records, dir, header, &[])
+}
+
+/// [`write_report`] with extra tables (the bold-attacker ablation, [`crate::ablation`]) in a
+/// section of their own after the claims, each also written as `tables/ID.csv`.
+pub fn write_report_with(
+    records: &[Record],
+    dir: &Path,
+    header: &str,
+    extra: &[Table],
+) -> Result<Written> {
     let tables_dir = dir.join("tables");
     let fig_dir = dir.join("figures");
     for d in [dir, &tables_dir, &fig_dir] {
@@ -1315,6 +1326,16 @@ pub fn write_report(records: &[Record], dir: &Path, header: &str) -> Result<Writ
     let p = tables_dir.join(format!("{}.csv", claims.id));
     write(&p, &claims.csv())?;
     w.csv.push(p);
+    if !extra.is_empty() {
+        md.push_str("\n## The bold attacker: ablation of the public code's attacker\n\n");
+        for t in extra {
+            md.push_str(&t.markdown());
+            md.push('\n');
+            let p = tables_dir.join(format!("{}.csv", t.id));
+            write(&p, &t.csv())?;
+            w.csv.push(p);
+        }
+    }
     for a in &aggs {
         md.push_str(&format!("\n## Sensor model `{}`\n\n", a.sensor));
         for f in figures(a) {

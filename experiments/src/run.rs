@@ -7,7 +7,7 @@
 
 use crate::benchmark::{Benchmark, LoadedInstance};
 use crate::clock::Stopwatch;
-use crate::config::{Config, VerifierConfig};
+use crate::config::{BoldChoice, Config, VerifierConfig};
 use crate::error::{Error, Result};
 use crate::jobs::{Job, JobKey, Task};
 use crate::record::{
@@ -20,6 +20,7 @@ use instances::Detection;
 use instances::Forbidden;
 use instances::ProblemView;
 use instances::Schedule;
+use instances::ScheduleSpec;
 use instances::SensorModel;
 use std::collections::HashSet;
 use verifier::announce::Mode;
@@ -124,15 +125,22 @@ struct BoldRuns<'a> {
     /// No forbidden cell: each scenario names its own.
     none: Forbidden,
     horizon: usize,
+    choice: BoldChoice,
 }
 
 impl<'a> BoldRuns<'a> {
-    fn new(job: &'a Job, inst: &'a LoadedInstance, horizon: usize) -> BoldRuns<'a> {
+    fn new(
+        job: &'a Job,
+        inst: &'a LoadedInstance,
+        horizon: usize,
+        choice: BoldChoice,
+    ) -> BoldRuns<'a> {
         BoldRuns {
             job,
             inst,
             none: Forbidden::none(&inst.instance.grid),
             horizon,
+            choice,
         }
     }
 
@@ -141,6 +149,7 @@ impl<'a> BoldRuns<'a> {
     fn run(
         &self,
         schedule: &Schedule,
+        spec: Option<&ScheduleSpec>,
         detection: Detection,
         pairs: &[(Cell, usize)],
     ) -> Result<BoldRun> {
@@ -154,8 +163,8 @@ impl<'a> BoldRuns<'a> {
             horizon: self.horizon,
             detection,
         };
-        let outcomes =
-            crate::bold::simulate_scenarios(&problem, pairs).map_err(|e| job_error(self.job, e))?;
+        let outcomes = crate::bold::simulate_scenarios(&problem, pairs, self.choice, spec)
+            .map_err(|e| job_error(self.job, e))?;
         Ok(BoldRun {
             detection,
             horizon: self.horizon,
@@ -181,7 +190,7 @@ pub fn run_job(
     // Every schedule covers every decision time any part of the job asks for.
     let n_times = t.max(1) + config.max_extra_horizon() + 1;
     let (cells, attackers, scen) = scenarios(inst, config, job.sensor, bold_h);
-    let bold_runs = BoldRuns::new(job, inst, bold_h);
+    let bold_runs = BoldRuns::new(job, inst, bold_h, config.bold);
     let pairs: Vec<(Cell, usize)> = cells
         .iter()
         .flat_map(|&f| attackers.iter().map(move |&a| (f, a)))
@@ -198,7 +207,7 @@ pub fn run_job(
             }
             let mut bold = Vec::with_capacity(2);
             for det in [Detection::CoObservation, Detection::LocalizationOnly] {
-                bold.push(bold_runs.run(&sched, det, &pairs)?);
+                bold.push(bold_runs.run(&sched, Some(spec), det, &pairs)?);
             }
             Outcome::Schedule(ScheduleResult {
                 average_lookahead: average_lookahead(&sched, t),
@@ -257,7 +266,8 @@ pub fn run_job(
                     let sched = extend_schedule(&ann.schedule, n_times);
                     let zone_pairs: Vec<(Cell, usize)> =
                         attackers.iter().map(|&a| (f, a)).collect();
-                    let bold = bold_runs.run(&sched, Detection::CoObservation, &zone_pairs)?;
+                    let bold =
+                        bold_runs.run(&sched, None, Detection::CoObservation, &zone_pairs)?;
                     zones.push(ZoneAnnouncement {
                         forbidden: inst.xy(f),
                         decision_times: ann.verified.len(),
@@ -279,7 +289,7 @@ pub fn run_job(
             let full = Schedule::full(robots, n_times, n_times);
             let mut full_plan = Vec::with_capacity(2);
             for det in [Detection::LocalizationOnly, Detection::CoObservation] {
-                full_plan.push(bold_runs.run(&full, det, &pairs)?);
+                full_plan.push(bold_runs.run(&full, None, det, &pairs)?);
             }
             Outcome::Announce(AnnounceResult {
                 planner_runtime_s: inst.planner_runtime_s,

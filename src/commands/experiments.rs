@@ -20,11 +20,12 @@ use std::time::Instant;
 use anyhow::{bail, Context, Result};
 use engines::registry::EngineConfig;
 use experiments::benchmark::Benchmark;
-use experiments::config::{paper_k_grid, Config, Rq, Shard, VerifierConfig};
+use experiments::config::{paper_k_grid, BoldChoice, Config, Rq, Shard, VerifierConfig};
 use experiments::jobs::{job_list, JobKey};
 use experiments::record::{Outcome, Record};
 use instances::SensorModel;
 use serde::{Deserialize, Serialize};
+use simulation::reference_bold::{BoldPolicy, Switch, Switches};
 use verifier::{CertifiedEngine, EngineKind};
 
 use crate::jsonl::Settings;
@@ -80,6 +81,16 @@ pub struct Args {
     /// The bold attacker's horizon beyond the makespan: H = T + this.
     #[arg(long, default_value_t = 0, value_parser = super::horizon_arg)]
     pub bold_extra_horizon: usize,
+    /// The bold attacker: `hola` (hola's own, rational) or `reference` (the paper's public
+    /// code's attacker, replayed; docs/bold-attacker.md). A policy other than `hola` is
+    /// recorded in the settings (`bold-policy`).
+    #[arg(long, default_value = "hola")]
+    pub bold_policy: BoldPolicy,
+    /// With `--bold-policy reference`: switches to turn off, comma-separated (edge-wrap,
+    /// removal-bug, first-neighbour, enter-observed-forbidden, dodge-switched-off,
+    /// collision-checks, round-trip-shortcut, robust-rule, aggregation).
+    #[arg(long, value_delimiter = ',')]
+    pub bold_off: Vec<Switch>,
     // `--sat-refuter`, `--threads`, `--fail-fast` (two help texts reworded above).
     #[command(flatten)]
     pub run: super::batch::RunOptions,
@@ -131,7 +142,14 @@ fn sensors(s: &str) -> Result<Vec<SensorModel>> {
 
 /// The library's configuration of these arguments.
 fn config_of(args: &Args) -> Result<Config> {
+    if !args.bold_off.is_empty() && args.bold_policy != BoldPolicy::Reference {
+        bail!("--bold-off needs --bold-policy reference");
+    }
     let mut c = Config {
+        bold: BoldChoice {
+            policy: args.bold_policy,
+            switches: Switches::reference().without(&args.bold_off),
+        },
         sensors: sensors(&args.sensor)?,
         attackers: args.per_instance.attackers,
         forbidden: args.per_instance.forbidden,

@@ -1,6 +1,8 @@
 //! `hola report DIR`: the tables (markdown and CSV) and figures (SVG and PNG) of the
 //! records that `hola experiments --out DIR` wrote (the `experiments` library's
-//! [`experiments::report`]): `DIR/report.md`, `DIR/tables/*.csv`, `DIR/figures/*`.
+//! [`experiments::report`]): `DIR/report.md`, `DIR/tables/*.csv`, `DIR/figures/*`; with
+//! `--bold-ablation ABL` also the bold-attacker ablation table of each folder `ABL` that
+//! `docs/ablation/run.sh` wrote ([`experiments::ablation`]).
 
 use crate::output::out;
 use std::path::PathBuf;
@@ -17,6 +19,10 @@ pub struct Args {
     /// Where to write the report [default: DIR].
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// A folder written by `docs/ablation/run.sh` (one per sensor, repeatable): the report
+    /// then includes the bold-attacker ablation table of each (docs/bold-attacker.md).
+    #[arg(long)]
+    pub bold_ablation: Vec<PathBuf>,
 }
 
 /// Runs the command.
@@ -78,7 +84,11 @@ pub fn run(args: Args) -> Result<ExitCode> {
         path.display(),
         records.len()
     );
-    let w = experiments::report::write_report(&records, &out, &header)?;
+    let mut extra = Vec::with_capacity(args.bold_ablation.len());
+    for dir in &args.bold_ablation {
+        extra.push(experiments::ablation::Ablation::load(dir)?.table());
+    }
+    let w = experiments::report::write_report_with(&records, &out, &header, &extra)?;
     out!(
         "wrote {} ({} CSV tables, {} figure files in {})",
         w.report.display(),

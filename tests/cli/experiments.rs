@@ -167,3 +167,83 @@ fn experiments_complete_resume_after_a_kill_and_shards_merge_to_the_same_records
     let csv = std::fs::read_to_string(full.join("tables/rq4-von-neumann.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 2, "header and k = 1, 5:\n{csv}");
 }
+
+#[test]
+fn the_bold_policy_is_a_setting_and_bad_policies_or_switches_exit_2() {
+    let Some(bench) = benchmark_dir() else {
+        eprintln!("skipped: no public benchmark");
+        return;
+    };
+    let d = tempfile::tempdir().unwrap();
+    let bench = two_instances(d.path(), &bench);
+    let out = d.path().join("ref");
+    let small = [
+        "--rq",
+        "4",
+        "--k",
+        "1",
+        "--instances",
+        "1",
+        "--verifiers",
+        "paper@T",
+    ];
+    // bad input: unknown policy, unknown switch, a switch without the reference policy
+    let mut bad = args(&bench, &out, &small);
+    bad.extend(["--bold-policy", "bolder"]);
+    let o = run(&bad);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("hola, reference"), "{}", text(&o));
+    let mut bad = args(&bench, &out, &small);
+    bad.extend(["--bold-policy", "reference", "--bold-off", "wrap"]);
+    let o = run(&bad);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        text(&o).contains("edge-wrap") && text(&o).contains("aggregation"),
+        "{}",
+        text(&o)
+    );
+    let mut bad = args(&bench, &out, &small);
+    bad.extend(["--bold-off", "edge-wrap"]);
+    let o = run(&bad);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("--bold-policy reference"), "{}", text(&o));
+    // the reference policy runs and is recorded in every record's settings
+    let mut good = args(&bench, &out, &small);
+    good.extend(["--bold-policy", "reference", "--bold-off", "edge-wrap"]);
+    let o = run(&good);
+    assert!(o.status.success(), "{}", text(&o));
+    let lines = std::fs::read_to_string(out.join("experiments.jsonl")).unwrap();
+    let mut n = 0;
+    for l in lines.lines().filter(|l| !l.trim().is_empty()) {
+        let v: serde_json::Value = serde_json::from_str(l).unwrap();
+        assert!(
+            v["settings"]
+                .to_string()
+                .contains("reference-off:edge-wrap"),
+            "{v}"
+        );
+        n += 1;
+    }
+    assert!(n > 0);
+    // the report includes an ablation folder's table; a broken folder is an error
+    let abl = d.path().join("abl");
+    std::fs::create_dir_all(abl.join("reference")).unwrap();
+    std::fs::write(
+        abl.join("reference/i_(1,1)_co-observation.json"),
+        r#"{"sensor":"von-neumann","makespan":40,"scenarios":[{"dangerous":true,"detected":false,"max_inter_observation_time":9}]}"#,
+    )
+    .unwrap();
+    let o = run(&["report", s(&out), "--bold-ablation", s(&abl)]);
+    assert!(o.status.success(), "{}", text(&o));
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(report.contains("Bold-attacker ablation, sensor `von-neumann`"));
+    assert!(out.join("tables/bold-ablation-von-neumann.csv").is_file());
+    std::fs::write(abl.join("reference/j_(1,1)_co-observation.json"), "{").unwrap();
+    let o = run(&["report", s(&out), "--bold-ablation", s(&abl)]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        text(&o).contains("j_(1,1)_co-observation.json"),
+        "{}",
+        text(&o)
+    );
+}
