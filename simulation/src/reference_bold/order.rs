@@ -10,9 +10,10 @@
 //! else of the order. So only the relative order of two obstacles with a common
 //! 4-neighbour cell — an [`interacting pair`](interacting_pairs) — can change an attempt;
 //! any total order is described, as far as the replay can tell, by which of the interacting
-//! pairs it puts in reverse cell order. The same order is used at every step and (the
-//! public code iterates one `HashSet` of the map's obstacles per process) for every attempt
-//! of one output file; it differs between files.
+//! pairs it puts in reverse cell order. The same order is used at every step; that it is
+//! also the same for every attempt of one output file (one process of the public code) is
+//! an assumption, borne out by the fits: one order per file explains all of its attempts
+//! (`docs/bold-attacker.md`). It differs between files.
 //!
 //! **Fitting.** [`fit_order`] searches for one order that makes the replay agree with a
 //! whole file: it starts from the cell order and, for each attempt that disagrees, tries
