@@ -14,16 +14,16 @@ const STATE_BYTES: u64 = 16;
 /// Bytes per robot and time step of a plan or continuation with its look-up tables (the
 /// padded path, the occupant and sighting maps, the validator's sets).
 const ROBOT_STEP_BYTES: u64 = 128;
-/// Bytes per clause of the trusted CNF in memory and as DIMACS text (a short vector and a
-/// line of two or three literals).
+/// Bytes per domain cell of the trusted query: its variable, the clauses it takes part in
+/// (at most one, moves, conflicts) in memory and as DIMACS text, before the exact count.
 const CLAUSE_BYTES: u64 = 64;
 
 /// The estimated peak memory, in bytes, of [`crate::check`] on `cert`: the grid and the
 /// `G_a` distance tables of the forbidden zones, the plan and every continuation with their
 /// tables over `t = 0..=H`, the search layers (at most `min(2·cells, 2·(2k+1)²)` states at
-/// `k` steps after `s`), and for an attached proof the trusted CNF, whose pairwise
-/// at-most-one clauses alone number `robots · (H + 1) · free² / 2`. Saturates instead of
-/// overflowing; never allocates.
+/// `k` steps after `s`), and for an attached proof the domains of the trusted query
+/// ([`crate::query::domain_cells_bound`]). Saturates instead of overflowing; never
+/// allocates.
 pub fn check_bytes(cert: &Certificate) -> u64 {
     let st = &cert.statement;
     let cells = u64::from(st.width).saturating_mul(u64::from(st.height));
@@ -58,16 +58,28 @@ pub fn check_bytes(cert: &Certificate) -> u64 {
         k += 1;
     }
     total = total.saturating_add(layers.saturating_mul(STATE_BYTES));
-    if let CertifiedVerdict::Attack { proof: Some(_), .. } = &cert.verdict {
+    if let CertifiedVerdict::Attack {
+        proof: Some(_),
+        walk,
+        ..
+    } = &cert.verdict
+    {
+        // The trusted reduced query (crate::query): its domains, bounded from the announced
+        // prefixes; its clauses are counted exactly once the domains exist, and refused
+        // then (crate::check_within) if above the limit.
         let free = cells.saturating_sub(st.obstacles.len() as u64).max(1);
-        let per_step = free.saturating_mul(free.saturating_add(10)) / 2;
-        let own = robots.saturating_mul(times).saturating_mul(per_step);
-        let pairs = robots.saturating_mul(robots) / 2;
-        let between = pairs
-            .saturating_mul(times)
-            .saturating_mul(free)
-            .saturating_mul(5);
-        total = total.saturating_add(own.saturating_add(between).saturating_mul(CLAUSE_BYTES));
+        let h = st.horizon;
+        let fixed: Vec<usize> = st
+            .announced
+            .iter()
+            .map(|&a| a.min(h.saturating_add(1)))
+            .collect();
+        let e = st
+            .decision_time
+            .saturating_add(walk.len().saturating_sub(1));
+        let end = crate::query::last_time(&fixed, h, e);
+        let domain = crate::query::domain_cells_bound(&fixed, end, free);
+        total = total.saturating_add(domain.saturating_mul(CLAUSE_BYTES));
     }
     total
 }

@@ -16,14 +16,16 @@
 //!   and, as a necessary condition, that the announced plan `x` itself (a member of `Y(s)`)
 //!   neither detects it nor disagrees at the end. That *every* continuation misses it is an
 //!   UNSAT claim: when a proof is attached, the checker builds the CNF of the claim itself
-//!   with [`continuation_cnf`] (a plain encoding, below), requires the attached CNF to be
-//!   exactly that formula, and has the DRAT proof checked by the independent checker `rate`
-//!   (`s VERIFIED`). Without a proof the UNSAT part is reported as unchecked.
+//!   from the statement and the walk with [`query::continuation_query`], requires the
+//!   attached CNF to be exactly that formula, and has the DRAT proof checked by the
+//!   independent checker `rate` (`s VERIFIED`). Without a proof the UNSAT part is reported
+//!   as unchecked.
 //!
-//! [`continuation_cnf`] is the trusted encoding: one variable per robot, time and free cell,
-//! pairwise at-most-one, and the detection disjunction of §4 with auxiliary variables. It
-//! is deliberately naive (no domain pruning, no compact cardinality encoding); engines use
-//! it only to write proofs, never to search.
+//! [`query`] is the trusted encoding: a relaxation of the continuation query that keeps
+//! only the robots that can detect the walk (and those they can meet), over domains
+//! over-approximated from the announced prefixes; its module docs state the rule and prove
+//! that unsatisfiability of the relaxation implies that of the full query. Engines use it
+//! only to write proofs, never to search.
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
 // Index loops over times, robots and cells mirror the formulas of SEMANTICS §3–§5 one to
@@ -32,6 +34,7 @@
 
 pub mod bitset;
 pub mod budget;
+pub mod query;
 
 use hola_core::cell::Cell;
 use hola_core::grid::Grid;
@@ -503,147 +506,17 @@ impl Cnf {
     }
 }
 
-/// The trusted continuation query as CNF: satisfiable iff some `y ∈ Y(s)` detects the walk
-/// `p_s..p_e` at some `t ∈ (s, e]` (§4) or, when `e < H`, has `y_e^a ≠ p_e` (§5 (3)).
-///
-/// Variables `v(i, t, c)` for robot `i`, `t ∈ 0..=H` and every free cell `c` (in cell
-/// order), numbered first; then auxiliary variables. Clauses: at least one and pairwise at
-/// most one cell per `(i, t)`; announced prefixes as units; no cell of `F(t)` at `t`;
-/// every position at `t + 1` reached by a move of `G` from the position at `t`; no vertex
-/// conflicts; no swaps; and one clause, the disjunction of the detection events.
+/// The trusted continuation query of `walk` as CNF ([`query::continuation_query`] without a
+/// memory limit): unsatisfiable only if no `y ∈ Y(s)` detects the walk `p_s..p_e` at some
+/// `t ∈ (s, e]` (§4) or, when `e < H`, has `y_e^a ≠ p_e` (§5 (3)). See [`query`] for the
+/// reduction rule and its soundness proof.
 ///
 /// Precondition: `walk` passed [`walk_problem`] (its cells are in the grid).
 pub fn continuation_cnf(world: &World, walk: &[Cell]) -> Cnf {
-    let g = &world.grid;
-    let n = world.robots();
-    let h = world.horizon;
-    let a = world.attacker;
-    let s = world.s;
-    let e = s + walk.len() - 1;
-    let free: Vec<Cell> = g.free().iter().collect();
-    let mut index = vec![usize::MAX; g.num_cells()];
-    for (k, c) in free.iter().enumerate() {
-        index[c.index()] = k;
+    match query::continuation_query(world, walk, u64::MAX) {
+        Ok(q) => q.cnf,
+        Err(e) => unreachable!("no limit, yet {e}"),
     }
-    let nf = free.len();
-    let var = |i: usize, t: usize, c: Cell| -> Option<i32> {
-        let k = index[c.index()];
-        (k != usize::MAX).then(|| (1 + (i * (h + 1) + t) * nf + k) as i32)
-    };
-    let mut cnf = Cnf {
-        num_vars: (n * (h + 1) * nf) as u32,
-        clauses: Vec::new(),
-    };
-    for i in 0..n {
-        for t in 0..=h {
-            let vs: Vec<i32> = free.iter().map(|&c| var(i, t, c).unwrap()).collect();
-            cnf.clauses.push(vs.clone());
-            for p in 0..vs.len() {
-                for q in p + 1..vs.len() {
-                    cnf.clauses.push(vec![-vs[p], -vs[q]]);
-                }
-            }
-            if t < world.fixed[i] {
-                // resolve() checked that the plan stands on free cells.
-                cnf.clauses
-                    .push(vec![var(i, t, world.plan.at(i, t)).unwrap()]);
-            }
-            for &c in &free {
-                if world.forbidden.contains(c, t) {
-                    cnf.clauses.push(vec![-var(i, t, c).unwrap()]);
-                }
-            }
-            if t < h {
-                for &c in &free {
-                    let mut cl = vec![-var(i, t + 1, c).unwrap()];
-                    for &d in &free {
-                        if g.adjacent_or_same(c, d) {
-                            cl.push(var(i, t, d).unwrap());
-                        }
-                    }
-                    cnf.clauses.push(cl);
-                }
-            }
-        }
-    }
-    for t in 0..=h {
-        for i in 0..n {
-            for j in i + 1..n {
-                for &c in &free {
-                    cnf.clauses
-                        .push(vec![-var(i, t, c).unwrap(), -var(j, t, c).unwrap()]);
-                    if t < h {
-                        for &d in &free {
-                            if d != c && g.adjacent_or_same(c, d) {
-                                cnf.clauses.push(vec![
-                                    -var(i, t, c).unwrap(),
-                                    -var(i, t + 1, d).unwrap(),
-                                    -var(j, t, d).unwrap(),
-                                    -var(j, t + 1, c).unwrap(),
-                                ]);
-                            }
-                        }
-                    }
-                }
-            }
-        }
-    }
-    let mut events: Vec<i32> = Vec::new();
-    for t in s + 1..=e {
-        let cur = walk[t - s];
-        let prev = walk[t - s - 1];
-        for j in (0..n).filter(|&j| j != a) {
-            // collision: p_t = y_t^j
-            if let Some(v) = var(j, t, cur) {
-                events.push(v);
-            }
-            // swap: p_{t-1} = y_t^j and p_t = y_{t-1}^j
-            if let (Some(v1), Some(v2)) = (var(j, t, prev), var(j, t - 1, cur)) {
-                let z = cnf.new_var();
-                cnf.clauses.push(vec![-z, v1]);
-                cnf.clauses.push(vec![-z, v2]);
-                events.push(z);
-            }
-        }
-        if world.detection == Detection::CoObservation {
-            // mismatch: y_t^a ≠ p_t and some j ≠ a observes y_t^a or p_t.
-            let m = cnf.new_var();
-            if let Some(v) = var(a, t, cur) {
-                cnf.clauses.push(vec![-m, -v]);
-            }
-            let mut why = vec![-m];
-            for j in (0..n).filter(|&j| j != a) {
-                for &d in &free {
-                    if world.sensor.observes(g, d, cur) {
-                        why.push(var(j, t, d).unwrap());
-                    }
-                    for &c in &free {
-                        if world.sensor.observes(g, d, c) {
-                            let q = cnf.new_var();
-                            cnf.clauses.push(vec![-q, var(a, t, c).unwrap()]);
-                            cnf.clauses.push(vec![-q, var(j, t, d).unwrap()]);
-                            why.push(q);
-                        }
-                    }
-                }
-            }
-            cnf.clauses.push(why);
-            events.push(m);
-        }
-    }
-    if e < h {
-        match var(a, e, walk[e - s]) {
-            Some(v) => events.push(-v),
-            None => {
-                // p_e is not a free cell, so y_e^a ≠ p_e for every y.
-                let z = cnf.new_var();
-                cnf.clauses.push(vec![z]);
-                events.push(z);
-            }
-        }
-    }
-    cnf.clauses.push(events);
-    cnf
 }
 
 /// What an accepted certificate established.
@@ -665,6 +538,10 @@ pub enum CheckError {
     /// The check could not be carried out (a proof file unreadable, `rate` missing).
     #[error("certificate not checked: {0}")]
     Unavailable(String),
+    /// The trusted query of the attached proof would exceed the memory limit; refused
+    /// before it was built.
+    #[error("certificate not checked: {0}")]
+    TooBig(#[from] query::TooBig),
 }
 
 /// Why `(a, s)` with the announced horizons `announced` is not a query of a world of `n`
@@ -760,8 +637,22 @@ pub fn run_rate(rate: &Path, cnf: &Path, drat: &Path) -> Result<bool, Flaw> {
 }
 
 /// Checks a certificate (see the module docs). `base` is the folder that relative proof
-/// paths are taken from; `rate` the DRAT checker (needed only for attached proofs).
+/// paths are taken from; `rate` the DRAT checker (needed only for attached proofs). The
+/// trusted query of an attached proof is built without a memory limit: use
+/// [`check_within`] for input that someone else wrote.
 pub fn check(cert: &Certificate, base: &Path, rate: Option<&Path>) -> Result<Accepted, CheckError> {
+    check_within(cert, base, rate, u64::MAX)
+}
+
+/// [`check`], refusing ([`CheckError::TooBig`]) before building it a trusted continuation
+/// query whose domains or clauses would take more than `max_bytes`
+/// ([`query::continuation_query`]).
+pub fn check_within(
+    cert: &Certificate,
+    base: &Path,
+    rate: Option<&Path>,
+    max_bytes: u64,
+) -> Result<Accepted, CheckError> {
     if cert.format != FORMAT {
         return reject(format!("format `{}` is not `{FORMAT}`", cert.format));
     }
@@ -848,13 +739,23 @@ pub fn check(cert: &Certificate, base: &Path, rate: Option<&Path>) -> Result<Acc
             // `rate` reads the proof itself: it must be a regular file too.
             hola_core::input::check_regular(&drat_path)
                 .map_err(|e| CheckError::Unavailable(format!("{}: {e}", drat_path.display())))?;
-            let expected = continuation_cnf(&world, &walk).to_dimacs();
+            let q = query::continuation_query(&world, &walk, max_bytes)?;
+            let expected = q.cnf.to_dimacs();
             if given != expected {
                 return reject(format!(
-                    "{}: the CNF is not the continuation query of this statement and walk",
+                    "{}: the CNF is not the trusted continuation query of this statement and walk",
                     cnf_path.display()
                 ));
             }
+            notes.push(format!(
+                "UNSAT claim: trusted query over {} of {} robot(s) ({} detector(s)), t ≤ {}: {} variables, {} clauses",
+                q.robots.len(),
+                world.robots(),
+                q.detectors.len(),
+                q.end,
+                q.cnf.num_vars,
+                q.cnf.clauses.len()
+            ));
             match run_rate(rate, &cnf_path, &drat_path) {
                 Ok(true) => {
                     notes.push("UNSAT claim: DRAT proof verified by rate".into());
@@ -1528,14 +1429,65 @@ mod tests {
     }
 
     #[test]
-    fn trusted_cnf_has_one_detection_clause_and_prefix_units() {
-        let w = world_statement(Detection::LocalizationOnly)
-            .resolve()
-            .unwrap();
-        let cnf = continuation_cnf(&w, &[Cell(0), Cell(3), Cell(3)]);
-        // free cells: 3; 2 robots x 3 times x 3 cells.
-        assert!(cnf.num_vars >= 18);
-        assert!(cnf.clauses.iter().any(|c| c == &vec![1]));
+    fn trusted_query_keeps_the_robot_that_can_see_and_no_prefix_variables() {
+        let w = world_statement(Detection::CoObservation).resolve().unwrap();
+        // H = 2, h(0) = 2: every robot is free at t = 2 only; robot 1 on (2,0) can reach
+        // (1,0) at t = 2, next to the attacker's planned cell (0,0): a detector.
+        let q = query::continuation_query(&w, &[Cell(0), Cell(3), Cell(3)], u64::MAX).unwrap();
+        assert_eq!(q.robots, vec![0, 1]);
+        assert_eq!(q.detectors, vec![0, 1]);
+        assert_eq!(q.end, 2);
+        // Variables only at t = 2: robot 0 on {(0,0),(1,0)}, robot 1 on {(1,0),(2,0)}.
+        let cnf = &q.cnf;
+        assert!(cnf.num_vars >= 4);
+        assert!(cnf.clauses.iter().all(|c| c.iter().all(|&l| l != 0)));
         assert!(cnf.to_dimacs().starts_with("p cnf "));
+        let tiny = query::continuation_query(&w, &[Cell(0), Cell(3), Cell(3)], 10);
+        assert!(tiny.is_err());
+    }
+
+    #[test]
+    fn a_robot_that_can_never_come_near_the_walk_is_dropped() {
+        // A 6x2 corridor: the attacker at (0,0), robot 1 parked at (5,0), H = 2: in two
+        // steps robot 1 reaches (3,0) at best, and von Neumann sensing from there sees
+        // (2,0), (4,0), (3,1): never the walk (0,0) -> (0,1) nor a's cells.
+        let st = Statement {
+            width: 6,
+            height: 2,
+            obstacles: vec![[0, 1], [1, 1], [2, 1], [3, 1], [4, 1], [5, 1]],
+            plan: vec![vec![[0, 0]; 3], vec![[5, 0]; 3]],
+            sensor: SensorModel::VonNeumann,
+            forbidden: vec![ForbiddenZone {
+                x: 0,
+                y: 1,
+                from: None,
+                until: None,
+            }],
+            detection: Detection::CoObservation,
+            horizon: 2,
+            attacker: 0,
+            decision_time: 0,
+            announced: vec![1 + 1, 2],
+        };
+        let w = st.resolve().unwrap();
+        let walk = [Cell(0), Cell(6), Cell(6)];
+        let q = query::continuation_query(&w, &walk, u64::MAX).unwrap();
+        assert_eq!(q.robots, vec![0]);
+        assert_eq!(q.detectors, vec![0]);
+        // Only mismatches are conceivable (at t = 1, 2), and nobody can watch: every event
+        // of the events clause (the last) is forced false by a unit.
+        let units: Vec<i32> = q
+            .cnf
+            .clauses
+            .iter()
+            .filter(|c| c.len() == 1)
+            .map(|c| c[0])
+            .collect();
+        let events = q.cnf.clauses.last().unwrap();
+        assert!(
+            !events.is_empty() && events.iter().all(|l| units.contains(&-l)),
+            "{:?}",
+            q.cnf
+        );
     }
 }

@@ -309,11 +309,14 @@ pub fn certificate_from(
 
 /// Writes the DRAT proof that no continuation refutes `walk` at `(a, s)`.
 ///
-/// The query is rebuilt as the trusted CNF ([`checker::continuation_cnf`])
-/// in a fresh varisat solver with every clause added before the single `solve` (varisat's
-/// DRAT output supports neither incremental clauses nor assumptions). The CNF is written
-/// in DIMACS to `cnf`, the proof to `drat`. Fails if the trusted CNF is satisfiable: then
-/// the engine's encoding and the trusted one disagree, which is a bug to report.
+/// The query is the checker's own trusted reduced CNF ([`checker::query`], built by the
+/// checker crate from the statement and the walk, the formula `hola check-certificate`
+/// rebuilds and compares), solved in a fresh varisat solver with every clause added before
+/// the single `solve` (varisat's DRAT output supports neither incremental clauses nor
+/// assumptions). The CNF is written in DIMACS to `cnf`, the proof to `drat`. Fails if the
+/// trusted CNF is satisfiable ([`ExactError::Solver`]): the trusted query is a relaxation,
+/// exact only when no free cell is forbidden after its last time (see [`checker::query`]),
+/// or the engine is wrong.
 pub fn write_proof(
     problem: &Problem,
     a: usize,
@@ -327,7 +330,7 @@ pub fn write_proof(
         drat,
         max_memory: None,
     };
-    out.write(problem, a, s, walk)
+    out.write(problem, a, s, walk).map(|_| ())
 }
 
 /// Where [`ProofOutput::write`] writes the trusted CNF and the DRAT proof of an attack, and
@@ -338,53 +341,69 @@ pub struct ProofOutput<'a> {
     pub cnf: &'a Path,
     /// The DRAT proof.
     pub drat: &'a Path,
-    /// Refuse, before building anything, a proof estimated above this
-    /// ([`crate::size::trusted_cnf_size`]); `None`: unlimited.
+    /// Refuse, before building the clauses, a trusted query estimated above this
+    /// ([`checker::query::continuation_query`]); `None`: unlimited.
     pub max_memory: Option<MemoryLimit>,
 }
 
+/// What [`ProofOutput::write`] wrote: the trusted query's size and the proof's.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ProofStats {
+    /// Robots in the statement.
+    pub robots: usize,
+    /// Robots encoded in the trusted query.
+    pub encoded: usize,
+    /// Detectors among them.
+    pub detectors: usize,
+    /// Variables of the CNF.
+    pub vars: u64,
+    /// Clauses of the CNF.
+    pub clauses: u64,
+    /// Bytes of the DIMACS file.
+    pub cnf_bytes: u64,
+    /// Bytes of the DRAT proof.
+    pub drat_bytes: u64,
+}
+
 impl ProofOutput<'_> {
-    /// [`write_proof`] of `walk` at `(a, s)` into these files: the trusted CNF's size is
-    /// bounded first, and a proof that would need more than the memory limit is refused
-    /// ([`ExactError::MemoryLimit`]) before anything is built or written.
+    /// [`write_proof`] of `walk` at `(a, s)` into these files: a query that would need more
+    /// than the memory limit is refused ([`ExactError::MemoryLimit`]) before its clauses
+    /// are built and before anything is written.
     pub fn write(
         &self,
         problem: &Problem,
         a: usize,
         s: usize,
         walk: &[Cell],
-    ) -> Result<(), ExactError> {
+    ) -> Result<ProofStats, ExactError> {
         let (cnf, drat, max_memory) = (self.cnf, self.drat, self.max_memory);
-        let size = crate::size::trusted_cnf_size(
-            problem.robots(),
-            problem.horizon,
-            problem.grid.free().count(),
-            problem.forbidden.zones().len(),
-            walk.len(),
-        );
-        let estimate = crate::size::trusted_cnf_bytes(size);
-        if let Some(limit) = max_memory.filter(|l| estimate > l.0) {
-            return Err(ExactError::MemoryLimit {
-                what: format!("the DRAT proof of the attack at (a = {a}, s = {s})"),
-                estimate,
-                limit,
-            });
-        }
         let world = problem
             .statement(a, s)
             .resolve()
             .map_err(ExactError::Invalid)?;
-        let formula = checker::continuation_cnf(&world, walk);
+        // The solver holds about as much again as the formula.
+        let limit = max_memory.map_or(u64::MAX, |l| l.0 / 2);
+        let query = checker::query::continuation_query(&world, walk, limit).map_err(|e| {
+            ExactError::MemoryLimit {
+                what: format!(
+                    "the DRAT proof of the attack at (a = {a}, s = {s}) ({} of the trusted query, twice for the solver)",
+                    e.what
+                ),
+                estimate: e.estimate.saturating_mul(2),
+                limit: max_memory.unwrap_or(MemoryLimit(u64::MAX)),
+            }
+        })?;
+        let formula = &query.cnf;
         let io = |p: &Path, source: std::io::Error| ExactError::Io {
             path: p.to_path_buf(),
             source,
         };
-        std::fs::write(cnf, formula.to_dimacs()).map_err(|e| io(cnf, e))?;
-        let file = std::fs::File::create(drat).map_err(|e| io(drat, e))?;
+        let text = formula.to_dimacs();
         let mut solver = varisat::Solver::new();
+        let file = std::fs::File::create(drat).map_err(|e| io(drat, e))?;
         solver.write_proof(std::io::BufWriter::new(file), varisat::ProofFormat::Drat);
         solver
-            .add_dimacs_cnf(formula.to_dimacs().as_bytes())
+            .add_dimacs_cnf(text.as_bytes())
             .map_err(|e| ExactError::Varisat(e.into()))?;
         let sat = solver
             .solve()
@@ -392,11 +411,23 @@ impl ProofOutput<'_> {
         solver
             .close_proof()
             .map_err(|e| ExactError::Varisat(Box::new(e)))?;
+        drop(solver);
         if sat {
+            let _ = std::fs::remove_file(drat);
             return Err(ExactError::Solver(format!(
-            "the trusted continuation CNF of (a = {a}, s = {s}) is satisfiable although the engine found no refuting continuation"
-        )));
+                "the trusted continuation query of (a = {a}, s = {s}) is satisfiable although the engine found no refuting continuation (a relaxation: see checker::query)"
+            )));
         }
-        Ok(())
+        std::fs::write(cnf, &text).map_err(|e| io(cnf, e))?;
+        let drat_bytes = std::fs::metadata(drat).map_err(|e| io(drat, e))?.len();
+        Ok(ProofStats {
+            robots: world.robots(),
+            encoded: query.robots.len(),
+            detectors: query.detectors.len(),
+            vars: u64::from(formula.num_vars),
+            clauses: formula.clauses.len() as u64,
+            cnf_bytes: text.len() as u64,
+            drat_bytes,
+        })
     }
 }

@@ -109,7 +109,7 @@ fn certify(problem: &Problem, engine: &str, mut d: Decision) -> Result<Decision,
                 reason,
             })
         }
-        Err(e @ CheckError::Unavailable(_)) => {
+        Err(e @ (CheckError::Unavailable(_) | CheckError::TooBig(_))) => {
             return Err(EngineError::Internal {
                 engine: engine.to_string(),
                 message: e.to_string(),

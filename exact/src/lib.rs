@@ -42,7 +42,7 @@ pub mod size;
 
 pub use cegar::{
     certificate, decide, decide_reduced, decide_with_stats, write_proof, Budget, ProofOutput,
-    SatStats,
+    ProofStats, SatStats,
 };
 pub use engines::{BruteEngine, ReducedSatEngine, SatEngine};
 pub use problem::{ExactError, Problem};

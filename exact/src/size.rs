@@ -358,67 +358,6 @@ pub(crate) fn robot_domains(
     d
 }
 
-/// An upper bound of the size of the trusted continuation CNF
-/// ([`checker::continuation_cnf`], the one a DRAT proof is written for) of
-/// `robots` robots over `t = 0..=horizon` on a grid with `free` free cells, `zones`
-/// forbidden zones and a walk of `walk` cells: one variable per robot, step and free cell,
-/// pairwise at-most-one constraints, a move clause per free cell, vertex and swap clauses per
-/// pair of robots, and the walk's detection events.
-pub fn trusted_cnf_size(
-    robots: usize,
-    horizon: usize,
-    free: usize,
-    zones: usize,
-    walk: usize,
-) -> FormulaSize {
-    let (n, steps, nf) = (robots as u64, horizon as u64 + 1, free as u64);
-    let pairs_cells = nf.saturating_mul(nf.saturating_sub(1)) / 2;
-    let pairs_robots = n.saturating_mul(n.saturating_sub(1)) / 2;
-    let per_robot_step_clauses = 1 + pairs_cells + 1 + zones as u64 + nf;
-    let per_robot_step_literals = nf + 2 * pairs_cells + 1 + zones as u64 + 6 * nf;
-    let per_pair_step_clauses = nf + 4 * nf;
-    let per_pair_step_literals = 2 * nf + 16 * nf;
-    let events = (walk as u64).saturating_mul(n).saturating_mul(8 + 2 * nf);
-    FormulaSize {
-        vars: n
-            .saturating_mul(steps)
-            .saturating_mul(nf)
-            .saturating_add(events),
-        clauses: n
-            .saturating_mul(steps)
-            .saturating_mul(per_robot_step_clauses)
-            .saturating_add(
-                pairs_robots
-                    .saturating_mul(steps)
-                    .saturating_mul(per_pair_step_clauses),
-            )
-            .saturating_add(events),
-        literals: n
-            .saturating_mul(steps)
-            .saturating_mul(per_robot_step_literals)
-            .saturating_add(
-                pairs_robots
-                    .saturating_mul(steps)
-                    .saturating_mul(per_pair_step_literals),
-            )
-            .saturating_add(events.saturating_mul(3)),
-    }
-}
-
-/// The estimated memory of writing a DRAT proof for a trusted CNF of `size`: the CNF in
-/// memory (a vector per clause), its DIMACS text, and the solver ([`FormulaSize::bytes`]).
-pub fn trusted_cnf_bytes(size: FormulaSize) -> u64 {
-    let in_memory = size
-        .clauses
-        .saturating_mul(48)
-        .saturating_add(size.literals.saturating_mul(4));
-    let text = size
-        .literals
-        .saturating_mul(8)
-        .saturating_add(size.clauses * 2);
-    in_memory.saturating_add(text).saturating_add(size.bytes())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -465,33 +404,6 @@ mod tests {
                     "seed {seed}, s = {s}"
                 );
             }
-        }
-    }
-
-    #[test]
-    fn the_trusted_cnf_bound_holds_and_is_tight_within_a_small_factor() {
-        for seed in 0..4 {
-            let p = world(seed);
-            let walk = [p.plan.at(0, 0), p.plan.at(0, 1)];
-            let world = p.statement(0, 0).resolve().expect("a valid statement");
-            let cnf = checker::continuation_cnf(&world, &walk);
-            let literals: u64 = cnf.clauses.iter().map(|c| c.len() as u64).sum();
-            let bound = trusted_cnf_size(
-                p.robots(),
-                p.horizon,
-                p.grid.free().count(),
-                p.forbidden.zones().len(),
-                walk.len(),
-            );
-            let actual = (cnf.num_vars as u64, cnf.clauses.len() as u64, literals);
-            assert!(
-                actual.0 <= bound.vars && actual.1 <= bound.clauses && actual.2 <= bound.literals,
-                "seed {seed}: {actual:?} above {bound:?}"
-            );
-            assert!(
-                bound.clauses <= 3 * actual.1,
-                "seed {seed}: {bound:?} vs {actual:?}"
-            );
         }
     }
 

@@ -18,7 +18,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{Context, Result};
-use checker::{check, find_rate, Certificate, CheckError};
+use checker::{check_within, find_rate, Certificate, CheckError};
 use hola_core::limits::{LimitError, MemoryLimit};
 
 use crate::output::out;
@@ -110,7 +110,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
             Ok(ExitCode::from(NOT_FULLY_CHECKED))
         }
     };
-    match check(&cert, &base, rate.as_deref()) {
+    match check_within(&cert, &base, rate.as_deref(), limit.0) {
         Ok(acc) if acc.complete => {
             out!("{file}: accepted {head}")?;
             for n in &acc.notes {
@@ -132,6 +132,14 @@ pub fn run(args: Args) -> Result<ExitCode> {
             out!("{file}: rejected: {why}")?;
             Ok(ExitCode::from(1))
         }
+        Err(CheckError::TooBig(e)) => Err(anyhow::Error::new(LimitError::Memory {
+            what: format!(
+                "{file}: checking the attached proof ({} of the trusted continuation query)",
+                e.what
+            ),
+            estimate: e.estimate,
+            limit,
+        })),
         Err(CheckError::Unavailable(why)) => unchecked(
             &["statement and walk checked; the UNSAT claim's proof could not be run".into()],
             &why,

@@ -15,9 +15,10 @@
 //!   in the `cross-check` crate because it needs both `verifier` and `exact`, which do not
 //!   depend on each other. `Secure` carries the continuations that the trusted checker
 //!   accepted; `Attack` the walk (UNSAT of the continuation query), with a DRAT proof of the
-//!   trusted CNF on `--proof` (that CNF is the unreduced one of SEMANTICS §6: on 32x32
-//!   benchmark instances it needs gigabytes, and is refused up front above the memory
-//!   limit). `--time-limit` bounds each `(a, s)`, checked before every round;
+//!   trusted CNF on `--proof` (the checker's own reduced continuation query,
+//!   `checker::query`, which `check-certificate` rebuilds from the statement and the walk;
+//!   a query above the memory limit or, the query being a relaxation, a satisfiable one
+//!   gets no proof, with a warning on stderr). `--time-limit` bounds each `(a, s)`, checked before every round;
 //!   `--query-time` bounds each SAT query, the building of its formula included.
 //! - `sat`: the SAT-only refinement loop on the full encoding (`exact::decide`), as before.
 //! - `sat-reduced`: the SAT-only loop on the reduced query (`exact::decide_reduced`).
@@ -338,8 +339,18 @@ pub fn run(args: Args) -> Result<ExitCode> {
                     drat: &drat_path,
                     max_memory: Some(memory),
                 };
-                files.write(&problem, out.attacker, out.s, walk)?;
-                proof = Some(ProofFiles { cnf, drat });
+                match files.write(&problem, out.attacker, out.s, walk) {
+                    Ok(_) => proof = Some(ProofFiles { cnf, drat }),
+                    // A refused or satisfiable trusted query: the certificate goes without
+                    // a proof (check-certificate then says "not fully checked"), and so
+                    // does this run.
+                    Err(
+                        e @ (exact::ExactError::MemoryLimit { .. } | exact::ExactError::Solver(_)),
+                    ) => {
+                        eprintln!("warning: {stem}: no DRAT proof written: {e}");
+                    }
+                    Err(e) => return Err(e.into()),
+                }
             }
             if let Some(c) = exact::cegar::certificate_from(&problem, engine_label, out, proof) {
                 let path = dir.join(format!("{stem}.json"));
