@@ -191,7 +191,7 @@ fn attack_proof_is_verified_by_rate_and_a_proof_for_another_formula_is_rejected(
     let e = cert::check(&forged, d, Some(&rate))
         .unwrap_err()
         .to_string();
-    assert!(e.contains("not the continuation query"), "{e}");
+    assert!(e.contains("not the trusted continuation query"), "{e}");
     // With Q's own CNF and P's proof: rate must reject the proof.
     let world = forged.statement.resolve().unwrap();
     let q_walk: Vec<Cell> = walk.clone();

@@ -5,6 +5,7 @@
 //! - [`known`]: instances whose answer is known by construction, certificates, tampering
 //!   and DRAT proofs;
 //! - [`reduce`]: the reductions of `exact::reduce` never change a verdict;
+//! - [`trusted_query`]: the checker's reduced continuation query against enumeration;
 //! - [`vs_brute`]: the SAT engine against the brute-force oracle;
 //! - [`regression`]: one test per fixed bug, named after it;
 //! - `common`: the generated tiny problems and settings the modules share.
@@ -15,5 +16,6 @@ mod encoding;
 mod engines;
 mod known;
 mod reduce;
+mod trusted_query;
 mod regression;
 mod vs_brute;
