@@ -465,10 +465,11 @@ mod tests {
         // A DRAT proof of the trusted CNF is refused before anything is written.
         let dir = std::env::temp_dir().join(format!("hola-size-{}", std::process::id()));
         let (cnf, drat) = (dir.join("x.cnf"), dir.join("x.drat"));
+        // (The trusted query is reduced: this one is small, so the limit is smaller still.)
         let out = crate::ProofOutput {
             cnf: &cnf,
             drat: &drat,
-            max_memory: Some(MemoryLimit(1024)),
+            max_memory: Some(MemoryLimit(16)),
         };
         let e = out.write(&p, 0, 0, &walk).unwrap_err();
         assert!(matches!(e, crate::ExactError::MemoryLimit { .. }), "{e}");
