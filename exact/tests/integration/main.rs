@@ -16,6 +16,6 @@ mod encoding;
 mod engines;
 mod known;
 mod reduce;
-mod trusted_query;
 mod regression;
+mod trusted_query;
 mod vs_brute;

@@ -111,5 +111,8 @@ fn trusted_query_is_satisfiable_exactly_when_a_continuation_refutes_the_walk() {
     let (n, refuted, relaxed) = counts.get();
     eprintln!("trusted query: {n} walks, {refuted} refuted, {relaxed} SAT only by relaxation");
     res.unwrap();
-    assert!(n > 500 && refuted > 0 && refuted < n, "{n} walks, {refuted} refuted");
+    assert!(
+        n > 500 && refuted > 0 && refuted < n,
+        "{n} walks, {refuted} refuted"
+    );
 }
