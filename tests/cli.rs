@@ -570,15 +570,19 @@ fn verify_defaults_to_the_certified_engine_and_writes_checkable_certificates() {
     let tmp = tempfile::tempdir().unwrap();
     let (out, files) = agent2_certificates(&tmp.path().join("certs"), "0..6");
     assert!(out.contains("engine certified (certified)"), "{out}");
+    let files: Vec<PathBuf> = files
+        .into_iter()
+        .filter(|f| f.extension().is_some_and(|e| e == "json"))
+        .collect();
     for f in &files {
-        // `verify` writes Attack certificates without a proof and says so; their UNSAT
-        // claim is not checked (exit 3, issue 20).
+        // `verify` writes Attack certificates with the DRAT proof of the checker's trusted
+        // reduced query: checked completely (exit 0, issues 19 and 20).
         let attack = std::fs::read_to_string(f).unwrap().contains("\"attack\"");
         let c = run(&["check-certificate", s(f)]);
         if attack {
-            assert_eq!(c.status.code(), Some(3), "{}", text(&c));
-            assert!(text(&c).contains("unchecked"), "{}", text(&c));
-            assert!(out.contains("without a proof"), "{out}");
+            assert_eq!(c.status.code(), Some(0), "{}", text(&c));
+            assert!(text(&c).contains("DRAT proof verified"), "{}", text(&c));
+            assert!(!out.contains("without a proof"), "{out}");
         } else {
             assert_eq!(c.status.code(), Some(0), "{}", text(&c));
             assert!(text(&c).contains("accepted"), "{}", text(&c));

@@ -724,13 +724,16 @@ pub fn render_report(records: &[Record], runs: &[Run], output: &Path) -> String 
             "Certificates: {cw} exact verdicts sampled (one in `--sample-certificates` by a hash of \
              the key), written to `--certificate DIR` and checked by the trusted checker \
              (`checker::check`, the code of `hola check-certificate`): {ca} accepted, \
-             {} rejected. Attack certificates are accepted *partially*: the checker verifies the walk \
-             (on `G_a`, through the forbidden cell, undetected under the plan); the claim that no \
-             continuation detects it is the UNSAT answer of the reduced query, without a DRAT proof at \
-             this scale (`--proof` rebuilds the trusted, unreduced CNF of SEMANTICS §6, which ran out \
-             of memory on a 60-robot instance). To check them again one file at a time with the \
-             command itself: `for f in target/exact-at-scale/certificates/*.json; do hola \
-             check-certificate \"$f\" > /dev/null || echo \"FAIL $f\"; done` (no output: all \
+             {} rejected. The sweep writes no DRAT proofs, so its Attack certificates are accepted \
+             *partially*: the checker verifies the walk (on `G_a`, through the forbidden cell, \
+             undetected under the plan) and leaves the claim that no continuation detects it \
+             unchecked. `hola exact --certificate DIR --proof` attaches to every Attack a DRAT proof \
+             of the checker's own reduced continuation query (`checker::query`), which \
+             `hola check-certificate` verifies completely: see \
+             [drat-at-scale.md](drat-at-scale.md) for the rule, its soundness proof and the sizes. \
+             To check the sweep's certificates again one file at a time with the command itself: \
+             `for f in target/exact-at-scale/certificates/*.json; do hola check-certificate \
+             --allow-unchecked \"$f\" > /dev/null || echo \"FAIL $f\"; done` (no output: all \
              accepted); `tests/cli/exact_at_scale.rs` does the same on a small sweep.\n",
             cw - ca
         );

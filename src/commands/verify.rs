@@ -270,14 +270,16 @@ fn explain_certified(sc: &Scenario, d: &instances::Decision, rounds: &[Round]) -
 }
 
 /// Writes the certificate of one decision into `dir` as `cert-a<A>-s<S>.json`, the format
-/// `hola check-certificate` reads; returns its file name (`None` without evidence).
+/// `hola check-certificate` reads, with the DRAT proof files `proof` of an `Attack`;
+/// returns its file name (`None` without evidence).
 pub(crate) fn write_certificate(
     dir: &Path,
     view: &ProblemView<'_>,
     engine: &str,
     d: &instances::Decision,
+    proof: Option<checker::ProofFiles>,
 ) -> Result<Option<String>> {
-    let Some(cert) = view.certificate(engine, d, None) else {
+    let Some(cert) = view.certificate(engine, d, proof) else {
         return Ok(None);
     };
     let name = format!("cert-a{}-s{}.json", d.attacker, d.s);
@@ -388,10 +390,23 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let (mut written, mut unproved) = (0usize, 0usize);
     if let Some(dir) = &args.certificate {
         super::certificate_dir(dir)?;
+        // Every Attack gets the DRAT proof of the checker's trusted reduced query
+        // (`checker::query`), so that check-certificate checks it completely (issue 20).
+        let mut problem = None;
         for d in &decisions {
-            if write_certificate(dir, &view, &engine.name(), d)?.is_some() {
+            let mut proof = None;
+            if let Outcome::Attack { walk } = &d.outcome {
+                let p = match &problem {
+                    Some(p) => p,
+                    None => problem.insert(exact::Problem::from_view(&view)?),
+                };
+                proof = super::exact::attack_proof(dir, p, d.attacker, d.s, walk, memory)?;
+            }
+            let attack_without_proof =
+                matches!(d.outcome, Outcome::Attack { .. }) && proof.is_none();
+            if write_certificate(dir, &view, &engine.name(), d, proof)?.is_some() {
                 written += 1;
-                unproved += usize::from(matches!(d.outcome, Outcome::Attack { .. }));
+                unproved += usize::from(attack_without_proof);
             }
         }
         if args.format == Format::Jsonl {

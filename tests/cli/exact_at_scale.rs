@@ -3,10 +3,15 @@
 //! - acceptance 1: `hola exact` on `agents10_ex17`, `(1,1)`, forbidden `(3,17)`, attacker
 //!   `agent0` decides all 51 `(a, s)` (all `Secure`, as the SAT-only engine answers) quickly;
 //! - the sweep writes JSON Lines, resumes without redoing work, samples certificates that
-//!   `hola check-certificate` accepts, and writes the report.
+//!   `hola check-certificate` accepts, and writes the report;
+//! - issue 19, item 4: every `Attack` of `hola exact --certificate DIR --proof` on
+//!   `agents10_ex17` and `agents100_ex54` under `(1,1)` carries a DRAT proof of the trusted
+//!   reduced query that `hola check-certificate` verifies (exit 0), and a tampered walk,
+//!   statement, CNF or proof is rejected (exit 1).
 
 use std::path::PathBuf;
 use std::process::Output;
+
 use std::time::Instant;
 
 use super::{benchmark_dir, run, s, text};
@@ -129,4 +134,142 @@ fn sweep_resumes_samples_checkable_certificates_and_reports() {
         text.contains("None: every `(a, s)` of these records is decided."),
         "{text}"
     );
+}
+
+/// `hola exact --certificate DIR --proof` on a benchmark instance under `(1,1)` with one
+/// forbidden cell and the given attackers; the folder and the attack certificates.
+fn attacks_with_proofs(
+    b: &std::path::Path,
+    name: &str,
+    forbidden: &str,
+    attackers: &str,
+    dir: &std::path::Path,
+) -> Vec<PathBuf> {
+    let inst = b.join(format!("maps/{name}.yaml"));
+    let plan = b.join(format!("plans/{name}.yaml"));
+    let out = run(&[
+        "exact",
+        "--instance",
+        s(&inst),
+        "--plan",
+        s(&plan),
+        "--schedule",
+        "(1,1)",
+        "--forbidden",
+        forbidden,
+        "--attackers",
+        attackers,
+        "--format",
+        "jsonl",
+        "--certificate",
+        s(dir),
+        "--proof",
+    ]);
+    assert_exit(&out, 1);
+    assert!(!text(&out).contains("no DRAT proof"), "{}", text(&out));
+    records(&out)
+        .iter()
+        .filter(|r| r["verdict"] == "attack")
+        .map(|r| PathBuf::from(r["certificate"].as_str().unwrap()))
+        .collect()
+}
+
+#[test]
+fn every_attack_of_exact_proof_at_paper_scale_is_verified_and_tampering_is_rejected() {
+    let Some(b) = benchmark_dir() else { return };
+    if checker::find_rate().is_none() {
+        eprintln!("skipped: the DRAT checker `rate` is not installed");
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let mut attacks = attacks_with_proofs(
+        &b,
+        "map_32by32_obst204_agents10_ex17",
+        "7,21",
+        "agent4",
+        &tmp.path().join("ex17"),
+    );
+    assert_eq!(attacks.len(), 2, "agent4 at s = 42, 43");
+    attacks.extend(attacks_with_proofs(
+        &b,
+        "map_32by32_obst204_agents100_ex54",
+        "18,31",
+        "agent4",
+        &tmp.path().join("ex54"),
+    ));
+    assert_eq!(attacks.len(), 3, "and agent4 of agents100_ex54 at s = 49");
+    for c in &attacks {
+        let o = run(&["check-certificate", s(c)]);
+        assert_exit(&o, 0);
+        assert!(
+            text(&o).contains("DRAT proof verified by rate"),
+            "{}",
+            text(&o)
+        );
+    }
+    // Tampering with the certificate of agents10_ex17, agent4, s = 42.
+    let c = &attacks[0];
+    let good = std::fs::read_to_string(c).unwrap();
+    let cert: serde_json::Value = serde_json::from_str(&good).unwrap();
+    let tampered = |f: &dyn Fn(&mut serde_json::Value)| -> Output {
+        let mut v = cert.clone();
+        f(&mut v);
+        std::fs::write(c, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+        let o = run(&["check-certificate", s(c)]);
+        std::fs::write(c, &good).unwrap();
+        o
+    };
+    // The walk: one step fewer at the end (it stops on the forbidden cell at e = H - 1,
+    // not back on the plan), and a walk that waits on the forbidden cell at the end
+    // instead of leaving it (another walk, another query).
+    let o = tampered(&|v| {
+        let w = v["verdict"]["walk"].as_array_mut().unwrap();
+        w.pop();
+        let e = v["verdict"]["end"].as_u64().unwrap();
+        v["verdict"]["end"] = (e - 1).into();
+    });
+    assert_exit(&o, 1);
+    let o = tampered(&|v| {
+        let w = v["verdict"]["walk"].as_array_mut().unwrap();
+        let n = w.len();
+        w[n - 1] = w[n - 2].clone();
+    });
+    assert_exit(&o, 1);
+    assert!(
+        text(&o).contains("not the trusted continuation query"),
+        "{}",
+        text(&o)
+    );
+    // The statement: the attacker announces one more step (another Y(s), another query).
+    let o = tampered(&|v| {
+        let h = v["statement"]["announced"][4].as_u64().unwrap();
+        v["statement"]["announced"][4] = (h + 1).into();
+    });
+    assert_exit(&o, 1);
+    assert!(
+        text(&o).contains("not the trusted continuation query"),
+        "{}",
+        text(&o)
+    );
+    // The CNF and the proof files.
+    let dir = c.parent().unwrap();
+    let stem = c.file_stem().unwrap().to_str().unwrap();
+    let (cnf, drat) = (
+        dir.join(format!("{stem}.cnf")),
+        dir.join(format!("{stem}.drat")),
+    );
+    let cnf_text = std::fs::read_to_string(&cnf).unwrap();
+    std::fs::write(&cnf, cnf_text.replacen(" 0\n", " 0\n1 -1 0\n", 1)).unwrap();
+    let o = run(&["check-certificate", s(c)]);
+    assert_exit(&o, 1);
+    assert!(
+        text(&o).contains("not the trusted continuation query"),
+        "{}",
+        text(&o)
+    );
+    std::fs::write(&cnf, &cnf_text).unwrap();
+    std::fs::write(&drat, "not a proof\n").unwrap();
+    let o = run(&["check-certificate", s(c)]);
+    assert_exit(&o, 1);
+    assert!(text(&o).contains("rate did not verify"), "{}", text(&o));
 }

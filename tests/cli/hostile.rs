@@ -100,10 +100,24 @@ fn attack_certificates_of_exact_without_proof_exit_3_and_secure_ones_0() {
 }
 
 #[test]
-fn verify_says_that_its_attack_certificates_have_no_proof() {
+fn verify_writes_attack_certificates_with_proofs_that_check_completely() {
     let (_tmp, dir, o) = with_certificates(&["verify", "--attackers", "agent1"]);
     let t = text(&o);
     assert!(t.contains("certificate(s) written to"), "{t}");
+    assert!(!t.contains("without a proof"), "{t}");
+    let mut attacks = 0;
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_none_or(|e| e != "json") {
+            continue;
+        }
+        attacks += usize::from(std::fs::read_to_string(&p).unwrap().contains("\"attack\""));
+        let c = run(&["check-certificate", s(&p)]);
+        if checker::find_rate().is_some() {
+            assert_code(&c, 0);
+        }
+    }
+    assert!(attacks > 0, "the default scenario has an attack for agent1");
     let o = run(&["verify", "--attackers", "agent1", "--certificate", s(&dir)]);
     assert_code(&o, 2);
     assert!(text(&o).contains("earlier run"), "{}", text(&o));
