@@ -220,26 +220,33 @@ fn every_attack_of_exact_proof_at_paper_scale_is_verified_and_tampering_is_rejec
         o
     };
     // The walk: one step fewer at the end (it stops on the forbidden cell at e = H - 1,
-    // not back on the plan), and a walk that waits on the forbidden cell at the end
-    // instead of leaving it (another walk, another query).
-    let o = tampered(&|v| {
-        let w = v["verdict"]["walk"].as_array_mut().unwrap();
-        w.pop();
-        let e = v["verdict"]["end"].as_u64().unwrap();
-        v["verdict"]["end"] = (e - 1).into();
-    });
-    assert_exit(&o, 1);
+    // not back on the plan), a jump back to the start, a different start.
+    let tampers: [&dyn Fn(&mut serde_json::Value); 3] = [
+        &|v| {
+            v["verdict"]["walk"].as_array_mut().unwrap().pop();
+            let e = v["verdict"]["end"].as_u64().unwrap();
+            v["verdict"]["end"] = (e - 1).into();
+        },
+        &|v| {
+            let w = v["verdict"]["walk"].as_array_mut().unwrap();
+            let n = w.len();
+            w[n - 1] = w[0].clone();
+        },
+        &|v| {
+            v["verdict"]["walk"][0] = serde_json::json!([8, 29]);
+        },
+    ];
+    for f in tampers {
+        assert_exit(&tampered(f), 1);
+    }
+    // Waiting on the forbidden cell at the end instead of leaving it is another genuine
+    // attack (nobody can come near either walk), with the same trusted query: accepted.
     let o = tampered(&|v| {
         let w = v["verdict"]["walk"].as_array_mut().unwrap();
         let n = w.len();
         w[n - 1] = w[n - 2].clone();
     });
-    assert_exit(&o, 1);
-    assert!(
-        text(&o).contains("not the trusted continuation query"),
-        "{}",
-        text(&o)
-    );
+    assert_exit(&o, 0);
     // The statement: the attacker announces one more step (another Y(s), another query).
     let o = tampered(&|v| {
         let h = v["statement"]["announced"][4].as_u64().unwrap();
