@@ -40,7 +40,7 @@ fn candidate_walks(world: &checker::World, cap: usize) -> Vec<Vec<Cell>> {
         if w.len() >= 2 && checker::walk_problem(world, &w).is_none() {
             out.push(w.clone());
         }
-        if world.s + w.len() - 1 >= world.horizon {
+        if world.s + w.len() > world.horizon {
             continue;
         }
         let last = *w.last().unwrap();
