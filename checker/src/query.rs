@@ -32,13 +32,16 @@
 //!    (§2), so `y_t^i` is a free cell equal or next to `y_{t-1}^i ∈ D_i(t - 1)`; planned
 //!    motion avoids `F(t)` (§1); and a cell of `C(t)` held by robot `k ≠ i` holds `k` in every
 //!    `y`, so `i` is not there (no vertex conflict, §2).
-//! 2. **Robots.** `Q` (the *detectors*) holds `a` and every `j ≠ a` such that for some
+//! 2. **Robots.** `Q` (the *detectors*) holds every `j ≠ a` such that for some
 //!    `t ∈ (s, e]`: `p_t ∈ D_j(t)` (collision), or `p_{t-1} ∈ D_j(t)` and `p_t ∈ D_j(t-1)`
 //!    (swap), or — co-observation only, and only if `D_a(t) ≠ {p_t}` — some `d ∈ D_j(t)`
-//!    observes `p_t` or a cell of `D_a(t)` (mismatch). **Lemma 2.** A robot `j ∉ Q` takes
-//!    part in no detection event of `p` under any `y ∈ Y(s)`: each event of §4 puts
-//!    `y_t^j` or `y_{t-1}^j` on a cell that Lemma 1 rules out, and a mismatch at `t` needs
-//!    `y_t^a ≠ p_t`, impossible when `D_a(t) = {p_t}`.
+//!    observes `p_t` or a cell of `D_a(t)` (mismatch); and it holds `a` if `a`'s own
+//!    positions can matter: `e < H` (the end condition), or co-observation with
+//!    `D_a(t) ≠ {p_t}` for some `t ∈ (s, e]` (a mismatch). **Lemma 2.** A robot `j ∉ Q`,
+//!    `j ≠ a`, takes part in no detection event of `p` under any `y ∈ Y(s)`: each event of
+//!    §4 puts `y_t^j` or `y_{t-1}^j` on a cell that Lemma 1 rules out, and a mismatch at `t`
+//!    needs `y_t^a ≠ p_t`, impossible when `D_a(t) = {p_t}`. If `a ∉ Q`, no event looks at
+//!    `y^a` at all (collisions and swaps look at `p` and the other robots only).
 //!    The encoded robots `S` are the robots connected to `Q` by *meeting*: `k` and `j` meet
 //!    if `D_k(t) ∩ D_j(t) ≠ ∅` for some `t ≤ E`, or `D_k(t) ∩ D_j(t+1)` and
 //!    `D_j(t) ∩ D_k(t+1)` both hold a pair of cells `c → d`, `d → c` along one edge. Only
@@ -68,8 +71,9 @@
 //! of them true, which is all a relaxation needs: constraints *between* a robot of `S` and a
 //! robot outside `S`, constraints at `t > E`, and forbidden cells after `E` are omitted, and
 //! an omitted constraint can only add models. Finally `y` refutes `p`: by Lemma 2 the event
-//! involves `a` and a robot of `Q ⊆ S` (or is the end condition, which involves `a` only),
-//! and its auxiliary is true, so the events clause holds. Hence `α(y) ⊨ Φ`; contrapositive:
+//! involves robots of `Q ⊆ S` only (a collision or swap: `p` and a robot `j ∈ Q`; a
+//! mismatch: `a ∈ Q` and an observer `j ∈ Q`; the end condition: `a ∈ Q`), and its
+//! auxiliary is true, so the events clause holds. Hence `α(y) ⊨ Φ`; contrapositive:
 //! `Φ` unsatisfiable ⇒ no refutation ⇒ §5 (2)–(3). ∎
 //!
 //! **Exactness (not needed for trust).** Conversely a model of `Φ` gives a refutation when
@@ -331,7 +335,10 @@ fn robot_sets(
     let (a, s) = (world.attacker, world.s);
     let e = s + walk.len() - 1;
     let mut q = vec![false; n];
-    q[a] = true;
+    // The attacker's own positions enter only the mismatch and end events.
+    q[a] = e < world.horizon
+        || (world.detection == Detection::CoObservation
+            && (s + 1..=e).any(|t| doms[a][t].cells() != [walk[t - s]]));
     for t in s + 1..=e {
         let (prev, cur) = (walk[t - s - 1], walk[t - s]);
         for j in robots_on(&index[t], cur) {
