@@ -85,8 +85,9 @@ pub struct Args {
     /// (`cert-a<A>-s<S>.json`).
     #[arg(long)]
     pub certificate: Option<PathBuf>,
-    /// With `--certificate`: also write, for every attack, the CNF and DRAT proof of its
-    /// final continuation query beside the certificate (`cert-a<A>-s<S>.cnf` / `.drat`).
+    /// With `--certificate`: also write, for every attack, the trusted continuation query
+    /// that `check-certificate` rebuilds (the checker's reduced CNF) and its DRAT proof
+    /// beside the certificate (`cert-a<A>-s<S>.cnf` / `.drat`).
     #[arg(long, requires = "certificate")]
     pub proof: bool,
     /// Time limit of one SAT call, in seconds (then `Unknown`).
