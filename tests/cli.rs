@@ -553,9 +553,11 @@ pub(crate) fn agent2_certificates(dir: &Path, times: &str) -> (String, Vec<PathB
     ]);
     let out = text(&o);
     assert!(matches!(o.status.code(), Some(0 | 1)), "{out}");
+    // The certificates only (Attack certificates have their .cnf and .drat beside them).
     let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().path())
+        .filter(|f| f.extension().is_some_and(|e| e == "json"))
         .collect();
     files.sort();
     assert!(!files.is_empty(), "no certificate written: {out}");
@@ -570,10 +572,6 @@ fn verify_defaults_to_the_certified_engine_and_writes_checkable_certificates() {
     let tmp = tempfile::tempdir().unwrap();
     let (out, files) = agent2_certificates(&tmp.path().join("certs"), "0..6");
     assert!(out.contains("engine certified (certified)"), "{out}");
-    let files: Vec<PathBuf> = files
-        .into_iter()
-        .filter(|f| f.extension().is_some_and(|e| e == "json"))
-        .collect();
     for f in &files {
         // `verify` writes Attack certificates with the DRAT proof of the checker's trusted
         // reduced query: checked completely (exit 0, issues 19 and 20).
