@@ -80,7 +80,9 @@ pub struct Args {
     #[arg(long, value_enum, default_value = "bitset")]
     pub checker: CheckerArg,
     /// Write one certificate per Secure (or Attack) decision into this folder
-    /// (`cert-a<A>-s<S>.json`, the format `hola check-certificate` reads).
+    /// (`cert-a<A>-s<S>.json`, the format `hola check-certificate` reads); an Attack gets
+    /// the DRAT proof of the checker's trusted continuation query beside it (`.cnf`,
+    /// `.drat`), so that `check-certificate` checks it completely.
     #[arg(long)]
     pub certificate: Option<PathBuf>,
     #[command(flatten)]
