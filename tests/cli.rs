@@ -553,9 +553,11 @@ pub(crate) fn agent2_certificates(dir: &Path, times: &str) -> (String, Vec<PathB
     ]);
     let out = text(&o);
     assert!(matches!(o.status.code(), Some(0 | 1)), "{out}");
+    // The certificates only (Attack certificates have their .cnf and .drat beside them).
     let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().path())
+        .filter(|f| f.extension().is_some_and(|e| e == "json"))
         .collect();
     files.sort();
     assert!(!files.is_empty(), "no certificate written: {out}");
@@ -571,14 +573,14 @@ fn verify_defaults_to_the_certified_engine_and_writes_checkable_certificates() {
     let (out, files) = agent2_certificates(&tmp.path().join("certs"), "0..6");
     assert!(out.contains("engine certified (certified)"), "{out}");
     for f in &files {
-        // `verify` writes Attack certificates without a proof and says so; their UNSAT
-        // claim is not checked (exit 3, issue 20).
+        // `verify` writes Attack certificates with the DRAT proof of the checker's trusted
+        // reduced query: checked completely (exit 0, issues 19 and 20).
         let attack = std::fs::read_to_string(f).unwrap().contains("\"attack\"");
         let c = run(&["check-certificate", s(f)]);
         if attack {
-            assert_eq!(c.status.code(), Some(3), "{}", text(&c));
-            assert!(text(&c).contains("unchecked"), "{}", text(&c));
-            assert!(out.contains("without a proof"), "{out}");
+            assert_eq!(c.status.code(), Some(0), "{}", text(&c));
+            assert!(text(&c).contains("DRAT proof verified"), "{}", text(&c));
+            assert!(!out.contains("without a proof"), "{out}");
         } else {
             assert_eq!(c.status.code(), Some(0), "{}", text(&c));
             assert!(text(&c).contains("accepted"), "{}", text(&c));

@@ -15,9 +15,10 @@
 //!   in the `cross-check` crate because it needs both `verifier` and `exact`, which do not
 //!   depend on each other. `Secure` carries the continuations that the trusted checker
 //!   accepted; `Attack` the walk (UNSAT of the continuation query), with a DRAT proof of the
-//!   trusted CNF on `--proof` (that CNF is the unreduced one of SEMANTICS §6: on 32x32
-//!   benchmark instances it needs gigabytes, and is refused up front above the memory
-//!   limit). `--time-limit` bounds each `(a, s)`, checked before every round;
+//!   trusted CNF on `--proof` (the checker's own reduced continuation query,
+//!   `checker::query`, which `check-certificate` rebuilds from the statement and the walk;
+//!   a query above the memory limit or, the query being a relaxation, a satisfiable one
+//!   gets no proof, with a warning on stderr). `--time-limit` bounds each `(a, s)`, checked before every round;
 //!   `--query-time` bounds each SAT query, the building of its formula included.
 //! - `sat`: the SAT-only refinement loop on the full encoding (`exact::decide`), as before.
 //! - `sat-reduced`: the SAT-only loop on the reduced query (`exact::decide_reduced`).
@@ -84,8 +85,9 @@ pub struct Args {
     /// (`cert-a<A>-s<S>.json`).
     #[arg(long)]
     pub certificate: Option<PathBuf>,
-    /// With `--certificate`: also write, for every attack, the CNF and DRAT proof of its
-    /// final continuation query beside the certificate (`cert-a<A>-s<S>.cnf` / `.drat`).
+    /// With `--certificate`: also write, for every attack, the trusted continuation query
+    /// that `check-certificate` rebuilds (the checker's reduced CNF) and its DRAT proof
+    /// beside the certificate (`cert-a<A>-s<S>.cnf` / `.drat`).
     #[arg(long, requires = "certificate")]
     pub proof: bool,
     /// Time limit of one SAT call, in seconds (then `Unknown`).
@@ -240,6 +242,38 @@ struct Row {
     sat_ns: u64,
 }
 
+/// Writes the DRAT proof of the attack `walk` at `(a, s)` beside its certificate in `dir`
+/// (`cert-a<A>-s<S>.cnf` / `.drat`): the checker's trusted reduced query
+/// (`checker::query`) solved by varisat ([`exact::ProofOutput`]). A query above the memory
+/// limit or a satisfiable one (the query is a relaxation) gets no proof: a warning on
+/// stderr, and `None` (the certificate then goes without a proof and `check-certificate`
+/// says "not fully checked").
+pub(crate) fn attack_proof(
+    dir: &std::path::Path,
+    problem: &Problem,
+    a: usize,
+    s: usize,
+    walk: &[instances::Cell],
+    memory: MemoryLimit,
+) -> Result<Option<ProofFiles>> {
+    let stem = format!("cert-a{a}-s{s}");
+    let (cnf, drat) = (format!("{stem}.cnf"), format!("{stem}.drat"));
+    let (cnf_path, drat_path) = (dir.join(&cnf), dir.join(&drat));
+    let files = exact::ProofOutput {
+        cnf: &cnf_path,
+        drat: &drat_path,
+        max_memory: Some(memory),
+    };
+    match files.write(problem, a, s, walk) {
+        Ok(_) => Ok(Some(ProofFiles { cnf, drat })),
+        Err(e @ (exact::ExactError::MemoryLimit { .. } | exact::ExactError::Solver(_))) => {
+            eprintln!("warning: {stem}: no DRAT proof written: {e}");
+            Ok(None)
+        }
+        Err(e) => Err(e.into()),
+    }
+}
+
 /// The label written into the certificates of the staged pipeline.
 pub const STAGED_LABEL: &str = "exact-staged (certified stages + reduced SAT, varisat 0.2.2)";
 
@@ -331,15 +365,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
             let stem = format!("cert-a{}-s{}", out.attacker, out.s);
             let mut proof = None;
             if let (true, Some(walk)) = (args.proof, walk_of(out)) {
-                let (cnf, drat) = (format!("{stem}.cnf"), format!("{stem}.drat"));
-                let (cnf_path, drat_path) = (dir.join(&cnf), dir.join(&drat));
-                let files = exact::ProofOutput {
-                    cnf: &cnf_path,
-                    drat: &drat_path,
-                    max_memory: Some(memory),
-                };
-                files.write(&problem, out.attacker, out.s, walk)?;
-                proof = Some(ProofFiles { cnf, drat });
+                proof = attack_proof(dir, &problem, out.attacker, out.s, walk, memory)?;
             }
             if let Some(c) = exact::cegar::certificate_from(&problem, engine_label, out, proof) {
                 let path = dir.join(format!("{stem}.json"));
