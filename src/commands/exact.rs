@@ -67,7 +67,7 @@ use super::verify::{Format, ScenarioArgs};
 #[derive(clap::Args, Debug)]
 #[command(after_help = "Examples:\n  hola exact\n  \
                         hola exact --instance map.yaml --plan plan.yaml --schedule '(1,1)' --forbidden 3,4 --attackers agent0\n  \
-                        hola exact --format jsonl --certificate certs/ --proof\n  \
+                        hola exact --format jsonl --certificate certs/\n  \
                         hola exact --benchmark ../shared/benchmark --robots 10 --sweep-schedule '(5,5)' -o sweep.jsonl --report sweep.md")]
 pub struct Args {
     #[command(flatten)]
@@ -85,11 +85,16 @@ pub struct Args {
     /// (`cert-a<A>-s<S>.json`).
     #[arg(long)]
     pub certificate: Option<PathBuf>,
-    /// With `--certificate`: also write, for every attack, the trusted continuation query
-    /// that `check-certificate` rebuilds (the checker's reduced CNF) and its DRAT proof
-    /// beside the certificate (`cert-a<A>-s<S>.cnf` / `.drat`).
+    /// With `--certificate` (the default there; kept for scripts): write, for every attack,
+    /// the trusted continuation query that `check-certificate` rebuilds (the checker's
+    /// reduced CNF) and its DRAT proof beside the certificate (`cert-a<A>-s<S>.cnf` /
+    /// `.drat`), so that `check-certificate` checks the attack completely (exit 0).
     #[arg(long, requires = "certificate")]
     pub proof: bool,
+    /// With `--certificate`: write no DRAT proofs; `check-certificate` then checks each
+    /// `Attack` only in part (the walk) and exits 3 on it.
+    #[arg(long, requires = "certificate", conflicts_with = "proof")]
+    pub no_proof: bool,
     /// Time limit of one SAT call, in seconds (then `Unknown`).
     #[arg(long, default_value_t = 30.0)]
     pub query_time: f64,
@@ -364,7 +369,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         for (k, (out, _)) in outcomes.iter().enumerate() {
             let stem = format!("cert-a{}-s{}", out.attacker, out.s);
             let mut proof = None;
-            if let (true, Some(walk)) = (args.proof, walk_of(out)) {
+            if let (true, Some(walk)) = (!args.no_proof, walk_of(out)) {
                 proof = attack_proof(dir, &problem, out.attacker, out.s, walk, memory)?;
             }
             if let Some(c) = exact::cegar::certificate_from(&problem, engine_label, out, proof) {

@@ -80,7 +80,7 @@ fn attack_certificate_whose_proof_cannot_be_run_exits_3() {
 
 #[test]
 fn attack_certificates_of_exact_without_proof_exit_3_and_secure_ones_0() {
-    let (_tmp, dir, _) = with_certificates(&["exact", "--format", "jsonl"]);
+    let (_tmp, dir, _) = with_certificates(&["exact", "--format", "jsonl", "--no-proof"]);
     let mut seen = [false; 2];
     for e in std::fs::read_dir(&dir).unwrap() {
         let p = e.unwrap().path();
@@ -93,6 +93,18 @@ fn attack_certificates_of_exact_without_proof_exit_3_and_secure_ones_0() {
         );
     }
     assert!(seen[1], "the default exact scenario has an attack");
+    // By default `--certificate` attaches proofs: every certificate checks completely.
+    let (_tmp2, dir2, _) = with_certificates(&["exact", "--format", "jsonl"]);
+    let mut attacks = 0;
+    for e in std::fs::read_dir(&dir2).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_none_or(|e| e != "json") {
+            continue;
+        }
+        attacks += usize::from(std::fs::read_to_string(&p).unwrap().contains("\"attack\""));
+        assert_code(&run(&["check-certificate", s(&p)]), 0);
+    }
+    assert!(attacks > 0, "the default exact scenario has an attack");
     // A reused certificate folder is refused (old certificates would stay mixed in).
     let o = run(&["exact", "--certificate", s(&dir)]);
     assert_code(&o, 2);
