@@ -217,6 +217,40 @@ fn relevant_robots(
     if !on {
         return vec![true; n];
     }
+    let mut rel = direct_robots(view, a, s, walk, plain);
+    // Closure: robots that can meet a relevant robot at some t ≤ E.
+    let mut stack: Vec<usize> = (0..n).filter(|&j| rel[j]).collect();
+    while let Some(j) = stack.pop() {
+        for k in 0..n {
+            if rel[k] {
+                continue;
+            }
+            let (dj, dk) = (&plain[j], &plain[k]);
+            let meets = (0..=end).any(|t| {
+                dk[t].intersects(&dj[t])
+                    || (t < end && dk[t].intersects(&dj[t + 1]) && dj[t].intersects(&dk[t + 1]))
+            });
+            if meets {
+                rel[k] = true;
+                stack.push(k);
+            }
+        }
+    }
+    rel
+}
+
+/// The robots of reduction 2 before its closure: `a` and every robot that can take part in
+/// a detection event of `walk` (module docs). Not an exact reduction by itself: a formula
+/// over these robots (the others constant on `x`) has only continuations of `Y(s)` as
+/// models, so its SAT answers refute, but its UNSAT answers prove nothing.
+fn direct_robots(
+    view: &ProblemView<'_>,
+    a: usize,
+    s: usize,
+    walk: &[Cell],
+    plain: &[Vec<CellSet>],
+) -> Vec<bool> {
+    let n = view.robots();
     let g = view.grid;
     let e = s + walk.len() - 1;
     let coobs = view.detection == Detection::CoObservation;
@@ -246,24 +280,6 @@ fn relevant_robots(
                 || (mismatch_possible && d[t].intersects(&near))
             {
                 rel[j] = true;
-            }
-        }
-    }
-    // Closure: robots that can meet a relevant robot at some t ≤ E.
-    let mut stack: Vec<usize> = (0..n).filter(|&j| rel[j]).collect();
-    while let Some(j) = stack.pop() {
-        for k in 0..n {
-            if rel[k] {
-                continue;
-            }
-            let (dj, dk) = (&plain[j], &plain[k]);
-            let meets = (0..=end).any(|t| {
-                dk[t].intersects(&dj[t])
-                    || (t < end && dk[t].intersects(&dj[t + 1]) && dj[t].intersects(&dk[t + 1]))
-            });
-            if meets {
-                rel[k] = true;
-                stack.push(k);
             }
         }
     }
@@ -364,6 +380,45 @@ fn reduced_estimate(
     (size, size.bytes().saturating_add(tables))
 }
 
+/// An upper bound of [`reduced_estimate`] from the domain sizes alone, in time linear in
+/// the number of `(robot, t)` domains. With `k` cells in one domain, `K_t` cells over all
+/// robots' domains at `t` and `R` robots with variables, [`crate::size::mapf_size`] counts
+/// at most: `2k` variables, `3k + 7` clauses and `7k + 12` literals for the exactly-one
+/// constraint of the domain; `k` move clauses of at most 6 literals (a cell and its at most
+/// 4 neighbours and itself before); for the vertex conflicts at `t`, at most `K_t / 2` cells
+/// with two or more robots, each an at-most-one over `p` robots (`≤ p` auxiliary variables,
+/// `≤ 3p + 6` clauses, twice as many literals), summing to `K_t` variables, `6 K_t` clauses;
+/// and for the swaps, at most `4 R K_t` clauses of 4 literals (every cell of a domain has at
+/// most 4 neighbours, each in at most `R` domains).
+fn reduced_bound(view: &ProblemView<'_>, end: usize, domains: &[Option<Vec<CellSet>>]) -> u64 {
+    let robots = domains.iter().flatten().count() as u64;
+    let mut size = FormulaSize::default();
+    let mut cells = 0u64;
+    for t in 0..=end {
+        let mut kt = 0u64;
+        for d in domains.iter().flatten() {
+            let Some(now) = d.get(t) else { continue };
+            let k = now.count() as u64;
+            kt += k;
+            size.vars += 2 * k;
+            size.clauses += 3 * k + 7 + k;
+            size.literals += 7 * k + 12 + 6 * k;
+        }
+        cells += kt;
+        size.vars += kt;
+        size.clauses += 6 * kt + 4 * robots * kt;
+        size.literals += 12 * kt + 16 * robots * kt;
+    }
+    let tables = reduced_table_bytes(
+        view.robots(),
+        view.horizon,
+        end,
+        view.grid.num_cells(),
+        cells,
+    );
+    size.bytes().saturating_add(tables)
+}
+
 /// The continuation query of one `(a, s)` as [`QueryCache::ask`] asks it: the problem,
 /// attacker `a`, decision time `s`, the reductions, and the budget (each SAT call's
 /// `time_limit` and the build `limits`).
@@ -406,8 +461,14 @@ impl ReducedQuery {
         let nc = g.num_cells();
         let fixed = view.fixed(s);
         let (sets, occ) = reduced_domains(view, s, &rel, end, reductions.tight_domains);
-        let (_, estimate) = reduced_estimate(view, end, &sets);
-        limits.check_memory(estimate)?;
+        // The exact estimate only when the cheap upper bound is above the limit.
+        if limits
+            .max_memory
+            .is_some_and(|l| reduced_bound(view, end, &sets) > l.0)
+        {
+            let (_, estimate) = reduced_estimate(view, end, &sets);
+            limits.check_memory(estimate)?;
+        }
         if limits.expired() {
             return Err(Stop::Deadline);
         }
@@ -793,7 +854,9 @@ impl QueryCache {
             self.key = Some(key);
         }
         let e = s + walk.len() - 1;
-        let (fixed, plain) = plain_domains(view, s, view.horizon);
+        // No window encodes past the last one's end (truncation is monotone in `u`).
+        let upto = truncation_end(view, &view.fixed(s), e, red.truncation);
+        let (fixed, plain) = plain_domains(view, s, upto);
         // Windows `u` of the detection time (reduction 1, iterative deepening).
         let mut windows = Vec::new();
         if red.truncation {
@@ -827,6 +890,14 @@ impl QueryCache {
                 time_limit,
                 limits,
             };
+            if let Some(y) = self.ask_direct(&query, walk, u, &rel, end, &plain) {
+                if !refutes(view, a, s, &y, walk) {
+                    return Answer::Error(format!(
+                        "internal: the direct query's continuation at (a = {a}, s = {s}) does not refute the candidate walk"
+                    ));
+                }
+                return Answer::Refuted(y);
+            }
             let ans = self.ask_window(&query, walk, u, rel, end);
             match ans {
                 Answer::Unrefuted if u < e => continue,
@@ -842,6 +913,45 @@ impl QueryCache {
             }
         }
         unreachable!("the last window is the whole walk")
+    }
+
+    /// A refutation of `walk` (window `u`) from the formula over the direct robots of
+    /// reduction 2 only (its closure left out, the other robots constant on `x`), asked
+    /// before a formula over the closed set `rel` is built (when the cached one does not
+    /// cover it and the direct set is smaller). Its models are continuations of `Y(s)`
+    /// (every robot outside it keeps `x`, and the formula forbids conflicts with those
+    /// constants), so a model refutes; UNSAT or a limit says nothing and the exact
+    /// formula is asked next. Refutations are the common answer on the benchmark and the
+    /// direct set is usually a few robots where the closure has most of the fleet.
+    fn ask_direct(
+        &mut self,
+        query: &QueryAt<'_, '_>,
+        walk: &[Cell],
+        u: usize,
+        rel: &[bool],
+        end: usize,
+        plain: &[Vec<CellSet>],
+    ) -> Option<Continuation> {
+        if !query.reductions.relevance
+            || self
+                .query
+                .as_ref()
+                .is_some_and(|q| q.covers(rel, end) && !q.sat.broken)
+        {
+            return None;
+        }
+        let direct = direct_robots(query.view, query.a, query.s, &walk[..=u - query.s], plain);
+        if direct.iter().filter(|&&d| d).count() * 2 > rel.iter().filter(|&&r| r).count() {
+            return None;
+        }
+        let mut q = ReducedQuery::build(query, direct, end).ok()?;
+        q.sat.guard.limits = query.limits;
+        let ans = q.query(walk, u);
+        self.add_totals(q.stats());
+        match ans {
+            Answer::Refuted(y) => Some(y),
+            _ => None,
+        }
     }
 
     /// One window of `query`: detection at `t ≤ u` (and the end condition when `u = e`), in
@@ -892,6 +1002,11 @@ impl QueryCache {
     fn absorb(&mut self, q: &ReducedQuery) {
         let st = minus(q.stats(), self.reported);
         self.reported = QueryStats::default();
+        self.add_totals(st);
+    }
+
+    /// Adds the statistics of a formula not reported before.
+    fn add_totals(&mut self, st: QueryStats) {
         self.totals.robots = self.totals.robots.max(st.robots);
         self.totals.end = self.totals.end.max(st.end);
         self.totals.vars += st.vars;

@@ -17,7 +17,7 @@ use engines::registry::{EngineConfig, SatRefuterMode};
 use instances::Forbidden;
 use instances::Schedule;
 use instances::ScheduleSpec;
-use verifier::announce::{Announcement, Mode, Prover, Synthesis};
+use verifier::announce::{Announcement, CompareWith, Comparison, Mode, Prover, Synthesis};
 use verifier::EngineKind;
 
 /// Arguments of `hola announce`.
@@ -60,11 +60,21 @@ pub struct Args {
 /// Synthesizes with the engine of `config`: the paper's Alg. 1 for `paper` and
 /// `paper-reach`, the certified engine as the registry configures it for `certified`.
 pub(crate) fn synthesize(p: &Synthesis<'_>, config: &EngineConfig) -> Result<Announcement> {
+    Ok(synthesize_compared(p, config, None)?.0)
+}
+
+/// [`synthesize`], and with the certified engine and `compare` given, the comparison on
+/// the synthesis's own engine and cache ([`Synthesis::run_compared`]).
+fn synthesize_compared(
+    p: &Synthesis<'_>,
+    config: &EngineConfig,
+    compare: Option<&CompareWith<'_>>,
+) -> Result<(Announcement, Option<Comparison>)> {
     Ok(match config.kind.paper_variant() {
-        Some(e) => p.run(Prover::Paper(e))?,
+        Some(e) => p.run_compared(Prover::Paper(e), None)?,
         None => {
             let engine = config.certified(p.plan.num_robots(), p.grid.num_cells());
-            p.run(Prover::Certified(&engine))?
+            p.run_compared(Prover::Certified(&engine), compare)?
         }
     })
 }
@@ -130,6 +140,11 @@ pub fn run(args: Args) -> Result<ExitCode> {
         .with_sat_refuter(args.sat_refuter)
         .with_memory(args.input.max_memory.unwrap_or_default())
         .with_workers(pool.current_num_threads());
+    let k_max = args.max_k.unwrap_or(sc.horizon).min(sc.horizon).max(1);
+    let robots = sc.plan.num_robots();
+    let n_times = sc.horizon.max(1);
+    let robust = Schedule::from_spec(&ScheduleSpec::Robust, &sc.plan, n_times)
+        .map_err(|e| anyhow::anyhow!(e))?;
     let start = Instant::now();
     if args.engine.paper_variant().is_some() {
         eprintln!(
@@ -138,18 +153,27 @@ pub fn run(args: Args) -> Result<ExitCode> {
             verifier::UNCHECKED_NOTE
         );
     }
-    let ann = synthesize(
-        &Synthesis {
-            grid: g,
-            plan: &sc.plan,
-            zones: &zones,
-            attackers: &attackers,
-            sensor: sc.sensor,
-            horizon: sc.horizon,
-            mode,
-        },
-        &config,
-    )?;
+    let others = [robust.clone()];
+    let compare = CompareWith {
+        k_max,
+        num_times: n_times,
+        others: &others,
+    };
+    let (ann, comparison) = pool.install(|| {
+        synthesize_compared(
+            &Synthesis {
+                grid: g,
+                plan: &sc.plan,
+                zones: &zones,
+                attackers: &attackers,
+                sensor: sc.sensor,
+                horizon: sc.horizon,
+                mode,
+            },
+            &config,
+            Some(&compare),
+        )
+    })?;
     let took = start.elapsed();
     // Re-verification with certificates before the file is written: every decision time
     // marked verified must have every (a, s) of every zone Secure under the certified
@@ -232,45 +256,61 @@ pub fn run(args: Args) -> Result<ExitCode> {
         }
         None => println!("not written (give -o FILE to write the custom schedule)"),
     }
-    // Comparison.
-    let k_max = args.max_k.unwrap_or(sc.horizon).min(sc.horizon).max(1);
-    let robots = sc.plan.num_robots();
-    let n_times = sc.horizon.max(1);
-    let best = |grouped: bool| -> Result<Option<(usize, Schedule)>> {
-        let mut best = None;
-        for k in 1..=k_max {
-            let s = if grouped {
-                Schedule::pk(k, k, robots, n_times)
-            } else {
-                Schedule::pk(1, k, robots, n_times)
+    // Comparison: with the certified engine, computed with the synthesis (its engine and
+    // its cache of certificates and proven attacks); with the paper engines, by verifying
+    // each schedule.
+    let comparison = match comparison {
+        Some(c) => c,
+        None => {
+            let best = |grouped: bool| -> Result<Option<usize>> {
+                let mut best = None;
+                for k in 1..=k_max {
+                    let s = Schedule::pk(if grouped { k } else { 1 }, k, robots, n_times);
+                    let (ok, n) =
+                        pool.install(|| verify_schedule(&sc, &zones, &s, &attackers, &config))?;
+                    if ok == n {
+                        best = Some(k);
+                    }
+                }
+                Ok(best)
             };
-            let (ok, n) = pool.install(|| verify_schedule(&sc, &zones, &s, &attackers, &config))?;
-            if ok == n {
-                best = Some((k, s));
+            Comparison {
+                synthesized: pool
+                    .install(|| verify_schedule(&sc, &zones, &ann.schedule, &attackers, &config))?,
+                one_k: best(false)?,
+                k_k: best(true)?,
+                others: vec![
+                    pool.install(|| verify_schedule(&sc, &zones, &robust, &attackers, &config))?
+                ],
+                decisions: 0,
             }
         }
-        Ok(best)
     };
     println!(
         "{:<28}  {:>14}  {:>22}",
         "schedule", "avg lookahead", "verified (a, s)"
     );
-    let (ok, n) =
-        pool.install(|| verify_schedule(&sc, &zones, &ann.schedule, &attackers, &config))?;
+    let (ok, n) = comparison.synthesized;
     println!(
         "{:<28}  {:>14.2}  {:>22}",
         format!("synthesized ({})", args.mode),
         average_lookahead(&ann.schedule, times, t),
         format!("{ok}/{n}")
     );
-    for (grouped, name) in [(false, "(1,k)"), (true, "(k,k)")] {
-        match best(grouped)? {
-            Some((k, s)) => println!(
-                "{:<28}  {:>14.2}  {:>22}",
-                format!("largest verified {name}: k={k}"),
-                average_lookahead(&s, times, t),
-                "all"
-            ),
+    for (best, grouped, name) in [
+        (comparison.one_k, false, "(1,k)"),
+        (comparison.k_k, true, "(k,k)"),
+    ] {
+        match best {
+            Some(k) => {
+                let s = Schedule::pk(if grouped { k } else { 1 }, k, robots, n_times);
+                println!(
+                    "{:<28}  {:>14.2}  {:>22}",
+                    format!("largest verified {name}: k={k}"),
+                    average_lookahead(&s, times, t),
+                    "all"
+                )
+            }
             None => println!(
                 "{:<28}  {:>14}  {:>22}",
                 format!("{name}, k in 1..={k_max}"),
@@ -279,9 +319,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
             ),
         }
     }
-    let robust = Schedule::from_spec(&ScheduleSpec::Robust, &sc.plan, n_times)
-        .map_err(|e| anyhow::anyhow!(e))?;
-    let (ok, n) = pool.install(|| verify_schedule(&sc, &zones, &robust, &attackers, &config))?;
+    let (ok, n) = comparison.others[0];
     println!(
         "{:<28}  {:>14.2}  {:>22}",
         "robust",

@@ -130,44 +130,302 @@ impl Checker<'_, '_> {
     }
 }
 
+/// What the synthesis knows about one `(zone, attacker, s)` across the rows it tried.
+#[derive(Default)]
+struct Entry {
+    /// The witnesses of the last certificate the trusted checker accepted here (for some
+    /// row at `s`).
+    secure: Option<Vec<checker::bitset::DeltaContinuation>>,
+    /// The prefixes `L_i` of a row for which an attack was proven here.
+    attack: Option<Vec<usize>>,
+}
+
 /// Decides "is this row `Secure` at `s` for every zone and attacker" with the certified
-/// engine ([`crate::CertifiedEngine`]); every `Secure` behind a `true` passed the trusted
-/// checker for that row.
+/// engine ([`crate::CertifiedEngine`]), keeping per `(zone, attacker, s)` what earlier rows
+/// taught ([`Entry`]):
+/// - a certificate accepted for a row at `s` whose witnesses are all in `Y(s)` of the new
+///   row (each deviation starts at or after the new prefix) certifies the new row (Lemma 1
+///   of docs/certified.md with `s' = s`): with `trust_carried`, that answer is taken
+///   without a new check (the synthesis: its schedule is re-verified by the engine before
+///   it is used); otherwise it goes to the trusted checker as the first set `W`
+///   ([`crate::RowDecider::decide_with`]);
+/// - an attack proven for a row at `s` is an attack for every row whose prefixes are at
+///   least as long (Lemma 2 with `s' = s`: `Y(s)` only shrinks), so such a row is not
+///   decided again.
+///
+/// So growing one robot's horizon re-decides only the attackers whose certificate has a
+/// witness that moves that robot before its new prefix ends.
 struct CertifiedChecker<'v, 'a> {
     deciders: &'v [crate::RowDecider<'a>],
     attackers: &'v [usize],
+    /// `H`: prefixes are `min(h_i(s), H + 1)`.
+    horizon: usize,
+    /// Decision times `0..times`.
+    times: usize,
+    /// Per `((zone · attackers) + attacker index) · times + s`.
+    cache: Vec<std::sync::Mutex<Entry>>,
+    /// Take a carried certificate without a new check (see above).
+    trust_carried: bool,
+    /// The `(zone, attacker index, s)` that failed last: tried first by the next schedule.
+    last_failure: Option<(usize, usize, usize)>,
     computed: usize,
     /// The first engine error met (a rejected certificate); it ends the synthesis.
     error: Option<instances::EngineError>,
 }
 
+/// The answer of [`CertifiedChecker::one`].
+enum One {
+    /// Secure, decided now.
+    Decided,
+    /// Secure by a carried certificate, without a decision.
+    Carried,
+    /// Not Secure (decided now, or a proven attack of a shorter row).
+    Fails(bool),
+}
+
 impl CertifiedChecker<'_, '_> {
-    fn check(&mut self, s: usize, row: &[usize]) -> bool {
+    fn new<'v, 'a>(
+        deciders: &'v [crate::RowDecider<'a>],
+        attackers: &'v [usize],
+        horizon: usize,
+        times: usize,
+    ) -> CertifiedChecker<'v, 'a> {
+        let cells = deciders.len() * attackers.len() * times;
+        CertifiedChecker {
+            deciders,
+            attackers,
+            horizon,
+            times,
+            cache: (0..cells).map(|_| Default::default()).collect(),
+            trust_carried: true,
+            last_failure: None,
+            computed: 0,
+            error: None,
+        }
+    }
+
+    /// Decides `(attackers[ai], s)` of zone `z` for `row` (prefixes `fixed`) with the cache.
+    fn one(
+        &self,
+        z: usize,
+        ai: usize,
+        s: usize,
+        row: &[usize],
+        fixed: &[usize],
+        error: &std::sync::Mutex<Option<instances::EngineError>>,
+    ) -> One {
+        let k = (z * self.attackers.len() + ai) * self.times + s;
+        let mut entry = self.cache[k]
+            .lock()
+            .expect("no panic while holding the lock");
+        if entry
+            .attack
+            .as_ref()
+            .is_some_and(|l| fixed.iter().zip(l).all(|(f, l)| f >= l))
+        {
+            return One::Fails(false);
+        }
+        let carried = entry
+            .secure
+            .as_ref()
+            .filter(|w| w.iter().all(|y| y.respects(fixed)));
+        if self.trust_carried && carried.is_some() {
+            return One::Carried;
+        }
+        let a = self.attackers[ai];
+        match self.deciders[z].decide_with(a, s, row, entry.secure.as_deref()) {
+            Ok(d) => match d.outcome {
+                instances::Outcome::Secure { certificate } => {
+                    entry.secure = Some(certificate.map(|c| c.deltas).unwrap_or_default());
+                    One::Decided
+                }
+                instances::Outcome::Attack { .. } => {
+                    entry.attack = Some(fixed.to_vec());
+                    One::Fails(true)
+                }
+                _ => One::Fails(true),
+            },
+            Err(e) => {
+                error
+                    .lock()
+                    .expect("no panic while holding the lock")
+                    .get_or_insert(e);
+                One::Fails(true)
+            }
+        }
+    }
+
+    /// Whether `row` is Secure at `s` for every zone and attacker (stops at the first
+    /// answer that is not). With `count`, decides every one and returns how many are
+    /// Secure instead (`Err(count)`: some were not).
+    fn run(&mut self, s: usize, row: &[usize], count: bool) -> Result<usize, usize> {
         use rayon::prelude::*;
+        use std::sync::atomic::{AtomicUsize, Ordering};
+        let fixed: Vec<usize> = row.iter().map(|&h| h.min(self.horizon + 1)).collect();
+        let na = self.attackers.len();
         let jobs: Vec<(usize, usize)> = (0..self.deciders.len())
-            .flat_map(|z| self.attackers.iter().map(move |&a| (z, a)))
+            .flat_map(|z| (0..na).map(move |ai| (z, ai)))
             .collect();
         let error = std::sync::Mutex::new(None);
-        let computed = std::sync::atomic::AtomicUsize::new(0);
-        // `all` stops at the first answer that is not Secure.
-        let ok = jobs.par_iter().all(|&(z, a)| {
-            computed.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-            match self.deciders[z].decide(a, s, row) {
-                Ok(d) => d.is_secure(),
-                Err(e) => {
-                    error
+        let computed = AtomicUsize::new(0);
+        let secure = AtomicUsize::new(0);
+        let failed = std::sync::Mutex::new(None);
+        let me = &*self;
+        let job = |&(z, ai): &(usize, usize)| -> bool {
+            match me.one(z, ai, s, row, &fixed, &error) {
+                One::Decided => {
+                    computed.fetch_add(1, Ordering::Relaxed);
+                    secure.fetch_add(1, Ordering::Relaxed);
+                    true
+                }
+                One::Carried => {
+                    secure.fetch_add(1, Ordering::Relaxed);
+                    true
+                }
+                One::Fails(decided) => {
+                    if decided {
+                        computed.fetch_add(1, Ordering::Relaxed);
+                    }
+                    failed
                         .lock()
                         .expect("no panic while holding the lock")
-                        .get_or_insert(e);
+                        .get_or_insert((z, ai, s));
                     false
                 }
             }
-        });
+        };
+        let ok = if count {
+            jobs.par_iter().map(job).filter(|&b| !b).count() == 0
+        } else {
+            // `all` stops at the first answer that is not Secure.
+            jobs.par_iter().all(job)
+        };
         self.computed += computed.into_inner();
+        if let Some(f) = failed
+            .into_inner()
+            .expect("no panic while holding the lock")
+        {
+            self.last_failure = Some(f);
+        }
         if let Some(e) = error.into_inner().expect("no panic while holding the lock") {
             self.error.get_or_insert(e);
         }
-        ok
+        let n = secure.into_inner();
+        if ok {
+            Ok(n)
+        } else {
+            Err(n)
+        }
+    }
+
+    fn check(&mut self, s: usize, row: &[usize]) -> bool {
+        self.run(s, row, false).is_ok()
+    }
+
+    /// Whether `schedule` is Secure at every decision time for every zone and attacker,
+    /// trying first the decision that failed last (a proven attack there usually ends the
+    /// check at once), then the times in order.
+    fn schedule_secure(&mut self, schedule: &Schedule) -> bool {
+        let row = |s: usize| -> Vec<usize> {
+            (0..schedule.horizons.len())
+                .map(|i| schedule.horizon(i, s))
+                .collect()
+        };
+        if let Some((z, ai, s)) = self.last_failure {
+            let r = row(s);
+            let fixed: Vec<usize> = r.iter().map(|&h| h.min(self.horizon + 1)).collect();
+            let error = std::sync::Mutex::new(None);
+            let answer = self.one(z, ai, s, &r, &fixed, &error);
+            if let Some(e) = error.into_inner().expect("no panic while holding the lock") {
+                self.error.get_or_insert(e);
+            }
+            match answer {
+                One::Fails(decided) => {
+                    self.computed += usize::from(decided);
+                    return false;
+                }
+                One::Decided => self.computed += 1,
+                One::Carried => {}
+            }
+        }
+        (0..self.times).all(|s| self.check(s, &row(s)))
+    }
+
+    /// Secure decisions and all decisions of `schedule` over every zone and decision time.
+    fn schedule_counts(&mut self, schedule: &Schedule) -> (usize, usize) {
+        let mut ok = 0;
+        for s in 0..self.times {
+            let row: Vec<usize> = (0..schedule.horizons.len())
+                .map(|i| schedule.horizon(i, s))
+                .collect();
+            ok += match self.run(s, &row, true) {
+                Ok(n) | Err(n) => n,
+            };
+        }
+        (ok, self.times * self.deciders.len() * self.attackers.len())
+    }
+}
+
+/// What [`Synthesis::run_compared`] compares the synthesized schedule with.
+#[derive(Clone, Debug)]
+pub struct CompareWith<'s> {
+    /// Largest `k` of the `(1,k)` and `(k,k)` schedules (at least 1).
+    pub k_max: usize,
+    /// Decision times of the `(p,k)` schedules built ([`Schedule::pk`]).
+    pub num_times: usize,
+    /// More schedules whose Secure decisions are counted (e.g. robust).
+    pub others: &'s [Schedule],
+}
+
+/// The comparison of [`Synthesis::run_compared`]. Every count and every "verified" here is
+/// made of `Secure` answers whose certificates the trusted checker accepted for that
+/// schedule's row (no answer is carried without a check).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Comparison {
+    /// Secure decisions and all decisions of the synthesized schedule (every zone, attacker
+    /// and decision time).
+    pub synthesized: (usize, usize),
+    /// The largest `k ≤ k_max` whose `(1,k)` schedule is Secure everywhere (`None`: none).
+    pub one_k: Option<usize>,
+    /// The same for `(k,k)`.
+    pub k_k: Option<usize>,
+    /// [`Comparison::synthesized`] for each of [`CompareWith::others`].
+    pub others: Vec<(usize, usize)>,
+    /// Decisions computed for the comparison (carried answers not counted).
+    pub decisions: usize,
+}
+
+impl CertifiedChecker<'_, '_> {
+    /// The comparison of [`Synthesis::run_compared`]; answers are checked (no carried answer
+    /// taken unchecked). For `(1,k)` and `(k,k)`: `k` from `k_max` down, the first schedule
+    /// Secure everywhere; a schedule fails at its first answer that is not Secure (tried
+    /// first where the previous one failed). The result is the largest such `k`: every
+    /// larger one had a decision that is not Secure.
+    fn compare(&mut self, synthesized: &Schedule, with: &CompareWith<'_>) -> Comparison {
+        self.trust_carried = false;
+        let before = self.computed;
+        let synthesized = self.schedule_counts(synthesized);
+        let robots = self.deciders[0].robots();
+        let largest = |grouped: bool, me: &mut Self| -> Option<usize> {
+            (1..=with.k_max.max(1)).rev().find(|&k| {
+                let p = if grouped { k } else { 1 };
+                me.schedule_secure(&Schedule::pk(p, k, robots, with.num_times))
+            })
+        };
+        let one_k = largest(false, self);
+        let k_k = largest(true, self);
+        let others = with
+            .others
+            .iter()
+            .map(|o| self.schedule_counts(o))
+            .collect();
+        Comparison {
+            synthesized,
+            one_k,
+            k_k,
+            others,
+            decisions: self.computed - before,
+        }
     }
 }
 
@@ -288,6 +546,21 @@ impl Synthesis<'_> {
     /// An invalid problem (plan, zones, attackers, `H`) or an engine's internal error, as
     /// the engine error of the prover's name.
     pub fn run(&self, prover: Prover<'_>) -> Result<Announcement, instances::EngineError> {
+        Ok(self.run_compared(prover, None)?.0)
+    }
+
+    /// [`Synthesis::run`], then, with the certified prover and `compare` given, the
+    /// comparison of `hola announce` on the same engine and the same per-decision cache
+    /// (certificates and proven attacks of earlier rows, [`CertifiedChecker`]); `None` for the
+    /// paper prover or without `compare`.
+    ///
+    /// # Errors
+    /// As [`Synthesis::run`].
+    pub fn run_compared(
+        &self,
+        prover: Prover<'_>,
+        compare: Option<&CompareWith<'_>>,
+    ) -> Result<(Announcement, Option<Comparison>), instances::EngineError> {
         let p = self;
         let robots = p.plan.num_robots();
         let name = match prover {
@@ -311,33 +584,43 @@ impl Synthesis<'_> {
                     cache: vec![None; zones.len() * p.attackers.len()],
                     computed: 0,
                 }));
-                Ok(synthesize_in(
-                    &mut oracle,
-                    times,
-                    robots,
-                    p.horizon,
-                    p.mode,
-                    false,
-                ))
+                let out = synthesize_in(&mut oracle, times, robots, p.horizon, p.mode, false);
+                Ok((out, None))
             }
             Prover::Certified(engine) => {
                 let deciders = views()
                     .map(|view| engine.prepare_rows(view))
                     .collect::<Result<Vec<_>, _>>()?;
                 let times = 0..p.plan.makespan().min(p.horizon);
-                let mut oracle = Oracle::Certified(CertifiedChecker {
-                    deciders: &deciders,
-                    attackers: p.attackers,
-                    computed: 0,
-                    error: None,
-                });
-                let out = synthesize_in(&mut oracle, times, robots, p.horizon, p.mode, true);
+                let n = times.len();
+                let mut oracle =
+                    Oracle::Certified(CertifiedChecker::new(&deciders, p.attackers, p.horizon, n));
+                let mut out = synthesize_in(&mut oracle, times, robots, p.horizon, p.mode, true);
                 if let Oracle::Certified(c) = &mut oracle {
+                    // Rows taken on carried certificates: every verified row goes through
+                    // the trusted checker now (a row it does not accept is unverified).
+                    c.trust_carried = false;
+                    for s in 0..n {
+                        if out.verified[s] {
+                            let row: Vec<usize> =
+                                (0..robots).map(|i| out.schedule.horizon(i, s)).collect();
+                            out.verified[s] = c.check(s, &row);
+                        }
+                    }
                     if let Some(e) = c.error.take() {
                         return Err(e);
                     }
+                    out.decisions_computed = c.computed;
+                    let comparison = match compare {
+                        Some(w) => Some(c.compare(&out.schedule, w)),
+                        None => None,
+                    };
+                    if let Some(e) = c.error.take() {
+                        return Err(e);
+                    }
+                    return Ok((out, comparison));
                 }
-                Ok(out)
+                unreachable!("the certified prover's oracle")
             }
         }
     }
@@ -474,6 +757,31 @@ fn synthesize_in(
                 } else {
                     horizon + 1
                 };
+                if downward {
+                    // Secure is closed under shorter rows (module docs of `Prover`): the
+                    // largest horizon is found by trying the cap, then binary search.
+                    if row[i] >= cap {
+                        continue;
+                    }
+                    let mut cand = row.clone();
+                    cand[i] = cap;
+                    if oracle.check(s, &cand, None) {
+                        row = cand;
+                        continue;
+                    }
+                    let (mut lo, mut hi) = (row[i], cap - 1);
+                    while lo < hi {
+                        let mid = (lo + hi).div_ceil(2);
+                        cand[i] = mid;
+                        if oracle.check(s, &cand, None) {
+                            lo = mid;
+                        } else {
+                            hi = mid - 1;
+                        }
+                    }
+                    row[i] = lo;
+                    continue;
+                }
                 while row[i] < cap {
                     let mut cand = row.clone();
                     cand[i] += 1;

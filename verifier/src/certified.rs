@@ -208,8 +208,30 @@ impl RowDecider<'_> {
     /// Decides `(a, s)` when robot `i` has announced its positions `u < row[i]`
     /// (`row[i] ≥ s + 2`).
     pub fn decide(&self, a: usize, s: usize, row: &[usize]) -> Result<Decision, EngineError> {
+        self.decide_with(a, s, row, None)
+    }
+
+    /// The number of robots of the problem (the length of a row).
+    pub fn robots(&self) -> usize {
+        self.prepared.n
+    }
+
+    /// [`RowDecider::decide`], starting from `hint`: the witnesses of a certificate that the
+    /// trusted checker accepted at this very `(a, s)` for another row. Its witnesses that are
+    /// in `Y(s)` of `row` (they respect its prefixes) are the first members of `W`; when all
+    /// of them are, the certificate goes to the trusted checker without a search (no walk
+    /// survives a set of continuations whatever the row; the row only decides which
+    /// continuations are in `Y(s)`: docs/certified.md, "Carrying certificates"). The answer
+    /// is checked as every other: a `Secure` passed the trusted checker for `row`.
+    pub fn decide_with(
+        &self,
+        a: usize,
+        s: usize,
+        row: &[usize],
+        hint: Option<&[DeltaContinuation]>,
+    ) -> Result<Decision, EngineError> {
         let mut sc = Scratch::new(self.prepared.view.grid);
-        self.prepared.decide_row(a, s, row, &mut sc, None)
+        self.prepared.decide_hinted(a, s, row, &mut sc, None, hint)
     }
 }
 
@@ -1084,6 +1106,41 @@ impl<'p> Prepared<'p> {
         }
     }
 
+    /// Whether no continuation of `Y(s)` (prefixes `fixed`) can refute the candidate `p`
+    /// (`p_s..p_e`, undetected under `x` and ending on `x_e^a` when `e < H`), by distance
+    /// alone (docs/certified.md, "Attacks proven by distance"): `L_a > e`, and every robot
+    /// `j ≠ a` with `L_j ≤ e` is, at every `t ∈ [L_j, e]`, farther (Manhattan) than
+    /// `t - L_j + 1 + R` from both `p_t` and `x_t^a`, `R` a Manhattan bound of the sensing
+    /// range (at least 1, which also covers collisions and swaps). Then every `y ∈ Y(s)`
+    /// detects `p` at a `t ∈ (s, e]` exactly when `x` does (detection is pairwise, and a
+    /// robot that cannot deviate by `t` or cannot come near is on `x` or out of range),
+    /// which it does not, and `y_e^a = x_e^a = p_e`: `p` is a stealthy attack (SEMANTICS §5).
+    fn unrefutable_by_distance(&self, a: usize, s: usize, p: &[Cell], fixed: &[usize]) -> bool {
+        let e = s + p.len() - 1;
+        if fixed[a] <= e {
+            return false;
+        }
+        let g = self.view.grid;
+        let r = match self.view.sensor {
+            instances::SensorModel::VonNeumann => 1,
+            instances::SensorModel::Moore => 2,
+            instances::SensorModel::Manhattan(r) => r.max(1),
+            instances::SensorModel::Chebyshev(r) => (2 * r).max(1),
+        } as usize;
+        (0..self.n).all(|j| {
+            let l = fixed[j];
+            if j == a || l > e {
+                return true;
+            }
+            let from = self.at(j, l - 1);
+            (l.max(s + 1)..=e).all(|t| {
+                let reach = t - l + 1 + r;
+                g.manhattan(from, p[t - s]) as usize > reach
+                    && g.manhattan(from, self.at(a, t)) as usize > reach
+            })
+        })
+    }
+
     /// An attack at `(a, s)` carried from an earlier proven one (docs/certified.md,
     /// "Carrying attacks"): if the walk `p` proven at `(a, s0)` (for `Y(s0)` with prefixes
     /// `L⁰`) follows the plan through `s` (`p_t = x_t^a`, `s0 ≤ t ≤ s`), still visits `F`
@@ -1094,13 +1151,26 @@ impl<'p> Prepared<'p> {
         let last = self.last_attack[a].lock().ok()?;
         let (s0, l0, walk) = last.as_ref()?;
         let (s0, k) = (*s0, s.checked_sub(*s0)?);
-        if k == 0 || k + 1 >= walk.len() {
+        // k = 0: the same decision time with a row at least as long (Lemma 2 with s' = s)
+        if k + 1 >= walk.len() {
             return None;
         }
         let on_plan = (0..=k).all(|u| walk[u] == self.at(a, s0 + u));
         let dominated = fixed.iter().zip(l0).all(|(f, l)| f >= l);
         let visits = (k + 1..walk.len()).any(|u| self.forb_at(s0 + u).contains(walk[u]));
         (on_plan && dominated && visits).then(|| walk[k..].to_vec())
+    }
+
+    /// A schedule whose row at `s` is `announced` (every earlier entry too, so that it is
+    /// non-decreasing), or `None` when `announced` is the problem's own row at `s`. Only
+    /// the row at `s` is read by a query of `(a, s)` (SEMANTICS §3: `Y(s)` depends on the
+    /// horizons `h_i(s)` alone).
+    fn row_schedule(&self, s: usize, announced: &[usize]) -> Option<instances::Schedule> {
+        let own = (0..self.n).all(|i| self.view.schedule.horizon(i, s) == announced[i]);
+        (!own).then(|| instances::Schedule {
+            label: format!("row at s = {s}"),
+            horizons: announced.iter().map(|&h| vec![h; s + 1]).collect(),
+        })
     }
 
     /// Decides `(a, s)` with the schedule's horizons.
@@ -1116,7 +1186,21 @@ impl<'p> Prepared<'p> {
         s: usize,
         announced: &[usize],
         sc: &mut Scratch,
+        log: Option<&mut Vec<Round>>,
+    ) -> Result<Decision, EngineError> {
+        self.decide_hinted(a, s, announced, sc, log, None)
+    }
+
+    /// [`Prepared::decide_row`] starting from the witnesses `hint` of a certificate
+    /// accepted at this `(a, s)` for another row ([`RowDecider::decide_with`]).
+    fn decide_hinted(
+        &self,
+        a: usize,
+        s: usize,
+        announced: &[usize],
+        sc: &mut Scratch,
         mut log: Option<&mut Vec<Round>>,
+        hint: Option<&[DeltaContinuation]>,
     ) -> Result<Decision, EngineError> {
         self.view.check_query(a, s)?;
         if s >= self.view.decision_times().end {
@@ -1144,7 +1228,16 @@ impl<'p> Prepared<'p> {
             // are tried first; if all are and it was accepted at a time ≤ s, it certifies s
             // as it is (docs/certified.md, "Carrying certificates")
             let mut carried_whole = false;
-            if !known {
+            if let (false, Some(hint)) = (known, hint) {
+                w.extend(
+                    hint.iter()
+                        .filter(|y| y.respects(&fixed))
+                        .cloned()
+                        .map(Member::new),
+                );
+                carried_whole = w.len() == hint.len();
+            }
+            if !known && !carried_whole && hint.is_none() {
                 let last = self.last[a].lock().map(|l| l.clone()).unwrap_or(None);
                 if let Some(c) = last {
                     let total = c.witnesses.len();
@@ -1197,6 +1290,13 @@ impl<'p> Prepared<'p> {
                 if let Some(reason) = budget {
                     return early(Outcome::Unknown { reason }, effort, w.len() + 1);
                 }
+                if self.cfg.refuter.is_some() && self.unrefutable_by_distance(a, s, &p, &fixed) {
+                    // What the refuter would prove (UNSAT), without its formula.
+                    if let Ok(mut l) = self.last_attack[a].lock() {
+                        *l = Some((s, fixed.clone(), p.clone()));
+                    }
+                    return early(Outcome::Attack { walk: p }, effort, w.len() + 1);
+                }
                 let mut found = None;
                 for j in self
                     .witness_order(a, s, &p, &fixed)
@@ -1220,7 +1320,18 @@ impl<'p> Prepared<'p> {
                 }
                 if found.is_none() {
                     if let Some(r) = &self.cfg.refuter {
-                        match r.refute(&self.view, a, s, &p) {
+                        // The refuter reads the horizons from its problem's schedule: give
+                        // it the row being decided, not the problem's schedule (they differ
+                        // for rows of an announcement synthesis, `RowDecider`).
+                        let row_schedule = self.row_schedule(s, announced);
+                        let view = match &row_schedule {
+                            Some(schedule) => ProblemView {
+                                schedule,
+                                ..self.view
+                            },
+                            None => self.view,
+                        };
+                        match r.refute(&view, a, s, &p) {
                             Refutation::Refuted(y) => {
                                 if let Some(l) = log.as_deref_mut() {
                                     l.push(Round {
@@ -1233,7 +1344,7 @@ impl<'p> Prepared<'p> {
                             }
                             Refutation::Unrefutable => {
                                 if let Ok(mut l) = self.last_attack[a].lock() {
-                                    *l = Some((s, self.view.fixed(s), p.clone()));
+                                    *l = Some((s, fixed.clone(), p.clone()));
                                 }
                                 let attack = Outcome::Attack { walk: p };
                                 return early(attack, effort, w.len() + 1);
