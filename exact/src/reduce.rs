@@ -77,6 +77,14 @@
 //! [`SatRefuter`] keeps one cache per thread (the certified engine decides one `(a, s)` per
 //! thread at a time), keyed by a fingerprint of the problem and `(a, s)`.
 //!
+//! **Direct robots first.** Before a formula over the closed set `R` is built (no cached
+//! formula covers it), the whole walk is asked over the direct robots `D` of reduction 2
+//! (before the closure) when `D` has at most half of `R`: with the others constant on `x`
+//! (models are continuations of `Y(s)`, so SAT refutes) and then with the others left out
+//! (a relaxation whose models include every `y ∈ Y(s)` restricted to `D`; only `D` takes
+//! part in detection events, so UNSAT proves the walk unrefutable). Neither answering: the
+//! exact formula as below ([`QueryCache`], `ask_direct`).
+//!
 //! Across decision times nothing is reused: the prefixes (unit literals), the domains and the
 //! relevant robots all change with `s`, and on the benchmark the SAT stage is reached by
 //! under 2% of the `(a, s)` and costs milliseconds (`docs/exact-at-scale.md`), so sharing a
@@ -322,6 +330,7 @@ fn reduced_domains(
     rel: &[bool],
     end: usize,
     tight: bool,
+    relaxed: bool,
 ) -> (Vec<Option<Vec<CellSet>>>, Vec<CellSet>) {
     let g = view.grid;
     let n = view.robots();
@@ -334,7 +343,7 @@ fn reduced_domains(
             CellSet::from_cells(
                 nc,
                 (0..n)
-                    .filter(|&i| !rel[i] || t < fixed[i])
+                    .filter(|&i| if rel[i] { t < fixed[i] } else { !relaxed })
                     .map(|i| view.plan.at(i, t)),
             )
         })
@@ -391,12 +400,27 @@ fn reduced_estimate(
 /// and for the swaps, at most `4 R K_t` clauses of 4 literals (every cell of a domain has at
 /// most 4 neighbours, each in at most `R` domains).
 fn reduced_bound(view: &ProblemView<'_>, end: usize, domains: &[Option<Vec<CellSet>>]) -> u64 {
-    let robots = domains.iter().flatten().count() as u64;
+    let vars: Vec<&Vec<CellSet>> = domains.iter().flatten().collect();
+    let (size, cells) = size_bound(&vars, end);
+    let tables = reduced_table_bytes(
+        view.robots(),
+        view.horizon,
+        end,
+        view.grid.num_cells(),
+        cells,
+    );
+    size.bytes().saturating_add(tables)
+}
+
+/// The bound of [`reduced_bound`] on each count of [`crate::size::mapf_size`] over
+/// `domains` (`t = 0..=end`), and the number of domain cells.
+fn size_bound(domains: &[&Vec<CellSet>], end: usize) -> (FormulaSize, u64) {
+    let robots = domains.len() as u64;
     let mut size = FormulaSize::default();
     let mut cells = 0u64;
     for t in 0..=end {
         let mut kt = 0u64;
-        for d in domains.iter().flatten() {
+        for d in domains {
             let Some(now) = d.get(t) else { continue };
             let k = now.count() as u64;
             kt += k;
@@ -409,14 +433,53 @@ fn reduced_bound(view: &ProblemView<'_>, end: usize, domains: &[Option<Vec<CellS
         size.clauses += 6 * kt + 4 * robots * kt;
         size.literals += 12 * kt + 16 * robots * kt;
     }
-    let tables = reduced_table_bytes(
-        view.robots(),
-        view.horizon,
-        end,
-        view.grid.num_cells(),
-        cells,
-    );
-    size.bytes().saturating_add(tables)
+    (size, cells)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The cheap bound is above the exact count on every field, on random domains of
+    /// several sizes and densities (seeded, so every run asks the same cases).
+    #[test]
+    fn the_cheap_bound_is_above_the_exact_formula_size() {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for case in 0..200 {
+            let (w, h) = (2 + (next() % 9) as u32, 2 + (next() % 9) as u32);
+            let grid = Grid::new(w, h);
+            let robots = 1 + (next() % 6) as usize;
+            let end = (next() % 6) as usize;
+            let density = 1 + next() % 8;
+            let domains: Vec<Vec<CellSet>> = (0..robots)
+                .map(|_| {
+                    (0..=end)
+                        .map(|_| {
+                            let cells = (0..grid.num_cells())
+                                .filter(|_| next() % 8 < density)
+                                .map(|c| Cell(c as u32));
+                            CellSet::from_cells(grid.num_cells(), cells)
+                        })
+                        .collect()
+                })
+                .collect();
+            let exact = crate::size::mapf_size(&grid, &domains);
+            let refs: Vec<&Vec<CellSet>> = domains.iter().collect();
+            let (bound, _) = size_bound(&refs, end);
+            assert!(
+                bound.vars >= exact.vars
+                    && bound.clauses >= exact.clauses
+                    && bound.literals >= exact.literals,
+                "case {case}: bound {bound:?} below {exact:?}"
+            );
+        }
+    }
 }
 
 /// The continuation query of one `(a, s)` as [`QueryCache::ask`] asks it: the problem,
@@ -448,6 +511,20 @@ impl ReducedQuery {
         rel: Vec<bool>,
         end: usize,
     ) -> Result<ReducedQuery, Stop> {
+        ReducedQuery::build_with(query, rel, end, false)
+    }
+
+    /// [`ReducedQuery::build`]; `relaxed`: the robots outside `rel` are left out (no
+    /// constants, no conflicts with them) instead of kept on `x`. The relaxed formula's
+    /// models restricted to `rel` include the restriction of every `y ∈ Y(s)`, so its UNSAT
+    /// answer (for a walk whose detecting robots are all in `rel`) proves the walk
+    /// unrefutable; its models need not be continuations.
+    fn build_with(
+        query: &QueryAt<'_, '_>,
+        rel: Vec<bool>,
+        end: usize,
+        relaxed: bool,
+    ) -> Result<ReducedQuery, Stop> {
         let QueryAt {
             view,
             a,
@@ -460,7 +537,7 @@ impl ReducedQuery {
         let n = view.robots();
         let nc = g.num_cells();
         let fixed = view.fixed(s);
-        let (sets, occ) = reduced_domains(view, s, &rel, end, reductions.tight_domains);
+        let (sets, occ) = reduced_domains(view, s, &rel, end, reductions.tight_domains, relaxed);
         // The exact estimate only when the cheap upper bound is above the limit.
         if limits
             .max_memory
@@ -611,7 +688,7 @@ impl ReducedQuery {
                 }
             }
             for k in 0..n {
-                if q.rel[k] {
+                if q.rel[k] || relaxed {
                     continue;
                 }
                 let (u, v) = (q.plan[k][t], q.plan[k][t + 1]);
@@ -876,6 +953,29 @@ impl QueryCache {
         } else {
             windows.push(e);
         }
+        {
+            let rel = relevant_robots(view, a, s, walk, &plain, upto, red.relevance);
+            let query = QueryAt {
+                view,
+                a,
+                s,
+                reductions: red,
+                time_limit,
+                limits,
+            };
+            match self.ask_direct(&query, walk, &rel, upto, &plain) {
+                Some(Answer::Refuted(y)) => {
+                    if !refutes(view, a, s, &y, walk) {
+                        return Answer::Error(format!(
+                            "internal: the direct query's continuation at (a = {a}, s = {s}) does not refute the candidate walk"
+                        ));
+                    }
+                    return Answer::Refuted(y);
+                }
+                Some(other) => return other,
+                None => {}
+            }
+        }
         for &u in &windows {
             let end = truncation_end(view, &fixed, u, red.truncation);
             if u < e && end == view.horizon {
@@ -890,14 +990,6 @@ impl QueryCache {
                 time_limit,
                 limits,
             };
-            if let Some(y) = self.ask_direct(&query, walk, u, &rel, end, &plain) {
-                if !refutes(view, a, s, &y, walk) {
-                    return Answer::Error(format!(
-                        "internal: the direct query's continuation at (a = {a}, s = {s}) does not refute the candidate walk"
-                    ));
-                }
-                return Answer::Refuted(y);
-            }
             let ans = self.ask_window(&query, walk, u, rel, end);
             match ans {
                 Answer::Unrefuted if u < e => continue,
@@ -915,23 +1007,27 @@ impl QueryCache {
         unreachable!("the last window is the whole walk")
     }
 
-    /// A refutation of `walk` (window `u`) from the formula over the direct robots of
-    /// reduction 2 only (its closure left out, the other robots constant on `x`), asked
-    /// before a formula over the closed set `rel` is built (when the cached one does not
-    /// cover it and the direct set is smaller). Its models are continuations of `Y(s)`
-    /// (every robot outside it keeps `x`, and the formula forbids conflicts with those
-    /// constants), so a model refutes; UNSAT or a limit says nothing and the exact
-    /// formula is asked next. Refutations are the common answer on the benchmark and the
-    /// direct set is usually a few robots where the closure has most of the fleet.
+    /// The whole walk asked over its direct robots `D` (reduction 2 without its closure)
+    /// before any formula over the closed set `rel` is built (when the cached formula does
+    /// not cover `rel` and `D` has at most half of its robots):
+    /// 1. the robots outside `D` constant on `x`: its models are continuations of `Y(s)`
+    ///    (the formula forbids conflicts with those constants), so SAT refutes the walk;
+    /// 2. the robots outside `D` left out ([`ReducedQuery::build_with`], relaxed): the
+    ///    restriction to `D` of every `y ∈ Y(s)` is a model, and only robots of `D` take part
+    ///    in a detection event of the walk (and `a ∈ D` in the end condition), so UNSAT
+    ///    proves the walk unrefutable.
+    ///
+    /// `None`: neither answered (the exact formula is asked next). Refutations are the
+    /// common answer on the benchmark and `D` is usually a few robots where the closure has
+    /// most of the fleet.
     fn ask_direct(
         &mut self,
         query: &QueryAt<'_, '_>,
         walk: &[Cell],
-        u: usize,
         rel: &[bool],
         end: usize,
         plain: &[Vec<CellSet>],
-    ) -> Option<Continuation> {
+    ) -> Option<Answer> {
         if !query.reductions.relevance
             || self
                 .query
@@ -940,18 +1036,23 @@ impl QueryCache {
         {
             return None;
         }
-        let direct = direct_robots(query.view, query.a, query.s, &walk[..=u - query.s], plain);
+        let direct = direct_robots(query.view, query.a, query.s, walk, plain);
         if direct.iter().filter(|&&d| d).count() * 2 > rel.iter().filter(|&&r| r).count() {
             return None;
         }
-        let mut q = ReducedQuery::build(query, direct, end).ok()?;
-        q.sat.guard.limits = query.limits;
-        let ans = q.query(walk, u);
-        self.add_totals(q.stats());
-        match ans {
-            Answer::Refuted(y) => Some(y),
-            _ => None,
+        let u = query.s + walk.len() - 1;
+        for relaxed in [false, true] {
+            let mut q = ReducedQuery::build_with(query, direct.clone(), end, relaxed).ok()?;
+            q.sat.guard.limits = query.limits;
+            let ans = q.query(walk, u);
+            self.add_totals(q.stats());
+            match (relaxed, ans) {
+                (false, Answer::Refuted(y)) => return Some(Answer::Refuted(y)),
+                (true, Answer::Unrefuted) => return Some(Answer::Unrefuted),
+                _ => {}
+            }
         }
+        None
     }
 
     /// One window of `query`: detection at `t ≤ u` (and the end condition when `u = e`), in

@@ -72,6 +72,12 @@ pub struct Args {
     /// or `paper-reach` (`paper` plus a sound reachability shortcut, unchecked).
     #[arg(long, default_value = "certified")]
     pub engine: EngineKind,
+    /// With the certified engine: the trusted checker of its certificates (as `hola verify
+    /// --checker`); `both` runs the bitset and the reference checker on every certificate
+    /// and stops with an internal error where they disagree (the differential check of the
+    /// two on the whole sweep). Verdicts do not depend on it, so it is not in `settings`.
+    #[arg(long, value_enum, default_value = "bitset")]
+    pub checker: super::verify::CheckerArg,
     #[command(flatten)]
     pub run: super::batch::RunOptions,
 }
@@ -232,6 +238,7 @@ fn run_job(
             engine = engines::registry::EngineConfig::new(args.engine)
                 .with_sat_refuter(args.run.sat_refuter)
                 .with_workers(rayon::current_num_threads())
+                .with_checker(args.checker.kind())
                 .build(plan.num_robots(), g.num_cells());
             experiments::stealthy::Verification::Engine(engine.as_ref())
         }

@@ -295,6 +295,20 @@ pub enum CheckerArg {
     /// The reference checker (`checker::SecureChecker`): state by state,
     /// slower; for comparison.
     Reference,
+    /// Both on every certificate; one accepting what the other rejects is an internal
+    /// error (the differential check of the two checkers).
+    Both,
+}
+
+impl CheckerArg {
+    /// The certified engine's checker of this choice.
+    pub fn kind(self) -> verifier::CheckerKind {
+        match self {
+            CheckerArg::Bitset => verifier::CheckerKind::Bitset,
+            CheckerArg::Reference => verifier::CheckerKind::Reference,
+            CheckerArg::Both => verifier::CheckerKind::Both,
+        }
+    }
 }
 
 /// Runs the command.
@@ -325,10 +339,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         .with_sat_refuter(args.sat_refuter)
         .with_memory(memory)
         .with_workers(workers)
-        .with_checker(match args.checker {
-            CheckerArg::Bitset => verifier::CheckerKind::Bitset,
-            CheckerArg::Reference => verifier::CheckerKind::Reference,
-        });
+        .with_checker(args.checker.kind());
     let engine = config.build(view.robots(), view.grid.num_cells());
     let start = Instant::now();
     let range = match (times.first(), times.last()) {

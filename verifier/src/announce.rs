@@ -535,7 +535,10 @@ pub enum Prover<'e> {
     /// every zone `Secure` with a certificate that the trusted checker accepted, so a fully
     /// verified result is horizon-limiting (SEMANTICS §5). Because `Y(s)` only grows when
     /// horizons shrink, a certificate for a row stays valid for every smaller row: the
-    /// feasible uniform lookaheads at `s` are `1..=k*(s)`, found by binary search.
+    /// feasible uniform lookaheads at `s` are `1..=k*(s)`, found by binary search, and so is
+    /// each robot's horizon in the per-robot pass (the cap first). Certificates and proven
+    /// attacks are kept per `(zone, attacker, s)` across rows (`CertifiedChecker`); the rows
+    /// of the result are checked by the trusted checker before it is returned.
     Certified(&'e crate::CertifiedEngine),
 }
 

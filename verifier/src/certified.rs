@@ -36,7 +36,9 @@
 //!    expected path is replanned so that another robot observes it where `p` is not, or so
 //!    that it disagrees with `p_e` at `e < H`. Robots are tried by how soon they can come
 //!    within sensing range of `p`. Then, if configured, the [`Refuter`] (the exact engine's
-//!    continuation query). The witness joins `W`; repeat from 3.
+//!    continuation query). The witness joins `W`; repeat from 3. With a refuter configured,
+//!    a candidate that no robot allowed to deviate can come near in time is answered
+//!    `Attack` without it (docs/certified.md, Lemma 3: the query would be UNSAT).
 //!    Witnesses are kept as deltas against `x` ([`DeltaContinuation`]); a replanned robot
 //!    follows its plan as long as it can before it leaves for the detecting cell, and the
 //!    attacker's own replanned path stays off `x^a` after it refutes the candidate (one
@@ -81,6 +83,10 @@ pub enum CheckerKind {
     /// [`checker::SecureChecker`]: the reference, one `(t, cell, hit)`
     /// state at a time, every witness expanded to a full plan.
     Reference,
+    /// Both, on every certificate: accepted only when both accept; a certificate that one
+    /// accepts and the other rejects is an internal error naming both answers (the
+    /// differential check of the two checkers on a whole run, e.g. the benchmark sweep).
+    Both,
 }
 
 /// A fault injected into the engine, for tests that show that a wrong certificate never
@@ -293,6 +299,8 @@ enum Checker {
     Bitset(BitsetChecker),
     /// The reference checker and the padded plan (deltas expanded to full plans).
     Reference(SecureChecker, Vec<Vec<Cell>>),
+    /// Both checkers ([`CheckerKind::Both`]; boxed: the largest variant by far).
+    Both(Box<(BitsetChecker, SecureChecker, Vec<Vec<Cell>>)>),
 }
 
 impl Checker {
@@ -312,6 +320,20 @@ impl Checker {
                 let full: Vec<Vec<Vec<Cell>>> = deltas.iter().map(|d| d.to_full(x)).collect();
                 Ok(c.check_with_plan(a, s, announced, plan, &full)?)
             }
+            Checker::Both(both) => {
+                let (b, r, x) = &**both;
+                let full: Vec<Vec<Vec<Cell>>> = deltas.iter().map(|d| d.to_full(x)).collect();
+                let bitset = b.check(a, s, announced, plan, deltas);
+                let reference = r.check_with_plan(a, s, announced, plan, &full);
+                match (bitset, reference) {
+                    (Ok(()), Ok(())) => Ok(()),
+                    (Err(e), Err(_)) => Err(e.into()),
+                    (bitset, reference) => Err(Rejection::Disagree {
+                        bitset: bitset.err().map_or("accepted".into(), |e| e.to_string()),
+                        reference: reference.err().map_or("accepted".into(), |e| e.to_string()),
+                    }),
+                }
+            }
         }
     }
 }
@@ -326,6 +348,14 @@ enum Rejection {
     /// The reference checker's reason.
     #[error("{0}")]
     Reference(#[from] checker::Flaw),
+    /// [`CheckerKind::Both`]: one checker accepted, the other rejected.
+    #[error("the trusted checkers disagree: bitset {bitset}, reference {reference}")]
+    Disagree {
+        /// The bitset checker's answer.
+        bitset: String,
+        /// The reference checker's answer.
+        reference: String,
+    },
 }
 
 /// A certificate carried from one decision time of an attacker to the next (docs/certified.md,
@@ -421,6 +451,11 @@ impl<'p> Prepared<'p> {
                 SecureChecker::new(&view.statement(0, 0)).map_err(|e| refused(&e))?,
                 view.padded_plan(),
             ),
+            CheckerKind::Both => Checker::Both(Box::new((
+                BitsetChecker::new(&view.statement(0, 0)).map_err(|e| refused(&e))?,
+                SecureChecker::new(&view.statement(0, 0)).map_err(|e| refused(&e))?,
+                view.padded_plan(),
+            ))),
         };
         let mut ga = g.free().clone();
         ga.union_with(view.forbidden.ever());

@@ -51,12 +51,16 @@ fn staged_pipeline_agrees_with_the_sat_engine_on_the_families() {
                             full.outcome,
                             case.summary()
                         );
-                        if matches!(d.outcome, Outcome::Attack { .. }) {
-                            // proven by the SAT stage here, or carried without a round from
+                        if let Outcome::Attack { walk } = &d.outcome {
+                            // proven by the SAT stage here, carried without a round from
                             // the attacker's earlier SAT-proven walk (docs/certified.md,
-                            // Lemma 2); the exact engine confirmed the verdict above
+                            // Lemma 2), or by distance, which needs the walk to end before
+                            // the attacker's own prefix does (Lemma 3); the exact engine
+                            // confirmed the verdict above
+                            let e = s + walk.len() - 1;
+                            let by_distance = e < view.fixed(s)[a];
                             assert!(
-                                st.stage == Stage::Sat || d.effort.rounds == 0,
+                                st.stage == Stage::Sat || d.effort.rounds == 0 || by_distance,
                                 "an attack needs the SAT stage (or a carried proof): {:?}",
                                 st.stage
                             );
