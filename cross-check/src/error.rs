@@ -24,8 +24,16 @@ pub enum Error {
         count: u64,
     },
     /// No exhaustive bound has this name.
-    #[error("unknown bound `{0}` (known: tiny, small, three, medium)")]
+    #[error("unknown bound `{0}` (known: tiny, small, three-line, four-line, three, medium)")]
     UnknownBound(String),
+    /// A proof record that cannot be read, merged or replayed: the file and the rule broken.
+    #[error("{}: {why}", path.display())]
+    Record {
+        /// The record file.
+        path: PathBuf,
+        /// What is wrong with it.
+        why: String,
+    },
     /// A seed gave no case.
     #[error(transparent)]
     Skip(#[from] families::Skip),

@@ -10,7 +10,8 @@
 //! - [`driver`]: the run over many cases (rayon), JSON Lines, summary tables with 95% Wilson
 //!   intervals, shrinking and drawing of findings;
 //! - [`shrink`]: delta debugging, local search, mechanism signatures;
-//! - [`exhaustive`]: the exhaustive small-scope mode with symmetry reduction;
+//! - [`exhaustive`]: the exhaustive small-scope mode with symmetry reduction and a checked
+//!   ground truth; [`proof`]: its proof records, shard merging and sampled replay;
 //! - [`plots`]: gap vs `k`, gap vs density, announcement-loss histogram (plotters), and
 //!   the announcement loss per plan.
 #![deny(missing_docs)]
@@ -22,6 +23,7 @@ mod error;
 pub mod exhaustive;
 pub mod plots;
 pub mod progress;
+pub mod proof;
 pub mod run;
 pub mod shrink;
 pub mod stats;

@@ -34,10 +34,26 @@ pub struct Args {
     /// Engines compared against exact, comma-separated (default: all).
     #[arg(long)]
     pub engines: Option<String>,
-    /// Exhaustive small-scope mode with this bound (`tiny`, `small`, `three`, `medium`).
+    /// Exhaustive small-scope mode with this bound (`tiny`, `small`, `three-line`,
+    /// `four-line`, `three`, `medium`; docs/cross-check.md). Writes a proof record
+    /// (`--proof`); `--shard i/n` runs every `n`-th canonical plan, `hola merge` joins the
+    /// records; `--seed` seeds the exact-vs-brute sample; `--out` receives each engine's
+    /// smallest violation (YAML + SVG).
     #[arg(long)]
     pub exhaustive: Option<String>,
-    /// Run only the cases `i` with `index % n == i`, as `i/n`.
+    /// The proof record of an exhaustive run (default: `BOUND.proof.json`, or
+    /// `BOUND.shard-I-of-N.proof.json`, in `--out` if given, else in the current folder).
+    #[arg(long)]
+    pub proof: Option<PathBuf>,
+    /// Re-check a seeded sample (`--sample`, `--seed`) of the plans of a proof record with
+    /// exact and brute force on every pair; exit 1 if a digest differs.
+    #[arg(long)]
+    pub replay: Option<PathBuf>,
+    /// Plans re-checked by `--replay`.
+    #[arg(long, default_value_t = 20, value_parser = super::count_arg::<{ super::MAX_COUNT }, usize>)]
+    pub sample: usize,
+    /// Run only the cases `i` with `index % n == i`, as `i/n` (exhaustive mode: the
+    /// canonical plans).
     #[arg(long)]
     pub shard: Option<String>,
     /// JSON Lines output, one line per (a, s).
@@ -99,15 +115,8 @@ pub fn run(args: Args) -> Result<ExitCode> {
         Some(list) => engines::registry::engines_by_names(list).map_err(anyhow::Error::msg)?,
         None => engines::registry::default_engines(),
     };
-    if let Some(bound) = &args.exhaustive {
-        let out =
-            cross_check::exhaustive::run_bound(bound, &engines).map_err(anyhow::Error::msg)?;
-        outp!("{}", out.text)?;
-        return Ok(if args.fail_on_unsound && !out.failures.is_empty() {
-            ExitCode::from(1)
-        } else {
-            ExitCode::SUCCESS
-        });
+    if args.replay.is_some() || args.exhaustive.is_some() {
+        return exhaustive(&args, &engines);
     }
     let families = match &args.families {
         Some(list) => list
@@ -168,6 +177,90 @@ pub fn run(args: Args) -> Result<ExitCode> {
         out!("FAILURE: {f}")?;
     }
     Ok(if args.fail_on_unsound && !fails.is_empty() {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
+
+/// `--exhaustive BOUND` and `--replay FILE`.
+fn exhaustive(args: &Args, engines: &[Box<dyn instances::Engine>]) -> Result<ExitCode> {
+    use cross_check::exhaustive::{bound, run, text, write_minimal, Engines, RunConfig};
+    use cross_check::proof::{replay, ProofRecord};
+    let truth = engines::registry::default_engines();
+    let by = |name: &str| {
+        truth
+            .iter()
+            .find(|e| e.name() == name)
+            .map(|e| e.as_ref())
+            .ok_or_else(|| anyhow::anyhow!("engine `{name}` missing from the registry"))
+    };
+    let eng = Engines {
+        fast: engines
+            .iter()
+            .filter(|e| e.name() != "exact" && e.name() != "brute")
+            .map(|e| e.as_ref())
+            .collect(),
+        exact: by("exact")?,
+        brute: by("brute")?,
+    };
+    if let Some(file) = &args.replay {
+        let rec = ProofRecord::load(file).map_err(anyhow::Error::msg)?;
+        let r = replay(file, &rec, args.sample, args.seed, &eng).map_err(anyhow::Error::msg)?;
+        out!(
+            "replay of {} (bound `{}`, digest {}): {} of {} plans re-run with exact and brute on every pair (sample seed {}): {} digests differ",
+            file.display(),
+            rec.bound.name,
+            rec.digest,
+            r.checked.len(),
+            rec.items.len(),
+            args.seed,
+            r.mismatches.len()
+        )?;
+        for (k, was, now) in &r.mismatches {
+            out!("MISMATCH: plan {k}: recorded {was}, recomputed {now}")?;
+        }
+        return Ok(if r.mismatches.is_empty() {
+            ExitCode::SUCCESS
+        } else {
+            ExitCode::from(1)
+        });
+    }
+    let name = args.exhaustive.as_deref().unwrap_or_default();
+    let b = bound(name).map_err(anyhow::Error::msg)?;
+    let shard = args
+        .shard
+        .as_deref()
+        .map(parse_shard)
+        .transpose()?
+        .unwrap_or((0, 1));
+    let cfg = RunConfig {
+        shard,
+        seed: args.seed,
+        command: std::env::args().collect::<Vec<_>>().join(" "),
+        progress: true,
+    };
+    let rec = run(&b, &eng, &cfg).map_err(anyhow::Error::msg)?;
+    outp!("{}", text(&rec))?;
+    let file = args.proof.clone().unwrap_or_else(|| {
+        let stem = if shard.1 > 1 {
+            format!("{name}.shard-{}-of-{}.proof.json", shard.0, shard.1)
+        } else {
+            format!("{name}.proof.json")
+        };
+        args.out.clone().unwrap_or_default().join(stem)
+    });
+    if let Some(dir) = file.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)?;
+    }
+    rec.save(&file).map_err(anyhow::Error::msg)?;
+    out!("wrote proof record {}", file.display())?;
+    if let Some(dir) = &args.out {
+        for f in write_minimal(dir, &rec, eng.exact).map_err(anyhow::Error::msg)? {
+            out!("wrote {}", f.display())?;
+        }
+    }
+    Ok(if args.fail_on_unsound && rec.failed() {
         ExitCode::from(1)
     } else {
         ExitCode::SUCCESS

@@ -1,7 +1,7 @@
 //! `hola merge`: joins the JSON Lines outputs of `hola stealthy --shard i/n` runs, of
 //! `hola experiments --shard i/n` runs (their `experiments.jsonl`), or of
-//! `hola cross-check --shard i/n -o F` runs; told apart by the first record of the first
-//! input.
+//! `hola cross-check --shard i/n -o F` runs, or the proof records of
+//! `hola cross-check --exhaustive B --shard i/n` runs; told apart by the first input.
 //!
 //! Stealthy records are keyed by (instance, schedule, attacker, forbidden cell), experiments
 //! records by their job (instance, sensor, task); a record repeated across parts is written
@@ -42,6 +42,9 @@ pub fn run(args: Args) -> Result<ExitCode> {
             args.output.display(),
             p.display()
         );
+    }
+    if is_proof_record(&args.inputs[0])? {
+        return merge_proofs(&args);
     }
     if super::experiments::is_experiments_file(&args.inputs[0])? {
         return merge_experiments(&args);
@@ -149,6 +152,37 @@ fn write_merged<T: serde::Serialize>(
 
 /// Whether the first record of `path` is a `hola cross-check` record (one `(a, s)` of a
 /// case, with `verdicts` and `classes`).
+/// Whether a file is a proof record of `hola cross-check --exhaustive` (pretty JSON with the
+/// record's format tag).
+fn is_proof_record(path: &std::path::Path) -> Result<bool> {
+    hola_core::input::check_regular(path)
+        .with_context(|| format!("{}: cannot open", path.display()))?;
+    let text = hola_core::input::read_regular_text(path)
+        .with_context(|| format!("{}: cannot read", path.display()))?;
+    Ok(cross_check::proof::is_record(&text))
+}
+
+/// Joins the proof records of the shards `0..n` of one `hola cross-check --exhaustive B
+/// --shard i/n` run into the record of the whole run (refused: parts of another run, a shard
+/// twice, a missing shard) and prints its table.
+fn merge_proofs(args: &Args) -> Result<ExitCode> {
+    use cross_check::proof::{merge, ProofRecord};
+    let parts = args
+        .inputs
+        .iter()
+        .map(|p| Ok((p.clone(), ProofRecord::load(p).map_err(anyhow::Error::msg)?)))
+        .collect::<Result<Vec<_>>>()?;
+    let rec = merge(&parts).map_err(anyhow::Error::msg)?;
+    rec.save(&args.output).map_err(anyhow::Error::msg)?;
+    outp!("{}", cross_check::exhaustive::text(&rec))?;
+    out!(
+        "merged {} proof records into {}",
+        parts.len(),
+        args.output.display()
+    )?;
+    Ok(ExitCode::SUCCESS)
+}
+
 fn is_cross_check_file(path: &std::path::Path) -> Result<bool> {
     use std::io::BufRead;
     hola_core::input::check_regular(path)
