@@ -128,10 +128,7 @@ impl Bound {
 
     /// The sensors as models.
     fn sensor_models(&self) -> Vec<SensorModel> {
-        self.sensors
-            .iter()
-            .filter_map(|s| s.parse().ok())
-            .collect()
+        self.sensors.iter().filter_map(|s| s.parse().ok()).collect()
     }
 
     /// The grids, as printed (`2x3+3x2`).
@@ -487,7 +484,10 @@ fn scenario(case: &Case, id: &str, eng: &Engines<'_>, full: bool) -> Option<Scen
                     Ok(false) => {}
                     Err(why) => {
                         o.counts.certificates_rejected += 1;
-                        fails(&mut o, format!("certificate of {name} at r{a}, s = {s}: {why}"));
+                        fails(
+                            &mut o,
+                            format!("certificate of {name} at r{a}, s = {s}: {why}"),
+                        );
                     }
                 }
             }
@@ -508,7 +508,10 @@ fn scenario(case: &Case, id: &str, eng: &Engines<'_>, full: bool) -> Option<Scen
                     Ok(false) => {}
                     Err(why) => {
                         o.counts.certificates_rejected += 1;
-                        fails(&mut o, format!("certificate of exact at r{a}, s = {s}: {why}"));
+                        fails(
+                            &mut o,
+                            format!("certificate of exact at r{a}, s = {s}: {why}"),
+                        );
                     }
                 }
             }
@@ -527,19 +530,14 @@ fn scenario(case: &Case, id: &str, eng: &Engines<'_>, full: bool) -> Option<Scen
                 o.counts.exact_brute_compared += 1;
                 if e != b {
                     o.counts.exact_brute_disagree += 1;
-                    fails(
-                        &mut o,
-                        format!("exact {e:?}, brute {b:?} at r{a}, s = {s}"),
-                    );
+                    fails(&mut o, format!("exact {e:?}, brute {b:?} at r{a}, s = {s}"));
                 }
             }
             t = match (exact_final, br) {
                 (Some(Verdict::Attack), Some(Verdict::Attack)) => Truth::Attack,
                 (Some(Verdict::Secure), Some(Verdict::Secure)) => Truth::Secure,
                 (Some(Verdict::Secure), None) => Truth::Secure,
-                _ if secure_by_certificate && exact_final != Some(Verdict::Attack) => {
-                    Truth::Secure
-                }
+                _ if secure_by_certificate && exact_final != Some(Verdict::Attack) => Truth::Secure,
                 _ => Truth::Unsettled,
             };
             if secure_by_certificate && t != Truth::Secure {
@@ -594,7 +592,10 @@ fn scenario(case: &Case, id: &str, eng: &Engines<'_>, full: bool) -> Option<Scen
             if let Some(s) = violated {
                 c.attackers_violated += 1;
                 if *g != Guarantee::Unchecked {
-                    fails(&mut o, format!("soundness violation of {name} at r{a}, s = {s}"));
+                    fails(
+                        &mut o,
+                        format!("soundness violation of {name} at r{a}, s = {s}"),
+                    );
                 }
                 o.violations.push(ViolationRecord {
                     engine: name.clone(),
@@ -603,6 +604,7 @@ fn scenario(case: &Case, id: &str, eng: &Engines<'_>, full: bool) -> Option<Scen
                     s,
                     robots: n,
                     cells: case.grid.num_cells(),
+                    obstacles: case.grid.blocked().iter().count(),
                     makespan: case.makespan(),
                     summary: case.summary(),
                     mechanism: Vec::new(),
@@ -683,8 +685,7 @@ fn item_scenarios(b: &Bound, it: &Item) -> (Vec<(Case, String)>, u64, u64) {
                     continue;
                 }
                 for &sensor in &sensors {
-                    let horizons: Vec<Vec<usize>> =
-                        ch.iter().map(|&j| rows[j].0.clone()).collect();
+                    let horizons: Vec<Vec<usize>> = ch.iter().map(|&j| rows[j].0.clone()).collect();
                     let case = Case {
                         family: format!("exhaustive-{}", b.name),
                         seed: 0,

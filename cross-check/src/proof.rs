@@ -160,6 +160,8 @@ pub struct ViolationRecord {
     pub robots: usize,
     /// Grid cells.
     pub cells: usize,
+    /// Obstacles.
+    pub obstacles: usize,
     /// Makespan `T`.
     pub makespan: usize,
     /// The scenario in words.
@@ -169,9 +171,20 @@ pub struct ViolationRecord {
 }
 
 impl ViolationRecord {
-    /// The order "fewest robots, then cells, then `T`" (then the id, for determinism).
-    pub fn size_key(&self) -> (usize, usize, usize, &str, usize) {
-        (self.robots, self.cells, self.makespan, &self.id, self.attacker)
+    /// The order "fewest robots, then cells, then `T`", then the simplest: fewest
+    /// obstacles, fewest mechanism features (the von Neumann sensor, no window, a free
+    /// forbidden cell), then the id (for determinism).
+    #[allow(clippy::type_complexity)]
+    pub fn size_key(&self) -> (usize, usize, usize, usize, usize, &str, usize) {
+        (
+            self.robots,
+            self.cells,
+            self.makespan,
+            self.obstacles,
+            self.mechanism.len(),
+            &self.id,
+            self.attacker,
+        )
     }
 }
 
@@ -239,10 +252,8 @@ impl ProofRecord {
     /// Sorts the items and violations and sets `digest`.
     pub fn seal(&mut self) {
         self.items.sort();
-        self.violations.sort_by(|a, b| {
-            (&a.engine, a.size_key())
-                .cmp(&(&b.engine, b.size_key()))
-        });
+        self.violations
+            .sort_by(|a, b| (&a.engine, a.size_key()).cmp(&(&b.engine, b.size_key())));
         self.digest = item_digest_hex(items_digest(&self.items));
     }
 
@@ -427,7 +438,18 @@ pub fn replay(
             b.name
         )));
     }
-    let (_, all) = exhaustive::items(&b);
+    Ok(replay_bound(&b, rec, sample, seed, eng))
+}
+
+/// [`replay`] against the bound `b` (not checked against the named bounds).
+pub fn replay_bound(
+    b: &Bound,
+    rec: &ProofRecord,
+    sample: usize,
+    seed: u64,
+    eng: &Engines<'_>,
+) -> Replay {
+    let (_, all) = exhaustive::items(b);
     let mut pool: Vec<&(u64, String)> = rec.items.iter().collect();
     let mut rng = Rng::new(seed);
     let take = sample.min(pool.len());
@@ -443,14 +465,16 @@ pub fn replay(
             .map(|(k, d)| {
                 let now = all
                     .get(*k as usize)
-                    .map(|it| item_digest_hex(exhaustive::run_item(&b, it, eng, rec.seed, true).digest))
+                    .map(|it| {
+                        item_digest_hex(exhaustive::run_item(b, it, eng, rec.seed, true).digest)
+                    })
                     .unwrap_or_else(|| "no such item".into());
                 (*k, d.clone(), now)
             })
             .collect()
     };
-    Ok(Replay {
+    Replay {
         checked: results.iter().map(|r| r.0).collect(),
         mismatches: results.into_iter().filter(|r| r.1 != r.2).collect(),
-    })
+    }
 }
