@@ -24,7 +24,9 @@ pub enum Error {
         count: u64,
     },
     /// No exhaustive bound has this name.
-    #[error("unknown bound `{0}` (known: tiny, small, three-line, four-line, three, medium)")]
+    #[error(
+        "unknown bound `{0}` (known: tiny, small, two-line, three-line, four-line, three, medium)"
+    )]
     UnknownBound(String),
     /// A proof record that cannot be read, merged or replayed: the file and the rule broken.
     #[error("{}: {why}", path.display())]

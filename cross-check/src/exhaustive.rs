@@ -161,6 +161,7 @@ pub fn bounds() -> Vec<Bound> {
     vec![
         Bound::new("tiny", (3, 2, 1), 0, 2, 2, &[VonNeumann]),
         Bound::new("small", (3, 3, 1), 1, 2, 2, &[VonNeumann, Moore]),
+        Bound::new("two-line", (2, 3, 2), 1, 2, 2, &[VonNeumann, Moore]),
         Bound::new("three-line", (2, 3, 2), 1, 3, 2, &[VonNeumann, Moore]),
         Bound::new("four-line", (4, 2, 2), 0, 4, 2, &[VonNeumann, Moore]),
         Bound::new("three", (3, 3, 1), 0, 3, 2, &[VonNeumann]),
@@ -959,6 +960,15 @@ pub fn text(rec: &ProofRecord) -> String {
     for ((e, m), x) in &mech {
         let _ = writeln!(t, "  violations of {e} by mechanism {m}: {x}");
     }
+    let mut family: BTreeMap<(String, &str), usize> = BTreeMap::new();
+    for v in &rec.violations {
+        *family
+            .entry((v.engine.clone(), mechanism_family(&v.mechanism)))
+            .or_default() += 1;
+    }
+    for ((e, f), x) in &family {
+        let _ = writeln!(t, "  violations of {e}, {f}: {x}");
+    }
     for (e, v) in rec.minimal() {
         let _ = writeln!(
             t,
@@ -1022,4 +1032,18 @@ pub fn write_minimal(
         out.push(svg);
     }
     Ok(out)
+}
+
+/// The mechanism family of a signature (docs/soundness.md): `M2` (a window closes a
+/// forced robot's escape: the signature has `window`, i.e. the violation needs its window),
+/// `M1` (an announced move forces a robot whose announcement ended: `per-robot` without
+/// `window`), or `other`.
+pub fn mechanism_family(signature: &[String]) -> &'static str {
+    if signature.iter().any(|m| m == "window") {
+        "M2 (window closes the forced robot's escape)"
+    } else if signature.iter().any(|m| m == "per-robot") {
+        "M1 (announced move forces a robot)"
+    } else {
+        "other"
+    }
 }

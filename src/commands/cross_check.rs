@@ -34,7 +34,7 @@ pub struct Args {
     /// Engines compared against exact, comma-separated (default: all).
     #[arg(long)]
     pub engines: Option<String>,
-    /// Exhaustive small-scope mode with this bound (`tiny`, `small`, `three-line`,
+    /// Exhaustive small-scope mode with this bound (`tiny`, `small`, `two-line`, `three-line`,
     /// `four-line`, `three`, `medium`; docs/cross-check.md). Writes a proof record
     /// (`--proof`); `--shard i/n` runs every `n`-th canonical plan, `hola merge` joins the
     /// records; `--seed` seeds the exact-vs-brute sample; `--out` receives each engine's

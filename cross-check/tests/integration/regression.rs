@@ -122,6 +122,16 @@ fn mutant_q_without_planned_set_trusts_an_observation_of_an_empty_cell() {
     );
 }
 
+/// The smallest violation of `paper` in the exhaustive bound `three-line` (fewest robots,
+/// then cells, then `T`, then the simplest): 3 robots on 2x3, no obstacle, von Neumann,
+/// `T = 2`; r2's announced move into r1's cell forces r1 onto `(0,1)`, rule 5 gives `(0,1)`
+/// to the attacker r0's planned set, `Q = {(0,1)}` is no real observation point, and r0's
+/// walk `(0,0) (1,0) (0,0)` is unseen (docs/soundness.md, "The smallest counterexample").
+#[test]
+fn exhaustive_three_line_smallest_violation_is_m1() {
+    replay_paper("exhaustive-three-line-smallest.yaml");
+}
+
 /// Every committed regression has a test below.
 #[test]
 fn every_committed_regression_is_replayed() {
@@ -140,6 +150,7 @@ fn every_committed_regression_is_replayed() {
 
 /// The files replayed by the tests above.
 const REPLAYED: &[&str] = &[
+    "exhaustive-three-line-smallest.yaml",
     "paper-default-run-pushed-robot.yaml",
     "paper-default-run-window-closes-escapes.yaml",
     "paper-rule5-forced-move-per-robot.yaml",
