@@ -1034,13 +1034,13 @@ pub fn write_minimal(
     Ok(out)
 }
 
-/// The mechanism family of a signature (docs/soundness.md): `M2` (a window closes a
-/// forced robot's escape: the signature has `window`, i.e. the violation needs its window),
+/// The mechanism family of a signature (docs/soundness.md): `M2` (the violation needs its
+/// window, which closes a cell of the planned continuations: the signature has `window`),
 /// `M1` (an announced move forces a robot whose announcement ended: `per-robot` without
 /// `window`), or `other`.
 pub fn mechanism_family(signature: &[String]) -> &'static str {
     if signature.iter().any(|m| m == "window") {
-        "M2 (window closes the forced robot's escape)"
+        "M2 (a window closes a planned escape)"
     } else if signature.iter().any(|m| m == "per-robot") {
         "M1 (announced move forces a robot)"
     } else {
