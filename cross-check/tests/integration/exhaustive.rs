@@ -104,6 +104,14 @@ fn canonical_plans_cover_every_labelled_plan_once() {
             assert_eq!(it.orbit, group / (4 / ims.len() as u64));
         }
     }
+    // With an obstacle, the orbits still add up to every labelled (obstacles, plan) pair.
+    let b = Bound {
+        max_obstacles: 1,
+        ..mini("m33", (3, 3, 1), 2)
+    };
+    let (raw, all) = items(&b);
+    assert_eq!(all.iter().map(|it| it.orbit).sum::<u64>(), raw);
+    assert!(all.iter().any(|it| it.grid.blocked().iter().count() == 1));
 }
 
 fn verdicts(case: &Case, exact: &dyn Engine) -> Vec<Verdict> {
