@@ -17,6 +17,7 @@
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
 
+pub mod bound;
 pub mod draw;
 pub mod driver;
 mod error;
@@ -24,6 +25,7 @@ pub mod exhaustive;
 pub mod plots;
 pub mod progress;
 pub mod proof;
+pub mod replay;
 pub mod run;
 pub mod shrink;
 pub mod stats;

@@ -1,7 +1,7 @@
 //! Proof records of exhaustive runs: what was run (command, scope, hola version), what it
 //! counted, and a digest of every per-scenario result, so that a reader can rerun a bound,
 //! merge the shards of a cluster run, or re-check a seeded sample of it
-//! ([`replay`]).
+//! ([`crate::replay`]).
 //!
 //! Invariants: a record's `digest` is the FNV-1a-64 digest of its `items` list (item index
 //! and item digest, in index order), and an item digest is the FNV-1a-64 digest of the
@@ -11,9 +11,8 @@
 //! reproduce them. FNV is not a cryptographic hash: the digest detects changed results, not
 //! a forger.
 
+use crate::bound::{Bound, SAMPLE_EVERY};
 use crate::error::{Error, Result};
-use crate::exhaustive::{self, Bound, Engines};
-use planner::rng::Rng;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -238,7 +237,7 @@ impl ProofRecord {
             shards: vec![shard.0],
             parts: shard.1,
             seed,
-            sample_every: exhaustive::SAMPLE_EVERY,
+            sample_every: SAMPLE_EVERY,
             items_total: 0,
             counts: Counts::default(),
             violations: Vec::new(),
@@ -397,84 +396,4 @@ pub fn merge(parts: &[(std::path::PathBuf, ProofRecord)]) -> Result<ProofRecord>
     out.shards = seen;
     out.seal();
     Ok(out)
-}
-
-/// What a replay found.
-pub struct Replay {
-    /// Items re-checked, with their index.
-    pub checked: Vec<u64>,
-    /// Items whose digest differs: index, recorded, recomputed.
-    pub mismatches: Vec<(u64, String, String)>,
-}
-
-/// Re-runs a seeded sample of `sample` items of a record with exact and brute on every pair
-/// and compares their digests with the record's.
-///
-/// # Errors
-/// [`Error::Record`] when the record is of another hola version or its bound is not the
-/// named bound of this version (the digests would not be comparable).
-pub fn replay(
-    path: &Path,
-    rec: &ProofRecord,
-    sample: usize,
-    seed: u64,
-    eng: &Engines<'_>,
-) -> Result<Replay> {
-    let bad = |why: String| Error::Record {
-        path: path.to_path_buf(),
-        why,
-    };
-    if rec.hola != env!("CARGO_PKG_VERSION") {
-        return Err(bad(format!(
-            "written by hola {}, this is {}",
-            rec.hola,
-            env!("CARGO_PKG_VERSION")
-        )));
-    }
-    let b = exhaustive::bound(&rec.bound.name)?;
-    if b != rec.bound {
-        return Err(bad(format!(
-            "bound `{}` differs from this version's",
-            b.name
-        )));
-    }
-    Ok(replay_bound(&b, rec, sample, seed, eng))
-}
-
-/// [`replay`] against the bound `b` (not checked against the named bounds).
-pub fn replay_bound(
-    b: &Bound,
-    rec: &ProofRecord,
-    sample: usize,
-    seed: u64,
-    eng: &Engines<'_>,
-) -> Replay {
-    let (_, all) = exhaustive::items(b);
-    let mut pool: Vec<&(u64, String)> = rec.items.iter().collect();
-    let mut rng = Rng::new(seed);
-    let take = sample.min(pool.len());
-    for i in 0..take {
-        let j = i + rng.below((pool.len() - i) as u64) as usize;
-        pool.swap(i, j);
-    }
-    let chosen: Vec<&(u64, String)> = pool.into_iter().take(take).collect();
-    let results: Vec<(u64, String, String)> = {
-        use rayon::prelude::*;
-        chosen
-            .par_iter()
-            .map(|(k, d)| {
-                let now = all
-                    .get(*k as usize)
-                    .map(|it| {
-                        item_digest_hex(exhaustive::run_item(b, it, eng, rec.seed, true).digest)
-                    })
-                    .unwrap_or_else(|| "no such item".into());
-                (*k, d.clone(), now)
-            })
-            .collect()
-    };
-    Replay {
-        checked: results.iter().map(|r| r.0).collect(),
-        mismatches: results.into_iter().filter(|r| r.1 != r.2).collect(),
-    }
 }

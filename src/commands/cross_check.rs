@@ -186,7 +186,8 @@ pub fn run(args: Args) -> Result<ExitCode> {
 /// `--exhaustive BOUND` and `--replay FILE`.
 fn exhaustive(args: &Args, engines: &[Box<dyn instances::Engine>]) -> Result<ExitCode> {
     use cross_check::exhaustive::{bound, run, text, write_minimal, Engines, RunConfig};
-    use cross_check::proof::{replay, ProofRecord};
+    use cross_check::proof::ProofRecord;
+    use cross_check::replay::replay;
     let truth = engines::registry::default_engines();
     let by = |name: &str| {
         truth

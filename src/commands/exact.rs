@@ -48,7 +48,6 @@ use std::process::ExitCode;
 use std::time::Duration;
 
 use anyhow::{Context, Result};
-use checker::ProofFiles;
 use exact::{Budget, Problem};
 use hola_core::limits::MemoryLimit;
 use instances::scenario::Scenario;
@@ -247,38 +246,6 @@ struct Row {
     sat_ns: u64,
 }
 
-/// Writes the DRAT proof of the attack `walk` at `(a, s)` beside its certificate in `dir`
-/// (`cert-a<A>-s<S>.cnf` / `.drat`): the checker's trusted reduced query
-/// (`checker::query`) solved by varisat ([`exact::ProofOutput`]). A query above the memory
-/// limit or a satisfiable one (the query is a relaxation) gets no proof: a warning on
-/// stderr, and `None` (the certificate then goes without a proof and `check-certificate`
-/// says "not fully checked").
-pub(crate) fn attack_proof(
-    dir: &std::path::Path,
-    problem: &Problem,
-    a: usize,
-    s: usize,
-    walk: &[instances::Cell],
-    memory: MemoryLimit,
-) -> Result<Option<ProofFiles>> {
-    let stem = format!("cert-a{a}-s{s}");
-    let (cnf, drat) = (format!("{stem}.cnf"), format!("{stem}.drat"));
-    let (cnf_path, drat_path) = (dir.join(&cnf), dir.join(&drat));
-    let files = exact::ProofOutput {
-        cnf: &cnf_path,
-        drat: &drat_path,
-        max_memory: Some(memory),
-    };
-    match files.write(problem, a, s, walk) {
-        Ok(_) => Ok(Some(ProofFiles { cnf, drat })),
-        Err(e @ (exact::ExactError::MemoryLimit { .. } | exact::ExactError::Solver(_))) => {
-            eprintln!("warning: {stem}: no DRAT proof written: {e}");
-            Ok(None)
-        }
-        Err(e) => Err(e.into()),
-    }
-}
-
 /// The label written into the certificates of the staged pipeline.
 pub const STAGED_LABEL: &str = "exact-staged (certified stages + reduced SAT, varisat 0.2.2)";
 
@@ -370,7 +337,14 @@ pub fn run(args: Args) -> Result<ExitCode> {
             let stem = format!("cert-a{}-s{}", out.attacker, out.s);
             let mut proof = None;
             if let (true, Some(walk)) = (!args.no_proof, walk_of(out)) {
-                proof = attack_proof(dir, &problem, out.attacker, out.s, walk, memory)?;
+                proof = super::attack_proof::attack_proof(
+                    dir,
+                    &problem,
+                    out.attacker,
+                    out.s,
+                    walk,
+                    memory,
+                )?;
             }
             if let Some(c) = exact::cegar::certificate_from(&problem, engine_label, out, proof) {
                 let path = dir.join(format!("{stem}.json"));

@@ -4,6 +4,7 @@
 //! read, so that every command accepts the same files in the same way.
 
 pub mod announce;
+pub mod attack_proof;
 pub mod batch;
 pub mod bench;
 pub mod bench_table;

@@ -413,7 +413,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
                     Some(p) => p,
                     None => problem.insert(exact::Problem::from_view(&view)?),
                 };
-                proof = super::exact::attack_proof(dir, p, d.attacker, d.s, walk, memory)?;
+                proof = super::attack_proof::attack_proof(dir, p, d.attacker, d.s, walk, memory)?;
             }
             let attack_without_proof =
                 matches!(d.outcome, Outcome::Attack { .. }) && proof.is_none();

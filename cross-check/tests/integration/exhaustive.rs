@@ -3,7 +3,8 @@
 //! proof record's replay reproduces its digests and catches a changed one.
 
 use cross_check::exhaustive::{items, run, Bound, Engines, RunConfig};
-use cross_check::proof::{merge, replay_bound, ProofRecord};
+use cross_check::proof::{merge, ProofRecord};
+use cross_check::replay::replay_bound;
 use families::{Case, Sched, Zone};
 use instances::decision::Verdict;
 use instances::problem::ProblemView;
