@@ -83,9 +83,11 @@ impl VerifierConfig {
         }
     }
 
-    /// The horizon for a plan of makespan `t` (`max(T, 1) + X`: `H ≥ 1`).
+    /// The horizon for a plan of makespan `t` (`max(T, 1) + X`: `H ≥ 1`), saturating
+    /// instead of wrapping (parsing caps `X` at [`hola_core::limits::MAX_HORIZON`], and
+    /// the horizon checks downstream refuse anything above it).
     pub fn horizon(&self, t: usize) -> usize {
-        t.max(1) + self.extra_horizon
+        t.max(1).saturating_add(self.extra_horizon)
     }
 
     /// The horizon as text: `T` or `T+X`.
@@ -120,7 +122,11 @@ impl FromStr for VerifierConfig {
         let extra = if h == "T" {
             0
         } else if let Some(x) = h.strip_prefix("T+") {
-            integer(s, x, Error::HorizonExtra)?
+            let x = integer(s, x, Error::HorizonExtra)?;
+            if x > hola_core::limits::MAX_HORIZON {
+                return Err(Error::HorizonTooLarge(s.to_string(), x));
+            }
+            x
         } else {
             return Err(Error::HorizonForm(s.to_string()));
         };
@@ -368,6 +374,16 @@ mod tests {
             45
         );
         assert!("paper@2T".parse::<VerifierConfig>().is_err());
+        // Issue 20: `T+X` with a huge `X` wrapped around to `H = T - 1` (exit 0).
+        let e = "paper@T+18446744073709551615"
+            .parse::<VerifierConfig>()
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("largest supported horizon"), "{e}");
+        assert_eq!(
+            VerifierConfig::new(EngineKind::Paper, usize::MAX).horizon(5),
+            usize::MAX
+        );
         assert!("fast@T".parse::<VerifierConfig>().is_err());
     }
 

@@ -150,6 +150,13 @@ pub enum Error {
     /// and the `X` as given, and the parse error.
     #[error("verifier `{0}`: `{1}` is not a non-negative integer")]
     HorizonExtra(String, String, #[source] ParseIntError),
+    /// The `X` of a verifier's horizon `T+X` is above
+    /// [`hola_core::limits::MAX_HORIZON`] (it would wrap around when added to `T`).
+    #[error(
+        "verifier `{0}`: `T+{1}` is above the largest supported horizon {max}",
+        max = hola_core::limits::MAX_HORIZON
+    )]
+    HorizonTooLarge(String, usize),
     /// A verifier's horizon is neither `T` nor `T+X`.
     #[error("verifier `{0}`: the horizon must be `T` or `T+X` (e.g. paper@T+100)")]
     HorizonForm(String),
