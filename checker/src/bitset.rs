@@ -823,24 +823,7 @@ mod tests {
     /// A 3x2 grid: robot 0 (attacker) on (0,0), robot 1 parked on `(x1,0)`; the forbidden
     /// cell (0,1) is an obstacle opened to the attacker.
     fn statement(x1: u32) -> Statement {
-        Statement {
-            width: 3,
-            height: 2,
-            obstacles: vec![[0, 1], [1, 1], [2, 1]],
-            plan: vec![vec![[0, 0]; 3], vec![[x1, 0]; 3]],
-            sensor: hola_core::sensor::SensorModel::VonNeumann,
-            forbidden: vec![hola_core::zones::ForbiddenZone {
-                x: 0,
-                y: 1,
-                from: None,
-                until: None,
-            }],
-            detection: Detection::CoObservation,
-            horizon: 2,
-            attacker: 0,
-            decision_time: 0,
-            announced: vec![2, 2],
-        }
+        crate::fixtures::corridor(3, x1, Detection::CoObservation)
     }
 
     #[test]

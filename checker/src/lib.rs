@@ -1266,6 +1266,40 @@ fn ga_distances(world: &World, g: &Grid, from: Cell) -> Vec<u32> {
     dist
 }
 
+/// Statements shared by the unit tests of this crate.
+#[cfg(test)]
+pub(crate) mod fixtures {
+    use crate::Statement;
+    use hola_core::model::Detection;
+    use hola_core::sensor::SensorModel;
+    use hola_core::zones::ForbiddenZone;
+
+    /// A `width x 2` grid whose top row `y = 1` is all obstacles: robot 0 (the attacker)
+    /// waits on (0,0), robot 1 is parked on `(parked, 0)`, `H = 2`, von Neumann sensing;
+    /// the forbidden cell is the obstacle (0,1), opened to the attacker (SEMANTICS §1), and
+    /// both robots are announced to the end (`h = 2`) at `s = 0`.
+    pub(crate) fn corridor(width: u32, parked: u32, detection: Detection) -> Statement {
+        Statement {
+            width,
+            height: 2,
+            obstacles: (0..width).map(|x| [x, 1]).collect(),
+            plan: vec![vec![[0, 0]; 3], vec![[parked, 0]; 3]],
+            sensor: SensorModel::VonNeumann,
+            forbidden: vec![ForbiddenZone {
+                x: 0,
+                y: 1,
+                from: None,
+                until: None,
+            }],
+            detection,
+            horizon: 2,
+            attacker: 0,
+            decision_time: 0,
+            announced: vec![2, 2],
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1307,24 +1341,7 @@ mod tests {
     /// A 3x1 corridor `0 1 2`: robot 0 (attacker) on 0, robot 1 parked on 2; the forbidden
     /// cell is an obstacle above cell 0 opened to the attacker (a 3x2 grid).
     fn world_statement(detection: Detection) -> Statement {
-        Statement {
-            width: 3,
-            height: 2,
-            obstacles: vec![[0, 1], [1, 1], [2, 1]],
-            plan: vec![vec![[0, 0], [0, 0], [0, 0]], vec![[2, 0], [2, 0], [2, 0]]],
-            sensor: SensorModel::VonNeumann,
-            forbidden: vec![ForbiddenZone {
-                x: 0,
-                y: 1,
-                from: None,
-                until: None,
-            }],
-            detection,
-            horizon: 2,
-            attacker: 0,
-            decision_time: 0,
-            announced: vec![2, 2],
-        }
+        crate::fixtures::corridor(3, 2, detection)
     }
 
     fn cert(st: Statement, verdict: CertifiedVerdict) -> Certificate {
@@ -1451,24 +1468,7 @@ mod tests {
         // A 6x2 corridor: the attacker at (0,0), robot 1 parked at (5,0), H = 2: in two
         // steps robot 1 reaches (3,0) at best, and von Neumann sensing from there sees
         // (2,0), (4,0), (3,1): never the walk (0,0) -> (0,1) nor a's cells.
-        let st = Statement {
-            width: 6,
-            height: 2,
-            obstacles: vec![[0, 1], [1, 1], [2, 1], [3, 1], [4, 1], [5, 1]],
-            plan: vec![vec![[0, 0]; 3], vec![[5, 0]; 3]],
-            sensor: SensorModel::VonNeumann,
-            forbidden: vec![ForbiddenZone {
-                x: 0,
-                y: 1,
-                from: None,
-                until: None,
-            }],
-            detection: Detection::CoObservation,
-            horizon: 2,
-            attacker: 0,
-            decision_time: 0,
-            announced: vec![1 + 1, 2],
-        };
+        let st = crate::fixtures::corridor(6, 5, Detection::CoObservation);
         let w = st.resolve().unwrap();
         let walk = [Cell(0), Cell(6), Cell(6)];
         let q = query::continuation_query(&w, &walk, u64::MAX).unwrap();

@@ -29,14 +29,18 @@ fn records(o: &Output) -> Vec<serde_json::Value> {
         .collect()
 }
 
-#[test]
-fn staged_exact_decides_agents10_ex17_agent0_quickly() {
-    let Some(b) = benchmark_dir() else { return };
-    let n = "map_32by32_obst204_agents10_ex17";
-    let inst = b.join(format!("maps/{n}.yaml"));
-    let plan = b.join(format!("plans/{n}.yaml"));
-    let start = Instant::now();
-    let out = run(&[
+/// `hola exact --format jsonl` on the benchmark instance `name` (its map and plan) under
+/// `(1,1)` with one forbidden cell, the given attackers and `extra` arguments.
+fn exact_on(
+    b: &std::path::Path,
+    name: &str,
+    forbidden: &str,
+    attackers: &str,
+    extra: &[&str],
+) -> Output {
+    let inst = b.join(format!("maps/{name}.yaml"));
+    let plan = b.join(format!("plans/{name}.yaml"));
+    let mut args = vec![
         "exact",
         "--instance",
         s(&inst),
@@ -45,14 +49,27 @@ fn staged_exact_decides_agents10_ex17_agent0_quickly() {
         "--schedule",
         "(1,1)",
         "--forbidden",
-        "3,17",
+        forbidden,
         "--attackers",
-        "agent0",
+        attackers,
         "--format",
         "jsonl",
-        "--threads",
-        "1",
-    ]);
+    ];
+    args.extend_from_slice(extra);
+    run(&args)
+}
+
+#[test]
+fn staged_exact_decides_agents10_ex17_agent0_quickly() {
+    let Some(b) = benchmark_dir() else { return };
+    let start = Instant::now();
+    let out = exact_on(
+        &b,
+        "map_32by32_obst204_agents10_ex17",
+        "3,17",
+        "agent0",
+        &["--threads", "1"],
+    );
     let elapsed = start.elapsed();
     assert_exit(&out, 0);
     let recs = records(&out);
@@ -145,26 +162,13 @@ fn attacks_with_proofs(
     attackers: &str,
     dir: &std::path::Path,
 ) -> Vec<PathBuf> {
-    let inst = b.join(format!("maps/{name}.yaml"));
-    let plan = b.join(format!("plans/{name}.yaml"));
-    let out = run(&[
-        "exact",
-        "--instance",
-        s(&inst),
-        "--plan",
-        s(&plan),
-        "--schedule",
-        "(1,1)",
-        "--forbidden",
+    let out = exact_on(
+        b,
+        name,
         forbidden,
-        "--attackers",
         attackers,
-        "--format",
-        "jsonl",
-        "--certificate",
-        s(dir),
-        "--proof",
-    ]);
+        &["--certificate", s(dir), "--proof"],
+    );
     assert_exit(&out, 1);
     assert!(!text(&out).contains("no DRAT proof"), "{}", text(&out));
     records(&out)
