@@ -151,6 +151,10 @@ pub enum CheckFailure {
     },
 }
 
+/// Most bytes of the per-time observation sets of [`BitsetChecker`] (beyond it, each check
+/// dilates the others' cells instead).
+const SEEN_BUDGET: usize = 64 << 20;
+
 /// The bitset checker for many `(a, s)` of one world (see the module docs).
 pub struct BitsetChecker {
     world: World,
@@ -172,6 +176,11 @@ pub struct BitsetChecker {
     /// `u ∈ (t, H]` (ignoring detection). Outside it, a state without a forbidden visit is
     /// dead (§5 (1) fails), so it is dropped.
     live: Vec<CellSet>,
+    /// Per `t`, co-observation only, within [`SEEN_BUDGET`]: the cells that at least one
+    /// robot observes under `x`, and those that at least two do. A cell is observed by a
+    /// robot other than `a` iff it is in the first set and, if it is in `obs(x_t^a)`, also
+    /// in the second (robots of the valid plan stand on distinct cells, §2).
+    seen: Option<Vec<(CellSet, CellSet)>>,
     /// Per attacker: `alone[a][s]` = no walk from `(s, x_s^a)` survives `{x}`.
     alone: Vec<OnceLock<Vec<bool>>>,
     /// Per attacker: the last certificate `(s, plan, witnesses)` whose search found no
@@ -285,6 +294,25 @@ impl BitsetChecker {
             };
             movers.push(mv);
         }
+        let set_bytes = g.num_cells().div_ceil(64) * 8;
+        let seen = (world.detection == Detection::CoObservation
+            && 2 * (h + 1) * set_bytes <= SEEN_BUDGET)
+            .then(|| {
+                (0..=h)
+                    .map(|t| {
+                        let (mut one, mut two) = (g.empty_set(), g.empty_set());
+                        for &c in &pos[t * n..(t + 1) * n] {
+                            world.sensor.for_each_observed(g, c, |q| {
+                                if one.contains(q) {
+                                    two.insert(q);
+                                }
+                                one.insert(q);
+                            });
+                        }
+                        (one, two)
+                    })
+                    .collect()
+            });
         // live[t] = G_a ∩ N[live[t+1] ∪ F(t+1)]: a walk can still stand on F later.
         let mut live = vec![g.empty_set(); h + 1];
         let mut acc = g.empty_set();
@@ -310,6 +338,7 @@ impl BitsetChecker {
             occupants,
             movers,
             live,
+            seen,
         }
     }
 
@@ -529,11 +558,25 @@ impl BitsetChecker {
         let e = self.y(m, a, t);
         sc.allowed.copy_from(&self.ga);
         if self.world.detection == Detection::CoObservation {
-            // obs is symmetric (hola_core::sensor): the cells some other robot observes are the
-            // dilation of the others' cells.
-            self.world
-                .sensor
-                .dilate(g, &sc.others, &mut sc.cover, &mut sc.pair);
+            match &self.seen {
+                // only the attacker's expected path deviates: the others are x_t minus a
+                Some(seen) if m.dev.iter().all(|d| d.robot == a) => {
+                    let (one, two) = &seen[t];
+                    sc.cover.copy_from(one);
+                    let cover = &mut sc.cover;
+                    self.world.sensor.for_each_observed(g, self.x(a, t), |q| {
+                        if !two.contains(q) {
+                            cover.remove(q);
+                        }
+                    });
+                }
+                // obs is symmetric (hola_core::sensor): the cells some other robot
+                // observes are the dilation of the others' cells.
+                _ => self
+                    .world
+                    .sensor
+                    .dilate(g, &sc.others, &mut sc.cover, &mut sc.pair),
+            }
             if sc.cover.contains(e) {
                 sc.allowed.clear();
             } else {

@@ -50,6 +50,27 @@ impl SensorModel {
         dst
     }
 
+    /// Calls `f` on every cell of `obs(v)` (the same set as [`SensorModel::observed_set`]),
+    /// without a grid-sized set: only the `(2R+1)²` cells around `v` are looked at, so it
+    /// is the cheap way to take `obs` of one cell.
+    pub fn for_each_observed(self, grid: &Grid, v: Cell, mut f: impl FnMut(Cell)) {
+        let r = match self {
+            SensorModel::VonNeumann | SensorModel::Moore => 1,
+            SensorModel::Manhattan(r) | SensorModel::Chebyshev(r) => r,
+        } as i64;
+        let (x, y) = grid.xy(v);
+        let (x, y) = (i64::from(x), i64::from(y));
+        for dy in -r..=r {
+            for dx in -r..=r {
+                if let Some(w) = grid.cell(x + dx, y + dy) {
+                    if self.observes(grid, v, w) {
+                        f(w);
+                    }
+                }
+            }
+        }
+    }
+
     /// `dst = ⋃_{v ∈ src} obs(v)`, with word operations only. `scratch` holds two sets of the
     /// grid's capacity (any content). No allocation.
     pub fn dilate(
@@ -153,6 +174,9 @@ mod tests {
         ] {
             for v in [Cell(0), Cell(31), Cell(62)] {
                 let set = m.observed_set(&g, v);
+                let mut listed = Vec::new();
+                m.for_each_observed(&g, v, |w| listed.push(w));
+                assert_eq!(listed, set.iter().collect::<Vec<_>>(), "{m} {v:?}");
                 for w in 0..g.num_cells() as u32 {
                     assert_eq!(
                         set.contains(Cell(w)),

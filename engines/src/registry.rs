@@ -192,12 +192,20 @@ pub fn brute_limits() -> exact::brute::Limits {
 /// the exact engine with itself instead of the certified engine's own witnesses and its
 /// trusted checker. Every other command's `certified` is [`EngineConfig::new`] (`auto`).
 pub fn default_engines() -> Vec<Box<dyn Engine>> {
+    default_engines_with(CheckerKind::default())
+}
+
+/// [`default_engines`] with `checker` as the certified engine's trusted checker (e.g.
+/// [`CheckerKind::Both`] to compare the bitset and the reference checker on every
+/// certificate of a cross-check run).
+pub fn default_engines_with(checker: CheckerKind) -> Vec<Box<dyn Engine>> {
     vec![
         Box::new(PaperEngine::new(verifier::PaperVariant::Paper)),
         Box::new(PaperEngine::new(verifier::PaperVariant::PaperReach)),
         Box::new(
             EngineConfig::new(EngineKind::Certified)
                 .with_sat_refuter(SatRefuterMode::Off)
+                .with_checker(checker)
                 .certified(0, 0),
         ),
         Box::new(exact::SatEngine {
@@ -225,12 +233,23 @@ pub struct UnknownEngine {
 /// # Errors
 /// [`UnknownEngine`] for a name that no default engine has.
 pub fn engines_by_names(list: &str) -> Result<Vec<Box<dyn Engine>>, UnknownEngine> {
+    engines_by_names_with(list, CheckerKind::default())
+}
+
+/// [`engines_by_names`] with `checker` as the certified engine's trusted checker.
+///
+/// # Errors
+/// [`UnknownEngine`] for a name that no default engine has.
+pub fn engines_by_names_with(
+    list: &str,
+    checker: CheckerKind,
+) -> Result<Vec<Box<dyn Engine>>, UnknownEngine> {
     let wanted: Vec<&str> = list
         .split(',')
         .map(str::trim)
         .filter(|s| !s.is_empty())
         .collect();
-    let all = default_engines();
+    let all = default_engines_with(checker);
     let names: Vec<String> = all.iter().map(|e| e.name()).collect();
     if let Some(w) = wanted.iter().find(|w| !names.iter().any(|n| n == *w)) {
         return Err(UnknownEngine {

@@ -34,6 +34,11 @@ pub struct Args {
     /// Engines compared against exact, comma-separated (default: all).
     #[arg(long)]
     pub engines: Option<String>,
+    /// The certified engine's trusted checker (as `hola verify --checker`); `both` runs the
+    /// bitset and the reference checker on every certificate and reports a disagreement as
+    /// a rejected certificate (the differential check of the two on a whole run).
+    #[arg(long, value_enum, default_value = "bitset")]
+    pub checker: super::verify::CheckerArg,
     /// Exhaustive small-scope mode with this bound (`tiny`, `small`, `two-line`, `three-line`,
     /// `four-line`, `three`, `medium`; docs/cross-check.md). Writes a proof record
     /// (`--proof`); `--shard i/n` runs every `n`-th canonical plan, `hola merge` joins the
@@ -112,8 +117,9 @@ fn mix_label(mix: &[Family]) -> String {
 /// Runs the command.
 pub fn run(args: Args) -> Result<ExitCode> {
     let engines = match &args.engines {
-        Some(list) => engines::registry::engines_by_names(list).map_err(anyhow::Error::msg)?,
-        None => engines::registry::default_engines(),
+        Some(list) => engines::registry::engines_by_names_with(list, args.checker.kind())
+            .map_err(anyhow::Error::msg)?,
+        None => engines::registry::default_engines_with(args.checker.kind()),
     };
     if args.replay.is_some() || args.exhaustive.is_some() {
         return exhaustive(&args, &engines);

@@ -42,13 +42,20 @@
 //!    Witnesses are kept as deltas against `x` ([`DeltaContinuation`]); a replanned robot
 //!    follows its plan as long as it can before it leaves for the detecting cell, and the
 //!    attacker's own replanned path stays off `x^a` after it refutes the candidate (one
-//!    witness for the whole family of later ends on the plan).
+//!    witness for the whole family of later ends on the plan). Replanning searches inside
+//!    the robot's escape sets `E_j(t)` (the cells from which it can still reach `H`
+//!    conflict-free, one backward pass per robot, kept). A new witness sends `{x} ∪ W` to
+//!    the trusted checker before the next candidate search ("trying the certificate first",
+//!    docs/certified.md); accepted, the search stops there.
 //! 5. No candidate left: the certificate `W` goes to the trusted checker; accepted ⇒
 //!    `Secure`. The accepted `W` is kept per attacker and carried to its later decision
 //!    times: if all its witnesses are in `Y(s')` for `s' ≥ s`, it certifies `(a, s')`
 //!    without a search (docs/certified.md, Lemma 1); otherwise those still in `Y(s')` are
-//!    the first members of `W` there. A walk the refuter proved an attack is carried the
-//!    same way while it follows the plan (Lemma 2). Budgets (rounds, [`CertifiedEngine::time_limit`]) and a candidate that no
+//!    the first members of `W` there, and a witness that replanned the attacker's own
+//!    expected path is replaced by its successor for the longer prefix
+//!    (`Prepared::off_plan_self`). A walk the refuter proved an attack is carried the
+//!    same way while it follows the plan (Lemma 2). Budgets (rounds,
+//!    [`CertifiedEngine::time_limit`]) and a candidate that no
 //!    witness refutes ⇒ `Unknown`; a refuter that gives up (its time or memory limit) passes
 //!    its reason on.
 //!
@@ -291,7 +298,15 @@ pub(crate) struct Prepared<'p> {
     /// nothing (`usize::MAX`: none yet). By the lemma of
     /// [`SecureChecker::check`], no candidate survives `{x}` at any later `s` either.
     plan_alone: Vec<std::sync::atomic::AtomicUsize>,
+    /// Per robot `j`, computed on first use: [`Prepared::escape_sets`].
+    escape: Vec<std::sync::OnceLock<Vec<CellSet>>>,
+    /// Bytes still allowed for `escape` (the sets of a robot that does not fit are computed
+    /// per use instead of kept).
+    escape_budget: std::sync::atomic::AtomicUsize,
 }
+
+/// Most bytes of [`Prepared::escape_sets`] kept per problem.
+const ESCAPE_BUDGET: usize = 32 << 20;
 
 /// The trusted checker of one problem (see [`CheckerKind`]).
 enum Checker {
@@ -493,14 +508,12 @@ impl<'p> Prepared<'p> {
                 let mut c1 = g.empty_set();
                 let mut c2 = g.empty_set();
                 for &c in row {
-                    scratch.a.clear();
-                    scratch.a.insert(c);
-                    view.sensor
-                        .dilate(g, &scratch.a, &mut scratch.b, &mut scratch.pair);
-                    scratch.c.copy_from(&scratch.b);
-                    scratch.c.intersect_with(&c1);
-                    c2.union_with(&scratch.c);
-                    c1.union_with(&scratch.b);
+                    view.sensor.for_each_observed(g, c, |q| {
+                        if c1.contains(q) {
+                            c2.insert(q);
+                        }
+                        c1.insert(q);
+                    });
                 }
                 cov1.push(c1);
                 cov2.push(c2);
@@ -535,22 +548,31 @@ impl<'p> Prepared<'p> {
                 }
             }
         }
-        let live = (0..=h)
-            .map(|t| {
-                CellSet::from_cells(
-                    g.num_cells(),
-                    (0..g.num_cells())
-                        .filter(|&v| latest[v] >= t as i64)
-                        .map(|v| Cell(v as u32)),
-                )
-            })
-            .collect();
+        // live[t] = {v : latest[v] ≥ t}, backwards over t from buckets of `latest`
+        let mut by_latest: Vec<Vec<Cell>> = vec![Vec::new(); h + 1];
+        for (v, &l) in latest.iter().enumerate() {
+            if l >= 0 {
+                by_latest[(l as usize).min(h)].push(Cell(v as u32));
+            }
+        }
+        let mut live = vec![g.empty_set(); h + 1];
+        for t in (0..=h).rev() {
+            if t < h {
+                let (lo, hi) = live.split_at_mut(t + 1);
+                lo[t].copy_from(&hi[0]);
+            }
+            for &c in &by_latest[t] {
+                live[t].insert(c);
+            }
+        }
         Ok(Prepared {
             last: (0..n).map(|_| Mutex::new(None)).collect(),
             last_attack: (0..n).map(|_| Mutex::new(None)).collect(),
             plan_alone: (0..n)
                 .map(|_| std::sync::atomic::AtomicUsize::new(usize::MAX))
                 .collect(),
+            escape: (0..n).map(|_| std::sync::OnceLock::new()).collect(),
+            escape_budget: std::sync::atomic::AtomicUsize::new(ESCAPE_BUDGET),
             live,
             movers,
             radius: sensor_radius(view.sensor),
@@ -893,8 +915,81 @@ impl<'p> Prepared<'p> {
         scored.into_iter().map(|(_, j)| j).collect()
     }
 
+    /// `E_j(t)` for `t = 0..=H`: the cells from which robot `j`, standing there at `t` while
+    /// every other robot follows `x`, can still move on to `H` as a continuation allows
+    /// (SEMANTICS §2: free cells, a step or a wait per time, no vertex conflict and no swap
+    /// with another robot; §1: off `F(u)`). Backward over `t`: `E_j(H)` is the set of cells
+    /// allowed at `H`, and a cell allowed at `t` is in `E_j(t)` iff some step from it that
+    /// swaps with no robot enters `E_j(t + 1)`. The plan is valid, so `x_t^j ∈ E_j(t)`.
+    ///
+    /// It depends on `j` only (not on `a`, `s` or the row), so it is kept per robot (within
+    /// [`ESCAPE_BUDGET`] bytes per problem; beyond it, computed per use).
+    fn escape_sets(&self, j: usize) -> std::borrow::Cow<'_, [CellSet]> {
+        use std::borrow::Cow;
+        use std::sync::atomic::Ordering;
+        if let Some(e) = self.escape[j].get() {
+            return Cow::Borrowed(e);
+        }
+        let bytes = (self.h + 1) * (self.view.grid.num_cells().div_ceil(64) * 8 + 32);
+        let keep = self
+            .escape_budget
+            .fetch_update(Ordering::Relaxed, Ordering::Relaxed, |b| {
+                b.checked_sub(bytes)
+            })
+            .is_ok();
+        let sets = self.compute_escape(j);
+        if keep {
+            Cow::Borrowed(self.escape[j].get_or_init(|| sets))
+        } else {
+            Cow::Owned(sets)
+        }
+    }
+
+    /// [`Prepared::escape_sets`], computed.
+    fn compute_escape(&self, j: usize) -> Vec<CellSet> {
+        let g = self.view.grid;
+        let h = self.h;
+        let free = g.free();
+        let allowed = |t: usize, dst: &mut CellSet| {
+            dst.copy_from(free);
+            dst.difference_with(self.forb_at(t));
+            dst.difference_with(&self.occ[t]);
+            let own = self.at(j, t);
+            if free.contains(own) && !self.forb_at(t).contains(own) {
+                dst.insert(own);
+            }
+        };
+        let mut e = vec![g.empty_set(); h + 1];
+        allowed(h, &mut e[h]);
+        let mut tmp = g.empty_set();
+        for t in (0..h).rev() {
+            let (lo, hi) = e.split_at_mut(t + 1);
+            let (here, next) = (&mut lo[t], &hi[0]);
+            g.dilate_von_neumann(next, here);
+            allowed(t, &mut tmp);
+            here.intersect_with(&tmp);
+            // robot q moves old -> cur at t -> t + 1: j may not step cur -> old then
+            for &(q, cur, old) in &self.movers[t + 1] {
+                if q != j && here.contains(cur) {
+                    let ok = std::iter::once(cur)
+                        .chain(g.neighbours4(cur))
+                        .any(|c2| c2 != old && next.contains(c2));
+                    if !ok {
+                        here.remove(cur);
+                    }
+                }
+            }
+        }
+        e
+    }
+
     /// A continuation that replans robot `j` past its prefix (the others on `x`) so that it
-    /// refutes walk `p` (module docs, step 4), if the search finds one.
+    /// refutes walk `p` (module docs, step 4), if the search finds one: the cells of
+    /// `E_j` ([`Prepared::escape_sets`]) that `j` reaches from `(t0, x_{t0}^j)`, up to the
+    /// first time `t ≤ e` at which one of them detects `p`; a walk there that follows `x^j`
+    /// as long as it can ([`Prepared::late_departure`]); then a guard walk inside `E_j` to
+    /// `H` ([`Prepared::guard_walk`]). Every cell of the walk is in `E_j`, so it continues to
+    /// `H` as SEMANTICS §2 requires (the trusted checker verifies it again).
     fn replan(
         &self,
         a: usize,
@@ -908,36 +1003,32 @@ impl<'p> Prepared<'p> {
         let h = self.h;
         let e = s + p.len() - 1;
         let free = g.free();
-        // forward reachable sets of j, t = t0..=H
-        let mut reach: Vec<CellSet> = Vec::with_capacity(h + 1 - t0);
+        let esc = self.escape_sets(j);
+        if t0 >= e || !esc[t0].contains(self.at(j, t0)) {
+            return None;
+        }
+        let coobs = self.coobs();
+        // forward: reach[t - t0] = the cells of E_j(t) reachable from (t0, x_{t0}^j)
+        let mut reach: Vec<CellSet> = Vec::with_capacity(e + 1 - t0);
         let mut st = g.empty_set();
         st.insert(self.at(j, t0));
         reach.push(st);
-        for t in t0 + 1..=h {
+        let mut target: Option<(usize, Cell)> = None;
+        let mut det = g.empty_set();
+        let mut tmp = g.empty_set();
+        for t in t0 + 1..=e {
+            let prev = &reach[t - t0 - 1];
             let mut nx = g.empty_set();
-            g.dilate_von_neumann(&reach[t - t0 - 1], &mut nx);
-            nx.intersect_with(free);
-            nx.difference_with(self.forb_at(t));
-            nx.difference_with(&self.occ[t]);
-            let own = self.at(j, t);
-            if reach[t - t0 - 1].contains(own)
-                || g.neighbours4(own).any(|c| reach[t - t0 - 1].contains(c))
-            {
-                // j's own planned cell is free of the others at t (x is valid)
-                nx.insert(own);
-            }
-            // swaps with the other robots: j may not step x_{t}^k -> x_{t-1}^k
-            for k in 0..self.n {
-                if k == j {
-                    continue;
-                }
-                let (pk, ck) = (self.at(k, t - 1), self.at(k, t));
-                if pk != ck && nx.contains(pk) {
-                    let ok = std::iter::once(pk)
-                        .chain(g.neighbours4(pk))
-                        .any(|q| q != ck && reach[t - t0 - 1].contains(q));
+            g.dilate_von_neumann(prev, &mut nx);
+            nx.intersect_with(&esc[t]);
+            // robot k moves old -> cur at t - 1 -> t: j may not step cur -> old then
+            for &(k, cur, old) in &self.movers[t] {
+                if k != j && nx.contains(old) {
+                    let ok = std::iter::once(old)
+                        .chain(g.neighbours4(old))
+                        .any(|q| q != cur && prev.contains(q));
                     if !ok {
-                        nx.remove(pk);
+                        nx.remove(old);
                     }
                 }
             }
@@ -945,39 +1036,10 @@ impl<'p> Prepared<'p> {
                 return None;
             }
             reach.push(nx);
-        }
-        // backward: cells from which H is reachable conflict-free
-        let mut alive = reach.clone();
-        for t in (t0..h).rev() {
-            let k = t - t0;
-            let mut back = g.empty_set();
-            g.dilate_von_neumann(&alive[k + 1], &mut back);
-            alive[k].intersect_with(&back);
-            // a step c -> c' that swaps with robot q (x_t^q = c', x_{t+1}^q = c) is no step
-            for q in 0..self.n {
-                if q == j {
-                    continue;
-                }
-                let (cq, nq) = (self.at(q, t), self.at(q, t + 1));
-                if cq != nq && alive[k].contains(nq) {
-                    let ok = std::iter::once(nq)
-                        .chain(g.neighbours4(nq))
-                        .any(|c2| c2 != cq && alive[k + 1].contains(c2));
-                    if !ok {
-                        alive[k].remove(nq);
-                    }
-                }
+            if t < s + 1 {
+                continue;
             }
-        }
-        if !alive[0].contains(self.at(j, t0)) {
-            return None;
-        }
-        // where j refutes p at t ∈ (max(s, t0), e]
-        let coobs = self.coobs();
-        let mut target: Option<(usize, Cell)> = None;
-        let mut det = g.empty_set();
-        let mut tmp = g.empty_set();
-        for t in (t0 + 1).max(s + 1)..=e {
+            // where j refutes p at t
             let pt = p[t - s];
             det.clear();
             if j == a {
@@ -1001,7 +1063,7 @@ impl<'p> Prepared<'p> {
                     det.union_with(&tmp);
                 }
             }
-            det.intersect_with(&alive[t - t0]);
+            det.intersect_with(&reach[t - t0]);
             if let Some(c) = det.first() {
                 target = Some((t, c));
                 break;
@@ -1012,13 +1074,13 @@ impl<'p> Prepared<'p> {
         for u in 0..=t0 {
             path[u] = self.at(j, u);
         }
-        if !self.late_departure(j, t0, tt, tc, &alive, &mut path) {
-            // backwards from (tt, tc) through the alive sets
+        if !self.late_departure(j, t0, tt, tc, &reach, &mut path) {
+            // backwards from (tt, tc) through the reached sets
             path[tt] = tc;
             for t in (t0 + 1..=tt).rev() {
                 let c = path[t];
                 let prev = std::iter::once(c).chain(g.neighbours4(c)).find(|&q| {
-                    alive[t - 1 - t0].contains(q) && !self.swaps_with_others(j, t - 1, q, c)
+                    reach[t - 1 - t0].contains(q) && !self.swaps_with_others(j, t - 1, q, c)
                 })?;
                 path[t - 1] = prev;
             }
@@ -1026,14 +1088,38 @@ impl<'p> Prepared<'p> {
                 return None;
             }
         }
-        // then forward as a guard; the attacker's own expected path stays off the plan as
-        // long as it can, so that no later end time on the plan agrees with it (one witness
-        // for the whole family of ends, instead of one per round)
-        for t in tt..h {
+        self.guard_walk(a, j, tt, &esc, &mut path)?;
+        let from = (0..=h).find(|&u| path[u] != self.at(j, u))?;
+        let y = DeltaContinuation {
+            deviations: vec![Deviation {
+                robot: j,
+                from,
+                path: path[from..].to_vec(),
+            }],
+        };
+        Some((y, tt, tc))
+    }
+
+    /// Continues `path` (robot `j`, set through `t0`, `path[t0] ∈ E_j(t0)`) to `H` inside
+    /// `esc = E_j` as a guard: each step goes to the cell nearest to a cell watching the
+    /// forbidden cells, waiting on ties. For `j = a`, the attacker's own expected path, it
+    /// stays off `x^a` as long as it can, so that no later end time on the plan agrees with
+    /// it (one witness for the whole family of ends). `None` only if `path[t0]` is not in
+    /// `E_j(t0)`.
+    fn guard_walk(
+        &self,
+        a: usize,
+        j: usize,
+        t0: usize,
+        esc: &[CellSet],
+        path: &mut [Cell],
+    ) -> Option<()> {
+        let g = self.view.grid;
+        for t in t0..self.h {
             let c = path[t];
             let mut best: Option<(bool, u32, u8, Cell)> = None;
             for q in std::iter::once(c).chain(g.neighbours4(c)) {
-                if !alive[t + 1 - t0].contains(q) || self.swaps_with_others(j, t, c, q) {
+                if !esc[t + 1].contains(q) || self.swaps_with_others(j, t, c, q) {
                     continue;
                 }
                 let d = if self.guard_at(t + 1).contains(q) {
@@ -1049,15 +1135,38 @@ impl<'p> Prepared<'p> {
             }
             path[t + 1] = best?.3;
         }
-        let from = (0..=h).find(|&u| path[u] != self.at(j, u))?;
-        let y = DeltaContinuation {
+        Some(())
+    }
+
+    /// The attacker's own expected path replanned without a candidate: `x^a` through `t0`
+    /// (its announced prefix), then off `x^a` from `t0 + 1` on as long as it can
+    /// ([`Prepared::guard_walk`]). Such a continuation kills every candidate that ends on the
+    /// plan at a time where it is off the plan (SEMANTICS §5 (3)); it is the witness that most
+    /// decisions of the benchmark need, so it joins `W` before the candidate search when the
+    /// attacker's last certificate had one that is no longer in `Y(s)`
+    /// ([`Prepared::decide_hinted`]). `None` if it cannot leave the plan.
+    fn off_plan_self(&self, a: usize, t0: usize) -> Option<DeltaContinuation> {
+        let h = self.h;
+        if t0 >= h {
+            return None;
+        }
+        let esc = self.escape_sets(a);
+        if !esc[t0].contains(self.at(a, t0)) {
+            return None;
+        }
+        let mut path = vec![Cell(0); h + 1];
+        for u in 0..=t0 {
+            path[u] = self.at(a, u);
+        }
+        self.guard_walk(a, a, t0, &esc, &mut path)?;
+        let from = (0..=h).find(|&u| path[u] != self.at(a, u))?;
+        Some(DeltaContinuation {
             deviations: vec![Deviation {
-                robot: j,
+                robot: a,
                 from,
                 path: path[from..].to_vec(),
             }],
-        };
-        Some((y, tt, tc))
+        })
     }
 
     /// Writes into `path[t0..=tt]` a walk of robot `j` to `(tt, tc)` through the `alive`
@@ -1209,6 +1318,37 @@ impl<'p> Prepared<'p> {
     }
 
     /// Decides `(a, s)` with the schedule's horizons.
+    /// Whether the trusted checker accepts `{x} ∪ w` at `(a, s)` now (its time is added to
+    /// `effort.check_ns`). Only a hint for the search: an accepted set still goes through
+    /// the final check of [`Prepared::decide_hinted`] (with any [`Fault`] applied), which
+    /// alone makes it a `Secure`; a rejected one is no error, the search goes on. Off with
+    /// a fault configured, so that fault tests see the engine's own sets.
+    ///
+    /// The checker's memo of its last accepted set makes the final check of the same set
+    /// cheap.
+    fn speculate(
+        &self,
+        a: usize,
+        s: usize,
+        announced: &[usize],
+        w: &[Member],
+        effort: &mut Effort,
+    ) -> bool {
+        if self.cfg.fault.is_some() {
+            return false;
+        }
+        let t = Instant::now();
+        let deltas: Vec<DeltaContinuation> = w.iter().map(|m| m.y.clone()).collect();
+        // A disagreement of the two checkers ([`CheckerKind::Both`]) counts as accepted here,
+        // so that the final check of the same set reports it as the error it is.
+        let ok = !matches!(
+            self.checker.check(a, s, announced, true, &deltas),
+            Err(Rejection::Bitset(_) | Rejection::Reference(_))
+        );
+        effort.check_ns += t.elapsed().as_nanos() as u64;
+        ok
+    }
+
     fn decide_pair(&self, a: usize, s: usize, sc: &mut Scratch) -> Result<Decision, EngineError> {
         self.decide_row(a, s, &self.view.horizons(s), sc, None)
     }
@@ -1272,17 +1412,28 @@ impl<'p> Prepared<'p> {
                 );
                 carried_whole = w.len() == hint.len();
             }
+            // whether the last certificate's own-path witness of the attacker fell out of
+            // Y(s): then its successor is tried first (`off_plan_self`)
+            let mut own_dropped = false;
             if !known && !carried_whole && hint.is_none() {
                 let last = self.last[a].lock().map(|l| l.clone()).unwrap_or(None);
                 if let Some(c) = last {
                     let total = c.witnesses.len();
-                    w.extend(
-                        c.witnesses
-                            .into_iter()
-                            .filter(|y| y.respects(&fixed))
-                            .map(Member::new),
-                    );
+                    for y in c.witnesses {
+                        if y.respects(&fixed) {
+                            w.push(Member::new(y));
+                        } else if y.deviation(a).is_some() {
+                            own_dropped = true;
+                        }
+                    }
                     carried_whole = c.s <= s && w.len() == total;
+                }
+            }
+            if own_dropped && !carried_whole {
+                // its successor: the same kind of witness, leaving the plan right after
+                // the new prefix (the candidate search then usually finds nothing)
+                if let Some(y) = self.off_plan_self(a, fixed[a] - 1) {
+                    w.push(Member::new(y));
                 }
             }
             // An answer before any certificate: `outcome` with the effort so far.
@@ -1301,8 +1452,9 @@ impl<'p> Prepared<'p> {
                     return early(Outcome::Attack { walk }, effort, 1);
                 }
             }
+            let mut speculative_ok = false;
             loop {
-                if (known && w.is_empty()) || carried_whole {
+                if (known && w.is_empty()) || carried_whole || speculative_ok {
                     break;
                 }
                 effort.rounds += 1;
@@ -1414,6 +1566,12 @@ impl<'p> Prepared<'p> {
                     return early(Outcome::Unknown { reason }, effort, w.len() + 1);
                 };
                 w.push(Member::new(y));
+                // Speculation (docs/certified.md, "Trying the certificate first"): with a new
+                // witness `W` is likely complete, so it goes to the trusted checker before
+                // the candidate search that would confirm it; accepted, it is the
+                // certificate (checked like every other, below); rejected, the search goes
+                // on with `W` (its members are in `Y(s)` either way).
+                speculative_ok = self.speculate(a, s, announced, &w, &mut effort);
             }
             sc.layers = layers;
             certificate.plan = true;
@@ -1435,7 +1593,7 @@ impl<'p> Prepared<'p> {
         let verdict = self
             .checker
             .check(a, s, announced, checked.plan, &checked.deltas);
-        effort.check_ns = t_check.elapsed().as_nanos() as u64;
+        effort.check_ns += t_check.elapsed().as_nanos() as u64;
         if verdict.is_ok() && self.cfg.fault.is_none() && !checked.deltas.is_empty() {
             if let Ok(mut l) = self.last[a].lock() {
                 *l = Some(Carried {
