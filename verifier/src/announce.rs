@@ -27,7 +27,7 @@
 //! The uniform pass is optimal among uniform monotone schedules for the verifier's answers;
 //! the per-robot pass is a greedy improvement, not a global optimum.
 
-use crate::engine::{Error, PaperDecision, PaperVariant, Slab, Verifier, Workspace};
+use crate::engine::{Error, PaperVariant, RowMemo, Slab, Verifier, Workspace};
 use instances::Forbidden;
 use instances::Grid;
 use instances::Plan;
@@ -76,57 +76,76 @@ impl Announcement {
     }
 }
 
+/// The paper engine's row oracle: "is this row `Secure` at `s` for every zone and
+/// attacker", with one [`RowMemo`] per `(zone, attacker)` ([`Verifier::decide_memo`]): each
+/// decision is computed from the last one made there for another row at the same `s`
+/// (reused whole, or resumed where the two rows start to differ), whether that row passed
+/// or not. Every answer is the one of a decision from scratch ([`Verifier::decide_in`]), so
+/// the feasible sets and the synthesized schedule are the same as without the memos
+/// (`reuse = false`, the reference of the tests).
 struct Checker<'v, 'a> {
     verifiers: &'v [Verifier<'a>],
     attackers: &'v [usize],
+    /// Scratch space of the decisions whose memo keeps no arrays.
     ws: Workspace,
-    /// Per (zone, attacker): the last decision at the current `s`, with the row it was
-    /// computed for.
-    cache: Vec<Option<PaperDecision>>,
+    /// Per `zone · attackers + attacker index`.
+    memos: Vec<RowMemo>,
+    /// The `(zone, attacker)` that failed last: asked first (a row fails at its first
+    /// decision that is not `Secure`, and neighbouring rows tend to fail at the same one).
+    last_failure: Option<usize>,
+    /// `false`: every decision from scratch (the reference of the tests).
+    reuse: bool,
     computed: usize,
 }
 
-impl Checker<'_, '_> {
-    /// Whether `row` is Secure at `s` for every zone and attacker. On success the cache
-    /// holds the decisions for `row`; `base` is the row the cache was computed for.
-    fn check(&mut self, s: usize, row: &[usize], base: Option<&[usize]>) -> bool {
+/// Memory allowed for the arrays of the memos of one synthesis; memos beyond it keep only
+/// their last decision (still reused whole when the rows agree far enough).
+const MEMO_BYTES: usize = 256 << 20;
+
+impl<'v, 'a> Checker<'v, 'a> {
+    fn new(verifiers: &'v [Verifier<'a>], attackers: &'v [usize], horizon: usize) -> Self {
+        let grid = verifiers[0].problem().grid;
+        let per = Workspace::bytes_for(grid.num_cells(), horizon + 2).max(1);
+        let jobs = verifiers.len() * attackers.len();
+        let with_arrays = MEMO_BYTES / per;
+        Checker {
+            verifiers,
+            attackers,
+            ws: verifiers[0].workspace(),
+            memos: (0..jobs)
+                .map(|j| RowMemo::new(grid, j < with_arrays))
+                .collect(),
+            last_failure: None,
+            reuse: true,
+            computed: 0,
+        }
+    }
+
+    /// Whether `row` is Secure at `s` for every zone and attacker (stops at the first
+    /// decision that is not, asking the last failure first).
+    fn check(&mut self, s: usize, row: &[usize]) -> bool {
         let v0 = &self.verifiers[0];
         let mut slab: Option<Slab> = None;
         let na = self.attackers.len();
-        // Smallest changed horizon relative to the cached row.
-        let min_changed = match base {
-            None => 0,
-            Some(b) => b
-                .iter()
-                .zip(row)
-                .filter(|(x, y)| x != y)
-                .map(|(x, y)| (*x).min(*y))
-                .min()
-                .unwrap_or(usize::MAX),
-        };
-        let mut ok = true;
-        for (zi, v) in self.verifiers.iter().enumerate() {
-            for (ai, &a) in self.attackers.iter().enumerate() {
-                let k = zi * na + ai;
-                if let Some(d) = &self.cache[k] {
-                    if d.is_secure() && d.u_star.is_some_and(|u| u < min_changed) {
-                        // Still valid for `row` (see the module docs).
-                        continue;
-                    }
-                }
-                if !ok {
-                    // Not valid for `row` and not needed: forget it.
-                    self.cache[k] = None;
-                    continue;
-                }
-                let slab = slab.get_or_insert_with(|| v0.slab_with(s, row));
-                let d = v.decide_in(a, slab, &mut self.ws);
-                self.computed += 1;
-                ok = d.is_secure();
-                self.cache[k] = Some(d);
+        let first = self.last_failure;
+        let order = first
+            .into_iter()
+            .chain((0..self.memos.len()).filter(|&j| Some(j) != first));
+        for j in order {
+            let (v, a) = (&self.verifiers[j / na], self.attackers[j % na]);
+            let slab = slab.get_or_insert_with(|| v0.slab_with(s, row));
+            let (d, computed) = if self.reuse {
+                v.decide_memo(a, slab, &mut self.memos[j], &mut self.ws)
+            } else {
+                (v.decide_in(a, slab, &mut self.ws), true)
+            };
+            self.computed += usize::from(computed);
+            if !d.is_secure() {
+                self.last_failure = Some(j);
+                return false;
             }
         }
-        ok
+        true
     }
 }
 
@@ -436,16 +455,16 @@ enum Oracle<'v, 'a> {
 }
 
 impl Oracle<'_, '_> {
-    fn check(&mut self, s: usize, row: &[usize], base: Option<&[usize]>) -> bool {
+    fn check(&mut self, s: usize, row: &[usize]) -> bool {
         match self {
-            Oracle::Paper(c) => c.check(s, row, base),
+            Oracle::Paper(c) => c.check(s, row),
             Oracle::Certified(c) => c.check(s, row),
         }
     }
 
     fn reset(&mut self) {
         if let Oracle::Paper(c) = self {
-            c.cache.iter_mut().for_each(|c| *c = None);
+            c.memos.iter_mut().for_each(RowMemo::forget);
         }
     }
 
@@ -580,13 +599,8 @@ impl Synthesis<'_> {
                     .collect::<Result<Vec<_>, _>>()
                     .map_err(err)?;
                 let times = verifiers[0].decision_times();
-                let mut oracle = Oracle::Paper(Box::new(Checker {
-                    verifiers: &verifiers,
-                    attackers: p.attackers,
-                    ws: verifiers[0].workspace(),
-                    cache: vec![None; zones.len() * p.attackers.len()],
-                    computed: 0,
-                }));
+                let mut oracle =
+                    Oracle::Paper(Box::new(Checker::new(&verifiers, p.attackers, p.horizon)));
                 let out = synthesize_in(&mut oracle, times, robots, p.horizon, p.mode, false);
                 Ok((out, None))
             }
@@ -653,7 +667,7 @@ fn synthesize_in(
             let (mut lo, mut hi) = (0usize, km);
             while lo < hi {
                 let mid = (lo + hi).div_ceil(2);
-                if oracle.check(s, &vec![s + 1 + mid; robots], None) {
+                if oracle.check(s, &vec![s + 1 + mid; robots]) {
                     lo = mid;
                 } else {
                     hi = mid - 1;
@@ -663,11 +677,10 @@ fn synthesize_in(
                 *fk = true;
             }
         } else {
-            let mut base: Option<Vec<usize>> = None;
+            // Largest first: each decision resumes the one of the previous row where the
+            // two rows start to differ (`Checker`).
             for k in (1..=km).rev() {
-                let row = vec![s + 1 + k; robots];
-                f[k] = oracle.check(s, &row, base.as_deref());
-                base = Some(row);
+                f[k] = oracle.check(s, &vec![s + 1 + k; robots]);
             }
         }
         feasible.push(f);
@@ -752,7 +765,7 @@ fn synthesize_in(
             }
             oracle.reset();
             let mut row = rows[s].clone();
-            let ok = oracle.check(s, &row, None);
+            let ok = oracle.check(s, &row);
             debug_assert!(ok, "a verified row stays verified");
             for i in 0..robots {
                 let cap = if s + 1 < n {
@@ -768,7 +781,7 @@ fn synthesize_in(
                     }
                     let mut cand = row.clone();
                     cand[i] = cap;
-                    if oracle.check(s, &cand, None) {
+                    if oracle.check(s, &cand) {
                         row = cand;
                         continue;
                     }
@@ -776,7 +789,7 @@ fn synthesize_in(
                     while lo < hi {
                         let mid = (lo + hi).div_ceil(2);
                         cand[i] = mid;
-                        if oracle.check(s, &cand, None) {
+                        if oracle.check(s, &cand) {
                             lo = mid;
                         } else {
                             hi = mid - 1;
@@ -788,16 +801,9 @@ fn synthesize_in(
                 while row[i] < cap {
                     let mut cand = row.clone();
                     cand[i] += 1;
-                    let saved = match &oracle {
-                        Oracle::Paper(c) => Some(c.cache.clone()),
-                        Oracle::Certified(_) => None,
-                    };
-                    if oracle.check(s, &cand, Some(&row)) {
+                    if oracle.check(s, &cand) {
                         row = cand;
                     } else {
-                        if let (Oracle::Paper(c), Some(saved)) = (&mut *oracle, saved) {
-                            c.cache = saved;
-                        }
                         break;
                     }
                 }

@@ -345,10 +345,18 @@ pub struct Verifier<'a> {
 }
 
 /// Per-decision-time data shared by every attacker at that `s` (see the module docs).
+///
+/// Entries are built lazily and independently per offset (`built[o]`): a run that resumes
+/// at some `u0 > s` ([`Verifier::decide_memo`]) reads only the offsets it steps through, so
+/// it never pays for the offsets before `u0`. An entry is a function of `o`, the plan and
+/// `hs` only, so the order of building does not matter.
 pub(crate) struct Slab {
     s: usize,
     /// `h_i(s)` capped at `H + 1`.
     hs: Vec<usize>,
+    /// Whether the entries of offset `o` below are built (unbuilt ones are empty
+    /// placeholders that are never read).
+    built: Vec<bool>,
     /// Per offset `o = u - s`: cells of the robots announced at `u` (`u < h_i(s)`).
     det: Vec<CellSet>,
     /// Per offset: cells `x_u^i` of the robots with `h_i(s) = u + 1` (first unannounced step
@@ -361,35 +369,86 @@ pub(crate) struct Slab {
 }
 
 impl Slab {
+    /// Builds the entries of offset `o` if they are not built yet.
     fn ensure(&mut self, v: &Verifier<'_>, o: usize) {
         while self.det.len() <= o {
-            let oo = self.det.len();
-            let u = self.s + oo;
-            let mut det = v.p.grid.empty_set();
-            let mut newly = v.p.grid.empty_set();
-            let mut edge_src = v.p.grid.empty_set();
-            let mut edges = Vec::new();
-            for i in 0..v.robots {
-                let c = v.at(i, u);
-                if u < self.hs[i] {
-                    det.insert(c);
-                }
-                if self.hs[i] == u + 1 {
-                    newly.insert(c);
-                }
-                if u < v.p.horizon && u + 1 < self.hs[i] {
-                    let n = v.at(i, u + 1);
-                    if n != c {
-                        edges.push((n, c));
-                        edge_src.insert(n);
-                    }
+            self.built.push(false);
+            self.det.push(CellSet::new(0));
+            self.newly.push(CellSet::new(0));
+            self.edges.push(Vec::new());
+            self.edge_src.push(CellSet::new(0));
+        }
+        if self.built[o] {
+            return;
+        }
+        let u = self.s + o;
+        let mut det = v.p.grid.empty_set();
+        let mut newly = v.p.grid.empty_set();
+        let mut edge_src = v.p.grid.empty_set();
+        let mut edges = Vec::new();
+        for i in 0..v.robots {
+            let c = v.at(i, u);
+            if u < self.hs[i] {
+                det.insert(c);
+            }
+            if self.hs[i] == u + 1 {
+                newly.insert(c);
+            }
+            if u < v.p.horizon && u + 1 < self.hs[i] {
+                let n = v.at(i, u + 1);
+                if n != c {
+                    edges.push((n, c));
+                    edge_src.insert(n);
                 }
             }
-            self.det.push(det);
-            self.newly.push(newly);
-            self.edges.push(edges);
-            self.edge_src.push(edge_src);
         }
+        self.det[o] = det;
+        self.newly[o] = newly;
+        self.edges[o] = edges;
+        self.edge_src[o] = edge_src;
+        self.built[o] = true;
+    }
+}
+
+/// What [`Verifier::decide_memo`] keeps of the last decision it made at one `(a, s)`, for
+/// the next row asked for there.
+pub(crate) struct RowMemo {
+    /// The arrays the last run left (`None`: not kept, to bound memory; then only whole
+    /// decisions are reused, and runs use a shared workspace).
+    ws: Option<Workspace>,
+    last: Option<LastRun>,
+    /// Test-only mutant: the divergence time one step late (an unsound reuse condition
+    /// that the differential tests must catch).
+    #[cfg(test)]
+    pub(crate) mutant_late_divergence: bool,
+}
+
+/// The last decision of a [`RowMemo`] and what its run read.
+struct LastRun {
+    /// The row (`h_i(s)` capped at `H + 1`) the decision is for.
+    hs: Vec<usize>,
+    decision: PaperDecision,
+    /// [`Workspace::max_step`] and [`Workspace::first_conflict`] of its run.
+    max_step: Option<usize>,
+    first_conflict: usize,
+    /// Whether `RowMemo::ws` holds the arrays of this run.
+    arrays: bool,
+}
+
+impl RowMemo {
+    /// An empty memo; with `arrays`, it keeps a workspace of `grid`'s size for resuming.
+    pub(crate) fn new(grid: &Grid, arrays: bool) -> RowMemo {
+        RowMemo {
+            ws: arrays.then(|| Workspace::new(grid)),
+            last: None,
+            #[cfg(test)]
+            mutant_late_divergence: false,
+        }
+    }
+
+    /// Forgets the last decision (keeps the allocated arrays).
+    pub(crate) fn forget(&mut self) {
+        self.last = None;
     }
 }
 
@@ -411,6 +470,18 @@ pub(crate) struct Workspace {
     tmp: CellSet,
     sc: (CellSet, CellSet),
     last_len: usize,
+    /// `AttackExists`'s sets with the observations of every time up to `u` masked:
+    /// `a_hist[o]`, `b_hist[o]` are `A` and `B` at `u = s + o`. Entry `o` depends only on
+    /// `masks[1..=o]`, so it is valid (for the masks now in the workspace) for `o < att_len`;
+    /// a step that writes offset `o + 1` cuts `att_len` to at most `o + 1`.
+    a_hist: Vec<CellSet>,
+    b_hist: Vec<CellSet>,
+    att_len: usize,
+    /// Of the last run: the largest time `u` of an executed step `u → u+1` (`None`: none).
+    max_step: Option<usize>,
+    /// Of the last run: the smallest time `u` of a step that found a new conflict (rule 3's
+    /// restart), `usize::MAX` if none.
+    first_conflict: usize,
 }
 
 impl Workspace {
@@ -433,6 +504,11 @@ impl Workspace {
             tmp: e.clone(),
             sc: (e.clone(), e),
             last_len: 0,
+            a_hist: Vec::new(),
+            b_hist: Vec::new(),
+            att_len: 0,
+            max_step: None,
+            first_conflict: usize::MAX,
         }
     }
 
@@ -442,7 +518,15 @@ impl Workspace {
             self.xnd.push(CellSet::new(cap));
             self.masks.push(CellSet::new(cap));
             self.conf.push(CellSet::new(cap));
+            self.a_hist.push(CellSet::new(cap));
+            self.b_hist.push(CellSet::new(cap));
         }
+    }
+
+    /// Bytes of the per-offset arrays of a workspace that has grown to `offsets` offsets on
+    /// a grid of `cells` cells (an estimate, for memory budgets).
+    pub(crate) fn bytes_for(cells: usize, offsets: usize) -> usize {
+        6 * offsets * (cells.div_ceil(64) * 8 + 32)
     }
 }
 
@@ -651,6 +735,7 @@ impl<'a> Verifier<'a> {
         Slab {
             s,
             hs,
+            built: Vec::new(),
             det: Vec::new(),
             newly: Vec::new(),
             edges: Vec::new(),
@@ -701,9 +786,103 @@ impl<'a> Verifier<'a> {
                 ..PaperDecision::nothing_found(a, slab.s)
             };
         }
-        let mut d = self.run(a, slab, ws);
+        let mut d = self.run(a, slab, ws, None);
         d.elapsed_ns = start.elapsed().as_nanos() as u64;
         d
+    }
+
+    /// The decision at `(a, slab.s())` for the row of `slab`, reusing what `memo` kept of
+    /// the last decision at the same `(a, s)` for another row (any earlier row; the memo
+    /// then holds this one). The result equals [`Verifier::decide_in`]'s for this row
+    /// (except `elapsed_ns`); the `bool` says whether a run was needed (`false`: the whole
+    /// decision was reused). `shared` is the scratch space when the memo keeps no arrays.
+    ///
+    /// Why this is exact. A step `u → u+1` reads the row only through `u < h_i`,
+    /// `h_i = u + 1` and `u + 1 < h_i` (rule 1's announced cells, the robots whose first
+    /// unannounced step it is, the announced moves of rule 3 — SEMANTICS §3–§4 as the crate
+    /// docs read them), i.e. through `min(h_i, u + 2)`; the branch after the loop reads
+    /// `u* < h_a` and `det` at `u*`, i.e. `min(h_i, u* + 1)` with `u* - 1` the last step;
+    /// `AttackExists` reads only the masks. Let `m` be the smallest `min(old, new)` over the
+    /// robots whose (capped) horizon changed, and `d = m - 1`: every step at `u < d` reads
+    /// the same values for both rows (both are `≥ u + 2`), the step at `d` may not. The run
+    /// is deterministic and reads nothing else that depends on the row, so:
+    /// - if the old run never executed a step at `u ≥ d`, the new run executes the very same
+    ///   steps and returns the same decision (the old `Secure`-only cache with `u* < m` is
+    ///   the case `u* - 1 < d`);
+    /// - otherwise both runs agree up to the first arrival at the step `u0 = min(d, c - 1)`,
+    ///   where `c` is the old run's first conflict time (rule 3: a conflict found at step
+    ///   `c` rewrites offset `c - s` and goes back; before `c` no offset is rewritten, and a
+    ///   step `u` writes only offset `u + 1 - s`). So the old run's arrays at offsets
+    ///   `0..=u0 - s` are exactly the new run's at that point, with `C = ∅` and no restart,
+    ///   and the new run resumes there (`run`'s contract), with the masked
+    ///   `AttackExists` sets of those offsets (they depend on those masks only).
+    pub(crate) fn decide_memo(
+        &self,
+        a: usize,
+        slab: &mut Slab,
+        memo: &mut RowMemo,
+        shared: &mut Workspace,
+    ) -> (PaperDecision, bool) {
+        let start = Instant::now();
+        let s = slab.s;
+        let mut resume = None;
+        if let Some(last) = memo
+            .last
+            .as_mut()
+            .filter(|l| l.decision.attacker == a && l.decision.s == s)
+        {
+            let m = last
+                .hs
+                .iter()
+                .zip(&slab.hs)
+                .filter(|(x, y)| x != y)
+                .map(|(x, y)| *x.min(y))
+                .min();
+            #[cfg(test)]
+            let m = m.map(|m| m + usize::from(memo.mutant_late_divergence));
+            let reuse = match m {
+                None => true,
+                Some(m) => last.max_step.is_none_or(|u| u + 1 < m),
+            };
+            if reuse {
+                // The new row's run is step for step the old one: same decision, same
+                // arrays, so the memo may as well be for the new row.
+                last.hs.clone_from(&slab.hs);
+                let d = PaperDecision {
+                    elapsed_ns: start.elapsed().as_nanos() as u64,
+                    ..last.decision.clone()
+                };
+                return (d, false);
+            }
+            let d = m.expect("reuse when the rows are equal") - 1;
+            let u0 = d.min(last.first_conflict.saturating_sub(1));
+            if last.arrays && u0 > s {
+                resume = Some(u0);
+            }
+        }
+        let mut d = if self.engine == PaperVariant::PaperReach
+            && !self.forbidden_reachable_by_horizon(a, s)
+        {
+            // Row-independent; decided as `decide_in` does, without touching the arrays.
+            PaperDecision {
+                verdict: PaperVerdict::Secure,
+                branch: Branch::ForbiddenUnreachable,
+                ..PaperDecision::nothing_found(a, s)
+            }
+        } else {
+            let ws = memo.ws.as_mut().unwrap_or(shared);
+            let d = self.run(a, slab, ws, resume);
+            memo.last = Some(LastRun {
+                hs: slab.hs.clone(),
+                decision: d.clone(),
+                max_step: ws.max_step,
+                first_conflict: ws.first_conflict,
+                arrays: memo.ws.is_some(),
+            });
+            d
+        };
+        d.elapsed_ns = start.elapsed().as_nanos() as u64;
+        (d, true)
     }
 
     /// Every `(a, s)` for the given attackers and all decision times, in parallel (rayon over
@@ -799,20 +978,42 @@ impl<'a> Verifier<'a> {
         })
     }
 
-    fn run(&self, a: usize, slab: &mut Slab, ws: &mut Workspace) -> PaperDecision {
+    /// Alg. 1's phase 1 and the branch that decides, from `u = s` (`resume = None`) or
+    /// from the first arrival at step `u0` (`resume = Some(u0)`, `s < u0 < H`): then `ws`
+    /// must hold, at offsets `0..=u0 - s`, the sets `X^a`, `X^{R∖a}` (non-deterministic
+    /// part) and the masks that a run from `s` has when it first reaches the step
+    /// `u0 → u0+1`, with no conflict found before (so `C = ∅` and no restart yet), and
+    /// `a_hist`/`b_hist` valid for those masks below `att_len` ([`Verifier::decide_memo`]
+    /// proves when a previous run left exactly that). The result is then the one of the run
+    /// from `s`: the run is deterministic, and from that point on it only reads `ws` and
+    /// the slab.
+    fn run(
+        &self,
+        a: usize,
+        slab: &mut Slab,
+        ws: &mut Workspace,
+        resume: Option<usize>,
+    ) -> PaperDecision {
         let s = slab.s;
         let h = self.p.horizon;
         let cap = self.p.grid.num_cells();
-        ws.grow(0, cap);
+        let mut u = resume.unwrap_or(s);
+        ws.grow(u - s, cap);
         for o in 0..=ws.conf_used.min(ws.conf.len() - 1) {
             ws.conf[o].clear();
         }
         ws.conf_used = 0;
-        ws.xa[0].clear();
-        ws.xa[0].insert(self.at(a, s));
-        ws.xnd[0].clear();
-        ws.masks[0].clear();
-        let mut u = s;
+        if resume.is_none() {
+            ws.xa[0].clear();
+            ws.xa[0].insert(self.at(a, s));
+            ws.xnd[0].clear();
+            ws.masks[0].clear();
+            ws.att_len = 0;
+        } else {
+            ws.att_len = ws.att_len.min(u - s + 1);
+        }
+        ws.max_step = None;
+        ws.first_conflict = usize::MAX;
         let mut restarts = 0u32;
         let mut d = PaperDecision::nothing_found(a, s);
         let u_star = loop {
@@ -821,8 +1022,13 @@ impl<'a> Verifier<'a> {
                 break None;
             }
             let o = u - s;
+            slab.ensure(self, o);
             slab.ensure(self, o + 1);
             ws.grow(o + 1, cap);
+            ws.max_step = Some(ws.max_step.map_or(u, |m| m.max(u)));
+            // This step may rewrite offset o + 1: the masked attack sets from there on no
+            // longer match the masks.
+            ws.att_len = ws.att_len.min(o + 1);
             match self.step(a, slab, ws, u) {
                 StepOutcome::Ok => {
                     u += 1;
@@ -834,6 +1040,7 @@ impl<'a> Verifier<'a> {
                 }
                 StepOutcome::Conflict => {
                     restarts += 1;
+                    ws.first_conflict = ws.first_conflict.min(u);
                     ws.conf_used = ws.conf_used.max(o);
                     // X_v for v < u does not depend on C entries at times ≥ u, so restarting
                     // from s recomputes them unchanged: resume at the step u-1 → u.
@@ -1083,33 +1290,41 @@ impl<'a> Verifier<'a> {
     /// [`Branch::NoObservationByHorizon`], with `u* = H`).
     fn attack_search(&self, a: usize, s: usize, u_star: usize, ws: &mut Workspace, mask_end: bool) {
         let g = self.p.grid;
-        ws.a_set.clear();
-        ws.a_set.insert(self.at(a, s));
-        ws.b_set.clear();
-        for u in s + 1..=u_star {
-            let masked = u < u_star || mask_end || !self.rules.mask_open_interval;
-            g.step(&ws.a_set, &self.walk_a, &mut ws.dil);
-            if masked {
-                ws.dil.difference_with(&ws.masks[u - s]);
-            }
-            std::mem::swap(&mut ws.a_set, &mut ws.dil);
-            g.step(&ws.b_set, &self.walk_a, &mut ws.dil);
-            if masked {
-                ws.dil.difference_with(&ws.masks[u - s]);
-            }
-            std::mem::swap(&mut ws.b_set, &mut ws.dil);
-            ws.tmp2_union_forbidden(self.forb_at(u));
+        let o_star = u_star - s;
+        let all_masked = mask_end || !self.rules.mask_open_interval;
+        // The masked sets of offsets 0..=last come from (and go to) the history: entry o
+        // depends only on the masks up to o, which a resumed run shares with the run it
+        // resumes (see `Workspace::a_hist`).
+        let last = if all_masked { o_star } else { o_star - 1 };
+        if ws.att_len == 0 {
+            ws.a_hist[0].clear();
+            ws.a_hist[0].insert(self.at(a, s));
+            ws.b_hist[0].clear();
+            ws.att_len = 1;
         }
-    }
-}
-
-impl Workspace {
-    /// `B ∪= A ∩ F(u)` without allocating (uses `dil` as scratch).
-    #[inline]
-    fn tmp2_union_forbidden(&mut self, f: &CellSet) {
-        self.dil.copy_from(&self.a_set);
-        self.dil.intersect_with(f);
-        self.b_set.union_with(&self.dil);
+        for o in ws.att_len..=last {
+            let (before, after) = ws.a_hist.split_at_mut(o);
+            g.step(&before[o - 1], &self.walk_a, &mut after[0]);
+            after[0].difference_with(&ws.masks[o]);
+            let (before, after) = ws.b_hist.split_at_mut(o);
+            g.step(&before[o - 1], &self.walk_a, &mut after[0]);
+            after[0].difference_with(&ws.masks[o]);
+            ws.dil.copy_from(&ws.a_hist[o]);
+            ws.dil.intersect_with(self.forb_at(s + o));
+            ws.b_hist[o].union_with(&ws.dil);
+        }
+        ws.att_len = ws.att_len.max(last + 1);
+        if all_masked {
+            ws.a_set.copy_from(&ws.a_hist[o_star]);
+            ws.b_set.copy_from(&ws.b_hist[o_star]);
+        } else {
+            // u* itself unmasked.
+            g.step(&ws.a_hist[o_star - 1], &self.walk_a, &mut ws.a_set);
+            g.step(&ws.b_hist[o_star - 1], &self.walk_a, &mut ws.b_set);
+            ws.dil.copy_from(&ws.a_set);
+            ws.dil.intersect_with(self.forb_at(u_star));
+            ws.b_set.union_with(&ws.dil);
+        }
     }
 }
 
