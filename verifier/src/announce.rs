@@ -593,17 +593,7 @@ impl Synthesis<'_> {
         let (zones, dummy) = setup(p.grid, p.plan, p.zones, p.attackers, p.horizon).map_err(err)?;
         let views = || views(p.grid, p.plan, &dummy, &zones, p.sensor, p.horizon);
         match prover {
-            Prover::Paper(engine) => {
-                let verifiers = views()
-                    .map(|view| Verifier::new(view, engine))
-                    .collect::<Result<Vec<_>, _>>()
-                    .map_err(err)?;
-                let times = verifiers[0].decision_times();
-                let mut oracle =
-                    Oracle::Paper(Box::new(Checker::new(&verifiers, p.attackers, p.horizon)));
-                let out = synthesize_in(&mut oracle, times, robots, p.horizon, p.mode, false);
-                Ok((out, None))
-            }
+            Prover::Paper(engine) => Ok((self.run_paper(engine, Reuse::Memo)?, None)),
             Prover::Certified(engine) => {
                 let deciders = views()
                     .map(|view| engine.prepare_rows(view))
@@ -640,6 +630,59 @@ impl Synthesis<'_> {
                 unreachable!("the certified prover's oracle")
             }
         }
+    }
+}
+
+/// How the paper prover's [`Checker`] reuses decisions across rows.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+enum Reuse {
+    /// [`Verifier::decide_memo`] (exact).
+    Memo,
+    /// Every decision from scratch: the reference of the tests.
+    #[cfg(test)]
+    None,
+    /// Test-only mutant: the memos' divergence time one step late (not exact).
+    #[cfg(test)]
+    MutantLateDivergence,
+}
+
+impl Synthesis<'_> {
+    /// [`Synthesis::run`] with the paper prover `engine`, reusing decisions as `reuse` says.
+    fn run_paper(
+        &self,
+        engine: PaperVariant,
+        reuse: Reuse,
+    ) -> Result<Announcement, instances::EngineError> {
+        let p = self;
+        let err = |e| crate::engines::engine_error(&engine.to_string(), e);
+        let (zones, dummy) = setup(p.grid, p.plan, p.zones, p.attackers, p.horizon).map_err(err)?;
+        let verifiers = views(p.grid, p.plan, &dummy, &zones, p.sensor, p.horizon)
+            .map(|view| Verifier::new(view, engine))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(err)?;
+        let times = verifiers[0].decision_times();
+        #[cfg_attr(not(test), allow(unused_mut))]
+        let mut checker = Checker::new(&verifiers, p.attackers, p.horizon);
+        match reuse {
+            Reuse::Memo => {}
+            #[cfg(test)]
+            Reuse::None => checker.reuse = false,
+            #[cfg(test)]
+            Reuse::MutantLateDivergence => checker
+                .memos
+                .iter_mut()
+                .for_each(|m| m.mutant_late_divergence = true),
+        }
+        let mut oracle = Oracle::Paper(Box::new(checker));
+        let robots = p.plan.num_robots();
+        Ok(synthesize_in(
+            &mut oracle,
+            times,
+            robots,
+            p.horizon,
+            p.mode,
+            false,
+        ))
     }
 }
 
@@ -925,5 +968,57 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The optimized paper synthesis (row memos, last failure first) returns exactly the
+    /// announcement of a synthesis that decides every row from scratch, in both modes and
+    /// for both paper variants, on generated problems with `H = T + X` beyond the makespan;
+    /// the test-only mutant (divergence one step late) is caught on some problem.
+    #[test]
+    fn memo_synthesis_equals_recompute_every_row() {
+        let mut mutant_caught = 0;
+        let mut compared = 0;
+        for g in crate::memo_tests::corpus() {
+            let t = g.plan.makespan();
+            let all: Vec<usize> = (0..g.plan.num_robots()).collect();
+            let zones = [g.forbidden.clone()];
+            for extra in [0, 3, 12] {
+                for mode in [Mode::Uniform, Mode::PerRobot] {
+                    let synthesis = Synthesis {
+                        grid: &g.grid,
+                        plan: &g.plan,
+                        zones: &zones,
+                        attackers: &all,
+                        sensor: g.sensor,
+                        horizon: t + extra,
+                        mode,
+                    };
+                    for engine in [PaperVariant::Paper, PaperVariant::PaperReach] {
+                        let fast = synthesis.run_paper(engine, Reuse::Memo).unwrap();
+                        let slow = synthesis.run_paper(engine, Reuse::None).unwrap();
+                        let what = format!("{} H = T + {extra} {mode} {engine}", g.label);
+                        assert_eq!(fast.schedule, slow.schedule, "{what}");
+                        assert_eq!(fast.verified, slow.verified, "{what}");
+                        assert_eq!(fast.uniform_k, slow.uniform_k, "{what}");
+                        assert!(fast.decisions_computed <= slow.decisions_computed, "{what}");
+                        compared += 1;
+                        let bad = synthesis
+                            .run_paper(engine, Reuse::MutantLateDivergence)
+                            .unwrap();
+                        if (&bad.schedule, &bad.verified, &bad.uniform_k)
+                            != (&slow.schedule, &slow.verified, &slow.uniform_k)
+                        {
+                            mutant_caught += 1;
+                        }
+                    }
+                }
+            }
+        }
+        println!("{compared} syntheses compared, mutant caught on {mutant_caught}");
+        assert!(compared > 100);
+        assert!(
+            mutant_caught > 0,
+            "the late-divergence mutant is never caught"
+        );
     }
 }

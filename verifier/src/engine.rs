@@ -421,6 +421,12 @@ pub(crate) struct RowMemo {
     /// that the differential tests must catch).
     #[cfg(test)]
     pub(crate) mutant_late_divergence: bool,
+    /// Test-only mutant: resume at the divergence time even after a conflict before it.
+    #[cfg(test)]
+    pub(crate) mutant_ignore_conflicts: bool,
+    /// Test-only: runs resumed (not from `s`).
+    #[cfg(test)]
+    pub(crate) resumed: usize,
 }
 
 /// The last decision of a [`RowMemo`] and what its run read.
@@ -443,6 +449,10 @@ impl RowMemo {
             last: None,
             #[cfg(test)]
             mutant_late_divergence: false,
+            #[cfg(test)]
+            mutant_ignore_conflicts: false,
+            #[cfg(test)]
+            resumed: 0,
         }
     }
 
@@ -856,8 +866,14 @@ impl<'a> Verifier<'a> {
             }
             let d = m.expect("reuse when the rows are equal") - 1;
             let u0 = d.min(last.first_conflict.saturating_sub(1));
+            #[cfg(test)]
+            let u0 = if memo.mutant_ignore_conflicts { d } else { u0 };
             if last.arrays && u0 > s {
                 resume = Some(u0);
+                #[cfg(test)]
+                {
+                    memo.resumed += 1;
+                }
             }
         }
         let mut d = if self.engine == PaperVariant::PaperReach

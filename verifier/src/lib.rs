@@ -248,4 +248,6 @@ named_enum!(
 pub const UNCHECKED_NOTE: &str = "verdicts of the paper's Alg. 1 are NOT checked: the algorithm is not sound on some inputs (see docs/soundness.md); use --engine certified (the default) for checked verdicts";
 
 #[cfg(test)]
+mod memo_tests;
+#[cfg(test)]
 mod tests;

@@ -366,11 +366,11 @@ fn rule2_unannounced_robots_follow_every_edge() {
 /// A case found by `search_distinguishing_cases` (seeded generator output, written out so
 /// that it does not depend on the generator): `W x H` grid, obstacles, one forbidden cell,
 /// paths, per-robot lookahead `k` (`h_i(s) = s + 1 + k`), horizon `H = T + 2`.
-struct Case {
-    world: World,
-    plan: Plan,
-    sched: Schedule,
-    horizon: usize,
+pub(crate) struct Case {
+    pub(crate) world: World,
+    pub(crate) plan: Plan,
+    pub(crate) sched: Schedule,
+    pub(crate) horizon: usize,
 }
 
 fn case(
@@ -457,7 +457,7 @@ impl Case {
 
 /// Robot 2 becomes unannounced while announced robots close in: one cell of its
 /// reachable set has no successor, is put into `C`, and the step is redone.
-fn restart_case() -> Case {
+pub(crate) fn restart_case() -> Case {
     case(
         6,
         3,
