@@ -19,10 +19,16 @@
 //!   `Secure`, up to its (final) horizon at `s + 1` so that rows stay monotone (greedy; the
 //!   result depends on the robot order, which is the instance's).
 //!
-//! Work saved exactly: a decision at `(a, s)` depends on the horizons only through the
-//! comparisons `u < h_i(s)` for `u ≤ u*` (and `h_i(s) = u + 1` for `u < u*`), so a `Secure`
-//! decision with first observation `u*` stays the same for any row whose changed entries
-//! stay above `u*`; only the other decisions are recomputed.
+//! Work saved exactly (the paper prover): a step `u → u+1` of a decision at `(a, s)` reads
+//! the row only through `min(h_i(s), u + 2)`, so two rows give the same run up to the first
+//! step at `d = m - 1`, `m` the smallest `min(old, new)` over the robots whose horizon
+//! changed. Each `(zone, attacker)` keeps its last decision at `s` with the arrays of its
+//! run (whatever its verdict): a decision that never stepped at `d` is reused whole, any
+//! other resumes at `d` (before the first conflict restart, if any) instead of `s`
+//! (`Verifier::decide_memo` states and proves it). Over the uniform rows, largest first,
+//! each row then costs the few steps after its own horizon instead of a run from `s`. The
+//! zone and attacker that failed last are asked first. The answers are those of decisions
+//! from scratch (tested against that reference in both modes), so the result is the same.
 //!
 //! The uniform pass is optimal among uniform monotone schedules for the verifier's answers;
 //! the per-robot pass is a greedy improvement, not a global optimum.
@@ -698,7 +704,8 @@ fn synthesize_in(
 ) -> Announcement {
     let n = times.len();
     // F(s): the uniform lookaheads k ∈ 1..=H-s whose row h_i(s) = s + 1 + k is Secure at s
-    // for every attacker and zone (largest first, so the cache of u* is reused downwards).
+    // for every attacker and zone (largest first: each decision resumes the last one made
+    // at (zone, attacker, s), see `Checker`).
     let k_of = |s: usize| horizon.saturating_sub(s).max(1);
     let mut feasible: Vec<Vec<bool>> = Vec::with_capacity(n);
     for s in times.clone() {

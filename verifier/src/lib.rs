@@ -74,7 +74,10 @@
 //! and because `X_v` depends only on entries of `C` at times `≤ v`, a restart after a dead
 //! end found at time `u` resumes at the step `u - 1 → u` instead of `s` (same result). Per
 //! decision time, what does not depend on the attacker (announced cells per time, announced
-//! moves, first unannounced steps) lives in a `Slab` shared by all attackers at that `s`;
+//! moves, first unannounced steps) lives in a `Slab` shared by all attackers at that `s`
+//! (built per time on demand); for announcement synthesis, a decision for a new row at the
+//! same `(a, s)` reuses or resumes the last one where the two rows start to differ
+//! (`decide_memo` in `engine.rs`, exact for the same reason);
 //! cell sets are `instances`' bitsets, dilation is word shifts, and the inner loop does not
 //! allocate. [`Verifier::decide_all`] runs decision times in parallel (rayon).
 //!
