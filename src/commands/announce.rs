@@ -63,15 +63,15 @@ pub(crate) fn synthesize(p: &Synthesis<'_>, config: &EngineConfig) -> Result<Ann
     Ok(synthesize_compared(p, config, None)?.0)
 }
 
-/// [`synthesize`], and with the certified engine and `compare` given, the comparison on
-/// the synthesis's own engine and cache ([`Synthesis::run_compared`]).
+/// [`synthesize`], and with `compare` given, the comparison on the synthesis's own engine
+/// and cache ([`Synthesis::run_compared`]).
 fn synthesize_compared(
     p: &Synthesis<'_>,
     config: &EngineConfig,
     compare: Option<&CompareWith<'_>>,
 ) -> Result<(Announcement, Option<Comparison>)> {
     Ok(match config.kind.paper_variant() {
-        Some(e) => p.run_compared(Prover::Paper(e), None)?,
+        Some(e) => p.run_compared(Prover::Paper(e), compare)?,
         None => {
             let engine = config.certified(p.plan.num_robots(), p.grid.num_cells());
             p.run_compared(Prover::Certified(&engine), compare)?
@@ -91,31 +91,6 @@ pub(crate) fn average_lookahead(s: &Schedule, times: usize, makespan: usize) -> 
             .collect(),
     };
     cut.average_lookahead(Some(makespan))
-}
-
-/// Secure decisions / all decisions over every zone (decision times `0..min(T, H)`).
-fn verify_schedule(
-    sc: &instances::scenario::Scenario,
-    zones: &[Forbidden],
-    sched: &Schedule,
-    attackers: &[usize],
-    config: &EngineConfig,
-) -> Result<(usize, usize)> {
-    let mut ok = 0;
-    let mut n = 0;
-    let eng = config.build(sc.plan.num_robots(), sc.instance.grid.num_cells());
-    for f in zones {
-        let view = instances::ProblemView {
-            schedule: sched,
-            forbidden: f,
-            ..instances::ProblemView::from_scenario(sc)
-        };
-        let session = eng.prepare(view)?;
-        let d = session.decide_all(attackers, view.decision_times())?;
-        ok += d.iter().filter(|d| d.is_secure()).count();
-        n += d.len();
-    }
-    Ok((ok, n))
 }
 
 /// Runs the command.
@@ -256,36 +231,9 @@ pub fn run(args: Args) -> Result<ExitCode> {
         }
         None => println!("not written (give -o FILE to write the custom schedule)"),
     }
-    // Comparison: with the certified engine, computed with the synthesis (its engine and
-    // its cache of certificates and proven attacks); with the paper engines, by verifying
-    // each schedule.
-    let comparison = match comparison {
-        Some(c) => c,
-        None => {
-            let best = |grouped: bool| -> Result<Option<usize>> {
-                let mut best = None;
-                for k in 1..=k_max {
-                    let s = Schedule::pk(if grouped { k } else { 1 }, k, robots, n_times);
-                    let (ok, n) =
-                        pool.install(|| verify_schedule(&sc, &zones, &s, &attackers, &config))?;
-                    if ok == n {
-                        best = Some(k);
-                    }
-                }
-                Ok(best)
-            };
-            Comparison {
-                synthesized: pool
-                    .install(|| verify_schedule(&sc, &zones, &ann.schedule, &attackers, &config))?,
-                one_k: best(false)?,
-                k_k: best(true)?,
-                others: vec![
-                    pool.install(|| verify_schedule(&sc, &zones, &robust, &attackers, &config))?
-                ],
-                decisions: 0,
-            }
-        }
-    };
+    // Comparison: computed with the synthesis, on its engine and its cache (certified:
+    // certificates and proven attacks; paper: its table of feasible uniform rows).
+    let comparison = comparison.context("internal error: the synthesis returned no comparison")?;
     println!(
         "{:<28}  {:>14}  {:>22}",
         "schedule", "avg lookahead", "verified (a, s)"

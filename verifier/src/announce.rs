@@ -577,10 +577,13 @@ impl Synthesis<'_> {
         Ok(self.run_compared(prover, None)?.0)
     }
 
-    /// [`Synthesis::run`], then, with the certified prover and `compare` given, the
-    /// comparison of `hola announce` on the same engine and the same per-decision cache
-    /// (certificates and proven attacks of earlier rows, [`CertifiedChecker`]); `None` for the
-    /// paper prover or without `compare`.
+    /// [`Synthesis::run`], then, with `compare` given, the comparison of `hola announce` on
+    /// the same engine: with the certified prover, on the same per-decision cache
+    /// (certificates and proven attacks of earlier rows, [`CertifiedChecker`]); with the
+    /// paper prover, `(1,k)` and `(k,k)` read from the synthesis's own table of feasible
+    /// uniform rows (exact: their rows are uniform, see [`paper_comparison`]) and the
+    /// counts by deciding every `(zone, attacker, s)` of the schedule. `None` without
+    /// `compare`.
     ///
     /// # Errors
     /// As [`Synthesis::run`].
@@ -599,7 +602,7 @@ impl Synthesis<'_> {
         let (zones, dummy) = setup(p.grid, p.plan, p.zones, p.attackers, p.horizon).map_err(err)?;
         let views = || views(p.grid, p.plan, &dummy, &zones, p.sensor, p.horizon);
         match prover {
-            Prover::Paper(engine) => Ok((self.run_paper(engine, Reuse::Memo)?, None)),
+            Prover::Paper(engine) => self.run_paper(engine, Reuse::Memo, compare),
             Prover::Certified(engine) => {
                 let deciders = views()
                     .map(|view| engine.prepare_rows(view))
@@ -608,7 +611,8 @@ impl Synthesis<'_> {
                 let n = times.len();
                 let mut oracle =
                     Oracle::Certified(CertifiedChecker::new(&deciders, p.attackers, p.horizon, n));
-                let mut out = synthesize_in(&mut oracle, times, robots, p.horizon, p.mode, true);
+                let (mut out, _) =
+                    synthesize_in(&mut oracle, times, robots, p.horizon, p.mode, true);
                 if let Oracle::Certified(c) = &mut oracle {
                     // Rows taken on carried certificates: every verified row goes through
                     // the trusted checker now (a row it does not accept is unverified).
@@ -658,7 +662,8 @@ impl Synthesis<'_> {
         &self,
         engine: PaperVariant,
         reuse: Reuse,
-    ) -> Result<Announcement, instances::EngineError> {
+        compare: Option<&CompareWith<'_>>,
+    ) -> Result<(Announcement, Option<Comparison>), instances::EngineError> {
         let p = self;
         let err = |e| crate::engines::engine_error(&engine.to_string(), e);
         let (zones, dummy) = setup(p.grid, p.plan, p.zones, p.attackers, p.horizon).map_err(err)?;
@@ -681,14 +686,74 @@ impl Synthesis<'_> {
         }
         let mut oracle = Oracle::Paper(Box::new(checker));
         let robots = p.plan.num_robots();
-        Ok(synthesize_in(
-            &mut oracle,
-            times,
-            robots,
-            p.horizon,
-            p.mode,
-            false,
-        ))
+        let (out, feasible) = synthesize_in(&mut oracle, times, robots, p.horizon, p.mode, false);
+        let comparison = compare.map(|w| {
+            paper_comparison(
+                &verifiers,
+                p.attackers,
+                p.horizon,
+                &feasible,
+                &out.schedule,
+                w,
+            )
+        });
+        Ok((out, comparison))
+    }
+}
+
+/// The comparison of [`Synthesis::run_compared`] for the paper prover. `feasible[s][k]`:
+/// the uniform row `h_i(s) = s + 1 + k` is Secure at `s` for every zone and attacker, for
+/// `k ∈ 1..=H - s` (the synthesis's table). A `(p,k)` row is uniform with lookahead
+/// `k - (s mod p) ≥ 1` ([`Schedule::pk`]), and the engine caps horizons at `H + 1`, so it
+/// is the table's row `min(k - (s mod p), H - s)`: "Secure everywhere" is read off the table
+/// without a decision. The Secure counts of the synthesized and the other schedules decide
+/// every `(zone, attacker, s)` (their rows need not be uniform).
+fn paper_comparison(
+    verifiers: &[Verifier<'_>],
+    attackers: &[usize],
+    horizon: usize,
+    feasible: &[Vec<bool>],
+    synthesized: &Schedule,
+    with: &CompareWith<'_>,
+) -> Comparison {
+    let robots = verifiers[0].robots();
+    let times = verifiers[0].decision_times();
+    let mut decisions = 0;
+    let mut ws = verifiers[0].workspace();
+    let mut counts = |sched: &Schedule| -> (usize, usize) {
+        let (mut ok, mut n) = (0, 0);
+        for s in times.clone() {
+            let row: Vec<usize> = (0..robots).map(|i| sched.horizon(i, s)).collect();
+            let mut slab = verifiers[0].slab_with(s, &row);
+            for v in verifiers {
+                for &a in attackers {
+                    ok += usize::from(v.decide_in(a, &mut slab, &mut ws).is_secure());
+                    n += 1;
+                }
+            }
+        }
+        decisions += n;
+        (ok, n)
+    };
+    let synthesized = counts(synthesized);
+    let others = with.others.iter().map(&mut counts).collect();
+    let largest = |grouped: bool| -> Option<usize> {
+        (1..=with.k_max.max(1)).rev().find(|&k| {
+            let p = if grouped { k } else { 1 };
+            let sched = Schedule::pk(p, k, robots, with.num_times);
+            times.clone().all(|s| {
+                let h = sched.horizon(0, s).min(horizon + 1);
+                debug_assert!(h >= s + 2, "(p,k) rows look at least one step ahead");
+                feasible[s][h - s - 1]
+            })
+        })
+    };
+    Comparison {
+        synthesized,
+        one_k: largest(false),
+        k_k: largest(true),
+        others,
+        decisions,
     }
 }
 
@@ -701,7 +766,7 @@ fn synthesize_in(
     horizon: usize,
     mode: Mode,
     downward: bool,
-) -> Announcement {
+) -> (Announcement, Vec<Vec<bool>>) {
     let n = times.len();
     // F(s): the uniform lookaheads k ∈ 1..=H-s whose row h_i(s) = s + 1 + k is Secure at s
     // for every attacker and zone (largest first: each decision resumes the last one made
@@ -876,7 +941,7 @@ fn synthesize_in(
         Mode::Uniform => "synthesized-uniform",
         Mode::PerRobot => "synthesized-per-robot",
     };
-    Announcement {
+    let ann = Announcement {
         schedule: Schedule {
             label: label.into(),
             horizons,
@@ -884,7 +949,8 @@ fn synthesize_in(
         verified,
         uniform_k,
         decisions_computed: oracle.computed(),
-    }
+    };
+    (ann, feasible)
 }
 
 #[cfg(test)]
@@ -1001,8 +1067,8 @@ mod tests {
                         mode,
                     };
                     for engine in [PaperVariant::Paper, PaperVariant::PaperReach] {
-                        let fast = synthesis.run_paper(engine, Reuse::Memo).unwrap();
-                        let slow = synthesis.run_paper(engine, Reuse::None).unwrap();
+                        let fast = synthesis.run_paper(engine, Reuse::Memo, None).unwrap().0;
+                        let slow = synthesis.run_paper(engine, Reuse::None, None).unwrap().0;
                         let what = format!("{} H = T + {extra} {mode} {engine}", g.label);
                         assert_eq!(fast.schedule, slow.schedule, "{what}");
                         assert_eq!(fast.verified, slow.verified, "{what}");
@@ -1010,8 +1076,9 @@ mod tests {
                         assert!(fast.decisions_computed <= slow.decisions_computed, "{what}");
                         compared += 1;
                         let bad = synthesis
-                            .run_paper(engine, Reuse::MutantLateDivergence)
-                            .unwrap();
+                            .run_paper(engine, Reuse::MutantLateDivergence, None)
+                            .unwrap()
+                            .0;
                         if (&bad.schedule, &bad.verified, &bad.uniform_k)
                             != (&slow.schedule, &slow.verified, &slow.uniform_k)
                         {
@@ -1027,5 +1094,100 @@ mod tests {
             mutant_caught > 0,
             "the late-divergence mutant is never caught"
         );
+    }
+
+    /// Secure decisions and all decisions of `sched` over every zone, attacker and decision
+    /// time, each decided from scratch on a verifier built for `sched` (the paper comparison
+    /// as `hola announce` computed it before the table was read).
+    fn verify_schedule(
+        g: &crate::memo_tests::Generated,
+        zones: &[Forbidden],
+        attackers: &[usize],
+        horizon: usize,
+        engine: PaperVariant,
+        sched: &Schedule,
+    ) -> (usize, usize) {
+        let (mut ok, mut n) = (0, 0);
+        for f in zones {
+            let p = Problem {
+                grid: &g.grid,
+                plan: &g.plan,
+                schedule: sched,
+                forbidden: f,
+                sensor: g.sensor,
+                horizon,
+                detection: instances::Detection::CoObservation,
+            };
+            let d = Verifier::new(p, engine)
+                .unwrap()
+                .decide_all(attackers)
+                .unwrap();
+            ok += d.iter().filter(|d| d.is_secure()).count();
+            n += d.len();
+        }
+        (ok, n)
+    }
+
+    /// The paper comparison read off the feasible table equals verifying each schedule.
+    #[test]
+    fn paper_comparison_equals_verifying_each_schedule() {
+        let mut found = [0usize; 2];
+        for g in crate::memo_tests::corpus() {
+            let t = g.plan.makespan();
+            let robots = g.plan.num_robots();
+            let all: Vec<usize> = (0..robots).collect();
+            let zones = [g.forbidden.clone()];
+            for extra in [0, 5] {
+                let h = t + extra;
+                let n_times = h.max(1);
+                let robust = Schedule {
+                    label: "robust".into(),
+                    horizons: instances::schedule::robust_horizons(&g.plan, n_times),
+                };
+                let others = [robust];
+                let with = CompareWith {
+                    k_max: h.max(1),
+                    num_times: n_times,
+                    others: &others,
+                };
+                let synthesis = Synthesis {
+                    grid: &g.grid,
+                    plan: &g.plan,
+                    zones: &zones,
+                    attackers: &all,
+                    sensor: g.sensor,
+                    horizon: h,
+                    mode: Mode::PerRobot,
+                };
+                let engine = PaperVariant::Paper;
+                let (ann, c) = synthesis
+                    .run_compared(Prover::Paper(engine), Some(&with))
+                    .unwrap();
+                let c = c.expect("a comparison when asked");
+                let verify = |sched: &Schedule| verify_schedule(&g, &zones, &all, h, engine, sched);
+                let largest = |grouped: bool| {
+                    (1..=with.k_max)
+                        .filter(|&k| {
+                            let (ok, n) = verify(&Schedule::pk(
+                                if grouped { k } else { 1 },
+                                k,
+                                robots,
+                                n_times,
+                            ));
+                            ok == n
+                        })
+                        .max()
+                };
+                let what = format!("{} H = T + {extra}", g.label);
+                assert_eq!(c.synthesized, verify(&ann.schedule), "{what}");
+                assert_eq!(c.others, vec![verify(&others[0])], "{what}");
+                assert_eq!(c.one_k, largest(false), "{what}");
+                assert_eq!(c.k_k, largest(true), "{what}");
+                found[0] += usize::from(c.one_k.is_some());
+                found[1] += usize::from(c.one_k.is_none());
+            }
+        }
+        println!("(1,k) found / not found: {found:?}");
+        assert!(found[0] > 0 && found[1] > 0, "{found:?}");
     }
 }
