@@ -411,7 +411,9 @@ impl Slab {
 }
 
 /// What [`Verifier::decide_memo`] keeps of the last decision it made at one `(a, s)`, for
-/// the next row asked for there.
+/// the next row asked for there. A memo belongs to one verifier (one problem and engine):
+/// it checks the attacker and `s` of its decision, not the verifier, so it must not be
+/// passed to another one.
 pub(crate) struct RowMemo {
     /// The arrays the last run left (`None`: not kept, to bound memory; then only whole
     /// decisions are reused, and runs use a shared workspace).
