@@ -19,15 +19,21 @@
 //!   `Secure`, up to its (final) horizon at `s + 1` so that rows stay monotone (greedy; the
 //!   result depends on the robot order, which is the instance's).
 //!
-//! Work saved exactly: a decision at `(a, s)` depends on the horizons only through the
-//! comparisons `u < h_i(s)` for `u ≤ u*` (and `h_i(s) = u + 1` for `u < u*`), so a `Secure`
-//! decision with first observation `u*` stays the same for any row whose changed entries
-//! stay above `u*`; only the other decisions are recomputed.
+//! Work saved exactly (the paper prover): a step `u → u+1` of a decision at `(a, s)` reads
+//! the row only through `min(h_i(s), u + 2)`, so two rows give the same run up to the first
+//! step at `d = m - 1`, `m` the smallest `min(old, new)` over the robots whose horizon
+//! changed. Each `(zone, attacker)` keeps its last decision at `s` with the arrays of its
+//! run (whatever its verdict): a decision that never stepped at `d` is reused whole, any
+//! other resumes at `d` (before the first conflict restart, if any) instead of `s`
+//! (`Verifier::decide_memo` states and proves it). Over the uniform rows, largest first,
+//! each row then costs the few steps after its own horizon instead of a run from `s`. The
+//! zone and attacker that failed last are asked first. The answers are those of decisions
+//! from scratch (tested against that reference in both modes), so the result is the same.
 //!
 //! The uniform pass is optimal among uniform monotone schedules for the verifier's answers;
 //! the per-robot pass is a greedy improvement, not a global optimum.
 
-use crate::engine::{Error, PaperDecision, PaperVariant, Slab, Verifier, Workspace};
+use crate::engine::{Error, PaperVariant, RowMemo, Slab, Verifier, Workspace};
 use instances::Forbidden;
 use instances::Grid;
 use instances::Plan;
@@ -76,57 +82,76 @@ impl Announcement {
     }
 }
 
+/// The paper engine's row oracle: "is this row `Secure` at `s` for every zone and
+/// attacker", with one [`RowMemo`] per `(zone, attacker)` ([`Verifier::decide_memo`]): each
+/// decision is computed from the last one made there for another row at the same `s`
+/// (reused whole, or resumed where the two rows start to differ), whether that row passed
+/// or not. Every answer is the one of a decision from scratch ([`Verifier::decide_in`]), so
+/// the feasible sets and the synthesized schedule are the same as without the memos
+/// (`reuse = false`, the reference of the tests).
 struct Checker<'v, 'a> {
     verifiers: &'v [Verifier<'a>],
     attackers: &'v [usize],
+    /// Scratch space of the decisions whose memo keeps no arrays.
     ws: Workspace,
-    /// Per (zone, attacker): the last decision at the current `s`, with the row it was
-    /// computed for.
-    cache: Vec<Option<PaperDecision>>,
+    /// Per `zone · attackers + attacker index`.
+    memos: Vec<RowMemo>,
+    /// The `(zone, attacker)` that failed last: asked first (a row fails at its first
+    /// decision that is not `Secure`, and neighbouring rows tend to fail at the same one).
+    last_failure: Option<usize>,
+    /// `false`: every decision from scratch (the reference of the tests).
+    reuse: bool,
     computed: usize,
 }
 
-impl Checker<'_, '_> {
-    /// Whether `row` is Secure at `s` for every zone and attacker. On success the cache
-    /// holds the decisions for `row`; `base` is the row the cache was computed for.
-    fn check(&mut self, s: usize, row: &[usize], base: Option<&[usize]>) -> bool {
+/// Memory allowed for the arrays of the memos of one synthesis; memos beyond it keep only
+/// their last decision (still reused whole when the rows agree far enough).
+const MEMO_BYTES: usize = 256 << 20;
+
+impl<'v, 'a> Checker<'v, 'a> {
+    fn new(verifiers: &'v [Verifier<'a>], attackers: &'v [usize], horizon: usize) -> Self {
+        let grid = verifiers[0].problem().grid;
+        let per = Workspace::bytes_for(grid.num_cells(), horizon + 2).max(1);
+        let jobs = verifiers.len() * attackers.len();
+        let with_arrays = MEMO_BYTES / per;
+        Checker {
+            verifiers,
+            attackers,
+            ws: verifiers[0].workspace(),
+            memos: (0..jobs)
+                .map(|j| RowMemo::new(grid, j < with_arrays))
+                .collect(),
+            last_failure: None,
+            reuse: true,
+            computed: 0,
+        }
+    }
+
+    /// Whether `row` is Secure at `s` for every zone and attacker (stops at the first
+    /// decision that is not, asking the last failure first).
+    fn check(&mut self, s: usize, row: &[usize]) -> bool {
         let v0 = &self.verifiers[0];
         let mut slab: Option<Slab> = None;
         let na = self.attackers.len();
-        // Smallest changed horizon relative to the cached row.
-        let min_changed = match base {
-            None => 0,
-            Some(b) => b
-                .iter()
-                .zip(row)
-                .filter(|(x, y)| x != y)
-                .map(|(x, y)| (*x).min(*y))
-                .min()
-                .unwrap_or(usize::MAX),
-        };
-        let mut ok = true;
-        for (zi, v) in self.verifiers.iter().enumerate() {
-            for (ai, &a) in self.attackers.iter().enumerate() {
-                let k = zi * na + ai;
-                if let Some(d) = &self.cache[k] {
-                    if d.is_secure() && d.u_star.is_some_and(|u| u < min_changed) {
-                        // Still valid for `row` (see the module docs).
-                        continue;
-                    }
-                }
-                if !ok {
-                    // Not valid for `row` and not needed: forget it.
-                    self.cache[k] = None;
-                    continue;
-                }
-                let slab = slab.get_or_insert_with(|| v0.slab_with(s, row));
-                let d = v.decide_in(a, slab, &mut self.ws);
-                self.computed += 1;
-                ok = d.is_secure();
-                self.cache[k] = Some(d);
+        let first = self.last_failure;
+        let order = first
+            .into_iter()
+            .chain((0..self.memos.len()).filter(|&j| Some(j) != first));
+        for j in order {
+            let (v, a) = (&self.verifiers[j / na], self.attackers[j % na]);
+            let slab = slab.get_or_insert_with(|| v0.slab_with(s, row));
+            let (d, computed) = if self.reuse {
+                v.decide_memo(a, slab, &mut self.memos[j], &mut self.ws)
+            } else {
+                (v.decide_in(a, slab, &mut self.ws), true)
+            };
+            self.computed += usize::from(computed);
+            if !d.is_secure() {
+                self.last_failure = Some(j);
+                return false;
             }
         }
-        ok
+        true
     }
 }
 
@@ -436,16 +461,16 @@ enum Oracle<'v, 'a> {
 }
 
 impl Oracle<'_, '_> {
-    fn check(&mut self, s: usize, row: &[usize], base: Option<&[usize]>) -> bool {
+    fn check(&mut self, s: usize, row: &[usize]) -> bool {
         match self {
-            Oracle::Paper(c) => c.check(s, row, base),
+            Oracle::Paper(c) => c.check(s, row),
             Oracle::Certified(c) => c.check(s, row),
         }
     }
 
     fn reset(&mut self) {
         if let Oracle::Paper(c) = self {
-            c.cache.iter_mut().for_each(|c| *c = None);
+            c.memos.iter_mut().for_each(RowMemo::forget);
         }
     }
 
@@ -552,10 +577,13 @@ impl Synthesis<'_> {
         Ok(self.run_compared(prover, None)?.0)
     }
 
-    /// [`Synthesis::run`], then, with the certified prover and `compare` given, the
-    /// comparison of `hola announce` on the same engine and the same per-decision cache
-    /// (certificates and proven attacks of earlier rows, [`CertifiedChecker`]); `None` for the
-    /// paper prover or without `compare`.
+    /// [`Synthesis::run`], then, with `compare` given, the comparison of `hola announce` on
+    /// the same engine: with the certified prover, on the same per-decision cache
+    /// (certificates and proven attacks of earlier rows, [`CertifiedChecker`]); with the
+    /// paper prover, `(1,k)` and `(k,k)` read from the synthesis's own table of feasible
+    /// uniform rows (exact: their rows are uniform, see [`paper_comparison`]) and the
+    /// counts by deciding every `(zone, attacker, s)` of the schedule. `None` without
+    /// `compare`.
     ///
     /// # Errors
     /// As [`Synthesis::run`].
@@ -574,22 +602,7 @@ impl Synthesis<'_> {
         let (zones, dummy) = setup(p.grid, p.plan, p.zones, p.attackers, p.horizon).map_err(err)?;
         let views = || views(p.grid, p.plan, &dummy, &zones, p.sensor, p.horizon);
         match prover {
-            Prover::Paper(engine) => {
-                let verifiers = views()
-                    .map(|view| Verifier::new(view, engine))
-                    .collect::<Result<Vec<_>, _>>()
-                    .map_err(err)?;
-                let times = verifiers[0].decision_times();
-                let mut oracle = Oracle::Paper(Box::new(Checker {
-                    verifiers: &verifiers,
-                    attackers: p.attackers,
-                    ws: verifiers[0].workspace(),
-                    cache: vec![None; zones.len() * p.attackers.len()],
-                    computed: 0,
-                }));
-                let out = synthesize_in(&mut oracle, times, robots, p.horizon, p.mode, false);
-                Ok((out, None))
-            }
+            Prover::Paper(engine) => self.run_paper(engine, Reuse::Memo, compare),
             Prover::Certified(engine) => {
                 let deciders = views()
                     .map(|view| engine.prepare_rows(view))
@@ -598,7 +611,8 @@ impl Synthesis<'_> {
                 let n = times.len();
                 let mut oracle =
                     Oracle::Certified(CertifiedChecker::new(&deciders, p.attackers, p.horizon, n));
-                let mut out = synthesize_in(&mut oracle, times, robots, p.horizon, p.mode, true);
+                let (mut out, _) =
+                    synthesize_in(&mut oracle, times, robots, p.horizon, p.mode, true);
                 if let Oracle::Certified(c) = &mut oracle {
                     // Rows taken on carried certificates: every verified row goes through
                     // the trusted checker now (a row it does not accept is unverified).
@@ -629,6 +643,120 @@ impl Synthesis<'_> {
     }
 }
 
+/// How the paper prover's [`Checker`] reuses decisions across rows.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+enum Reuse {
+    /// [`Verifier::decide_memo`] (exact).
+    Memo,
+    /// Every decision from scratch: the reference of the tests.
+    #[cfg(test)]
+    None,
+    /// Test-only mutant: the memos' divergence time one step late (not exact).
+    #[cfg(test)]
+    MutantLateDivergence,
+}
+
+impl Synthesis<'_> {
+    /// [`Synthesis::run`] with the paper prover `engine`, reusing decisions as `reuse` says.
+    fn run_paper(
+        &self,
+        engine: PaperVariant,
+        reuse: Reuse,
+        compare: Option<&CompareWith<'_>>,
+    ) -> Result<(Announcement, Option<Comparison>), instances::EngineError> {
+        let p = self;
+        let err = |e| crate::engines::engine_error(&engine.to_string(), e);
+        let (zones, dummy) = setup(p.grid, p.plan, p.zones, p.attackers, p.horizon).map_err(err)?;
+        let verifiers = views(p.grid, p.plan, &dummy, &zones, p.sensor, p.horizon)
+            .map(|view| Verifier::new(view, engine))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(err)?;
+        let times = verifiers[0].decision_times();
+        #[cfg_attr(not(test), allow(unused_mut))]
+        let mut checker = Checker::new(&verifiers, p.attackers, p.horizon);
+        match reuse {
+            Reuse::Memo => {}
+            #[cfg(test)]
+            Reuse::None => checker.reuse = false,
+            #[cfg(test)]
+            Reuse::MutantLateDivergence => checker
+                .memos
+                .iter_mut()
+                .for_each(|m| m.mutant_late_divergence = true),
+        }
+        let mut oracle = Oracle::Paper(Box::new(checker));
+        let robots = p.plan.num_robots();
+        let (out, feasible) = synthesize_in(&mut oracle, times, robots, p.horizon, p.mode, false);
+        let comparison = compare.map(|w| {
+            paper_comparison(
+                &verifiers,
+                p.attackers,
+                p.horizon,
+                &feasible,
+                &out.schedule,
+                w,
+            )
+        });
+        Ok((out, comparison))
+    }
+}
+
+/// The comparison of [`Synthesis::run_compared`] for the paper prover. `feasible[s][k]`:
+/// the uniform row `h_i(s) = s + 1 + k` is Secure at `s` for every zone and attacker, for
+/// `k ∈ 1..=H - s` (the synthesis's table). A `(p,k)` row is uniform with lookahead
+/// `k - (s mod p) ≥ 1` ([`Schedule::pk`]), and the engine caps horizons at `H + 1`, so it
+/// is the table's row `min(k - (s mod p), H - s)`: "Secure everywhere" is read off the table
+/// without a decision. The Secure counts of the synthesized and the other schedules decide
+/// every `(zone, attacker, s)` (their rows need not be uniform).
+fn paper_comparison(
+    verifiers: &[Verifier<'_>],
+    attackers: &[usize],
+    horizon: usize,
+    feasible: &[Vec<bool>],
+    synthesized: &Schedule,
+    with: &CompareWith<'_>,
+) -> Comparison {
+    let robots = verifiers[0].robots();
+    let times = verifiers[0].decision_times();
+    let mut decisions = 0;
+    let mut ws = verifiers[0].workspace();
+    let mut counts = |sched: &Schedule| -> (usize, usize) {
+        let (mut ok, mut n) = (0, 0);
+        for s in times.clone() {
+            let row: Vec<usize> = (0..robots).map(|i| sched.horizon(i, s)).collect();
+            let mut slab = verifiers[0].slab_with(s, &row);
+            for v in verifiers {
+                for &a in attackers {
+                    ok += usize::from(v.decide_in(a, &mut slab, &mut ws).is_secure());
+                    n += 1;
+                }
+            }
+        }
+        decisions += n;
+        (ok, n)
+    };
+    let synthesized = counts(synthesized);
+    let others = with.others.iter().map(&mut counts).collect();
+    let largest = |grouped: bool| -> Option<usize> {
+        (1..=with.k_max.max(1)).rev().find(|&k| {
+            let p = if grouped { k } else { 1 };
+            let sched = Schedule::pk(p, k, robots, with.num_times);
+            times.clone().all(|s| {
+                let h = sched.horizon(0, s).min(horizon + 1);
+                debug_assert!(h >= s + 2, "(p,k) rows look at least one step ahead");
+                feasible[s][h - s - 1]
+            })
+        })
+    };
+    Comparison {
+        synthesized,
+        one_k: largest(false),
+        k_k: largest(true),
+        others,
+        decisions,
+    }
+}
+
 /// The two passes of the module docs over the rows that `oracle` proves. `downward`: the
 /// feasible uniform lookaheads at each `s` are known to form `1..=k*(s)` (binary search).
 fn synthesize_in(
@@ -638,10 +766,11 @@ fn synthesize_in(
     horizon: usize,
     mode: Mode,
     downward: bool,
-) -> Announcement {
+) -> (Announcement, Vec<Vec<bool>>) {
     let n = times.len();
     // F(s): the uniform lookaheads k ∈ 1..=H-s whose row h_i(s) = s + 1 + k is Secure at s
-    // for every attacker and zone (largest first, so the cache of u* is reused downwards).
+    // for every attacker and zone (largest first: each decision resumes the last one made
+    // at (zone, attacker, s), see `Checker`).
     let k_of = |s: usize| horizon.saturating_sub(s).max(1);
     let mut feasible: Vec<Vec<bool>> = Vec::with_capacity(n);
     for s in times.clone() {
@@ -653,7 +782,7 @@ fn synthesize_in(
             let (mut lo, mut hi) = (0usize, km);
             while lo < hi {
                 let mid = (lo + hi).div_ceil(2);
-                if oracle.check(s, &vec![s + 1 + mid; robots], None) {
+                if oracle.check(s, &vec![s + 1 + mid; robots]) {
                     lo = mid;
                 } else {
                     hi = mid - 1;
@@ -663,11 +792,10 @@ fn synthesize_in(
                 *fk = true;
             }
         } else {
-            let mut base: Option<Vec<usize>> = None;
+            // Largest first: each decision resumes the one of the previous row where the
+            // two rows start to differ (`Checker`).
             for k in (1..=km).rev() {
-                let row = vec![s + 1 + k; robots];
-                f[k] = oracle.check(s, &row, base.as_deref());
-                base = Some(row);
+                f[k] = oracle.check(s, &vec![s + 1 + k; robots]);
             }
         }
         feasible.push(f);
@@ -752,7 +880,7 @@ fn synthesize_in(
             }
             oracle.reset();
             let mut row = rows[s].clone();
-            let ok = oracle.check(s, &row, None);
+            let ok = oracle.check(s, &row);
             debug_assert!(ok, "a verified row stays verified");
             for i in 0..robots {
                 let cap = if s + 1 < n {
@@ -768,7 +896,7 @@ fn synthesize_in(
                     }
                     let mut cand = row.clone();
                     cand[i] = cap;
-                    if oracle.check(s, &cand, None) {
+                    if oracle.check(s, &cand) {
                         row = cand;
                         continue;
                     }
@@ -776,7 +904,7 @@ fn synthesize_in(
                     while lo < hi {
                         let mid = (lo + hi).div_ceil(2);
                         cand[i] = mid;
-                        if oracle.check(s, &cand, None) {
+                        if oracle.check(s, &cand) {
                             lo = mid;
                         } else {
                             hi = mid - 1;
@@ -788,16 +916,9 @@ fn synthesize_in(
                 while row[i] < cap {
                     let mut cand = row.clone();
                     cand[i] += 1;
-                    let saved = match &oracle {
-                        Oracle::Paper(c) => Some(c.cache.clone()),
-                        Oracle::Certified(_) => None,
-                    };
-                    if oracle.check(s, &cand, Some(&row)) {
+                    if oracle.check(s, &cand) {
                         row = cand;
                     } else {
-                        if let (Oracle::Paper(c), Some(saved)) = (&mut *oracle, saved) {
-                            c.cache = saved;
-                        }
                         break;
                     }
                 }
@@ -820,7 +941,7 @@ fn synthesize_in(
         Mode::Uniform => "synthesized-uniform",
         Mode::PerRobot => "synthesized-per-robot",
     };
-    Announcement {
+    let ann = Announcement {
         schedule: Schedule {
             label: label.into(),
             horizons,
@@ -828,7 +949,8 @@ fn synthesize_in(
         verified,
         uniform_k,
         decisions_computed: oracle.computed(),
-    }
+    };
+    (ann, feasible)
 }
 
 #[cfg(test)]
@@ -919,5 +1041,153 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The optimized paper synthesis (row memos, last failure first) returns exactly the
+    /// announcement of a synthesis that decides every row from scratch, in both modes and
+    /// for both paper variants, on generated problems with `H = T + X` beyond the makespan;
+    /// the test-only mutant (divergence one step late) is caught on some problem.
+    #[test]
+    fn memo_synthesis_equals_recompute_every_row() {
+        let mut mutant_caught = 0;
+        let mut compared = 0;
+        for g in crate::memo_tests::corpus() {
+            let t = g.plan.makespan();
+            let all: Vec<usize> = (0..g.plan.num_robots()).collect();
+            let zones = [g.forbidden.clone()];
+            for extra in [0, 3, 12] {
+                for mode in [Mode::Uniform, Mode::PerRobot] {
+                    let synthesis = Synthesis {
+                        grid: &g.grid,
+                        plan: &g.plan,
+                        zones: &zones,
+                        attackers: &all,
+                        sensor: g.sensor,
+                        horizon: t + extra,
+                        mode,
+                    };
+                    for engine in [PaperVariant::Paper, PaperVariant::PaperReach] {
+                        let fast = synthesis.run_paper(engine, Reuse::Memo, None).unwrap().0;
+                        let slow = synthesis.run_paper(engine, Reuse::None, None).unwrap().0;
+                        let what = format!("{} H = T + {extra} {mode} {engine}", g.label);
+                        assert_eq!(fast.schedule, slow.schedule, "{what}");
+                        assert_eq!(fast.verified, slow.verified, "{what}");
+                        assert_eq!(fast.uniform_k, slow.uniform_k, "{what}");
+                        assert!(fast.decisions_computed <= slow.decisions_computed, "{what}");
+                        compared += 1;
+                        let bad = synthesis
+                            .run_paper(engine, Reuse::MutantLateDivergence, None)
+                            .unwrap()
+                            .0;
+                        if (&bad.schedule, &bad.verified, &bad.uniform_k)
+                            != (&slow.schedule, &slow.verified, &slow.uniform_k)
+                        {
+                            mutant_caught += 1;
+                        }
+                    }
+                }
+            }
+        }
+        println!("{compared} syntheses compared, mutant caught on {mutant_caught}");
+        assert!(compared > 100);
+        assert!(
+            mutant_caught > 0,
+            "the late-divergence mutant is never caught"
+        );
+    }
+
+    /// Secure decisions and all decisions of `sched` over every zone, attacker and decision
+    /// time, each decided from scratch on a verifier built for `sched` (the paper comparison
+    /// as `hola announce` computed it before the table was read).
+    fn verify_schedule(
+        g: &crate::memo_tests::Generated,
+        zones: &[Forbidden],
+        attackers: &[usize],
+        horizon: usize,
+        engine: PaperVariant,
+        sched: &Schedule,
+    ) -> (usize, usize) {
+        let (mut ok, mut n) = (0, 0);
+        for f in zones {
+            let p = Problem {
+                grid: &g.grid,
+                plan: &g.plan,
+                schedule: sched,
+                forbidden: f,
+                sensor: g.sensor,
+                horizon,
+                detection: instances::Detection::CoObservation,
+            };
+            let d = Verifier::new(p, engine)
+                .unwrap()
+                .decide_all(attackers)
+                .unwrap();
+            ok += d.iter().filter(|d| d.is_secure()).count();
+            n += d.len();
+        }
+        (ok, n)
+    }
+
+    /// The paper comparison read off the feasible table equals verifying each schedule.
+    #[test]
+    fn paper_comparison_equals_verifying_each_schedule() {
+        let mut found = [0usize; 2];
+        for g in crate::memo_tests::corpus() {
+            let t = g.plan.makespan();
+            let robots = g.plan.num_robots();
+            let all: Vec<usize> = (0..robots).collect();
+            let zones = [g.forbidden.clone()];
+            for extra in [0, 5] {
+                let h = t + extra;
+                let n_times = h.max(1);
+                let robust = Schedule {
+                    label: "robust".into(),
+                    horizons: instances::schedule::robust_horizons(&g.plan, n_times),
+                };
+                let others = [robust];
+                let with = CompareWith {
+                    k_max: h.max(1),
+                    num_times: n_times,
+                    others: &others,
+                };
+                let synthesis = Synthesis {
+                    grid: &g.grid,
+                    plan: &g.plan,
+                    zones: &zones,
+                    attackers: &all,
+                    sensor: g.sensor,
+                    horizon: h,
+                    mode: Mode::PerRobot,
+                };
+                let engine = PaperVariant::Paper;
+                let (ann, c) = synthesis
+                    .run_compared(Prover::Paper(engine), Some(&with))
+                    .unwrap();
+                let c = c.expect("a comparison when asked");
+                let verify = |sched: &Schedule| verify_schedule(&g, &zones, &all, h, engine, sched);
+                let largest = |grouped: bool| {
+                    (1..=with.k_max)
+                        .filter(|&k| {
+                            let (ok, n) = verify(&Schedule::pk(
+                                if grouped { k } else { 1 },
+                                k,
+                                robots,
+                                n_times,
+                            ));
+                            ok == n
+                        })
+                        .max()
+                };
+                let what = format!("{} H = T + {extra}", g.label);
+                assert_eq!(c.synthesized, verify(&ann.schedule), "{what}");
+                assert_eq!(c.others, vec![verify(&others[0])], "{what}");
+                assert_eq!(c.one_k, largest(false), "{what}");
+                assert_eq!(c.k_k, largest(true), "{what}");
+                found[0] += usize::from(c.one_k.is_some());
+                found[1] += usize::from(c.one_k.is_none());
+            }
+        }
+        println!("(1,k) found / not found: {found:?}");
+        assert!(found[0] > 0 && found[1] > 0, "{found:?}");
     }
 }

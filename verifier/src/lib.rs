@@ -74,7 +74,10 @@
 //! and because `X_v` depends only on entries of `C` at times `≤ v`, a restart after a dead
 //! end found at time `u` resumes at the step `u - 1 → u` instead of `s` (same result). Per
 //! decision time, what does not depend on the attacker (announced cells per time, announced
-//! moves, first unannounced steps) lives in a `Slab` shared by all attackers at that `s`;
+//! moves, first unannounced steps) lives in a `Slab` shared by all attackers at that `s`
+//! (built per time on demand); for announcement synthesis, a decision for a new row at the
+//! same `(a, s)` reuses or resumes the last one where the two rows start to differ
+//! (`decide_memo` in `engine.rs`, exact for the same reason);
 //! cell sets are `instances`' bitsets, dilation is word shifts, and the inner loop does not
 //! allocate. [`Verifier::decide_all`] runs decision times in parallel (rayon).
 //!
@@ -247,5 +250,7 @@ named_enum!(
 /// The line that every output of a paper engine carries: its verdicts are not checked.
 pub const UNCHECKED_NOTE: &str = "verdicts of the paper's Alg. 1 are NOT checked: the algorithm is not sound on some inputs (see docs/soundness.md); use --engine certified (the default) for checked verdicts";
 
+#[cfg(test)]
+mod memo_tests;
 #[cfg(test)]
 mod tests;
