@@ -35,6 +35,7 @@ use verifier::EngineKind;
 #[derive(clap::Args, Debug)]
 #[command(after_help = "Examples:\n  hola bench\n  \
                         hola bench --no-table\n  \
+                        hola bench --table-runs 3 --experiments\n  \
                         hola bench --bench ../shared/benchmark --scale --no-announce")]
 pub struct Args {
     /// The benchmark folder (maps/ and plans/).
@@ -53,6 +54,11 @@ pub struct Args {
     /// Runs per job and engine in part 0 (medians are printed).
     #[arg(long, default_value_t = 1)]
     pub table_runs: usize,
+    /// Also run the whole `hola experiments` set of docs/reproduction.md once (both sensors;
+    /// about 10 minutes on 2 cores) as the last row of part 0: its wall and CPU time and the
+    /// certified engine's share.
+    #[arg(long)]
+    pub experiments: bool,
 }
 
 struct Row {
@@ -136,6 +142,9 @@ fn load_bench(dir: &std::path::Path, name: &str) -> Result<(instances::Instance,
 pub fn run(args: Args) -> Result<ExitCode> {
     if !args.no_table {
         super::bench_table::print_table(&args.bench, args.table_runs)?;
+    }
+    if args.experiments {
+        super::bench_table::print_experiments_row(&args.bench)?;
     }
     let name = "map_32by32_obst204_agents100_ex0.yaml";
     if args.bench.join("maps").join(name).is_file() {

@@ -26,12 +26,24 @@ struct Usage {
 
 /// Runs this binary with `args` (output discarded) and returns its usage.
 fn run_child(args: &[String]) -> Result<Usage> {
+    run_child_logged(args, None)
+}
+
+/// [`run_child`], its standard error written to `log` when given.
+fn run_child_logged(args: &[String], log: Option<&Path>) -> Result<Usage> {
     let exe = std::env::current_exe().context("cannot find this program")?;
     let start = Instant::now();
+    let stderr = match log {
+        Some(path) => Stdio::from(
+            std::fs::File::create(path)
+                .with_context(|| format!("cannot create {}", path.display()))?,
+        ),
+        None => Stdio::null(),
+    };
     let child = Command::new(&exe)
         .args(args)
         .stdout(Stdio::null())
-        .stderr(Stdio::null())
+        .stderr(stderr)
         .spawn()
         .with_context(|| format!("cannot start {}", exe.display()))?;
     let pid = child.id() as libc::pid_t;
@@ -223,6 +235,58 @@ pub fn print_table(bench: &Path, runs: usize) -> Result<()> {
                 median(ratios)
             );
         }
+        Ok(())
+    })();
+    let _ = std::fs::remove_dir_all(&tmp);
+    result
+}
+
+/// The last row of issue 16's table: the whole set of `hola experiments` (docs/reproduction.md:
+/// `--sensor both`, every research question) run once as a child into a temporary folder,
+/// with its wall and CPU time and the CPU seconds of the certified engine's parts, as the
+/// run itself reports them ("time of this run's jobs by part"). It has no `paper-reach`
+/// column: the set runs both engines.
+pub fn print_experiments_row(bench: &Path) -> Result<()> {
+    if !bench.join("maps").is_dir() {
+        println!(
+            "0. experiments row skipped: {} has no maps/ (pass --bench DIR)",
+            bench.display()
+        );
+        return Ok(());
+    }
+    let tmp = std::env::temp_dir().join(format!("hola-bench-exp-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+    let log = tmp.join("experiments.err");
+    let args: Vec<String> = vec![
+        "experiments".into(),
+        "--bench".into(),
+        bench.display().to_string(),
+        "--out".into(),
+        tmp.join("runs").display().to_string(),
+        "--sensor".into(),
+        "both".into(),
+    ];
+    let result = (|| -> Result<()> {
+        let usage = run_child_logged(&args, Some(&log))?;
+        let text = std::fs::read_to_string(&log)
+            .with_context(|| format!("cannot read {}", log.display()))?;
+        // lines like `  (1,k) jobs: verify certified@T      24.3`
+        let certified: f64 = text
+            .lines()
+            .filter(|l| l.contains("certified@"))
+            .filter_map(|l| l.split_whitespace().last()?.parse::<f64>().ok())
+            .sum();
+        println!(
+            "  {:<50} {:>20} {:>20}",
+            "hola experiments, whole set (both sensors)",
+            "-",
+            format!("{:.0}/{:.0}/{:.0}", usage.cpu, usage.wall, usage.peak_mb)
+        );
+        println!(
+            "  (of its {:.0} s CPU, {certified:.0} s in the certified engine's parts; wall {:.1} min)",
+            usage.cpu,
+            usage.wall / 60.0
+        );
         Ok(())
     })();
     let _ = std::fs::remove_dir_all(&tmp);

@@ -393,7 +393,6 @@ type ProvenAttack = (usize, Vec<usize>, Vec<Cell>);
 /// Scratch sets of one thread.
 struct Scratch {
     a: CellSet,
-    b: CellSet,
     c: CellSet,
     d: CellSet,
     pair: (CellSet, CellSet),
@@ -404,7 +403,6 @@ impl Scratch {
     fn new(g: &Grid) -> Scratch {
         Scratch {
             a: g.empty_set(),
-            b: g.empty_set(),
             c: g.empty_set(),
             d: g.empty_set(),
             pair: (g.empty_set(), g.empty_set()),
@@ -639,23 +637,56 @@ impl<'p> Prepared<'p> {
     }
 
     /// Cells observed at `t` under `x` by a robot other than `a` (into `dst`).
-    fn cover_others_x(&self, a: usize, t: usize, dst: &mut CellSet, sc: &mut Scratch) {
-        let mut obs_a = std::mem::replace(&mut sc.b, CellSet::new(0));
-        self.obs_into(self.at(a, t), &mut obs_a, &mut sc.pair, &mut sc.a);
+    fn cover_others_x(&self, a: usize, t: usize, dst: &mut CellSet, _sc: &mut Scratch) {
+        // (cov1 \ obs(x_t^a)) ∪ cov2, with cov2 ⊆ cov1: only the cells of obs(x_t^a) that
+        // fewer than two robots observe leave cov1
         dst.copy_from(&self.cov1[t]);
-        dst.difference_with(&obs_a);
-        dst.union_with(&self.cov2[t]);
-        sc.b = obs_a;
+        let two = &self.cov2[t];
+        self.view
+            .sensor
+            .for_each_observed(self.view.grid, self.at(a, t), |q| {
+                if !two.contains(q) {
+                    dst.remove(q);
+                }
+            });
     }
 
     /// Extends the cached sets of the witness member `m` (for attacker `a` at `s`) to
     /// cover `t = s + k`.
     fn extend(&self, m: &mut Member, a: usize, s: usize, k: usize, sc: &mut Scratch) {
         let g = self.view.grid;
+        // Only the attacker's expected path deviates: the others are on `x`, so the cells
+        // they observe come from `cov1`/`cov2` and their swaps are those of `x` (which the
+        // candidate search applies anyway).
+        let own_only = m.y.deviations.iter().all(|d| d.robot == a);
         while m.allowed.len() <= k {
             let t = s + m.allowed.len();
             let y = &m.y;
             let e = self.ypos(y, a, t);
+            if own_only {
+                let mut al = self.ga.clone();
+                if self.coobs() {
+                    let mut cover = std::mem::replace(&mut sc.c, CellSet::new(0));
+                    self.cover_others_x(a, t, &mut cover, sc);
+                    if cover.contains(e) {
+                        al.clear();
+                    } else {
+                        al.difference_with(&cover);
+                    }
+                    sc.c = cover;
+                }
+                let xa = self.at(a, t);
+                let had = al.contains(xa);
+                al.difference_with(&self.occ[t]);
+                if had {
+                    al.insert(xa);
+                }
+                al.insert(e);
+                m.allowed.push(al);
+                m.swaps.push(Vec::new());
+                m.expected.push(e);
+                continue;
+            }
             let mut sw = Vec::new();
             let mut others = self.occ[t].clone();
             others.remove(self.at(a, t));
