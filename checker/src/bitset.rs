@@ -180,7 +180,7 @@ pub struct BitsetChecker {
     /// robot observes under `x`, and those that at least two do. A cell is observed by a
     /// robot other than `a` iff it is in the first set and, if it is in `obs(x_t^a)`, also
     /// in the second (robots of the valid plan stand on distinct cells, §2).
-    seen: Option<Vec<(CellSet, CellSet)>>,
+    seen: Option<Vec<OnceLock<(CellSet, CellSet)>>>,
     /// Per attacker: `alone[a][s]` = no walk from `(s, x_s^a)` survives `{x}`.
     alone: Vec<OnceLock<Vec<bool>>>,
     /// Per attacker: the last certificate `(s, plan, witnesses)` whose search found no
@@ -295,24 +295,10 @@ impl BitsetChecker {
             movers.push(mv);
         }
         let set_bytes = g.num_cells().div_ceil(64) * 8;
+        // built per time on first use (`BitsetChecker::seen_at`)
         let seen = (world.detection == Detection::CoObservation
             && 2 * (h + 1) * set_bytes <= SEEN_BUDGET)
-            .then(|| {
-                (0..=h)
-                    .map(|t| {
-                        let (mut one, mut two) = (g.empty_set(), g.empty_set());
-                        for &c in &pos[t * n..(t + 1) * n] {
-                            world.sensor.for_each_observed(g, c, |q| {
-                                if one.contains(q) {
-                                    two.insert(q);
-                                }
-                                one.insert(q);
-                            });
-                        }
-                        (one, two)
-                    })
-                    .collect()
-            });
+            .then(|| (0..=h).map(|_| OnceLock::new()).collect());
         // live[t] = G_a ∩ N[live[t+1] ∪ F(t+1)]: a walk can still stand on F later.
         let mut live = vec![g.empty_set(); h + 1];
         let mut acc = g.empty_set();
@@ -561,7 +547,7 @@ impl BitsetChecker {
             match &self.seen {
                 // only the attacker's expected path deviates: the others are x_t minus a
                 Some(seen) if m.dev.iter().all(|d| d.robot == a) => {
-                    let (one, two) = &seen[t];
+                    let (one, two) = self.seen_at(seen, t);
                     sc.cover.copy_from(one);
                     let cover = &mut sc.cover;
                     self.world.sensor.for_each_observed(g, self.x(a, t), |q| {
@@ -585,6 +571,27 @@ impl BitsetChecker {
         }
         sc.allowed.difference_with(&sc.others);
         sc.allowed.insert(e);
+    }
+
+    /// `seen[t]` (see the field), built on first use.
+    fn seen_at<'s>(
+        &self,
+        seen: &'s [OnceLock<(CellSet, CellSet)>],
+        t: usize,
+    ) -> &'s (CellSet, CellSet) {
+        seen[t].get_or_init(|| {
+            let g = &self.world.grid;
+            let (mut one, mut two) = (g.empty_set(), g.empty_set());
+            for &c in &self.pos[t * self.n..(t + 1) * self.n] {
+                self.world.sensor.for_each_observed(g, c, |q| {
+                    if one.contains(q) {
+                        two.insert(q);
+                    }
+                    one.insert(q);
+                });
+            }
+            (one, two)
+        })
     }
 
     /// The attacker's steps `from → to` into `t` that swap with another robot of `m`

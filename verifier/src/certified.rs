@@ -274,9 +274,9 @@ pub(crate) struct Prepared<'p> {
     pos: Vec<Cell>,
     /// Cells occupied under `x` at `t`.
     occ: Vec<CellSet>,
-    /// Cells observed by at least one / two robots under `x` at `t` (co-observation only).
-    cov1: Vec<CellSet>,
-    cov2: Vec<CellSet>,
+    /// Per `t` (co-observation only), built on first use ([`Prepared::cov`]): the cells
+    /// observed by at least one / at least two robots under `x` at `t`.
+    cov: Vec<std::sync::OnceLock<(CellSet, CellSet)>>,
     /// Per forbidden zone: its window and `G_a` distances from its cell.
     zone_dist: Vec<(usize, usize, Vec<u32>)>,
     /// Per `t = 0..=H`: the cells from which some forbidden cell can still be reached on
@@ -497,26 +497,13 @@ impl<'p> Prepared<'p> {
         }
         let coobs = view.detection == Detection::CoObservation;
         let mut occ = Vec::with_capacity(h + 1);
-        let mut cov1 = Vec::with_capacity(if coobs { h + 1 } else { 0 });
-        let mut cov2 = Vec::with_capacity(if coobs { h + 1 } else { 0 });
         for t in 0..=h {
             let row = &pos[t * n..(t + 1) * n];
             occ.push(CellSet::from_cells(g.num_cells(), row.iter().copied()));
-            if coobs {
-                let mut c1 = g.empty_set();
-                let mut c2 = g.empty_set();
-                for &c in row {
-                    view.sensor.for_each_observed(g, c, |q| {
-                        if c1.contains(q) {
-                            c2.insert(q);
-                        }
-                        c1.insert(q);
-                    });
-                }
-                cov1.push(c1);
-                cov2.push(c2);
-            }
         }
+        let cov = (0..if coobs { h + 1 } else { 0 })
+            .map(|_| std::sync::OnceLock::new())
+            .collect();
         let zone_dist: Vec<(usize, usize, Vec<u32>)> = view
             .forbidden
             .zones()
@@ -584,10 +571,27 @@ impl<'p> Prepared<'p> {
             guard_dist,
             pos,
             occ,
-            cov1,
-            cov2,
+            cov,
             zone_dist,
             checker,
+        })
+    }
+
+    /// The cells observed by at least one / at least two robots under `x` at `t`
+    /// (co-observation only), built on first use.
+    fn cov(&self, t: usize) -> &(CellSet, CellSet) {
+        self.cov[t].get_or_init(|| {
+            let g = self.view.grid;
+            let (mut one, mut two) = (g.empty_set(), g.empty_set());
+            for &c in &self.pos[t * self.n..(t + 1) * self.n] {
+                self.view.sensor.for_each_observed(g, c, |q| {
+                    if one.contains(q) {
+                        two.insert(q);
+                    }
+                    one.insert(q);
+                });
+            }
+            (one, two)
         })
     }
 
@@ -640,8 +644,8 @@ impl<'p> Prepared<'p> {
     fn cover_others_x(&self, a: usize, t: usize, dst: &mut CellSet, _sc: &mut Scratch) {
         // (cov1 \ obs(x_t^a)) ∪ cov2, with cov2 ⊆ cov1: only the cells of obs(x_t^a) that
         // fewer than two robots observe leave cov1
-        dst.copy_from(&self.cov1[t]);
-        let two = &self.cov2[t];
+        let (one, two) = self.cov(t);
+        dst.copy_from(one);
         self.view
             .sensor
             .for_each_observed(self.view.grid, self.at(a, t), |q| {
@@ -778,7 +782,7 @@ impl<'p> Prepared<'p> {
             let t = s + k;
             if pinned && w.is_empty() && self.coobs() {
                 let e = self.at(a, t);
-                if self.cov2[t].contains(e) {
+                if self.cov(t).1.contains(e) {
                     let (d0, d1) = &mut layers[k];
                     d0.clear();
                     d1.clear();
