@@ -1034,6 +1034,71 @@ impl<'p> Prepared<'p> {
         p: &[Cell],
         sc: &mut Scratch,
     ) -> Option<(DeltaContinuation, usize, Cell)> {
+        self.replan_with(a, s, j, t0, p, None, sc)
+    }
+
+    /// [`Prepared::replan`] for `j ≠ a` in a continuation where the attacker is expected
+    /// on `own` (a witness that replans only `a`'s expected path) instead of `x^a`: `j`
+    /// refutes `p` where it sees `p_t`, or sees the cell `own` expects `a` on while
+    /// `p_t` is elsewhere (a co-observation mismatch, SEMANTICS §4). The result holds both
+    /// deviations; it is returned only if the two paths conflict neither with each other
+    /// nor with the plan (SEMANTICS §2), so it is in `Y(s)`.
+    #[allow(clippy::too_many_arguments)]
+    fn replan_joint(
+        &self,
+        a: usize,
+        s: usize,
+        j: usize,
+        t0: usize,
+        p: &[Cell],
+        own: &DeltaContinuation,
+        sc: &mut Scratch,
+    ) -> Option<(DeltaContinuation, usize, Cell)> {
+        let da = own.deviation(a)?;
+        if j == a || own.deviations.len() != 1 {
+            return None;
+        }
+        let (yj, tt, tc) = self.replan_with(a, s, j, t0, p, Some(own), sc)?;
+        let dj = yj.deviations.into_iter().next()?;
+        // j's path avoids the plan's cells (E_j) but not a's new ones: check the pair
+        let from = da.from.min(dj.from);
+        let pos = |d: &Deviation, i: usize, t: usize| {
+            if t >= d.from {
+                d.path[t - d.from]
+            } else {
+                self.at(i, t)
+            }
+        };
+        for t in from..=self.h {
+            let (ca, cj) = (pos(da, a, t), pos(&dj, j, t));
+            if ca == cj {
+                return None;
+            }
+            if t > 0 {
+                let (pa, pj) = (pos(da, a, t - 1), pos(&dj, j, t - 1));
+                if pa == cj && pj == ca {
+                    return None;
+                }
+            }
+        }
+        let y = DeltaContinuation {
+            deviations: vec![da.clone(), dj],
+        };
+        Some((y, tt, tc))
+    }
+
+    /// [`Prepared::replan`], with the attacker expected on `own` when given.
+    #[allow(clippy::too_many_arguments)]
+    fn replan_with(
+        &self,
+        a: usize,
+        s: usize,
+        j: usize,
+        t0: usize,
+        p: &[Cell],
+        own: Option<&DeltaContinuation>,
+        sc: &mut Scratch,
+    ) -> Option<(DeltaContinuation, usize, Cell)> {
         let g = self.view.grid;
         let h = self.h;
         let e = s + p.len() - 1;
@@ -1091,10 +1156,14 @@ impl<'p> Prepared<'p> {
                 if free.contains(pt) {
                     det.insert(pt);
                 }
-                if coobs && pt != self.at(a, t) {
+                let expected = match own {
+                    Some(y) => self.ypos(y, a, t),
+                    None => self.at(a, t),
+                };
+                if coobs && pt != expected {
                     self.obs_into(pt, &mut tmp, &mut sc.pair, &mut sc.a);
                     det.union_with(&tmp);
-                    self.obs_into(self.at(a, t), &mut tmp, &mut sc.pair, &mut sc.a);
+                    self.obs_into(expected, &mut tmp, &mut sc.pair, &mut sc.a);
                     det.union_with(&tmp);
                 }
             }
@@ -1540,6 +1609,40 @@ impl<'p> Prepared<'p> {
                         break;
                     }
                 }
+                if found.is_none() && self.cfg.refuter.is_some() {
+                    // before the SAT query: the attacker's own witness with one more robot
+                    // that watches where it expects the attacker
+                    if let Some(own) = w
+                        .iter()
+                        .rev()
+                        .find(|m| m.y.deviations.len() == 1 && m.y.deviation(a).is_some())
+                        .map(|m| m.y.clone())
+                    {
+                        for j in self
+                            .witness_order(a, s, &p, &fixed)
+                            .into_iter()
+                            .filter(|&j| j != a)
+                            .take(self.cfg.robots_per_round)
+                        {
+                            if let Some((y, t, c)) =
+                                self.replan_joint(a, s, j, fixed[j] - 1, &p, &own, sc)
+                            {
+                                if let Some(l) = log.as_deref_mut() {
+                                    l.push(Round {
+                                        candidate: p.clone(),
+                                        witness: Some(Witness::Replanned {
+                                            robot: j,
+                                            t,
+                                            cell: c,
+                                        }),
+                                    });
+                                }
+                                found = Some(y);
+                                break;
+                            }
+                        }
+                    }
+                }
                 if found.is_none() {
                     if let Some(r) = &self.cfg.refuter {
                         // The refuter reads the horizons from its problem's schedule: give
@@ -1685,4 +1788,82 @@ struct Back<'x> {
     s: usize,
     a: usize,
     w: &'x [Member],
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use checker::bitset::CheckFailure;
+    use instances::SensorModel;
+
+    /// On generated lookahead cases (`families::lookahead`), for every robot `j`: the plan
+    /// is inside its escape sets, every escape cell is free, off `F(t)` and off the other
+    /// robots' cells, and has a conflict-free step into the next escape set (so a walk kept
+    /// inside them reaches `H`, SEMANTICS §2). And the witnesses built inside them (the
+    /// attacker's own successor witness, `off_plan_self`) are continuations of `Y(s)` for
+    /// the trusted checker: it never answers `NotAContinuation` for them.
+    #[test]
+    fn escape_sets_are_closed_and_own_witnesses_are_continuations() {
+        let (mut robots_checked, mut witnesses) = (0, 0);
+        for seed in 0..150u64 {
+            let Some(case) = families::lookahead::lookahead_case(seed) else {
+                continue;
+            };
+            let view = ProblemView {
+                grid: &case.instance.grid,
+                plan: &case.plan,
+                schedule: &case.schedule,
+                forbidden: &case.forbidden,
+                sensor: SensorModel::VonNeumann,
+                horizon: case.horizon,
+                detection: Detection::CoObservation,
+            };
+            let Ok(p) = Prepared::new(CertifiedEngine::default(), view) else {
+                continue;
+            };
+            let g = view.grid;
+            for j in 0..p.n {
+                let esc = p.escape_sets(j);
+                for t in 0..=p.h {
+                    assert!(esc[t].contains(p.at(j, t)), "seed {seed}: x_{t}^{j} ∉ E");
+                    for c in esc[t].iter() {
+                        assert!(g.is_free(c) && !p.forb_at(t).contains(c), "seed {seed}");
+                        assert!(
+                            (0..p.n).all(|k| k == j || p.at(k, t) != c),
+                            "seed {seed}: escape cell on another robot"
+                        );
+                        if t < p.h {
+                            let step = std::iter::once(c).chain(g.neighbours4(c)).any(|q| {
+                                esc[t + 1].contains(q) && !p.swaps_with_others(j, t, c, q)
+                            });
+                            assert!(step, "seed {seed}: escape cell without a step (t = {t})");
+                        }
+                    }
+                }
+                robots_checked += 1;
+            }
+            for a in 0..p.n {
+                for s in view.decision_times() {
+                    let row = view.horizons(s);
+                    let fixed: Vec<usize> = row.iter().map(|&h| h.min(p.h + 1)).collect();
+                    let Some(y) = p.off_plan_self(a, fixed[a] - 1) else {
+                        continue;
+                    };
+                    assert!(y.respects(&fixed));
+                    if let Checker::Bitset(c) = &p.checker {
+                        let answer = c.check(a, s, &row, true, &[y]);
+                        assert!(
+                            !matches!(answer, Err(CheckFailure::NotAContinuation { .. })),
+                            "seed {seed}, a = {a}, s = {s}: {answer:?}"
+                        );
+                    }
+                    witnesses += 1;
+                }
+            }
+        }
+        assert!(
+            robots_checked > 100 && witnesses > 100,
+            "{robots_checked} robots, {witnesses} witnesses"
+        );
+    }
 }
