@@ -243,8 +243,10 @@ impl RowDecider<'_> {
         row: &[usize],
         hint: Option<&[DeltaContinuation]>,
     ) -> Result<Decision, EngineError> {
-        let mut sc = Scratch::new(self.prepared.view.grid);
-        self.prepared.decide_hinted(a, s, row, &mut sc, None, hint)
+        let mut sc = self.prepared.take_scratch();
+        let d = self.prepared.decide_hinted(a, s, row, &mut sc, None, hint);
+        self.prepared.give_scratch(sc);
+        d
     }
 }
 
@@ -300,6 +302,9 @@ pub(crate) struct Prepared<'p> {
     plan_alone: Vec<std::sync::atomic::AtomicUsize>,
     /// Per robot `j`, computed on first use: [`Prepared::escape_sets`].
     escape: Vec<std::sync::OnceLock<Vec<CellSet>>>,
+    /// Scratch space of finished decisions, reused by the next ones (one decision at a
+    /// time per scratch; the candidate search's layers are its largest part).
+    scratch: Mutex<Vec<Scratch>>,
     /// Bytes still allowed for `escape` (the sets of a robot that does not fit are computed
     /// per use instead of kept).
     escape_budget: std::sync::atomic::AtomicUsize,
@@ -557,6 +562,7 @@ impl<'p> Prepared<'p> {
                 .map(|_| std::sync::atomic::AtomicUsize::new(usize::MAX))
                 .collect(),
             escape: (0..n).map(|_| std::sync::OnceLock::new()).collect(),
+            scratch: Mutex::new(Vec::new()),
             escape_budget: std::sync::atomic::AtomicUsize::new(ESCAPE_BUDGET),
             live,
             movers,
@@ -575,6 +581,25 @@ impl<'p> Prepared<'p> {
             zone_dist,
             checker,
         })
+    }
+
+    /// A scratch space for one decision: a reused one if any ([`Prepared::give_scratch`]).
+    fn take_scratch(&self) -> Scratch {
+        self.scratch
+            .lock()
+            .ok()
+            .and_then(|mut v| v.pop())
+            .unwrap_or_else(|| Scratch::new(self.view.grid))
+    }
+
+    /// Returns a scratch space after a decision (at most one per thread is kept in use at a
+    /// time, so the pool stays small).
+    fn give_scratch(&self, sc: Scratch) {
+        if let Ok(mut v) = self.scratch.lock() {
+            if v.len() < 64 {
+                v.push(sc);
+            }
+        }
     }
 
     /// The cells observed by at least one / at least two robots under `x` at `t`
@@ -1761,8 +1786,10 @@ impl<'p> Prepared<'p> {
 
 impl Session for Prepared<'_> {
     fn decide(&self, attacker: usize, s: usize) -> Result<Decision, EngineError> {
-        let mut sc = Scratch::new(self.view.grid);
-        self.decide_pair(attacker, s, &mut sc)
+        let mut sc = self.take_scratch();
+        let d = self.decide_pair(attacker, s, &mut sc);
+        self.give_scratch(sc);
+        d
     }
 
     fn decide_all(
