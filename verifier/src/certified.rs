@@ -1346,7 +1346,10 @@ impl<'p> Prepared<'p> {
 
     /// Whether robot `j` stepping `c -> c2` at `t -> t + 1` swaps with another robot of `x`.
     fn swaps_with_others(&self, j: usize, t: usize, c: Cell, c2: Cell) -> bool {
+        // a swap needs a robot that enters `c` at t + 1 (and leaves `c2`): `c ∈ occ[t + 1]`
         c != c2
+            && self.occ[t + 1].contains(c)
+            && self.occ[t].contains(c2)
             && self.movers[t + 1]
                 .iter()
                 .any(|&(q, cur, old)| q != j && old == c2 && cur == c)
