@@ -395,7 +395,17 @@ impl BitsetChecker {
             return Err(CheckFailure::Query(why.to_string()));
         }
         let fixed: Vec<usize> = announced.iter().map(|&hi| hi.min(h + 1)).collect();
+        // The witnesses of the memo were validated when they were accepted (same world);
+        // of `delta_problem`'s conditions only `from ≥ fixed[robot]` depends on `s`, so a
+        // witness of an identical set needs only that one again.
+        let same_as_memo = self.accepted[a].lock().is_ok_and(|memo| {
+            memo.as_ref()
+                .is_some_and(|m| m.s <= s && m.plan == plan && m.witnesses == witnesses)
+        });
         for (index, y) in witnesses.iter().enumerate() {
+            if same_as_memo && y.respects(&fixed) {
+                continue;
+            }
             if let Some(why) = self.delta_problem(y, &fixed) {
                 return Err(CheckFailure::NotAContinuation { index, why });
             }
@@ -901,5 +911,27 @@ mod tests {
         let step = one_deviation(1, 2, vec![Cell(1)]);
         let e = c.check(0, 0, &[2, 2], true, &[step]).unwrap_err();
         assert!(matches!(e, CheckFailure::Survives { .. }), "{e}");
+    }
+
+    /// A set accepted at `s` and asked again at a later `s'` skips only the validation that
+    /// does not depend on `s`: a witness that leaves the plan inside the longer prefix of
+    /// `s'` is still rejected, memo or not.
+    #[test]
+    fn an_accepted_set_asked_again_is_checked_against_the_new_prefix() {
+        let c = BitsetChecker::new(&statement(1)).unwrap();
+        let y = one_deviation(1, 2, vec![Cell(2)]);
+        assert!(c
+            .check(0, 0, &[2, 2], true, std::slice::from_ref(&y))
+            .is_ok());
+        // the same set again at s = 0: accepted (the memo)
+        assert!(c
+            .check(0, 0, &[2, 2], true, std::slice::from_ref(&y))
+            .is_ok());
+        // at s = 1 the prefix is 3 long: y leaves the plan at t = 2, inside it
+        let e = c.check(0, 1, &[3, 3], true, &[y]).unwrap_err();
+        assert!(
+            matches!(e, CheckFailure::NotAContinuation { .. }) && e.to_string().contains("prefix"),
+            "{e}"
+        );
     }
 }
