@@ -1616,58 +1616,43 @@ impl<'p> Prepared<'p> {
                     }
                     return early(Outcome::Attack { walk: p }, effort, w.len() + 1);
                 }
+                // single robots first; then, before the SAT query, each of them with the
+                // attacker's own witness, watching where it expects the attacker
+                let order = self.witness_order(a, s, &p, &fixed);
+                let own = self
+                    .cfg
+                    .refuter
+                    .as_ref()
+                    .and_then(|_| {
+                        w.iter()
+                            .rev()
+                            .find(|m| m.y.deviations.len() == 1 && m.y.deviation(a).is_some())
+                    })
+                    .map(|m| m.y.clone());
                 let mut found = None;
-                for j in self
-                    .witness_order(a, s, &p, &fixed)
-                    .into_iter()
-                    .take(self.cfg.robots_per_round)
-                {
-                    if let Some((y, t, c)) = self.replan(a, s, j, fixed[j] - 1, &p, sc) {
-                        if let Some(l) = log.as_deref_mut() {
-                            l.push(Round {
-                                candidate: p.clone(),
-                                witness: Some(Witness::Replanned {
-                                    robot: j,
-                                    t,
-                                    cell: c,
-                                }),
-                            });
-                        }
-                        found = Some(y);
-                        break;
-                    }
-                }
-                if found.is_none() && self.cfg.refuter.is_some() {
-                    // before the SAT query: the attacker's own witness with one more robot
-                    // that watches where it expects the attacker
-                    if let Some(own) = w
+                'passes: for pass in std::iter::once(None).chain(own.as_ref().map(Some)) {
+                    for &j in order
                         .iter()
-                        .rev()
-                        .find(|m| m.y.deviations.len() == 1 && m.y.deviation(a).is_some())
-                        .map(|m| m.y.clone())
+                        .filter(|&&j| pass.is_none() || j != a)
+                        .take(self.cfg.robots_per_round)
                     {
-                        for j in self
-                            .witness_order(a, s, &p, &fixed)
-                            .into_iter()
-                            .filter(|&j| j != a)
-                            .take(self.cfg.robots_per_round)
-                        {
-                            if let Some((y, t, c)) =
-                                self.replan_joint(a, s, j, fixed[j] - 1, &p, &own, sc)
-                            {
-                                if let Some(l) = log.as_deref_mut() {
-                                    l.push(Round {
-                                        candidate: p.clone(),
-                                        witness: Some(Witness::Replanned {
-                                            robot: j,
-                                            t,
-                                            cell: c,
-                                        }),
-                                    });
-                                }
-                                found = Some(y);
-                                break;
+                        let replanned = match pass {
+                            None => self.replan(a, s, j, fixed[j] - 1, &p, sc),
+                            Some(own) => self.replan_joint(a, s, j, fixed[j] - 1, &p, own, sc),
+                        };
+                        if let Some((y, t, c)) = replanned {
+                            if let Some(l) = log.as_deref_mut() {
+                                l.push(Round {
+                                    candidate: p.clone(),
+                                    witness: Some(Witness::Replanned {
+                                        robot: j,
+                                        t,
+                                        cell: c,
+                                    }),
+                                });
                             }
+                            found = Some(y);
+                            break 'passes;
                         }
                     }
                 }
