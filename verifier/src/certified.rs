@@ -685,7 +685,7 @@ impl<'p> Prepared<'p> {
     fn extend(&self, m: &mut Member, a: usize, s: usize, k: usize, sc: &mut Scratch) {
         let g = self.view.grid;
         // Only the attacker's expected path deviates: the others are on `x`, so the cells
-        // they observe come from `cov1`/`cov2` and their swaps are those of `x` (which the
+        // they observe come from `cov` and their swaps are those of `x` (which the
         // candidate search applies anyway).
         let own_only = m.y.deviations.iter().all(|d| d.robot == a);
         while m.allowed.len() <= k {
@@ -693,24 +693,8 @@ impl<'p> Prepared<'p> {
             let y = &m.y;
             let e = self.ypos(y, a, t);
             if own_only {
-                let mut al = self.ga.clone();
-                if self.coobs() {
-                    let mut cover = std::mem::replace(&mut sc.c, CellSet::new(0));
-                    self.cover_others_x(a, t, &mut cover, sc);
-                    if cover.contains(e) {
-                        al.clear();
-                    } else {
-                        al.difference_with(&cover);
-                    }
-                    sc.c = cover;
-                }
-                let xa = self.at(a, t);
-                let had = al.contains(xa);
-                al.difference_with(&self.occ[t]);
-                if had {
-                    al.insert(xa);
-                }
-                al.insert(e);
+                let mut al = self.view.grid.empty_set();
+                self.allowed_expected(a, t, e, &mut al, sc);
                 m.allowed.push(al);
                 m.swaps.push(Vec::new());
                 m.expected.push(e);
@@ -762,7 +746,14 @@ impl<'p> Prepared<'p> {
     /// The cells where attacker `a` may stand at `t` undetected by a collision or sighting
     /// under `x` (into `dst`); swaps are handled with `movers`.
     fn allowed_x(&self, a: usize, t: usize, dst: &mut CellSet, sc: &mut Scratch) {
-        let e = self.at(a, t);
+        self.allowed_expected(a, t, self.at(a, t), dst, sc);
+    }
+
+    /// [`Prepared::allowed_x`] for a continuation in which only the attacker's expected
+    /// cell changes, to `e` (the other robots on `x`): every robot but `a` observes as under
+    /// `x`, a sighting is a mismatch unless `a` stands on `e`, and `x_t^a` is free of the
+    /// others.
+    fn allowed_expected(&self, a: usize, t: usize, e: Cell, dst: &mut CellSet, sc: &mut Scratch) {
         dst.copy_from(&self.ga);
         if self.coobs() {
             let mut cover = std::mem::replace(&mut sc.c, CellSet::new(0));
@@ -774,7 +765,13 @@ impl<'p> Prepared<'p> {
             }
             sc.c = cover;
         }
+        // occ[t] holds x_t^a too, which no other robot occupies
+        let xa = self.at(a, t);
+        let had = dst.contains(xa);
         dst.difference_with(&self.occ[t]);
+        if had {
+            dst.insert(xa);
+        }
         dst.insert(e);
     }
 
