@@ -33,6 +33,9 @@ use hola_core::bitset::CellSet;
 use hola_core::cell::Cell;
 use hola_core::grid::Grid;
 use hola_core::model::Detection;
+use hola_core::model::Instance;
+use hola_core::validate::check_forbidden;
+use hola_core::zones::{Forbidden, ForbiddenZone};
 use serde::{Deserialize, Serialize};
 use std::sync::{Mutex, OnceLock};
 
@@ -230,6 +233,41 @@ impl Scratch {
     }
 }
 
+/// The tables of a world that depend on its forbidden zones: `G_a` (free cells plus every
+/// cell forbidden at some time, §1), `F(t)` (one set when no window is bounded, else one
+/// per `t = 0..=H`) and `live[t] = G_a ∩ N[live[t + 1] ∪ F(t + 1)]` (`live[H]` empty): the
+/// cells from which a walk on `G_a` can still stand on `F(u)` at some `u ∈ (t, H]`.
+fn zone_tables(world: &World) -> (CellSet, Vec<CellSet>, Vec<CellSet>) {
+    let g = &world.grid;
+    let h = world.horizon;
+    let mut ga = g.free().clone();
+    ga.union_with(world.forbidden.ever());
+    let nf = if world.forbidden.is_static() {
+        1
+    } else {
+        h + 1
+    };
+    let forb: Vec<CellSet> = (0..nf)
+        .map(|t| {
+            let mut f = g.empty_set();
+            world.forbidden.cells_at(t, &mut f);
+            f
+        })
+        .collect();
+    let mut live = vec![g.empty_set(); h + 1];
+    let mut acc = g.empty_set();
+    for t in (0..h).rev() {
+        acc.copy_from(&live[t + 1]);
+        acc.union_with(&forb[if nf == 1 { 0 } else { t + 1 }]);
+        acc.intersect_with(&ga);
+        let mut l = g.empty_set();
+        g.dilate_von_neumann(&acc, &mut l);
+        l.intersect_with(&ga);
+        live[t] = l;
+    }
+    (ga, forb, live)
+}
+
 impl BitsetChecker {
     /// Resolves the world of a statement (the plan must be valid and off `F(t)` through
     /// `t = H`; the error names the broken rule). The statement's own `(a, s)` and
@@ -244,6 +282,61 @@ impl BitsetChecker {
         Ok(BitsetChecker::from_world(&world))
     }
 
+    /// The checker of the same statement with the forbidden zones `zones` instead
+    /// (SEMANTICS §1): what depends on the plan alone (its positions, occupancy, moves and
+    /// observed cells) is copied, the plan's validity (§2) is not checked again, and what
+    /// depends on the zones is built anew: `G_a`, `F(t)`, the `live` sets, and the rule that
+    /// the plan stays off `F(t)` through `t = H`, checked here as in [`Statement::resolve`]
+    /// (the same error). Answers exactly as [`BitsetChecker::new`] of that statement (a
+    /// test checks it); nothing accepted for the old zones is carried over.
+    pub fn with_forbidden(&self, zones: &[ForbiddenZone]) -> Result<BitsetChecker, CheckFailure> {
+        let w = &self.world;
+        let statement_flaw = |why: String| CheckFailure::Problem(crate::Flaw::Statement(why));
+        let forbidden = Forbidden::new(&w.grid, zones).map_err(|e| {
+            statement_flaw(
+                e.iter()
+                    .map(ToString::to_string)
+                    .collect::<Vec<_>>()
+                    .join("; "),
+            )
+        })?;
+        let bad: Vec<String> = check_forbidden(
+            &Instance::of_plan(&w.grid, &w.plan),
+            &w.plan,
+            &forbidden,
+            w.horizon,
+        )
+        .iter()
+        .map(ToString::to_string)
+        .collect();
+        if !bad.is_empty() {
+            return Err(statement_flaw(format!(
+                "the announced plan is not valid: {}",
+                bad.join("; ")
+            )));
+        }
+        let world = World {
+            forbidden,
+            ..w.clone()
+        };
+        let (ga, forb, live) = zone_tables(&world);
+        Ok(BitsetChecker {
+            alone: (0..self.n).map(|_| OnceLock::new()).collect(),
+            accepted: (0..self.n).map(|_| Mutex::new(None)).collect(),
+            world,
+            n: self.n,
+            h: self.h,
+            pos: self.pos.clone(),
+            ga,
+            forb,
+            occ: self.occ.clone(),
+            occupants: self.occupants.clone(),
+            movers: self.movers.clone(),
+            live,
+            seen: self.seen.clone(),
+        })
+    }
+
     /// The checker of a resolved world (see [`BitsetChecker::new`]).
     pub fn from_world(world: &World) -> BitsetChecker {
         let g = &world.grid;
@@ -255,20 +348,7 @@ impl BitsetChecker {
                 pos.push(world.plan.at(i, t));
             }
         }
-        let mut ga = g.free().clone();
-        ga.union_with(world.forbidden.ever());
-        let nf = if world.forbidden.is_static() {
-            1
-        } else {
-            h + 1
-        };
-        let forb: Vec<CellSet> = (0..nf)
-            .map(|t| {
-                let mut f = g.empty_set();
-                world.forbidden.cells_at(t, &mut f);
-                f
-            })
-            .collect();
+        let (ga, forb, live) = zone_tables(world);
         let mut occ = Vec::with_capacity(h + 1);
         let mut occupants = Vec::with_capacity(h + 1);
         let mut movers = Vec::with_capacity(h + 1);
@@ -299,18 +379,6 @@ impl BitsetChecker {
         let seen = (world.detection == Detection::CoObservation
             && 2 * (h + 1) * set_bytes <= SEEN_BUDGET)
             .then(|| (0..=h).map(|_| OnceLock::new()).collect());
-        // live[t] = G_a ∩ N[live[t+1] ∪ F(t+1)]: a walk can still stand on F later.
-        let mut live = vec![g.empty_set(); h + 1];
-        let mut acc = g.empty_set();
-        for t in (0..h).rev() {
-            acc.copy_from(&live[t + 1]);
-            acc.union_with(&forb[if nf == 1 { 0 } else { t + 1 }]);
-            acc.intersect_with(&ga);
-            let mut l = g.empty_set();
-            g.dilate_von_neumann(&acc, &mut l);
-            l.intersect_with(&ga);
-            live[t] = l;
-        }
         BitsetChecker {
             alone: (0..n).map(|_| OnceLock::new()).collect(),
             accepted: (0..n).map(|_| Mutex::new(None)).collect(),

@@ -6,6 +6,10 @@
 //! - random single-robot deviations after the announced prefix (valid or not), alone and
 //!   with the plan; and corrupted ones.
 //!
+//! A third judge, a bitset checker built for another forbidden zone and moved to this one
+//! ([`BitsetChecker::with_forbidden`]), must give the same answers too; moved to a zone
+//! the plan stands on, it must refuse with the same error as one built for that zone.
+//!
 //! On generated problems (several families and seeds) and, when `../shared/benchmark`
 //! exists, on benchmark plans (skipped with a printed reason otherwise).
 
@@ -28,12 +32,16 @@ struct Tally {
     questions: usize,
     accepted: usize,
     certificates: usize,
+    /// Questions the moved checker answered too.
+    moved: usize,
 }
 
 /// The two checkers of one problem, and its padded plan.
 struct Judges {
     bits: BitsetChecker,
     reference: SecureChecker,
+    /// Built for another zone, then moved to this one (when the grid has another).
+    moved: Option<BitsetChecker>,
     x: Vec<Vec<Cell>>,
 }
 
@@ -65,6 +73,18 @@ impl Judges {
             q.plan,
             q.ws.len()
         );
+        if let Some(moved) = &self.moved {
+            let again = moved.check(q.a, q.s, q.row, q.plan, q.ws);
+            assert_eq!(
+                fast.is_ok(),
+                again.is_ok(),
+                "{} at (a = {}, s = {}): built {fast:?}, moved {again:?}",
+                q.what,
+                q.a,
+                q.s
+            );
+            tally.moved += 1;
+        }
         tally.questions += 1;
         tally.accepted += usize::from(fast.is_ok());
     }
@@ -103,9 +123,53 @@ fn compare(view: ProblemView<'_>, seed: u64, tally: &mut Tally) {
     let (Ok(bits), Ok(reference)) = (BitsetChecker::new(&st), SecureChecker::new(&st)) else {
         return;
     };
+    let g = view.grid;
+    let zones = view.forbidden.to_zones(g);
+    // another zone: the first obstacle not forbidden here, opened as the forbidden cell
+    let moved = g
+        .blocked()
+        .iter()
+        .find(|&c| !view.forbidden.ever().contains(c))
+        .map(|c| {
+            let other = Forbidden::single(g, c);
+            let built = BitsetChecker::new(
+                &ProblemView {
+                    forbidden: &other,
+                    ..view
+                }
+                .statement(0, 0),
+            )
+            .expect("the plan avoids obstacles");
+            built
+                .with_forbidden(&zones)
+                .expect("the zone the checker was built for")
+        });
+    // a zone the plan stands on: refused the same way by both
+    let first = view.plan.at(0, 0);
+    let (x0, y0) = g.xy(first);
+    let on_plan = [hola_core::zones::ForbiddenZone {
+        x: i64::from(x0),
+        y: i64::from(y0),
+        from: None,
+        until: None,
+    }];
+    let refused = BitsetChecker::new(&checker::Statement {
+        forbidden: on_plan.to_vec(),
+        ..st.clone()
+    });
+    let moved_there = bits.with_forbidden(&on_plan);
+    match (refused, moved_there) {
+        (Err(a), Err(b)) => assert_eq!(a.to_string(), b.to_string()),
+        (a, b) => panic!(
+            "a zone under robot #0 at t = 0: built {:?}, moved {:?}",
+            a.err(),
+            b.err()
+        ),
+    }
     let judges = Judges {
         bits,
         reference,
+        moved,
         x: view.padded_plan(),
     };
     let engine = CertifiedEngine::default();
@@ -231,6 +295,7 @@ fn checkers_agree_on_generated_problems() {
     }
     println!("generated problems: {tally:?}");
     assert!(tally.certificates > 100, "{tally:?}");
+    assert!(tally.moved > tally.questions / 2, "{tally:?}");
     assert!(
         tally.accepted > 0 && tally.accepted < tally.questions,
         "{tally:?}"
