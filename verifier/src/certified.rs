@@ -35,7 +35,11 @@
 //!    then goes to watch the forbidden cells (a guard). For `j = a` the attacker's own
 //!    expected path is replanned so that another robot observes it where `p` is not, or so
 //!    that it disagrees with `p_e` at `e < H`. Robots are tried by how soon they can come
-//!    within sensing range of `p`. Then, if configured, the [`Refuter`] (the exact engine's
+//!    within sensing range of `p`. Then two robots at once: each `j` beside the attacker's
+//!    own witness ([`Prepared::replan_joint`], with a refuter configured), then each `j`
+//!    with the attacker's expected path replanned after it ([`Prepared::replan_pair`]: the
+//!    two walk towards each other until `j` sees `a` where it is expected and `p` is not,
+//!    or `a` makes way for `j`). Then, if configured, the [`Refuter`] (the exact engine's
 //!    continuation query). The witness joins `W`; repeat from 3. With a refuter configured,
 //!    a candidate that no robot allowed to deviate can come near in time is answered
 //!    `Attack` without it (docs/certified.md, Lemma 3: the query would be UNSAT).
@@ -449,6 +453,43 @@ fn sensor_radius(sensor: instances::SensorModel) -> u32 {
         instances::SensorModel::Manhattan(r) => r,
         instances::SensorModel::Chebyshev(r) => 2 * r,
     }
+}
+
+/// Where a witness that replans robot `j ≠ a` expects the attacker `a` ([`Prepared::replan_with`]).
+#[derive(Clone, Copy)]
+enum Expected<'y> {
+    /// On `x^a`.
+    Plan,
+    /// On the attacker's path in `own`, a witness that replans only `a`.
+    Own(&'y DeltaContinuation),
+    /// On `x^a` before `from` (`L_a`), then on a path planned after `j`'s
+    /// ([`Prepared::replan_pair`]) through the cells `reach[t - s]` it can reach.
+    Replanned {
+        /// `L_a`.
+        from: usize,
+        /// Per `t - s`, `t ≤ e`: the cells where the attacker can be expected at `t`.
+        reach: &'y [CellSet],
+    },
+}
+
+/// A robot `k` that a witness search does not count as an obstacle from time `l` on:
+/// `Some((k, l))` (it is replanned in the same witness, [`Prepared::escape_with`]).
+type Gone = Option<(usize, usize)>;
+
+/// Whether robot `q` at time `t` is the robot that `gone` leaves out.
+fn is_gone(gone: Gone, q: usize, t: usize) -> bool {
+    gone.is_some_and(|(k, l)| q == k && t >= l)
+}
+
+/// The witness searches of one refinement round, in order ([`Prepared::decide_hinted`]).
+enum Pass<'y> {
+    /// One robot replanned, the others on `x` ([`Prepared::replan`]).
+    Single,
+    /// One robot replanned beside the attacker's own witness ([`Prepared::replan_joint`]).
+    Joint(&'y DeltaContinuation),
+    /// One robot and the attacker's expected path replanned together
+    /// ([`Prepared::replan_pair`]).
+    Pair,
 }
 
 impl<'p> Prepared<'p> {
@@ -938,7 +979,18 @@ impl<'p> Prepared<'p> {
     /// Robots worth replanning against walk `p` (end `e = s + p.len() - 1`), most
     /// promising first: the attacker itself, then robots by how early they can come within
     /// sensing range of the walk after their prefix ends.
-    fn witness_order(&self, a: usize, s: usize, p: &[Cell], fixed: &[usize]) -> Vec<usize> {
+    ///
+    /// With `meet`, for the pair witnesses ([`Prepared::replan_pair`]): the attacker is left
+    /// out, and a robot also counts from the first time at which it and the attacker,
+    /// walking towards each other from their prefix ends, could come within sensing range.
+    fn witness_order(
+        &self,
+        a: usize,
+        s: usize,
+        p: &[Cell],
+        fixed: &[usize],
+        meet: bool,
+    ) -> Vec<usize> {
         let g = self.view.grid;
         let e = s + p.len() - 1;
         let mut scored: Vec<(i64, usize)> = Vec::new();
@@ -948,7 +1000,9 @@ impl<'p> Prepared<'p> {
                 continue;
             }
             if j == a {
-                scored.push((i64::MIN, j));
+                if !meet {
+                    scored.push((i64::MIN, j));
+                }
                 continue;
             }
             // j detects p at t only from within sensing (or collision) range of p_t or of
@@ -962,6 +1016,17 @@ impl<'p> Prepared<'p> {
                     .min(g.manhattan(from, self.at(a, t))) as i64;
                 if near - self.radius as i64 <= (t - t0) as i64 {
                     best = best.min(t as i64);
+                }
+            }
+            if meet && fixed[a] <= self.h {
+                // both walk: the gap closes by up to two cells per step once both are free
+                let ta = fixed[a] - 1;
+                let gap = (g.manhattan(from, self.at(a, ta)) as i64 - self.radius as i64).max(0);
+                let (lo, hi) = (t0.min(ta) as i64, t0.max(ta) as i64);
+                // by t ≥ hi the gap closes by (t - lo) + (t - hi)
+                let t = ((gap + lo + hi + 1) / 2).max(hi).max(s as i64 + 1);
+                if t <= e as i64 {
+                    best = best.min(t);
                 }
             }
             if best != i64::MAX {
@@ -1004,6 +1069,22 @@ impl<'p> Prepared<'p> {
 
     /// [`Prepared::escape_sets`], computed.
     fn compute_escape(&self, j: usize) -> Vec<CellSet> {
+        self.escape_with(j, None, &|_, _| {})
+    }
+
+    /// `E_j` of [`Prepared::escape_sets`] in a continuation that also replans robot `k`
+    /// from `l` on, when `absent = Some((k, l))`: `k` is an obstacle at `t < l` only (its
+    /// announced prefix; from `l` on the caller keeps the two robots apart itself), and
+    /// `blocked(t, set)` removes from `set` the cells `j` may not stand on at `t` besides
+    /// (the other replanned robot's). The same backward pass: a cell is in the result at
+    /// `t` iff it is allowed then and some step from it that swaps with no robot of `x`
+    /// (other than `j`, and other than `k` from `l` on) enters the result at `t + 1`.
+    fn escape_with(
+        &self,
+        j: usize,
+        absent: Gone,
+        blocked: &dyn Fn(usize, &mut CellSet),
+    ) -> Vec<CellSet> {
         let g = self.view.grid;
         let h = self.h;
         let free = g.free();
@@ -1011,11 +1092,20 @@ impl<'p> Prepared<'p> {
             dst.copy_from(free);
             dst.difference_with(self.forb_at(t));
             dst.difference_with(&self.occ[t]);
-            let own = self.at(j, t);
-            if free.contains(own) && !self.forb_at(t).contains(own) {
-                dst.insert(own);
+            let mut own = |c: Cell| {
+                if free.contains(c) && !self.forb_at(t).contains(c) {
+                    dst.insert(c);
+                }
+            };
+            own(self.at(j, t));
+            if let Some((k, l)) = absent {
+                if t >= l {
+                    own(self.at(k, t));
+                }
             }
+            blocked(t, dst);
         };
+
         let mut e = vec![g.empty_set(); h + 1];
         allowed(h, &mut e[h]);
         let mut tmp = g.empty_set();
@@ -1027,7 +1117,7 @@ impl<'p> Prepared<'p> {
             here.intersect_with(&tmp);
             // robot q moves old -> cur at t -> t + 1: j may not step cur -> old then
             for &(q, cur, old) in &self.movers[t + 1] {
-                if q != j && here.contains(cur) {
+                if q != j && !is_gone(absent, q, t + 1) && here.contains(cur) {
                     let ok = std::iter::once(cur)
                         .chain(g.neighbours4(cur))
                         .any(|c2| c2 != old && next.contains(c2));
@@ -1056,7 +1146,7 @@ impl<'p> Prepared<'p> {
         p: &[Cell],
         sc: &mut Scratch,
     ) -> Option<(DeltaContinuation, usize, Cell)> {
-        self.replan_with(a, s, j, t0, p, None, sc)
+        self.replan_with(a, s, j, t0, p, Expected::Plan, sc)
     }
 
     /// [`Prepared::replan`] for `j ≠ a` in a continuation where the attacker is expected
@@ -1080,28 +1170,11 @@ impl<'p> Prepared<'p> {
         if j == a || own.deviations.len() != 1 {
             return None;
         }
-        let (yj, tt, tc) = self.replan_with(a, s, j, t0, p, Some(own), sc)?;
+        let (yj, tt, tc) = self.replan_with(a, s, j, t0, p, Expected::Own(own), sc)?;
         let dj = yj.deviations.into_iter().next()?;
         // j's path avoids the plan's cells (E_j) but not a's new ones: check the pair
-        let from = da.from.min(dj.from);
-        let pos = |d: &Deviation, i: usize, t: usize| {
-            if t >= d.from {
-                d.path[t - d.from]
-            } else {
-                self.at(i, t)
-            }
-        };
-        for t in from..=self.h {
-            let (ca, cj) = (pos(da, a, t), pos(&dj, j, t));
-            if ca == cj {
-                return None;
-            }
-            if t > 0 {
-                let (pa, pj) = (pos(da, a, t - 1), pos(&dj, j, t - 1));
-                if pa == cj && pj == ca {
-                    return None;
-                }
-            }
+        if !self.apart(a, da, j, &dj) {
+            return None;
         }
         let y = DeltaContinuation {
             deviations: vec![da.clone(), dj],
@@ -1109,7 +1182,141 @@ impl<'p> Prepared<'p> {
         Some((y, tt, tc))
     }
 
-    /// [`Prepared::replan`], with the attacker expected on `own` when given.
+    /// Whether robots `a` on `da` and `j` on `dj` (deviations from `x`, each `x` before its
+    /// `from`) never share a cell and never swap (SEMANTICS §2).
+    fn apart(&self, a: usize, da: &Deviation, j: usize, dj: &Deviation) -> bool {
+        let pos = |d: &Deviation, i: usize, t: usize| {
+            if t >= d.from {
+                d.path[t - d.from]
+            } else {
+                self.at(i, t)
+            }
+        };
+        (da.from.min(dj.from)..=self.h).all(|t| {
+            let (ca, cj) = (pos(da, a, t), pos(dj, j, t));
+            let swap = t > 0 && pos(da, a, t - 1) == cj && pos(dj, j, t - 1) == ca;
+            ca != cj && !swap
+        })
+    }
+
+    /// A continuation that replans robot `j ≠ a` and the attacker's expected path together
+    /// (docs/certified.md, "Two robots at once"), for when neither alone refutes `p`: `j`
+    /// cannot get near `p` with `a` in its way, or the two have to walk towards each other
+    /// so that `j` sees `a` where it is expected but `p` is not (SEMANTICS §4). With
+    /// `L_a = fixed[a]`, `L_j = fixed[j]`:
+    /// 1. the cells `R_a(t)` where `a` can be expected, inside `E_a` with `j` no obstacle
+    ///    from `L_j` on ([`Prepared::escape_with`]);
+    /// 2. `j` replanned as in [`Prepared::replan`] inside `E_j` with `a` an obstacle on its
+    ///    prefix only, up to the first `t` where it collides with or sees `p_t`, or sees a
+    ///    cell of `R_a(t) \ {p_t}` (before `L_a`: `x_t^a ≠ p_t`);
+    /// 3. `a`'s expected path on `x^a` through `L_a - 1`, then inside `E_a` with, at every
+    ///    `t ≥ L_a`, `j`'s cells at `t` and `t - 1` left out (no shared cell, no swap) and,
+    ///    at the detection time, `p_t` left out and (unless `j` detects `p_t` itself) only
+    ///    the cells `j` sees kept, taking the planned step whenever it can.
+    ///
+    /// Both paths stay inside sets from which every step continues to `H` without a
+    /// conflict, so the pair is in `Y(s)` (SEMANTICS §3; the trusted checker verifies it
+    /// again); it is returned only if the two paths are also [`Prepared::apart`].
+    fn replan_pair(
+        &self,
+        a: usize,
+        s: usize,
+        j: usize,
+        p: &[Cell],
+        fixed: &[usize],
+        sc: &mut Scratch,
+    ) -> Option<(DeltaContinuation, usize, Cell)> {
+        let (h, la, lj) = (self.h, fixed[a], fixed[j]);
+        let e = s + p.len() - 1;
+        if j == a || la > h || lj > e {
+            return None;
+        }
+        let g = self.view.grid;
+        let not_j = Some((j, lj));
+        // 1. R_a(t), t = s..=e
+        let esc_a = self.escape_with(a, not_j, &|_, _| {});
+        let mut reach_a: Vec<CellSet> = Vec::with_capacity(e + 1 - s);
+        for t in s..=e {
+            let mut r = g.empty_set();
+            if t < la {
+                r.insert(self.at(a, t));
+            } else {
+                let prev = &reach_a[t - 1 - s];
+                g.dilate_von_neumann(prev, &mut r);
+                r.intersect_with(&esc_a[t]);
+                for &(k, cur, old) in &self.movers[t] {
+                    if k != a && !is_gone(not_j, k, t) && r.contains(old) {
+                        let ok = std::iter::once(old)
+                            .chain(g.neighbours4(old))
+                            .any(|q| q != cur && prev.contains(q));
+                        if !ok {
+                            r.remove(old);
+                        }
+                    }
+                }
+            }
+            reach_a.push(r);
+        }
+        // 2. j's path
+        let expected = Expected::Replanned {
+            from: la,
+            reach: &reach_a,
+        };
+        let (yj, tt, tc) = self.replan_with(a, s, j, lj - 1, p, expected, sc)?;
+        let dj = yj.deviations.into_iter().next()?;
+        let jpos = |t: usize| {
+            if t >= dj.from {
+                dj.path[t - dj.from]
+            } else {
+                self.at(j, t)
+            }
+        };
+        // 3. a's path
+        let pt = p[tt - s];
+        let sensor = self.view.sensor;
+        let sees_p = tc == pt || (self.coobs() && sensor.observes(g, tc, pt));
+        let mut seen = g.empty_set();
+        self.obs_into(tc, &mut seen, &mut sc.pair, &mut sc.a);
+        let esc = self.escape_with(a, not_j, &|t, dst: &mut CellSet| {
+            if t >= la {
+                dst.remove(jpos(t));
+                dst.remove(jpos(t - 1));
+                if t == tt {
+                    if !sees_p {
+                        dst.intersect_with(&seen);
+                    }
+                    dst.remove(pt);
+                }
+            }
+        });
+        let mut path: Vec<Cell> = (0..=h).map(|t| self.at(a, t)).collect();
+        if !esc[la - 1].contains(path[la - 1]) {
+            return None;
+        }
+        for t in la..=h {
+            let c = path[t - 1];
+            // the set is closed under a step that swaps with no robot of x: one exists
+            path[t] = std::iter::once(self.at(a, t))
+                .filter(|&q| g.adjacent_or_same(c, q))
+                .chain(std::iter::once(c).chain(g.neighbours4(c)))
+                .find(|&q| esc[t].contains(q) && !self.swaps_with_others(a, t - 1, c, q, not_j))?;
+        }
+        let mut deviations = vec![dj];
+        if let Some(from) = (la..=h).find(|&u| path[u] != self.at(a, u)) {
+            let da = Deviation {
+                robot: a,
+                from,
+                path: path[from..].to_vec(),
+            };
+            if !self.apart(a, &da, j, &deviations[0]) {
+                return None;
+            }
+            deviations.insert(0, da);
+        }
+        Some((DeltaContinuation { deviations }, tt, tc))
+    }
+
+    /// [`Prepared::replan`], with the attacker expected where `expected` says.
     #[allow(clippy::too_many_arguments)]
     fn replan_with(
         &self,
@@ -1118,14 +1325,22 @@ impl<'p> Prepared<'p> {
         j: usize,
         t0: usize,
         p: &[Cell],
-        own: Option<&DeltaContinuation>,
+        expected: Expected<'_>,
         sc: &mut Scratch,
     ) -> Option<(DeltaContinuation, usize, Cell)> {
         let g = self.view.grid;
         let h = self.h;
         let e = s + p.len() - 1;
         let free = g.free();
-        let esc = self.escape_sets(j);
+        // the attacker is no obstacle of j's from `from` on when it is replanned after j
+        let gone = match expected {
+            Expected::Replanned { from, .. } => Some((a, from)),
+            _ => None,
+        };
+        let esc = match gone {
+            Some(_) => std::borrow::Cow::Owned(self.escape_with(j, gone, &|_, _| {})),
+            None => self.escape_sets(j),
+        };
         if t0 >= e || !esc[t0].contains(self.at(j, t0)) {
             return None;
         }
@@ -1145,7 +1360,7 @@ impl<'p> Prepared<'p> {
             nx.intersect_with(&esc[t]);
             // robot k moves old -> cur at t - 1 -> t: j may not step cur -> old then
             for &(k, cur, old) in &self.movers[t] {
-                if k != j && nx.contains(old) {
+                if k != j && !is_gone(gone, k, t) && nx.contains(old) {
                     let ok = std::iter::once(old)
                         .chain(g.neighbours4(old))
                         .any(|q| q != cur && prev.contains(q));
@@ -1178,15 +1393,25 @@ impl<'p> Prepared<'p> {
                 if free.contains(pt) {
                     det.insert(pt);
                 }
-                let expected = match own {
-                    Some(y) => self.ypos(y, a, t),
-                    None => self.at(a, t),
+                // `None`: replanned after j, somewhere in `reach`, kept off `p_t` (and where j
+                // sees it) by the caller
+                let ya = match expected {
+                    Expected::Plan => Some(self.at(a, t)),
+                    Expected::Own(y) => Some(self.ypos(y, a, t)),
+                    Expected::Replanned { from, .. } => (t < from).then(|| self.at(a, t)),
                 };
-                if coobs && pt != expected {
+                if coobs && ya != Some(pt) {
                     self.obs_into(pt, &mut tmp, &mut sc.pair, &mut sc.a);
                     det.union_with(&tmp);
-                    self.obs_into(expected, &mut tmp, &mut sc.pair, &mut sc.a);
-                    det.union_with(&tmp);
+                    if let Some(ya) = ya {
+                        self.obs_into(ya, &mut tmp, &mut sc.pair, &mut sc.a);
+                        det.union_with(&tmp);
+                    } else if let Expected::Replanned { reach, .. } = expected {
+                        sc.c.copy_from(&reach[t - s]);
+                        sc.c.remove(pt);
+                        self.view.sensor.dilate(g, &sc.c, &mut tmp, &mut sc.pair);
+                        det.union_with(&tmp);
+                    }
                 }
             }
             det.intersect_with(&reach[t - t0]);
@@ -1200,13 +1425,13 @@ impl<'p> Prepared<'p> {
         for u in 0..=t0 {
             path[u] = self.at(j, u);
         }
-        if !self.late_departure(j, t0, tt, tc, &reach, &mut path) {
+        if !self.late_departure(j, t0, tt, tc, &reach, &mut path, gone) {
             // backwards from (tt, tc) through the reached sets
             path[tt] = tc;
             for t in (t0 + 1..=tt).rev() {
                 let c = path[t];
                 let prev = std::iter::once(c).chain(g.neighbours4(c)).find(|&q| {
-                    reach[t - 1 - t0].contains(q) && !self.swaps_with_others(j, t - 1, q, c)
+                    reach[t - 1 - t0].contains(q) && !self.swaps_with_others(j, t - 1, q, c, gone)
                 })?;
                 path[t - 1] = prev;
             }
@@ -1214,7 +1439,7 @@ impl<'p> Prepared<'p> {
                 return None;
             }
         }
-        self.guard_walk(a, j, tt, &esc, &mut path)?;
+        self.guard_walk(a, j, tt, &esc, &mut path, gone)?;
         let from = (0..=h).find(|&u| path[u] != self.at(j, u))?;
         let y = DeltaContinuation {
             deviations: vec![Deviation {
@@ -1239,13 +1464,14 @@ impl<'p> Prepared<'p> {
         t0: usize,
         esc: &[CellSet],
         path: &mut [Cell],
+        gone: Gone,
     ) -> Option<()> {
         let g = self.view.grid;
         for t in t0..self.h {
             let c = path[t];
             let mut best: Option<(bool, u32, u8, Cell)> = None;
             for q in std::iter::once(c).chain(g.neighbours4(c)) {
-                if !esc[t + 1].contains(q) || self.swaps_with_others(j, t, c, q) {
+                if !esc[t + 1].contains(q) || self.swaps_with_others(j, t, c, q, gone) {
                     continue;
                 }
                 let d = if self.guard_at(t + 1).contains(q) {
@@ -1284,7 +1510,7 @@ impl<'p> Prepared<'p> {
         for u in 0..=t0 {
             path[u] = self.at(a, u);
         }
-        self.guard_walk(a, a, t0, &esc, &mut path)?;
+        self.guard_walk(a, a, t0, &esc, &mut path, None)?;
         let from = (0..=h).find(|&u| path[u] != self.at(a, u))?;
         Some(DeltaContinuation {
             deviations: vec![Deviation {
@@ -1299,6 +1525,7 @@ impl<'p> Prepared<'p> {
     /// sets (index `t - t0`) that follows `x^j` as long as it can (so that the witness stays
     /// in `Y(s')` for as many later decision times as possible); `false` (path untouched
     /// past `t0`) if the greedy walk gets stuck on a swap.
+    #[allow(clippy::too_many_arguments)]
     fn late_departure(
         &self,
         j: usize,
@@ -1307,6 +1534,7 @@ impl<'p> Prepared<'p> {
         tc: Cell,
         alive: &[CellSet],
         path: &mut [Cell],
+        gone: Gone,
     ) -> bool {
         let g = self.view.grid;
         let len = tt - t0;
@@ -1329,9 +1557,9 @@ impl<'p> Prepared<'p> {
         }
         for u in d..tt {
             let c = walk[u - t0];
-            let next = std::iter::once(c)
-                .chain(g.neighbours4(c))
-                .find(|&q| back[u + 1 - t0].contains(q) && !self.swaps_with_others(j, u, c, q));
+            let next = std::iter::once(c).chain(g.neighbours4(c)).find(|&q| {
+                back[u + 1 - t0].contains(q) && !self.swaps_with_others(j, u, c, q, gone)
+            });
             match next {
                 Some(q) => walk.push(q),
                 None => return false,
@@ -1341,15 +1569,17 @@ impl<'p> Prepared<'p> {
         true
     }
 
-    /// Whether robot `j` stepping `c -> c2` at `t -> t + 1` swaps with another robot of `x`.
-    fn swaps_with_others(&self, j: usize, t: usize, c: Cell, c2: Cell) -> bool {
+    /// Whether robot `j` stepping `c -> c2` at `t -> t + 1` swaps with another robot of `x`
+    /// (not counting robot `k` from `l` on when `gone = Some((k, l))`: it is replanned in
+    /// the same witness, [`Prepared::escape_with`]).
+    fn swaps_with_others(&self, j: usize, t: usize, c: Cell, c2: Cell, gone: Gone) -> bool {
         // a swap needs a robot that enters `c` at t + 1 (and leaves `c2`): `c ∈ occ[t + 1]`
         c != c2
             && self.occ[t + 1].contains(c)
             && self.occ[t].contains(c2)
             && self.movers[t + 1]
                 .iter()
-                .any(|&(q, cur, old)| q != j && old == c2 && cur == c)
+                .any(|&(q, cur, old)| q != j && !is_gone(gone, q, t + 1) && old == c2 && cur == c)
     }
 
     /// Breaks SEMANTICS §2 in `y`: a robot jumps to a far cell at the first step after
@@ -1615,7 +1845,8 @@ impl<'p> Prepared<'p> {
                 }
                 // single robots first; then, before the SAT query, each of them with the
                 // attacker's own witness, watching where it expects the attacker
-                let order = self.witness_order(a, s, &p, &fixed);
+                let order = self.witness_order(a, s, &p, &fixed, false);
+                let mut meet_order: Option<Vec<usize>> = None;
                 let own = self
                     .cfg
                     .refuter
@@ -1627,15 +1858,27 @@ impl<'p> Prepared<'p> {
                     })
                     .map(|m| m.y.clone());
                 let mut found = None;
-                'passes: for pass in std::iter::once(None).chain(own.as_ref().map(Some)) {
-                    for &j in order
+                let passes = [Pass::Single]
+                    .into_iter()
+                    .chain(own.as_ref().map(Pass::Joint))
+                    .chain([Pass::Pair]);
+                'passes: for pass in passes {
+                    let robots = match pass {
+                        Pass::Pair => meet_order
+                            .get_or_insert_with(|| self.witness_order(a, s, &p, &fixed, true)),
+                        _ => &order,
+                    };
+                    for &j in robots
                         .iter()
-                        .filter(|&&j| pass.is_none() || j != a)
+                        .filter(|&&j| matches!(pass, Pass::Single) || j != a)
                         .take(self.cfg.robots_per_round)
                     {
                         let replanned = match pass {
-                            None => self.replan(a, s, j, fixed[j] - 1, &p, sc),
-                            Some(own) => self.replan_joint(a, s, j, fixed[j] - 1, &p, own, sc),
+                            Pass::Single => self.replan(a, s, j, fixed[j] - 1, &p, sc),
+                            Pass::Joint(own) => {
+                                self.replan_joint(a, s, j, fixed[j] - 1, &p, own, sc)
+                            }
+                            Pass::Pair => self.replan_pair(a, s, j, &p, &fixed, sc),
                         };
                         if let Some((y, t, c)) = replanned {
                             if let Some(l) = log.as_deref_mut() {
@@ -1846,7 +2089,7 @@ mod tests {
                         );
                         if t < p.h {
                             let step = std::iter::once(c).chain(g.neighbours4(c)).any(|q| {
-                                esc[t + 1].contains(q) && !p.swaps_with_others(j, t, c, q)
+                                esc[t + 1].contains(q) && !p.swaps_with_others(j, t, c, q, None)
                             });
                             assert!(step, "seed {seed}: escape cell without a step (t = {t})");
                         }
@@ -1876,6 +2119,86 @@ mod tests {
         assert!(
             robots_checked > 100 && witnesses > 100,
             "{robots_checked} robots, {witnesses} witnesses"
+        );
+    }
+
+    /// Whether the full continuation `y` detects walk `p = p_s..p_e` of attacker `a` at a
+    /// `t ∈ (s, e]` (collision, swap, or co-observation mismatch, SEMANTICS §4, Von
+    /// Neumann sensing) or, for `e < h`, disagrees with its end (§5 (3)). Written from the
+    /// definitions, for the tests only.
+    fn detects(g: &Grid, y: &[Vec<Cell>], a: usize, s: usize, p: &[Cell], h: usize) -> bool {
+        let e = s + p.len() - 1;
+        let sees = |u: Cell, v: Cell| g.manhattan(u, v) <= 1;
+        (e < h && y[a][e] != p[e - s])
+            || (s + 1..=e).any(|t| {
+                let (prev, cur) = (p[t - s - 1], p[t - s]);
+                (0..y.len()).filter(|&j| j != a).any(|j| {
+                    y[j][t] == cur
+                        || (y[j][t] == prev && y[j][t - 1] == cur)
+                        || (cur != y[a][t] && (sees(y[j][t], cur) || sees(y[j][t], y[a][t])))
+                })
+            })
+    }
+
+    /// Every two-robot witness ([`Prepared::replan_pair`]) of a plan-alone candidate is a
+    /// continuation of `Y(s)` that the trusted checker takes as one, and it refutes the
+    /// candidate.
+    #[test]
+    fn pair_witnesses_are_continuations_that_refute() {
+        let (mut asked, mut pairs, mut both_move) = (0, 0, 0);
+        for seed in 0..150u64 {
+            let Some(case) = families::lookahead::lookahead_case(seed) else {
+                continue;
+            };
+            let view = ProblemView {
+                grid: &case.instance.grid,
+                plan: &case.plan,
+                schedule: &case.schedule,
+                forbidden: &case.forbidden,
+                sensor: SensorModel::VonNeumann,
+                horizon: case.horizon,
+                detection: Detection::CoObservation,
+            };
+            let Ok(p) = Prepared::new(CertifiedEngine::default(), view) else {
+                continue;
+            };
+            let x = view.padded_plan();
+            let mut sc = Scratch::new(view.grid);
+            let mut layers = Vec::new();
+            for a in 0..p.n {
+                for s in view.decision_times() {
+                    let row = view.horizons(s);
+                    let fixed: Vec<usize> = row.iter().map(|&h| h.min(p.h + 1)).collect();
+                    let Some(walk) = p.candidate(a, s, &mut [], &mut layers, &mut sc) else {
+                        continue;
+                    };
+                    for j in (0..p.n).filter(|&j| j != a) {
+                        asked += 1;
+                        let Some((y, _, _)) = p.replan_pair(a, s, j, &walk, &fixed, &mut sc) else {
+                            continue;
+                        };
+                        pairs += 1;
+                        both_move += usize::from(y.deviations.len() == 2);
+                        assert!(y.respects(&fixed), "seed {seed}, a = {a}, s = {s}, j = {j}");
+                        let full = y.to_full(&x);
+                        assert!(
+                            detects(view.grid, &full, a, s, &walk, p.h),
+                            "seed {seed}, a = {a}, s = {s}, j = {j}: the pair does not refute"
+                        );
+                        if let Checker::Bitset(c) = &p.checker {
+                            let answer = c.check(a, s, &row, true, &[y]);
+                            assert!(
+                                !matches!(answer, Err(CheckFailure::NotAContinuation { .. })),
+                                "seed {seed}, a = {a}, s = {s}, j = {j}: {answer:?}"
+                            );
+                        }
+                    }
+                }
+            }
+        }
+        assert!(
+            pairs > 100 && both_move > 20,
+            "{asked} asked, {pairs} pairs, {both_move} with both robots moving"
         );
     }
 }
