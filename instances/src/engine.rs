@@ -61,6 +61,29 @@ pub trait Engine: Send + Sync {
 
     /// Checks `problem` and precomputes what every `(a, s)` shares.
     fn prepare<'p>(&self, problem: ProblemView<'p>) -> Result<Box<dyn Session + 'p>, EngineError>;
+
+    /// Prepares `problem` once per forbidden zone of `zones`, in order (`problem`'s own
+    /// `forbidden` is not used), and hands each session with the zone's index to `each`,
+    /// one session at a time. Every session answers exactly as [`Engine::prepare`] of
+    /// `problem` with that zone would; an engine may share between the sessions what does
+    /// not depend on `F(t)` (SEMANTICS §1), e.g. the plan's validation and tables. The
+    /// default prepares each one anew. The first error (of a preparation or of `each`)
+    /// ends the loop.
+    fn for_each_zone<'p>(
+        &self,
+        problem: ProblemView<'p>,
+        zones: &'p [crate::Forbidden],
+        each: &mut dyn FnMut(usize, &dyn Session) -> Result<(), EngineError>,
+    ) -> Result<(), EngineError> {
+        for (k, forbidden) in zones.iter().enumerate() {
+            let session = self.prepare(ProblemView {
+                forbidden,
+                ..problem
+            })?;
+            each(k, &*session)?;
+        }
+        Ok(())
+    }
 }
 
 /// An engine prepared for one problem.

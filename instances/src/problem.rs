@@ -250,14 +250,11 @@ impl<'a> ProblemView<'a> {
         if self.horizon == 0 {
             return Err(ProblemError::ZeroHorizon);
         }
-        let inst = self.instance();
-        let mut bad = validate_plan(&inst, self.plan);
-        if bad.is_empty() {
-            bad = check_forbidden(&inst, self.plan, self.forbidden, self.horizon);
-        }
+        let bad = validate_plan(&self.instance(), self.plan);
         if !bad.is_empty() {
             return Err(ProblemError::InvalidPlan(bad));
         }
+        self.check_zone()?;
         if self.schedule.horizons.len() != n {
             return Err(ProblemError::RobotCount {
                 plan: n,
@@ -276,6 +273,18 @@ impl<'a> ProblemView<'a> {
             return Err(ProblemError::InvalidSchedule(errs));
         }
         Ok(())
+    }
+
+    /// The part of [`ProblemView::check`] that depends on the forbidden zones: the plan
+    /// stays off `F(t)` through `t = H` (SEMANTICS §1). For a view that differs from a
+    /// checked one in `forbidden` only, it is the whole check.
+    pub fn check_zone(&self) -> Result<(), ProblemError> {
+        let bad = check_forbidden(&self.instance(), self.plan, self.forbidden, self.horizon);
+        if bad.is_empty() {
+            Ok(())
+        } else {
+            Err(ProblemError::InvalidPlan(bad))
+        }
     }
 
     /// Checks that `(a, s)` is a query of this problem: `a` a robot, `s < H` (SEMANTICS §5)

@@ -77,6 +77,7 @@ use instances::problem::ProblemView;
 use instances::Cell;
 use instances::CellSet;
 use instances::Detection;
+use instances::Forbidden;
 use instances::Grid;
 use rayon::prelude::*;
 use std::sync::{Arc, Mutex};
@@ -254,12 +255,44 @@ impl RowDecider<'_> {
     }
 }
 
-instances::impl_engine!(
-    CertifiedEngine,
-    "certified",
-    Guarantee::Certified,
-    |engine, problem| Ok(Box::new(Prepared::new(engine.clone(), problem)?))
-);
+impl instances::Engine for CertifiedEngine {
+    fn name(&self) -> String {
+        "certified".into()
+    }
+
+    fn guarantee(&self) -> Guarantee {
+        Guarantee::Certified
+    }
+
+    fn prepare<'p>(&self, problem: ProblemView<'p>) -> Result<Box<dyn Session + 'p>, EngineError> {
+        Ok(Box::new(Prepared::new(self.clone(), problem)?))
+    }
+
+    /// Each session after the first is [`Prepared::for_zone`] of the one before.
+    fn for_each_zone<'p>(
+        &self,
+        problem: ProblemView<'p>,
+        zones: &'p [Forbidden],
+        each: &mut dyn FnMut(usize, &dyn Session) -> Result<(), EngineError>,
+    ) -> Result<(), EngineError> {
+        let mut last: Option<Prepared<'p>> = None;
+        for (k, forbidden) in zones.iter().enumerate() {
+            let session = match &last {
+                None => Prepared::new(
+                    self.clone(),
+                    ProblemView {
+                        forbidden,
+                        ..problem
+                    },
+                )?,
+                Some(p) => p.for_zone(forbidden)?,
+            };
+            each(k, &session)?;
+            last = Some(session);
+        }
+        Ok(())
+    }
+}
 
 /// What the engine knows about one problem, shared by every `(a, s)`.
 pub(crate) struct Prepared<'p> {
@@ -327,7 +360,38 @@ enum Checker {
     Both(Box<(BitsetChecker, SecureChecker, Vec<Vec<Cell>>)>),
 }
 
+/// The error of a problem that the trusted checker refuses.
+fn refused_by_checker(e: &dyn std::fmt::Display) -> EngineError {
+    EngineError::Internal {
+        engine: "certified".into(),
+        message: format!("the trusted checker refuses the problem: {e}"),
+    }
+}
+
+/// The tables of a session that depend on the plan alone, not on `F(t)`
+/// ([`Prepared::for_zone`] copies them).
+struct PlanTables {
+    pos: Vec<Cell>,
+    occ: Vec<CellSet>,
+    cov: Vec<std::sync::OnceLock<(CellSet, CellSet)>>,
+    movers: Vec<Vec<(usize, Cell, Cell)>>,
+}
+
 impl Checker {
+    /// The checker(s) of `kind` for `view`, from its statement.
+    fn new(kind: CheckerKind, view: &ProblemView<'_>) -> Result<Checker, EngineError> {
+        let st = view.statement(0, 0);
+        let bits = || BitsetChecker::new(&st).map_err(|e| refused_by_checker(&e));
+        let reference = || SecureChecker::new(&st).map_err(|e| refused_by_checker(&e));
+        Ok(match kind {
+            CheckerKind::Bitset => Checker::Bitset(bits()?),
+            CheckerKind::Reference => Checker::Reference(reference()?, view.padded_plan()),
+            CheckerKind::Both => {
+                Checker::Both(Box::new((bits()?, reference()?, view.padded_plan())))
+            }
+        })
+    }
+
     /// Checks the certificate `{x} (if plan) ∪ deltas` of `(a, s)` with horizons
     /// `announced`; the error is the checker's reason.
     fn check(
@@ -495,27 +559,86 @@ enum Pass<'y> {
 impl<'p> Prepared<'p> {
     fn new(cfg: CertifiedEngine, view: ProblemView<'p>) -> Result<Prepared<'p>, EngineError> {
         view.check()?;
+        let checker = Checker::new(cfg.checker, &view)?;
         let g = view.grid;
         let n = view.robots();
         let h = view.horizon;
-        let refused = |e: &dyn std::fmt::Display| EngineError::Internal {
-            engine: "certified".into(),
-            message: format!("the trusted checker refuses the problem: {e}"),
-        };
-        let checker = match cfg.checker {
-            CheckerKind::Bitset => {
-                Checker::Bitset(BitsetChecker::new(&view.statement(0, 0)).map_err(|e| refused(&e))?)
+        let mut pos = Vec::with_capacity((h + 1) * n);
+        for t in 0..=h {
+            for i in 0..n {
+                pos.push(view.plan.at(i, t));
             }
-            CheckerKind::Reference => Checker::Reference(
-                SecureChecker::new(&view.statement(0, 0)).map_err(|e| refused(&e))?,
-                view.padded_plan(),
-            ),
-            CheckerKind::Both => Checker::Both(Box::new((
-                BitsetChecker::new(&view.statement(0, 0)).map_err(|e| refused(&e))?,
-                SecureChecker::new(&view.statement(0, 0)).map_err(|e| refused(&e))?,
-                view.padded_plan(),
-            ))),
+        }
+        let coobs = view.detection == Detection::CoObservation;
+        let mut occ = Vec::with_capacity(h + 1);
+        for t in 0..=h {
+            let row = &pos[t * n..(t + 1) * n];
+            occ.push(CellSet::from_cells(g.num_cells(), row.iter().copied()));
+        }
+        let cov = (0..if coobs { h + 1 } else { 0 })
+            .map(|_| std::sync::OnceLock::new())
+            .collect();
+        let movers = (0..=h)
+            .map(|t| {
+                if t == 0 {
+                    return Vec::new();
+                }
+                (0..n)
+                    .filter_map(|j| {
+                        let (p, c) = (pos[(t - 1) * n + j], pos[t * n + j]);
+                        (p != c).then_some((j, c, p))
+                    })
+                    .collect()
+            })
+            .collect();
+        let plan = PlanTables {
+            pos,
+            occ,
+            cov,
+            movers,
         };
+        Ok(Prepared::assemble(cfg, view, checker, plan))
+    }
+
+    /// The session of the same problem with the forbidden zones `forbidden` instead
+    /// ([`instances::Engine::for_each_zone`]): the plan's validation and its tables (which
+    /// do not depend on `F(t)`, SEMANTICS §1) are this session's, the rest is built as
+    /// [`Prepared::new`] builds it, and nothing decided here is carried over. The bitset
+    /// checker is moved the same way ([`BitsetChecker::with_forbidden`]); the reference
+    /// checker is built anew.
+    fn for_zone(&self, forbidden: &'p Forbidden) -> Result<Prepared<'p>, EngineError> {
+        let view = ProblemView {
+            forbidden,
+            ..self.view
+        };
+        view.check_zone()?;
+        let checker = match &self.checker {
+            Checker::Bitset(b) => Checker::Bitset(
+                b.with_forbidden(&forbidden.to_zones(view.grid))
+                    .map_err(|e| refused_by_checker(&e))?,
+            ),
+            _ => Checker::new(self.cfg.checker, &view)?,
+        };
+        let plan = PlanTables {
+            pos: self.pos.clone(),
+            occ: self.occ.clone(),
+            cov: self.cov.clone(),
+            movers: self.movers.clone(),
+        };
+        Ok(Prepared::assemble(self.cfg.clone(), view, checker, plan))
+    }
+
+    /// A session of `view` from its checker and the plan's tables: the tables of the
+    /// forbidden zones, and nothing decided yet.
+    fn assemble(
+        cfg: CertifiedEngine,
+        view: ProblemView<'p>,
+        checker: Checker,
+        plan: PlanTables,
+    ) -> Prepared<'p> {
+        let g = view.grid;
+        let n = view.robots();
+        let h = view.horizon;
         let mut ga = g.free().clone();
         ga.union_with(view.forbidden.ever());
         let nf = if view.forbidden.is_static() { 1 } else { h + 1 };
@@ -535,39 +658,11 @@ impl<'p> Prepared<'p> {
             .dilate(g, view.forbidden.ever(), &mut ever_guard, &mut scratch.pair);
         ever_guard.intersect_with(g.free());
         let guard_dist = g.distances_from_cells(ever_guard.iter(), g.free());
-        let mut pos = Vec::with_capacity((h + 1) * n);
-        for t in 0..=h {
-            for i in 0..n {
-                pos.push(view.plan.at(i, t));
-            }
-        }
-        let coobs = view.detection == Detection::CoObservation;
-        let mut occ = Vec::with_capacity(h + 1);
-        for t in 0..=h {
-            let row = &pos[t * n..(t + 1) * n];
-            occ.push(CellSet::from_cells(g.num_cells(), row.iter().copied()));
-        }
-        let cov = (0..if coobs { h + 1 } else { 0 })
-            .map(|_| std::sync::OnceLock::new())
-            .collect();
         let zone_dist: Vec<(usize, usize, Vec<u32>)> = view
             .forbidden
             .zones()
             .iter()
             .map(|&(c, from, until)| (from, until, g.distances_within(c, &ga)))
-            .collect();
-        let movers = (0..=h)
-            .map(|t| {
-                if t == 0 {
-                    return Vec::new();
-                }
-                (0..n)
-                    .filter_map(|j| {
-                        let (p, c) = (pos[(t - 1) * n + j], pos[t * n + j]);
-                        (p != c).then_some((j, c, p))
-                    })
-                    .collect()
-            })
             .collect();
         // latest time from which cell v still reaches a zone in its window
         let mut latest = vec![-1i64; g.num_cells()];
@@ -596,7 +691,13 @@ impl<'p> Prepared<'p> {
                 live[t].insert(c);
             }
         }
-        Ok(Prepared {
+        let PlanTables {
+            pos,
+            occ,
+            cov,
+            movers,
+        } = plan;
+        Prepared {
             last: (0..n).map(|_| Mutex::new(None)).collect(),
             last_attack: (0..n).map(|_| Mutex::new(None)).collect(),
             plan_alone: (0..n)
@@ -621,7 +722,7 @@ impl<'p> Prepared<'p> {
             cov,
             zone_dist,
             checker,
-        })
+        }
     }
 
     /// A scratch space for one decision: a reused one if any ([`Prepared::give_scratch`]).

@@ -205,16 +205,24 @@ impl<'a> Scenarios<'a> {
         Ok(out)
     }
 
-    /// Any engine: one session per forbidden cell, decided time by time.
+    /// Any engine: one session per forbidden cell ([`instances::Engine::for_each_zone`]:
+    /// the engine may share what does not depend on the cell), decided time by time.
     fn with_engine(
         &self,
         engine: &dyn instances::Engine,
     ) -> Result<Vec<ScenarioVerdict>, EngineError> {
         let mut out = Vec::with_capacity(self.forbidden_cells.len() * self.attackers.len());
-        for &c in self.forbidden_cells {
-            let f = Forbidden::single(self.grid, c);
-            let view = self.view(&f);
-            let session = engine.prepare(view)?;
+        let zones: Vec<Forbidden> = self
+            .forbidden_cells
+            .iter()
+            .map(|&c| Forbidden::single(self.grid, c))
+            .collect();
+        let Some(first) = zones.first() else {
+            return Ok(out);
+        };
+        let view = self.view(first);
+        engine.for_each_zone(view, &zones, &mut |k, session| {
+            let c = self.forbidden_cells[k];
             for &a in self.attackers {
                 let mut o = ScenarioVerdict::new(a, c);
                 for s in view.decision_times() {
@@ -233,7 +241,8 @@ impl<'a> Scenarios<'a> {
                 }
                 out.push(o);
             }
-        }
+            Ok(())
+        })?;
         Ok(out)
     }
 }

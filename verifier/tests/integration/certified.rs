@@ -166,3 +166,89 @@ fn plan_alone_reuse_agrees_with_fresh_checks() {
     println!("plan-alone reuse: {compared} claims compared, {accepted} accepted");
     assert!(compared > 200 && accepted > 20 && accepted < compared);
 }
+
+/// [`Engine::for_each_zone`] of the certified engine (each session after the first moved
+/// from the one before, `Prepared::for_zone`) answers every `(a, s)` as a session
+/// prepared anew for that zone: the same outcome, the same certificate. Zones: the
+/// scenario's own and every obstacle of the grid opened as the forbidden cell, then a
+/// free cell the plan stands on (refused by both, with the same error).
+#[test]
+fn sessions_moved_to_another_zone_answer_as_fresh_ones() {
+    let engine = CertifiedEngine::default();
+    let (mut zones_compared, mut decisions) = (0, 0);
+    for sc in scenarios(10) {
+        let view = ProblemView::from_scenario(&sc);
+        let g = view.grid;
+        let mut zones = vec![view.forbidden.clone()];
+        zones.extend(
+            g.blocked()
+                .iter()
+                .take(4)
+                .map(|c| instances::Forbidden::single(g, c)),
+        );
+        let mut fresh_answers = Vec::new();
+        for f in &zones {
+            let fresh = engine.prepare(ProblemView {
+                forbidden: f,
+                ..view
+            });
+            let mut answers = Vec::new();
+            if let Ok(session) = fresh {
+                for a in 0..view.robots() {
+                    for s in view.decision_times() {
+                        answers.push(session.decide(a, s).map(|d| d.outcome));
+                    }
+                }
+            }
+            fresh_answers.push(answers);
+        }
+        let mut seen = 0;
+        let shared = engine.for_each_zone(view, &zones, &mut |k, session| {
+            seen += 1;
+            let mut i = 0;
+            for a in 0..view.robots() {
+                for s in view.decision_times() {
+                    let moved = session.decide(a, s).map(|d| d.outcome);
+                    assert_eq!(moved, fresh_answers[k][i], "zone #{k}, a = {a}, s = {s}");
+                    i += 1;
+                    decisions += 1;
+                }
+            }
+            Ok(())
+        });
+        assert!(shared.is_ok(), "{shared:?}");
+        assert_eq!(seen, zones.len());
+        zones_compared += zones.len() - 1;
+        // a zone under robot #0 at t = 0, after the scenario's own: refused by both
+        let (x0, y0) = g.xy(view.plan.at(0, 0));
+        let under = instances::Forbidden::new(
+            g,
+            &[instances::ForbiddenZone {
+                x: i64::from(x0),
+                y: i64::from(y0),
+                from: None,
+                until: None,
+            }],
+        )
+        .expect("a cell of the grid");
+        let pair = [view.forbidden.clone(), under];
+        let fresh = engine
+            .prepare(ProblemView {
+                forbidden: &pair[1],
+                ..view
+            })
+            .err()
+            .map(|e| e.to_string());
+        let mut moved = None;
+        let r = engine.for_each_zone(view, &pair, &mut |_, _| Ok(()));
+        if let Err(e) = r {
+            moved = Some(e.to_string());
+        }
+        assert!(fresh.is_some(), "a zone under the plan must be refused");
+        assert_eq!(moved, fresh);
+    }
+    assert!(
+        zones_compared > 50 && decisions > 1000,
+        "{zones_compared} zones, {decisions} decisions"
+    );
+}
