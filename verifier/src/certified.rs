@@ -300,6 +300,8 @@ pub(crate) struct Prepared<'p> {
     view: ProblemView<'p>,
     n: usize,
     h: usize,
+    /// `min(T, H)`: the decision times are `0..decision_end` (SEMANTICS §5).
+    decision_end: usize,
     /// `G_a`: free cells plus cells forbidden at some time.
     ga: CellSet,
     /// `F(t)`, one set if static.
@@ -709,6 +711,7 @@ impl<'p> Prepared<'p> {
             live,
             movers,
             radius: sensor_radius(view.sensor),
+            decision_end: view.decision_times().end,
             cfg,
             view,
             n,
@@ -1838,7 +1841,7 @@ impl<'p> Prepared<'p> {
         hint: Option<&[DeltaContinuation]>,
     ) -> Result<Decision, EngineError> {
         self.view.check_query(a, s)?;
-        if s >= self.view.decision_times().end {
+        if s >= self.decision_end {
             return Err(EngineError::Problem(instances::ProblemError::OutOfRange {
                 attacker: a,
                 s,
