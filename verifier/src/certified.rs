@@ -2161,9 +2161,10 @@ mod tests {
     /// inside them reaches `H`, SEMANTICS §2). And the witnesses built inside them (the
     /// attacker's own successor witness, `off_plan_self`) are continuations of `Y(s)` for
     /// the trusted checker: it never answers `NotAContinuation` for them.
-    #[test]
-    fn escape_sets_are_closed_and_own_witnesses_are_continuations() {
-        let (mut robots_checked, mut witnesses) = (0, 0);
+    /// Calls `f(seed, view, session)` for the certified sessions of the first 150 seeds of
+    /// `families::lookahead` (Von Neumann sensing, co-observation), skipping seeds without
+    /// a case or whose problem the engine refuses.
+    fn for_each_lookahead_session(mut f: impl FnMut(u64, ProblemView<'_>, &Prepared<'_>)) {
         for seed in 0..150u64 {
             let Some(case) = families::lookahead::lookahead_case(seed) else {
                 continue;
@@ -2177,9 +2178,16 @@ mod tests {
                 horizon: case.horizon,
                 detection: Detection::CoObservation,
             };
-            let Ok(p) = Prepared::new(CertifiedEngine::default(), view) else {
-                continue;
-            };
+            if let Ok(p) = Prepared::new(CertifiedEngine::default(), view) {
+                f(seed, view, &p);
+            }
+        }
+    }
+
+    #[test]
+    fn escape_sets_are_closed_and_own_witnesses_are_continuations() {
+        let (mut robots_checked, mut witnesses) = (0, 0);
+        for_each_lookahead_session(|seed, view, p| {
             let g = view.grid;
             for j in 0..p.n {
                 let esc = p.escape_sets(j);
@@ -2219,7 +2227,7 @@ mod tests {
                     witnesses += 1;
                 }
             }
-        }
+        });
         assert!(
             robots_checked > 100 && witnesses > 100,
             "{robots_checked} robots, {witnesses} witnesses"
@@ -2250,22 +2258,7 @@ mod tests {
     #[test]
     fn pair_witnesses_are_continuations_that_refute() {
         let (mut asked, mut pairs, mut both_move) = (0, 0, 0);
-        for seed in 0..150u64 {
-            let Some(case) = families::lookahead::lookahead_case(seed) else {
-                continue;
-            };
-            let view = ProblemView {
-                grid: &case.instance.grid,
-                plan: &case.plan,
-                schedule: &case.schedule,
-                forbidden: &case.forbidden,
-                sensor: SensorModel::VonNeumann,
-                horizon: case.horizon,
-                detection: Detection::CoObservation,
-            };
-            let Ok(p) = Prepared::new(CertifiedEngine::default(), view) else {
-                continue;
-            };
+        for_each_lookahead_session(|seed, view, p| {
             let x = view.padded_plan();
             let mut sc = Scratch::new(view.grid);
             let mut layers = Vec::new();
@@ -2299,7 +2292,7 @@ mod tests {
                     }
                 }
             }
-        }
+        });
         assert!(
             pairs > 100 && both_move > 20,
             "{asked} asked, {pairs} pairs, {both_move} with both robots moving"
