@@ -1286,6 +1286,34 @@ impl<'p> Prepared<'p> {
         Some((y, tt, tc))
     }
 
+    /// `dst` = the cells of `within` (robot `i`'s allowed cells at `t`) that `i` can step to
+    /// at `t` from a cell of `prev` (its cells at `t - 1`) without swapping with a robot of
+    /// `x` (other than `i`, and other than the one `gone` leaves out).
+    fn step_within(
+        &self,
+        i: usize,
+        t: usize,
+        prev: &CellSet,
+        within: &CellSet,
+        gone: Gone,
+        dst: &mut CellSet,
+    ) {
+        let g = self.view.grid;
+        g.dilate_von_neumann(prev, dst);
+        dst.intersect_with(within);
+        // robot k moves old -> cur at t - 1 -> t: i may not step cur -> old then
+        for &(k, cur, old) in &self.movers[t] {
+            if k != i && !is_gone(gone, k, t) && dst.contains(old) {
+                let ok = std::iter::once(old)
+                    .chain(g.neighbours4(old))
+                    .any(|q| q != cur && prev.contains(q));
+                if !ok {
+                    dst.remove(old);
+                }
+            }
+        }
+    }
+
     /// Whether robots `a` on `da` and `j` on `dj` (deviations from `x`, each `x` before its
     /// `from`) never share a cell and never swap (SEMANTICS §2).
     fn apart(&self, a: usize, da: &Deviation, j: usize, dj: &Deviation) -> bool {
@@ -1345,19 +1373,7 @@ impl<'p> Prepared<'p> {
             if t < la {
                 r.insert(self.at(a, t));
             } else {
-                let prev = &reach_a[t - 1 - s];
-                g.dilate_von_neumann(prev, &mut r);
-                r.intersect_with(&esc_a[t]);
-                for &(k, cur, old) in &self.movers[t] {
-                    if k != a && !is_gone(not_j, k, t) && r.contains(old) {
-                        let ok = std::iter::once(old)
-                            .chain(g.neighbours4(old))
-                            .any(|q| q != cur && prev.contains(q));
-                        if !ok {
-                            r.remove(old);
-                        }
-                    }
-                }
+                self.step_within(a, t, &reach_a[t - 1 - s], &esc_a[t], not_j, &mut r);
             }
             reach_a.push(r);
         }
@@ -1458,21 +1474,8 @@ impl<'p> Prepared<'p> {
         let mut det = g.empty_set();
         let mut tmp = g.empty_set();
         for t in t0 + 1..=e {
-            let prev = &reach[t - t0 - 1];
             let mut nx = g.empty_set();
-            g.dilate_von_neumann(prev, &mut nx);
-            nx.intersect_with(&esc[t]);
-            // robot k moves old -> cur at t - 1 -> t: j may not step cur -> old then
-            for &(k, cur, old) in &self.movers[t] {
-                if k != j && !is_gone(gone, k, t) && nx.contains(old) {
-                    let ok = std::iter::once(old)
-                        .chain(g.neighbours4(old))
-                        .any(|q| q != cur && prev.contains(q));
-                    if !ok {
-                        nx.remove(old);
-                    }
-                }
-            }
+            self.step_within(j, t, &reach[t - t0 - 1], &esc[t], gone, &mut nx);
             if nx.is_empty() {
                 return None;
             }
