@@ -599,15 +599,16 @@ impl<'p> Prepared<'p> {
             cov,
             movers,
         };
-        Ok(Prepared::assemble(cfg, view, checker, plan))
+        Ok(Prepared::assemble(cfg, view, checker, plan, None))
     }
 
     /// The session of the same problem with the forbidden zones `forbidden` instead
     /// ([`instances::Engine::for_each_zone`]): the plan's validation and its tables (which
     /// do not depend on `F(t)`, SEMANTICS §1) are this session's, the rest is built as
-    /// [`Prepared::new`] builds it, and nothing decided here is carried over. The bitset
-    /// checker is moved the same way ([`BitsetChecker::with_forbidden`]); the reference
-    /// checker is built anew.
+    /// [`Prepared::new`] builds it, and nothing decided here is carried over. The escape
+    /// sets computed so far are kept when neither zone forbids a free cell (they read
+    /// `F(t)` on free cells only). The bitset checker is moved the same way
+    /// ([`BitsetChecker::with_forbidden`]); the reference checker is built anew.
     fn for_zone(&self, forbidden: &'p Forbidden) -> Result<Prepared<'p>, EngineError> {
         let view = ProblemView {
             forbidden,
@@ -627,16 +628,36 @@ impl<'p> Prepared<'p> {
             cov: self.cov.clone(),
             movers: self.movers.clone(),
         };
-        Ok(Prepared::assemble(self.cfg.clone(), view, checker, plan))
+        // E_j reads F(t) on free cells only: with no free cell forbidden in either zone (the
+        // paper's setting: forbidden cells are opened obstacles) it is the same set
+        let g = view.grid;
+        let off_free = |f: &Forbidden| !f.ever().intersects(g.free());
+        let escape = (off_free(self.view.forbidden) && off_free(forbidden)).then(|| {
+            use std::sync::atomic::Ordering;
+            (
+                self.escape.clone(),
+                self.escape_budget.load(Ordering::Relaxed),
+            )
+        });
+        Ok(Prepared::assemble(
+            self.cfg.clone(),
+            view,
+            checker,
+            plan,
+            escape,
+        ))
     }
 
     /// A session of `view` from its checker and the plan's tables: the tables of the
-    /// forbidden zones, and nothing decided yet.
+    /// forbidden zones, and nothing decided yet. `escape`: escape sets already computed for
+    /// `view` ([`Prepared::escape_sets`]), with the bytes still allowed for more.
+    #[allow(clippy::type_complexity)]
     fn assemble(
         cfg: CertifiedEngine,
         view: ProblemView<'p>,
         checker: Checker,
         plan: PlanTables,
+        escape: Option<(Vec<std::sync::OnceLock<Vec<CellSet>>>, usize)>,
     ) -> Prepared<'p> {
         let g = view.grid;
         let n = view.robots();
@@ -699,15 +720,21 @@ impl<'p> Prepared<'p> {
             cov,
             movers,
         } = plan;
+        let (escape_sets, escape_budget) = escape.unwrap_or_else(|| {
+            (
+                (0..n).map(|_| std::sync::OnceLock::new()).collect(),
+                ESCAPE_BUDGET,
+            )
+        });
         Prepared {
             last: (0..n).map(|_| Mutex::new(None)).collect(),
             last_attack: (0..n).map(|_| Mutex::new(None)).collect(),
             plan_alone: (0..n)
                 .map(|_| std::sync::atomic::AtomicUsize::new(usize::MAX))
                 .collect(),
-            escape: (0..n).map(|_| std::sync::OnceLock::new()).collect(),
+            escape: escape_sets,
             scratch: Mutex::new(Vec::new()),
-            escape_budget: std::sync::atomic::AtomicUsize::new(ESCAPE_BUDGET),
+            escape_budget: std::sync::atomic::AtomicUsize::new(escape_budget),
             live,
             movers,
             radius: sensor_radius(view.sensor),
@@ -2300,5 +2327,68 @@ mod tests {
             pairs > 100 && both_move > 20,
             "{asked} asked, {pairs} pairs, {both_move} with both robots moving"
         );
+    }
+
+    /// A session moved to another forbidden zone ([`Prepared::for_zone`]) has the escape
+    /// sets of a session prepared for that zone, whether it kept the computed ones (both
+    /// zones opened obstacles) or not (the lookahead cases forbid a free cell).
+    #[test]
+    fn moved_sessions_have_the_escape_sets_of_fresh_ones() {
+        let (mut kept, mut rebuilt) = (0, 0);
+        for_each_lookahead_session(|seed, view, _| {
+            let g = view.grid;
+            // first a free cell that the plan never stands on, then two opened obstacles
+            let unused = g.free().iter().find(|&c| {
+                (0..view.robots()).all(|i| (0..=view.horizon).all(|t| view.plan.at(i, t) != c))
+            });
+            let zones: Vec<Forbidden> = unused
+                .into_iter()
+                .chain(g.blocked().iter().take(2))
+                .map(|c| Forbidden::single(g, c))
+                .collect();
+            let Some(first) = zones.first() else {
+                return;
+            };
+            let Ok(start) = Prepared::new(
+                CertifiedEngine::default(),
+                ProblemView {
+                    forbidden: first,
+                    ..view
+                },
+            ) else {
+                return;
+            };
+            for j in 0..start.n {
+                let _ = start.escape_sets(j);
+            }
+            let mut from = start;
+            for f in &zones[1..] {
+                let moved = from
+                    .for_zone(f)
+                    .expect("an opened obstacle is a valid zone");
+                let fresh = Prepared::new(
+                    CertifiedEngine::default(),
+                    ProblemView {
+                        forbidden: f,
+                        ..view
+                    },
+                )
+                .expect("the same problem");
+                for j in 0..moved.n {
+                    assert_eq!(
+                        moved.escape_sets(j).as_ref(),
+                        fresh.escape_sets(j).as_ref(),
+                        "seed {seed}, robot {j}"
+                    );
+                }
+                if from.view.forbidden.ever().intersects(g.free()) {
+                    rebuilt += 1;
+                } else {
+                    kept += 1;
+                }
+                from = moved;
+            }
+        });
+        assert!(kept > 20 && rebuilt > 20, "{kept} kept, {rebuilt} rebuilt");
     }
 }
