@@ -311,13 +311,9 @@ pub(crate) struct Prepared<'p> {
     /// Grid distances (over free cells) to the nearest guard cell of the ever-forbidden
     /// cells.
     guard_dist: Vec<u32>,
-    /// `x_t^i` at `pos[t * n + i]`, `t = 0..=H`.
-    pos: Vec<Cell>,
-    /// Cells occupied under `x` at `t`.
-    occ: Vec<CellSet>,
-    /// Per `t` (co-observation only), built on first use ([`Prepared::cov`]): the cells
-    /// observed by at least one / at least two robots under `x` at `t`.
-    cov: Vec<std::sync::OnceLock<(CellSet, CellSet)>>,
+    /// The tables of the plan alone, shared with the sessions of the same problem for
+    /// other forbidden zones ([`Prepared::for_zone`]).
+    plan: std::sync::Arc<PlanTables>,
     /// Per forbidden zone: its window and `G_a` distances from its cell.
     zone_dist: Vec<(usize, usize, Vec<u32>)>,
     /// Per `t = 0..=H`: the cells from which some forbidden cell can still be reached on
@@ -325,8 +321,6 @@ pub(crate) struct Prepared<'p> {
     /// `F` yet and stands outside this set at `t` can never satisfy SEMANTICS §5 (1), so
     /// the candidate search drops it (exact pruning).
     live: Vec<CellSet>,
-    /// Per `t ≥ 1`: `(j, x_t^j, x_{t-1}^j)` of the robots that move at `t` under `x`.
-    movers: Vec<Vec<(usize, Cell, Cell)>>,
     checker: Checker,
     radius: u32,
     /// Per attacker: the last certificate the trusted checker accepted for it, carried to
@@ -371,11 +365,16 @@ fn refused_by_checker(e: &dyn std::fmt::Display) -> EngineError {
 }
 
 /// The tables of a session that depend on the plan alone, not on `F(t)`
-/// ([`Prepared::for_zone`] copies them).
+/// ([`Prepared::for_zone`] shares them).
 struct PlanTables {
+    /// `x_t^i` at `pos[t * n + i]`, `t = 0..=H`.
     pos: Vec<Cell>,
+    /// Cells occupied under `x` at `t`.
     occ: Vec<CellSet>,
+    /// Per `t` (co-observation only), built on first use ([`Prepared::cov`]): the cells
+    /// observed by at least one / at least two robots under `x` at `t`.
     cov: Vec<std::sync::OnceLock<(CellSet, CellSet)>>,
+    /// Per `t ≥ 1`: `(j, x_t^j, x_{t-1}^j)` of the robots that move at `t` under `x`.
     movers: Vec<Vec<(usize, Cell, Cell)>>,
 }
 
@@ -593,12 +592,12 @@ impl<'p> Prepared<'p> {
                     .collect()
             })
             .collect();
-        let plan = PlanTables {
+        let plan = std::sync::Arc::new(PlanTables {
             pos,
             occ,
             cov,
             movers,
-        };
+        });
         Ok(Prepared::assemble(cfg, view, checker, plan, None))
     }
 
@@ -622,12 +621,7 @@ impl<'p> Prepared<'p> {
             ),
             _ => Checker::new(self.cfg.checker, &view)?,
         };
-        let plan = PlanTables {
-            pos: self.pos.clone(),
-            occ: self.occ.clone(),
-            cov: self.cov.clone(),
-            movers: self.movers.clone(),
-        };
+        let plan = std::sync::Arc::clone(&self.plan);
         // E_j reads F(t) on free cells only: with no free cell forbidden in either zone (the
         // paper's setting: forbidden cells are opened obstacles) it is the same set
         let g = view.grid;
@@ -656,7 +650,7 @@ impl<'p> Prepared<'p> {
         cfg: CertifiedEngine,
         view: ProblemView<'p>,
         checker: Checker,
-        plan: PlanTables,
+        plan: std::sync::Arc<PlanTables>,
         escape: Option<(Vec<std::sync::OnceLock<Vec<CellSet>>>, usize)>,
     ) -> Prepared<'p> {
         let g = view.grid;
@@ -714,12 +708,6 @@ impl<'p> Prepared<'p> {
                 live[t].insert(c);
             }
         }
-        let PlanTables {
-            pos,
-            occ,
-            cov,
-            movers,
-        } = plan;
         let (escape_sets, escape_budget) = escape.unwrap_or_else(|| {
             (
                 (0..n).map(|_| std::sync::OnceLock::new()).collect(),
@@ -736,7 +724,7 @@ impl<'p> Prepared<'p> {
             scratch: Mutex::new(Vec::new()),
             escape_budget: std::sync::atomic::AtomicUsize::new(escape_budget),
             live,
-            movers,
+            plan,
             radius: sensor_radius(view.sensor),
             decision_end: view.decision_times().end,
             cfg,
@@ -747,9 +735,6 @@ impl<'p> Prepared<'p> {
             forb,
             guard,
             guard_dist,
-            pos,
-            occ,
-            cov,
             zone_dist,
             checker,
         }
@@ -777,10 +762,10 @@ impl<'p> Prepared<'p> {
     /// The cells observed by at least one / at least two robots under `x` at `t`
     /// (co-observation only), built on first use.
     fn cov(&self, t: usize) -> &(CellSet, CellSet) {
-        self.cov[t].get_or_init(|| {
+        self.plan.cov[t].get_or_init(|| {
             let g = self.view.grid;
             let (mut one, mut two) = (g.empty_set(), g.empty_set());
-            for &c in &self.pos[t * self.n..(t + 1) * self.n] {
+            for &c in &self.plan.pos[t * self.n..(t + 1) * self.n] {
                 self.view.sensor.for_each_observed(g, c, |q| {
                     if one.contains(q) {
                         two.insert(q);
@@ -794,7 +779,7 @@ impl<'p> Prepared<'p> {
 
     #[inline]
     fn at(&self, i: usize, t: usize) -> Cell {
-        self.pos[t * self.n + i]
+        self.plan.pos[t * self.n + i]
     }
 
     /// Robot `i`'s position at `t` in the witness `y` (deltas against `x`).
@@ -873,7 +858,7 @@ impl<'p> Prepared<'p> {
                 continue;
             }
             let mut sw = Vec::new();
-            let mut others = self.occ[t].clone();
+            let mut others = self.plan.occ[t].clone();
             others.remove(self.at(a, t));
             for d in &y.deviations {
                 others.remove(self.at(d.robot, t));
@@ -882,7 +867,7 @@ impl<'p> Prepared<'p> {
                 others.insert(self.ypos(y, d.robot, t));
             }
             if t > s {
-                for &(j, cur, old) in &self.movers[t] {
+                for &(j, cur, old) in &self.plan.movers[t] {
                     if j != a && y.deviation(j).is_none() {
                         sw.push((cur, old));
                     }
@@ -940,7 +925,7 @@ impl<'p> Prepared<'p> {
         // occ[t] holds x_t^a too, which no other robot occupies
         let xa = self.at(a, t);
         let had = dst.contains(xa);
-        dst.difference_with(&self.occ[t]);
+        dst.difference_with(&self.plan.occ[t]);
         if had {
             dst.insert(xa);
         }
@@ -1006,7 +991,7 @@ impl<'p> Prepared<'p> {
             d0.difference_with(self.forb_at(t));
             d0.intersect_with(&self.live[t]);
             // swaps: a cell reached only along a swapping edge is not reached
-            let xs = self.movers[t].iter().filter(|m| m.0 != a).map(|m| m.2);
+            let xs = self.plan.movers[t].iter().filter(|m| m.0 != a).map(|m| m.2);
             let ws = w.iter().flat_map(|m| m.swaps[k].iter().map(|sw| sw.1));
             for to in xs.chain(ws) {
                 for hit in [false, true] {
@@ -1061,7 +1046,7 @@ impl<'p> Prepared<'p> {
             .chain(std::iter::once(to))
             .chain(g.neighbours4(to))
         {
-            let swap_x = self.movers[t]
+            let swap_x = self.plan.movers[t]
                 .iter()
                 .any(|&(j, cur, old)| j != a && cur == prev && old == to);
             if swap_x
@@ -1222,7 +1207,7 @@ impl<'p> Prepared<'p> {
         let allowed = |t: usize, dst: &mut CellSet| {
             dst.copy_from(free);
             dst.difference_with(self.forb_at(t));
-            dst.difference_with(&self.occ[t]);
+            dst.difference_with(&self.plan.occ[t]);
             let mut own = |c: Cell| {
                 if free.contains(c) && !self.forb_at(t).contains(c) {
                     dst.insert(c);
@@ -1247,7 +1232,7 @@ impl<'p> Prepared<'p> {
             allowed(t, &mut tmp);
             here.intersect_with(&tmp);
             // robot q moves old -> cur at t -> t + 1: j may not step cur -> old then
-            for &(q, cur, old) in &self.movers[t + 1] {
+            for &(q, cur, old) in &self.plan.movers[t + 1] {
                 if q != j && !is_gone(absent, q, t + 1) && here.contains(cur) {
                     let ok = std::iter::once(cur)
                         .chain(g.neighbours4(cur))
@@ -1329,7 +1314,7 @@ impl<'p> Prepared<'p> {
         g.dilate_von_neumann(prev, dst);
         dst.intersect_with(within);
         // robot k moves old -> cur at t - 1 -> t: i may not step cur -> old then
-        for &(k, cur, old) in &self.movers[t] {
+        for &(k, cur, old) in &self.plan.movers[t] {
             if k != i && !is_gone(gone, k, t) && dst.contains(old) {
                 let ok = std::iter::once(old)
                     .chain(g.neighbours4(old))
@@ -1709,9 +1694,9 @@ impl<'p> Prepared<'p> {
     fn swaps_with_others(&self, j: usize, t: usize, c: Cell, c2: Cell, gone: Gone) -> bool {
         // a swap needs a robot that enters `c` at t + 1 (and leaves `c2`): `c ∈ occ[t + 1]`
         c != c2
-            && self.occ[t + 1].contains(c)
-            && self.occ[t].contains(c2)
-            && self.movers[t + 1]
+            && self.plan.occ[t + 1].contains(c)
+            && self.plan.occ[t].contains(c2)
+            && self.plan.movers[t + 1]
                 .iter()
                 .any(|&(q, cur, old)| q != j && !is_gone(gone, q, t + 1) && old == c2 && cur == c)
     }
@@ -2103,7 +2088,6 @@ impl<'p> Prepared<'p> {
             certificate.deltas = w.into_iter().map(|m| m.y).collect();
         }
         effort.continuations = certificate.len();
-        effort.engine_ns = start.elapsed().as_nanos() as u64;
         let mut checked = certificate;
         match self.cfg.fault {
             Some(Fault::CorruptWitness) => {
@@ -2114,7 +2098,9 @@ impl<'p> Prepared<'p> {
             Some(Fault::DropWitnesses) => checked.deltas.clear(),
             None => {}
         }
+        // one clock read ends the engine's time and starts the checker's
         let t_check = Instant::now();
+        effort.engine_ns = t_check.duration_since(start).as_nanos() as u64;
         let verdict = self
             .checker
             .check(a, s, announced, checked.plan, &checked.deltas);
