@@ -313,7 +313,7 @@ pub(crate) struct Prepared<'p> {
     guard_dist: Vec<u32>,
     /// The tables of the plan alone, shared with the sessions of the same problem for
     /// other forbidden zones ([`Prepared::for_zone`]).
-    plan: std::sync::Arc<PlanTables>,
+    plan: Arc<PlanTables>,
     /// Per forbidden zone: its window and `G_a` distances from its cell.
     zone_dist: Vec<(usize, usize, Vec<u32>)>,
     /// Per `t = 0..=H`: the cells from which some forbidden cell can still be reached on
@@ -333,14 +333,30 @@ pub(crate) struct Prepared<'p> {
     /// nothing (`usize::MAX`: none yet). By the lemma of
     /// [`SecureChecker::check`], no candidate survives `{x}` at any later `s` either.
     plan_alone: Vec<std::sync::atomic::AtomicUsize>,
-    /// Per robot `j`, computed on first use: [`Prepared::escape_sets`].
-    escape: Vec<std::sync::OnceLock<Vec<CellSet>>>,
+    /// [`Prepared::escape_sets`] kept so far; shared with the sessions moved to zones that
+    /// have the same sets ([`Prepared::for_zone`]).
+    escape: Arc<EscapeSets>,
     /// Scratch space of finished decisions, reused by the next ones (one decision at a
     /// time per scratch; the candidate search's layers are its largest part).
     scratch: Mutex<Vec<Scratch>>,
-    /// Bytes still allowed for `escape` (the sets of a robot that does not fit are computed
-    /// per use instead of kept).
-    escape_budget: std::sync::atomic::AtomicUsize,
+}
+
+/// The escape sets of one problem, per robot on first use ([`Prepared::escape_sets`]), and
+/// the bytes still allowed for them (the sets of a robot that does not fit are computed
+/// per use instead of kept).
+struct EscapeSets {
+    sets: Vec<std::sync::OnceLock<Vec<CellSet>>>,
+    budget: std::sync::atomic::AtomicUsize,
+}
+
+impl EscapeSets {
+    /// None kept yet, for `n` robots, with [`ESCAPE_BUDGET`] bytes allowed.
+    fn new(n: usize) -> EscapeSets {
+        EscapeSets {
+            sets: (0..n).map(|_| std::sync::OnceLock::new()).collect(),
+            budget: std::sync::atomic::AtomicUsize::new(ESCAPE_BUDGET),
+        }
+    }
 }
 
 /// Most bytes of [`Prepared::escape_sets`] kept per problem.
@@ -592,7 +608,7 @@ impl<'p> Prepared<'p> {
                     .collect()
             })
             .collect();
-        let plan = std::sync::Arc::new(PlanTables {
+        let plan = Arc::new(PlanTables {
             pos,
             occ,
             cov,
@@ -621,18 +637,13 @@ impl<'p> Prepared<'p> {
             ),
             _ => Checker::new(self.cfg.checker, &view)?,
         };
-        let plan = std::sync::Arc::clone(&self.plan);
+        let plan = Arc::clone(&self.plan);
         // E_j reads F(t) on free cells only: with no free cell forbidden in either zone (the
         // paper's setting: forbidden cells are opened obstacles) it is the same set
         let g = view.grid;
         let off_free = |f: &Forbidden| !f.ever().intersects(g.free());
-        let escape = (off_free(self.view.forbidden) && off_free(forbidden)).then(|| {
-            use std::sync::atomic::Ordering;
-            (
-                self.escape.clone(),
-                self.escape_budget.load(Ordering::Relaxed),
-            )
-        });
+        let escape = (off_free(self.view.forbidden) && off_free(forbidden))
+            .then(|| Arc::clone(&self.escape));
         Ok(Prepared::assemble(
             self.cfg.clone(),
             view,
@@ -643,15 +654,14 @@ impl<'p> Prepared<'p> {
     }
 
     /// A session of `view` from its checker and the plan's tables: the tables of the
-    /// forbidden zones, and nothing decided yet. `escape`: escape sets already computed for
-    /// `view` ([`Prepared::escape_sets`]), with the bytes still allowed for more.
-    #[allow(clippy::type_complexity)]
+    /// forbidden zones, and nothing decided yet. `escape`: escape sets already kept for
+    /// `view` ([`Prepared::escape_sets`]), to share.
     fn assemble(
         cfg: CertifiedEngine,
         view: ProblemView<'p>,
         checker: Checker,
-        plan: std::sync::Arc<PlanTables>,
-        escape: Option<(Vec<std::sync::OnceLock<Vec<CellSet>>>, usize)>,
+        plan: Arc<PlanTables>,
+        escape: Option<Arc<EscapeSets>>,
     ) -> Prepared<'p> {
         let g = view.grid;
         let n = view.robots();
@@ -708,21 +718,15 @@ impl<'p> Prepared<'p> {
                 live[t].insert(c);
             }
         }
-        let (escape_sets, escape_budget) = escape.unwrap_or_else(|| {
-            (
-                (0..n).map(|_| std::sync::OnceLock::new()).collect(),
-                ESCAPE_BUDGET,
-            )
-        });
+        let escape = escape.unwrap_or_else(|| Arc::new(EscapeSets::new(n)));
         Prepared {
             last: (0..n).map(|_| Mutex::new(None)).collect(),
             last_attack: (0..n).map(|_| Mutex::new(None)).collect(),
             plan_alone: (0..n)
                 .map(|_| std::sync::atomic::AtomicUsize::new(usize::MAX))
                 .collect(),
-            escape: escape_sets,
+            escape,
             scratch: Mutex::new(Vec::new()),
-            escape_budget: std::sync::atomic::AtomicUsize::new(escape_budget),
             live,
             plan,
             radius: sensor_radius(view.sensor),
@@ -1165,19 +1169,20 @@ impl<'p> Prepared<'p> {
     fn escape_sets(&self, j: usize) -> std::borrow::Cow<'_, [CellSet]> {
         use std::borrow::Cow;
         use std::sync::atomic::Ordering;
-        if let Some(e) = self.escape[j].get() {
+        if let Some(e) = self.escape.sets[j].get() {
             return Cow::Borrowed(e);
         }
         let bytes = (self.h + 1) * (self.view.grid.num_cells().div_ceil(64) * 8 + 32);
         let keep = self
-            .escape_budget
+            .escape
+            .budget
             .fetch_update(Ordering::Relaxed, Ordering::Relaxed, |b| {
                 b.checked_sub(bytes)
             })
             .is_ok();
         let sets = self.compute_escape(j);
         if keep {
-            Cow::Borrowed(self.escape[j].get_or_init(|| sets))
+            Cow::Borrowed(self.escape.sets[j].get_or_init(|| sets))
         } else {
             Cow::Owned(sets)
         }
