@@ -621,8 +621,8 @@ impl<'p> Prepared<'p> {
     /// ([`instances::Engine::for_each_zone`]): the plan's validation and its tables (which
     /// do not depend on `F(t)`, SEMANTICS §1) are this session's, the rest is built as
     /// [`Prepared::new`] builds it, and nothing decided here is carried over. The escape
-    /// sets computed so far are kept when neither zone forbids a free cell (they read
-    /// `F(t)` on free cells only). The bitset checker is moved the same way
+    /// sets are shared (those computed so far and those computed later, by either session)
+    /// when neither zone forbids a free cell: they read `F(t)` on free cells only. The bitset checker is moved the same way
     /// ([`BitsetChecker::with_forbidden`]); the reference checker is built anew.
     fn for_zone(&self, forbidden: &'p Forbidden) -> Result<Prepared<'p>, EngineError> {
         let view = ProblemView {
