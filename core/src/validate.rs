@@ -423,7 +423,8 @@ fn check_cells(
     }
     for (t, w) in cells.windows(2).enumerate() {
         let (a, b) = (w[0], w[1]);
-        let d = (a.0 - b.0).unsigned_abs() + (a.1 - b.1).unsigned_abs();
+        // coordinates come from files: any i64, so no subtraction that can overflow
+        let d = a.0.abs_diff(b.0).saturating_add(a.1.abs_diff(b.1));
         if d > 1 {
             out.push(Violation::Jump {
                 file: file.to_string(),
